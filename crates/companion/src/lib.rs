@@ -1,0 +1,113 @@
+//! cpfg companion files (vlab tools manual): function files `.func` and galleries `.fset`.
+//! Contours, surfaces, colormaps and material tables follow with the geometry issue.
+//!
+//! Every reader reports a wrong file as an error naming the file and line.
+
+pub mod function;
+
+pub use function::{Function, read_function, read_function_set};
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+/// A companion file that cannot be read or does not have the expected format.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParseError {
+    pub path: PathBuf,
+    /// 1-based line; 0 when the file could not be read at all.
+    pub line: usize,
+    pub message: String,
+}
+
+impl fmt::Display for ParseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.line == 0 {
+            write!(f, "{}: {}", self.path.display(), self.message)
+        } else {
+            write!(f, "{}:{}: {}", self.path.display(), self.line, self.message)
+        }
+    }
+}
+
+impl std::error::Error for ParseError {}
+
+pub(crate) fn read_text(path: &Path) -> Result<String, ParseError> {
+    let bytes = std::fs::read(path).map_err(|e| ParseError {
+        path: path.to_path_buf(),
+        line: 0,
+        message: format!("cannot read: {e}"),
+    })?;
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
+}
+
+/// Line-by-line reading with the position kept for errors.
+pub(crate) struct Reader<'a> {
+    path: &'a Path,
+    lines: Vec<&'a str>,
+    next: usize,
+}
+
+impl<'a> Reader<'a> {
+    pub fn new(path: &'a Path, text: &'a str) -> Self {
+        Reader {
+            path,
+            lines: text.lines().collect(),
+            next: 0,
+        }
+    }
+
+    /// The file name without extension (the name of an old-format function).
+    pub fn stem(&self) -> String {
+        self.path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    }
+
+    pub fn error(&self, message: impl Into<String>) -> ParseError {
+        ParseError {
+            path: self.path.to_path_buf(),
+            line: self.next.max(1),
+            message: message.into(),
+        }
+    }
+
+    pub fn peek(&self) -> Option<&'a str> {
+        self.lines.get(self.next).copied()
+    }
+
+    pub fn next_line(&mut self) -> Option<&'a str> {
+        let l = self.peek()?;
+        self.next += 1;
+        Some(l)
+    }
+
+    /// The next non-empty line, or an error saying what was expected.
+    pub fn line_or_eof(&mut self, expected: &str) -> Result<&'a str, ParseError> {
+        while let Some(l) = self.next_line() {
+            if !l.trim().is_empty() {
+                return Ok(l);
+            }
+        }
+        self.next += 1;
+        Err(self.error(format!("unexpected end of file: expected {expected}")))
+    }
+
+    /// Reads a line `keyword: value` and parses the value.
+    pub fn keyword_value<T: FromStr>(&mut self, keyword: &str) -> Result<T, ParseError> {
+        let line = self.line_or_eof(&format!("`{keyword}:`"))?;
+        let Some(rest) = line.trim().strip_prefix(keyword).and_then(|r| r.trim_start().strip_prefix(':')) else {
+            return Err(self.error(format!("expected `{keyword}:`, found `{}`", line.trim())));
+        };
+        let rest = rest.trim();
+        rest.parse().map_err(|_| {
+            self.error(format!("`{keyword}:` has a bad value `{rest}`"))
+        })
+    }
+
+    pub fn number<T: FromStr>(&self, text: &str) -> Result<T, ParseError> {
+        text.parse()
+            .map_err(|_| self.error(format!("`{text}` is not a number")))
+    }
+}

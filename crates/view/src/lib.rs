@@ -1,0 +1,1 @@
+//! The cpfg view file (cpfg manual §8.1).
