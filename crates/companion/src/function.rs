@@ -25,9 +25,7 @@ impl Function {
             table: None,
         };
         if let Some(s) = samples.filter(|&s| s > 2) {
-            let table = (0..s)
-                .map(|i| f.exact(i as f64 / (s - 1) as f64))
-                .collect();
+            let table = (0..s).map(|i| f.exact(i as f64 / (s - 1) as f64)).collect();
             f.table = Some(table);
         }
         f
@@ -179,7 +177,9 @@ fn parse_function(r: &mut Reader, view_samples: Option<usize>) -> Result<Functio
                 r.next_line();
             }
         } else {
-            return Err(r.error(format!("expected `flip:` in function `{name}`, found `{line}`")));
+            return Err(r.error(format!(
+                "expected `flip:` in function `{name}`, found `{line}`"
+            )));
         }
     }
     let points = parse_points(r)?;
@@ -196,7 +196,10 @@ fn parse_points(r: &mut Reader) -> Result<Vec<[f64; 2]>, ParseError> {
         let line = r.line_or_eof("a point `x y`")?;
         let fields: Vec<&str> = line.split_whitespace().collect();
         if fields.len() < 2 {
-            return Err(r.error(format!("expected a point `x y [multiplicity]`, found `{}`", line.trim())));
+            return Err(r.error(format!(
+                "expected a point `x y [multiplicity]`, found `{}`",
+                line.trim()
+            )));
         }
         let x: f32 = r.number(fields[0])?;
         let y: f32 = r.number(fields[1])?;
@@ -216,7 +219,12 @@ mod tests {
     use super::*;
 
     fn linear() -> Function {
-        let pts = vec![[0.0, 0.0], [1.0 / 3.0, 1.0 / 3.0], [2.0 / 3.0, 2.0 / 3.0], [1.0, 1.0]];
+        let pts = vec![
+            [0.0, 0.0],
+            [1.0 / 3.0, 1.0 / 3.0],
+            [2.0 / 3.0, 2.0 / 3.0],
+            [1.0, 1.0],
+        ];
         Function::new("lin", pts, None)
     }
 
@@ -252,9 +260,19 @@ mod tests {
         assert!((f.value(0.4) - 1.0).abs() < 1e-9);
         let set = dir.join("s.fset");
         let item = "fver 1 1\nname: X\nsamples: 3\nflip: off\npoints: 4\n0 0\n0.3 0\n0.6 0\n1 0\n";
-        std::fs::write(&set, format!("funcgalleryver 1 1\nitems: 2\n{item}{}", item.replace('X', "Y"))).unwrap();
+        std::fs::write(
+            &set,
+            format!(
+                "funcgalleryver 1 1\nitems: 2\n{item}{}",
+                item.replace('X', "Y")
+            ),
+        )
+        .unwrap();
         let fs = read_function_set(&set).unwrap();
-        assert_eq!(fs.iter().map(|f| f.name.as_str()).collect::<Vec<_>>(), ["X", "Y"]);
+        assert_eq!(
+            fs.iter().map(|f| f.name.as_str()).collect::<Vec<_>>(),
+            ["X", "Y"]
+        );
         let bad = dir.join("c.func");
         std::fs::write(&bad, "fver 1 1\nname: A\nsamples: x\n").unwrap();
         let e = read_function(&bad, None).unwrap_err();

@@ -1,10 +1,13 @@
-//! cpfg companion files (vlab tools manual): function files `.func` and galleries `.fset`.
-//! Contours, surfaces, colormaps and material tables follow with the geometry issue.
+//! cpfg companion files (vlab tools manual): function files `.func` and galleries `.fset`,
+//! and the curves of the view file's `curve:`. Contours, surfaces, colormaps and material
+//! tables follow with the geometry issue.
 //!
 //! Every reader reports a wrong file as an error naming the file and line.
 
+pub mod curve;
 pub mod function;
 
+pub use curve::{Curve, read_curve};
 pub use function::{Function, read_function, read_function_set};
 
 use std::fmt;
@@ -97,13 +100,16 @@ impl<'a> Reader<'a> {
     /// Reads a line `keyword: value` and parses the value.
     pub fn keyword_value<T: FromStr>(&mut self, keyword: &str) -> Result<T, ParseError> {
         let line = self.line_or_eof(&format!("`{keyword}:`"))?;
-        let Some(rest) = line.trim().strip_prefix(keyword).and_then(|r| r.trim_start().strip_prefix(':')) else {
+        let Some(rest) = line
+            .trim()
+            .strip_prefix(keyword)
+            .and_then(|r| r.trim_start().strip_prefix(':'))
+        else {
             return Err(self.error(format!("expected `{keyword}:`, found `{}`", line.trim())));
         };
         let rest = rest.trim();
-        rest.parse().map_err(|_| {
-            self.error(format!("`{keyword}:` has a bad value `{rest}`"))
-        })
+        rest.parse()
+            .map_err(|_| self.error(format!("`{keyword}:` has a bad value `{rest}`")))
     }
 
     pub fn number<T: FromStr>(&self, text: &str) -> Result<T, ParseError> {

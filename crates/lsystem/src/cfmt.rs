@@ -151,19 +151,29 @@ pub fn format_number(spec: &Spec, x: f64) -> String {
             } else {
                 format_g(x, p.unwrap_or(6))
             };
-            if spec.conversion == 'G' { s.to_uppercase() } else { s }
+            if spec.conversion == 'G' {
+                s.to_uppercase()
+            } else {
+                s
+            }
         }
         'f' | 'F' => format_f(x, p.unwrap_or(6)),
         'e' | 'E' => {
             let s = format_e(x, p.unwrap_or(6));
-            if spec.conversion == 'E' { s.to_uppercase() } else { s }
+            if spec.conversion == 'E' {
+                s.to_uppercase()
+            } else {
+                s
+            }
         }
         'd' | 'i' | 'u' | 'c' => {
             let v = if x.is_finite() { x.trunc() } else { 0.0 };
             let s = format!("{}", v.clamp(i64::MIN as f64, i64::MAX as f64) as i64);
             match p {
                 Some(p) if s.trim_start_matches('-').len() < p => {
-                    let (neg, digits) = s.strip_prefix('-').map_or((false, s.as_str()), |d| (true, d));
+                    let (neg, digits) = s
+                        .strip_prefix('-')
+                        .map_or((false, s.as_str()), |d| (true, d));
                     format!("{}{:0>p$}", if neg { "-" } else { "" }, digits)
                 }
                 _ => s,
@@ -188,7 +198,10 @@ pub fn format_number(spec: &Spec, x: f64) -> String {
 fn format_g_alt(x: f64, precision: usize) -> String {
     let p = precision.max(1);
     let sci = format!("{:.*e}", p - 1, x);
-    let exp: i32 = sci.rsplit_once('e').and_then(|(_, e)| e.parse().ok()).unwrap_or(0);
+    let exp: i32 = sci
+        .rsplit_once('e')
+        .and_then(|(_, e)| e.parse().ok())
+        .unwrap_or(0);
     if exp < -4 || exp >= p as i32 {
         format_e(x, p - 1)
     } else {
@@ -210,7 +223,12 @@ pub fn pad(spec: &Spec, body: String) -> String {
         format!("{body}{}", " ".repeat(fill))
     } else if spec.flags.contains('0') && spec.conversion != 's' {
         let sign_len = usize::from(body.starts_with(['-', '+', ' ']));
-        format!("{}{}{}", &body[..sign_len], "0".repeat(fill), &body[sign_len..])
+        format!(
+            "{}{}{}",
+            &body[..sign_len],
+            "0".repeat(fill),
+            &body[sign_len..]
+        )
     } else {
         format!("{}{body}", " ".repeat(fill))
     }

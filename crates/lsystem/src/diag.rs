@@ -76,10 +76,9 @@ impl Diagnostic {
     pub fn render(&self, sources: &SourceSet) -> String {
         let report = Report::new(self, sources);
         let mut out = String::new();
-        let handler = miette::GraphicalReportHandler::new_themed(
-            miette::GraphicalTheme::unicode_nocolor(),
-        )
-        .with_context_lines(1);
+        let handler =
+            miette::GraphicalReportHandler::new_themed(miette::GraphicalTheme::unicode_nocolor())
+                .with_context_lines(1);
         if handler.render_report(&mut out, &report).is_err() {
             return self.headline(sources);
         }
@@ -154,7 +153,10 @@ impl Report {
             let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
             let len = len.min(line_end - start);
             labels.push(miette::LabeledSpan::new(d.label.clone(), start, len));
-            source = Some(miette::NamedSource::new(file.path.display().to_string(), text));
+            source = Some(miette::NamedSource::new(
+                file.path.display().to_string(),
+                text,
+            ));
         }
         Report {
             headline: d.headline(sources),

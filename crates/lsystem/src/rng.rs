@@ -66,11 +66,21 @@ mod tests {
         // Values printed by glibc's drand48 with %.17g.
         let mut r = Rand48::from_srand48(1);
         let v: Vec<f64> = (0..3).map(|_| r.next_f64()).collect();
-        assert_eq!(v, [0.041630344771878214, 0.45449244472862915, 0.8348172181669149]);
+        assert_eq!(
+            v,
+            [
+                0.041630344771878214,
+                0.45449244472862915,
+                0.8348172181669149
+            ]
+        );
         let mut r = Rand48::for_productions(7);
         assert_eq!(r.next_f64(), 0.51623681054936554);
         let mut r = Rand48::for_functions();
-        assert_eq!([r.next_f64(), r.next_f64()], [0.17082803610628972, 0.74990198048496381]);
+        assert_eq!(
+            [r.next_f64(), r.next_f64()],
+            [0.17082803610628972, 0.74990198048496381]
+        );
     }
 
     #[test]

@@ -96,7 +96,10 @@ pub fn prev_module_start(bytes: &[u8], end: usize) -> usize {
 pub fn module_at(bytes: &[u8], at: usize) -> Module<'_> {
     let b = bytes[at];
     if b < PARAM_FLAG {
-        Module { symbol: b, raw: &[] }
+        Module {
+            symbol: b,
+            raw: &[],
+        }
     } else {
         let n = bytes[at + 1] as usize;
         Module {
@@ -158,7 +161,10 @@ impl ModuleString {
         while i < b.len() {
             let sym = b[i];
             if sym == 0 || sym >= PARAM_FLAG {
-                return Err(format!("byte {i}: `{}` is not an ASCII module symbol", sym as char));
+                return Err(format!(
+                    "byte {i}: `{}` is not an ASCII module symbol",
+                    sym as char
+                ));
             }
             i += 1;
             let mut params = Vec::new();
@@ -173,7 +179,9 @@ impl ModuleString {
                         "nan" | "-nan" => f32::NAN,
                         "inf" => f32::INFINITY,
                         "-inf" => f32::NEG_INFINITY,
-                        _ => p.parse().map_err(|_| format!("byte {i}: bad parameter `{p}`"))?,
+                        _ => p
+                            .parse()
+                            .map_err(|_| format!("byte {i}: bad parameter `{p}`"))?,
                     };
                     params.push(v);
                 }

@@ -17,7 +17,10 @@ impl Preprocessor<'_> {
         let mut p = Parser { toks: &toks, i: 0 };
         match p.ternary().and_then(|v| {
             if p.i < toks.len() {
-                Err((p.i, format!("unexpected `{}` in `#if` expression", toks[p.i].text)))
+                Err((
+                    p.i,
+                    format!("unexpected `{}` in `#if` expression", toks[p.i].text),
+                ))
             } else {
                 Ok(v)
             }
@@ -127,7 +130,10 @@ impl Parser<'_> {
             return self.unary();
         }
         let mut lhs = self.binary(level + 1)?;
-        while let Some((op, n)) = self.op().filter(|(o, _)| LEVELS[level].contains(&o.as_str())) {
+        while let Some((op, n)) = self
+            .op()
+            .filter(|(o, _)| LEVELS[level].contains(&o.as_str()))
+        {
             let at = self.i;
             self.i += n;
             let rhs = self.binary(level + 1)?;
@@ -142,7 +148,10 @@ impl Parser<'_> {
         };
         self.i += 1;
         match t.kind {
-            Kind::Number => parse_int(&t.text).ok_or((self.i - 1, format!("`{}` is not an integer constant", t.text))),
+            Kind::Number => parse_int(&t.text).ok_or((
+                self.i - 1,
+                format!("`{}` is not an integer constant", t.text),
+            )),
             Kind::Char => Ok(t.text.chars().nth(1).map_or(0, |c| c as i64)),
             Kind::Ident => Ok(0),
             Kind::Punct => match &*t.text {
@@ -158,9 +167,15 @@ impl Parser<'_> {
                 "+" => self.unary(),
                 "!" => Ok(i64::from(self.unary()? == 0)),
                 "~" => Ok(!self.unary()?),
-                _ => Err((self.i - 1, format!("unexpected `{}` in `#if` expression", t.text))),
+                _ => Err((
+                    self.i - 1,
+                    format!("unexpected `{}` in `#if` expression", t.text),
+                )),
             },
-            _ => Err((self.i - 1, format!("unexpected `{}` in `#if` expression", t.text))),
+            _ => Err((
+                self.i - 1,
+                format!("unexpected `{}` in `#if` expression", t.text),
+            )),
         }
     }
 }

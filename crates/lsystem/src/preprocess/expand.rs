@@ -80,11 +80,11 @@ impl<'t> Input<'t> {
     /// The next token that is not a space or newline, without consuming anything.
     fn peek_nonblank(&self) -> Option<&Token> {
         let blank = |t: &&Token| t.kind == Kind::Space || t.kind == Kind::Newline;
-        self.pending
-            .iter()
-            .rev()
-            .find(|t| !blank(t))
-            .or_else(|| self.file[self.pos.min(self.file.len())..].iter().find(|t| !blank(t)))
+        self.pending.iter().rev().find(|t| !blank(t)).or_else(|| {
+            self.file[self.pos.min(self.file.len())..]
+                .iter()
+                .find(|t| !blank(t))
+        })
     }
 }
 
@@ -151,7 +151,11 @@ impl Preprocessor<'_> {
             }
             budget -= 1;
             if budget == 0 || self.too_large {
-                self.error(tok.origin, 1, "macro expansion does not end (or is far too large)");
+                self.error(
+                    tok.origin,
+                    1,
+                    "macro expansion does not end (or is far too large)",
+                );
                 self.too_large = true;
                 return;
             }
@@ -209,7 +213,12 @@ impl Preprocessor<'_> {
     }
 
     /// Reads `( a, b, ... )`; newlines inside count as spaces and are emitted later.
-    fn collect_args(&mut self, m: &Macro, name: &Token, input: &mut Input) -> Option<Vec<Vec<Token>>> {
+    fn collect_args(
+        &mut self,
+        m: &Macro,
+        name: &Token,
+        input: &mut Input,
+    ) -> Option<Vec<Vec<Token>>> {
         // Skip to and over the `(`.
         loop {
             let t = input.next()?;
@@ -256,7 +265,13 @@ impl Preprocessor<'_> {
         Some(args.into_iter().map(|a| trim_blank(&a)).collect())
     }
 
-    fn substitute(&mut self, m: &Macro, name: &Token, args: &[Vec<Token>], hide: &Rc<[u32]>) -> Vec<Token> {
+    fn substitute(
+        &mut self,
+        m: &Macro,
+        name: &Token,
+        args: &[Vec<Token>],
+        hide: &Rc<[u32]>,
+    ) -> Vec<Token> {
         let body = &m.body;
         let mut out: Vec<Token> = Vec::new();
         let mut expanded: Vec<Option<Vec<Token>>> = vec![None; args.len()];
@@ -331,7 +346,10 @@ impl Preprocessor<'_> {
             self.warn(
                 at.origin,
                 at.text.len(),
-                format!("pasting `{}` and `{}` does not give a valid token", l.text, r.text),
+                format!(
+                    "pasting `{}` and `{}` does not give a valid token",
+                    l.text, r.text
+                ),
             );
         }
         toks.into_iter()
@@ -407,20 +425,32 @@ fn parse_params(toks: &[Token]) -> Result<(Vec<Rc<str>>, bool, usize), String> {
                 }
                 return Err("`...` must end the macro parameter list".into());
             } else {
-                return Err(format!("expected a parameter name in macro definition, found `{}`", t.text));
+                return Err(format!(
+                    "expected a parameter name in macro definition, found `{}`",
+                    t.text
+                ));
             }
         } else if t.is_punct(',') {
             expect_name = true;
         } else {
-            return Err(format!("expected `,` or `)` in macro parameter list, found `{}`", t.text));
+            return Err(format!(
+                "expected `,` or `)` in macro parameter list, found `{}`",
+                t.text
+            ));
         }
         i += 1;
     }
 }
 
 fn trim_blank(toks: &[Token]) -> Vec<Token> {
-    let start = toks.iter().position(|t| !t.is_blank()).unwrap_or(toks.len());
-    let end = toks.iter().rposition(|t| !t.is_blank()).map_or(start, |e| e + 1);
+    let start = toks
+        .iter()
+        .position(|t| !t.is_blank())
+        .unwrap_or(toks.len());
+    let end = toks
+        .iter()
+        .rposition(|t| !t.is_blank())
+        .map_or(start, |e| e + 1);
     let mut out: Vec<Token> = Vec::new();
     for t in &toks[start..end] {
         // Runs of whitespace collapse to one space, as in cpp.

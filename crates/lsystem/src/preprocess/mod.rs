@@ -202,7 +202,10 @@ impl<'a> Preprocessor<'a> {
             name: Rc::from(name),
             params: None,
             variadic: false,
-            body: body.into_iter().filter(|t| t.kind != Kind::Newline).collect(),
+            body: body
+                .into_iter()
+                .filter(|t| t.kind != Kind::Newline)
+                .collect(),
             origin: Origin::default(),
         };
         self.macros.insert(m.name.clone(), Rc::new(m));
@@ -243,7 +246,26 @@ impl<'a> Preprocessor<'a> {
             let line_start = pos;
             let first = skip_blank(&tokens, pos);
             let active = conds.last().is_none_or(|c| c.active);
-            if first < tokens.len() && tokens[first].kind == Kind::Hash {
+            let after_hash = skip_blank(&tokens, first + 1);
+            let passes_through = tokens
+                .get(after_hash)
+                .is_some_and(|t| !matches!(t.kind, Kind::Ident | Kind::Number | Kind::Newline));
+            if first < tokens.len() && tokens[first].kind == Kind::Hash && passes_through && active
+            {
+                // cccp reports `#(...)` at the start of a line as an invalid directive but
+                // copies the line, and cpfg goes on: models rely on it (`#(0.06)` modules).
+                let hash = tokens[first].clone();
+                self.warn(
+                    hash.origin,
+                    1,
+                    "a line starting with `#` is read as a preprocessor directive; this one is kept as modules, as cpfg does (start the line with another module to avoid the ambiguity)",
+                );
+                for t in &tokens[line_start..first] {
+                    self.emit(t);
+                }
+                self.emit(&hash);
+                pos = self.text_line(&tokens, after_hash);
+            } else if first < tokens.len() && tokens[first].kind == Kind::Hash {
                 let end = line_end(&tokens, first);
                 self.directive(&tokens[first + 1..end], &tokens[first], &mut conds, depth);
                 // A directive line becomes an empty line.
@@ -438,7 +460,9 @@ impl<'a> Preprocessor<'a> {
             self.error(
                 at.origin,
                 7,
-                format!("`#include` nested more than {MAX_INCLUDE_DEPTH} deep (recursive include?)"),
+                format!(
+                    "`#include` nested more than {MAX_INCLUDE_DEPTH} deep (recursive include?)"
+                ),
             );
             return;
         }
@@ -464,7 +488,8 @@ impl<'a> Preprocessor<'a> {
             at.origin,
             7,
             format!("cannot find include file `{name}` (looked in {})", {
-                let list: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
+                let list: Vec<String> =
+                    candidates.iter().map(|p| p.display().to_string()).collect();
                 list.join(", ")
             }),
         );

@@ -6,8 +6,13 @@ fn run(files: &[(&str, &str)]) -> Result<String, Vec<Diagnostic>> {
         loader.files.insert(PathBuf::from(p), t.to_string());
     }
     let mut sources = SourceSet::new();
-    preprocess(Path::new(files[0].0), &loader, &Options::default(), &mut sources)
-        .map(|(p, _)| p.text)
+    preprocess(
+        Path::new(files[0].0),
+        &loader,
+        &Options::default(),
+        &mut sources,
+    )
+    .map(|(p, _)| p.text)
 }
 
 fn pp(text: &str) -> String {
@@ -40,7 +45,8 @@ fn recursive_macros_stop() {
 
 #[test]
 fn arguments_are_expanded_first_except_for_hash() {
-    let out = pp("#define N 5\n#define S(x) #x\n#define P(a,b) a##b\n#define I(x) x\nS(N) P(N,1) I(N)\n");
+    let out =
+        pp("#define N 5\n#define S(x) #x\n#define P(a,b) a##b\n#define I(x) x\nS(N) P(N,1) I(N)\n");
     assert_eq!(out, "\n\n\n\n\"N\" N1 5\n");
 }
 
@@ -48,7 +54,10 @@ fn arguments_are_expanded_first_except_for_hash() {
 fn conditionals() {
     let src = "#define SW 2\n#if SW == 1\none\n#elif SW == 2 && defined(SW)\ntwo\n#else\nthree\n#endif\n#ifndef SW\nno\n#endif\n";
     assert_eq!(pp(src).trim(), "two");
-    assert_eq!(pp("#if 0\n#if 1\nx\n#endif\n#else\ny\n#endif\n").trim(), "y");
+    assert_eq!(
+        pp("#if 0\n#if 1\nx\n#endif\n#else\ny\n#endif\n").trim(),
+        "y"
+    );
 }
 
 #[test]
@@ -59,7 +68,11 @@ fn multi_line_arguments_keep_line_numbers() {
 
 #[test]
 fn includes_are_relative_to_the_including_file() {
-    let out = run(&[("m/a.l", "#include \"b.l\"\nA\n"), ("m/b.l", "#define A B\n")]).unwrap();
+    let out = run(&[
+        ("m/a.l", "#include \"b.l\"\nA\n"),
+        ("m/b.l", "#define A B\n"),
+    ])
+    .unwrap();
     assert_eq!(out.trim(), "B");
 }
 
@@ -98,6 +111,13 @@ fn predefined_names() {
         defines: vec![("BRANCH".into(), "2".into())],
         ..Options::default()
     };
-    let (p, _) = preprocess_text(Path::new("a.l"), "func(BRANCH,x)\n".into(), &loader, &options, &mut sources).unwrap();
+    let (p, _) = preprocess_text(
+        Path::new("a.l"),
+        "func(BRANCH,x)\n".into(),
+        &loader,
+        &options,
+        &mut sources,
+    )
+    .unwrap();
     assert_eq!(p.text, "func(2,x)\n");
 }

@@ -93,11 +93,24 @@ pub struct ProductionAst {
 
 #[derive(Debug, Clone)]
 pub enum Stmt {
-    Assign { target: LValue, value: Expr },
+    Assign {
+        target: LValue,
+        value: Expr,
+    },
     Expr(Expr),
-    If { cond: Expr, then: Vec<Stmt>, otherwise: Vec<Stmt> },
-    While { cond: Expr, body: Vec<Stmt> },
-    DoWhile { body: Vec<Stmt>, cond: Expr },
+    If {
+        cond: Expr,
+        then: Vec<Stmt>,
+        otherwise: Vec<Stmt>,
+    },
+    While {
+        cond: Expr,
+        body: Vec<Stmt>,
+    },
+    DoWhile {
+        body: Vec<Stmt>,
+        cond: Expr,
+    },
 }
 
 #[derive(Debug, Clone)]

@@ -58,7 +58,9 @@ pub enum SymTok {
     /// `*` (also a stray `)`, which cpfg reads as `*`).
     Star,
     Colon,
-    Arrow { object: bool },
+    Arrow {
+        object: bool,
+    },
     Lt,
     Gt,
     LParen,
@@ -77,7 +79,9 @@ pub enum ExprTok {
     Ident(String),
     Str(String),
     Op(&'static str),
-    Arrow { object: bool },
+    Arrow {
+        object: bool,
+    },
     Keyword(Keyword),
 }
 
@@ -121,9 +125,7 @@ impl<'a> Lexer<'a> {
         loop {
             match self.byte(self.pos) {
                 b' ' | b'\t' | b'\r' | 0x0b | 0x0c => self.pos += 1,
-                b'\n' if self.byte(self.pos + 1) == b'\t' || self.brace_depth > 0 => {
-                    self.pos += 1
-                }
+                b'\n' if self.byte(self.pos + 1) == b'\t' || self.brace_depth > 0 => self.pos += 1,
                 _ => return,
             }
         }
@@ -131,7 +133,8 @@ impl<'a> Lexer<'a> {
 
     /// The token returned last was an end of line (or the end of the file).
     pub fn last_was_eol(&self) -> bool {
-        self.start >= self.src.len() || (self.src[self.start] == b'\n' && self.pos == self.start + 1)
+        self.start >= self.src.len()
+            || (self.src[self.start] == b'\n' && self.pos == self.start + 1)
     }
 
     pub fn at_eof(&self) -> bool {
@@ -228,7 +231,10 @@ impl<'a> Lexer<'a> {
                 self.pos += 3;
                 return ExprTok::Arrow { object: true };
             }
-            if let Some(op) = OPS.iter().find(|op| self.src[self.pos..].starts_with(op.as_bytes())) {
+            if let Some(op) = OPS
+                .iter()
+                .find(|op| self.src[self.pos..].starts_with(op.as_bytes()))
+            {
                 self.pos += op.len();
                 match *op {
                     "{" => self.brace_depth += 1,
@@ -279,7 +285,9 @@ impl<'a> Lexer<'a> {
             || self.byte(self.pos) == b'_'
             || (self.byte(self.pos) == b'.' && self.byte(self.pos + 1).is_ascii_digit());
         if bad {
-            while self.byte(self.pos).is_ascii_alphanumeric() || matches!(self.byte(self.pos), b'_' | b'.') {
+            while self.byte(self.pos).is_ascii_alphanumeric()
+                || matches!(self.byte(self.pos), b'_' | b'.')
+            {
                 self.pos += 1;
             }
             return ExprTok::BadNumber;
@@ -393,10 +401,31 @@ mod tests {
         use SymTok::*;
         assert_eq!(
             syms("@Gc --> *\n\tA"),
-            [Symbol(b'@'), Symbol(b'G'), Symbol(b'c'), Arrow { object: false }, Star, Symbol(b'A')]
+            [
+                Symbol(b'@'),
+                Symbol(b'G'),
+                Symbol(b'c'),
+                Arrow { object: false },
+                Star,
+                Symbol(b'A')
+            ]
         );
-        assert_eq!(syms("a-o>b\n"), [Symbol(b'a'), Arrow { object: true }, Symbol(b'b'), Eol]);
-        assert_eq!(syms("AXIOM End: x"), [Symbol(b'A'), Symbol(b'X'), Symbol(b'I'), Symbol(b'O'), Symbol(b'M'), Keyword(self::Keyword::End), Symbol(b'x')]);
+        assert_eq!(
+            syms("a-o>b\n"),
+            [Symbol(b'a'), Arrow { object: true }, Symbol(b'b'), Eol]
+        );
+        assert_eq!(
+            syms("AXIOM End: x"),
+            [
+                Symbol(b'A'),
+                Symbol(b'X'),
+                Symbol(b'I'),
+                Symbol(b'O'),
+                Symbol(b'M'),
+                Keyword(self::Keyword::End),
+                Symbol(b'x')
+            ]
+        );
     }
 
     #[test]

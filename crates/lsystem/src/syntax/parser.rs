@@ -25,12 +25,59 @@ pub struct ParsedFile {
 
 /// Functions of cpfg's expression language and sprig's additions (thesis App. B).
 pub const FUNCTIONS: &[&str] = &[
-    "sin", "cos", "tan", "asin", "acos", "atan", "exp", "log", "sqrt", "fabs", "floor", "ceil",
-    "trunc", "sign", "ran", "nran", "bran", "biran", "srand", "func", "curveX", "curveY",
-    "curveZ", "curveGAL", "stop", "inblob", "play", "SetDerivationLength",
-    "GetDerivationLength", "vvXmin", "vvXmax", "vvYmin", "vvYmax", "vvZmin", "vvZmax",
-    "vvScale", "Display", "printf", "fprintf", "fscanf", "fopen", "fclose", "fflush", "ambR",
-    "ambG", "ambB", "difR", "difG", "difB", "spcR", "spcG", "spcB", "coef",
+    "sin",
+    "cos",
+    "tan",
+    "asin",
+    "acos",
+    "atan",
+    "exp",
+    "log",
+    "sqrt",
+    "fabs",
+    "floor",
+    "ceil",
+    "trunc",
+    "sign",
+    "ran",
+    "nran",
+    "bran",
+    "biran",
+    "srand",
+    "func",
+    "curveX",
+    "curveY",
+    "curveZ",
+    "curveGAL",
+    "stop",
+    "inblob",
+    "play",
+    "SetDerivationLength",
+    "GetDerivationLength",
+    "vvXmin",
+    "vvXmax",
+    "vvYmin",
+    "vvYmax",
+    "vvZmin",
+    "vvZmax",
+    "vvScale",
+    "Display",
+    "printf",
+    "fprintf",
+    "fscanf",
+    "fopen",
+    "fclose",
+    "fflush",
+    "ambR",
+    "ambG",
+    "ambB",
+    "difR",
+    "difG",
+    "difB",
+    "spcR",
+    "spcG",
+    "spcB",
+    "coef",
 ];
 
 const MAX_ISSUES: usize = 50;
@@ -52,7 +99,9 @@ pub fn parse(text: &str) -> ParsedFile {
         p.out.issues.push(SyntaxIssue {
             at,
             len: 1,
-            message: format!("character `{c}` has no meaning in an expression and is ignored (as cpfg does)"),
+            message: format!(
+                "character `{c}` has no meaning in an expression and is ignored (as cpfg does)"
+            ),
             help: None,
             warning: true,
         });
@@ -84,7 +133,13 @@ impl Parser<'_> {
         Err(Bail)
     }
 
-    fn error_help<T>(&mut self, at: usize, len: usize, message: impl Into<String>, help: &str) -> PResult<T> {
+    fn error_help<T>(
+        &mut self,
+        at: usize,
+        len: usize,
+        message: impl Into<String>,
+        help: &str,
+    ) -> PResult<T> {
         self.issue(at, len, message.into(), Some(help), false);
         Err(Bail)
     }
@@ -118,7 +173,11 @@ impl Parser<'_> {
             _ => {
                 let (s, p) = (self.lx.start, self.lx.pos);
                 let found = self.lx.text(s, p).to_string();
-                self.error(s, p - s, format!("unexpected `{found}` after {what}: expected the end of the line"))
+                self.error(
+                    s,
+                    p - s,
+                    format!("unexpected `{found}` after {what}: expected the end of the line"),
+                )
             }
         }
     }
@@ -137,13 +196,23 @@ impl Parser<'_> {
                     let at = self.lx.clone();
                     let mut l = at.clone();
                     l.sym();
-                    let _ = self.error::<()>(l.start, l.pos - l.start, "expected `Lsystem:` to start an L-system");
+                    let _ = self.error::<()>(
+                        l.start,
+                        l.pos - l.start,
+                        "expected `Lsystem:` to start an L-system",
+                    );
                     self.recover();
                 }
             }
         }
         if self.out.lsystems.is_empty() && !self.out.issues.iter().any(|i| !i.warning) {
-            self.issue(0, 1, "the file holds no L-system (`Lsystem: 1 ... endlsystem`)".into(), None, false);
+            self.issue(
+                0,
+                1,
+                "the file holds no L-system (`Lsystem: 1 ... endlsystem`)".into(),
+                None,
+                false,
+            );
         }
     }
 
@@ -164,14 +233,21 @@ impl Parser<'_> {
                 _ => {
                     self.lx.sym();
                     let (s, p) = (self.lx.start, self.lx.pos);
-                    let _ = self.error::<()>(s, p - s, "unexpected character in the `Lsystem:` label");
+                    let _ =
+                        self.error::<()>(s, p - s, "unexpected character in the `Lsystem:` label");
                     self.recover();
                     break;
                 }
             }
         }
         if label.is_empty() {
-            self.issue(ls.at, 8, "the `Lsystem:` label is missing".into(), Some("cpfg requires a label, e.g. `Lsystem: 1`; sub-L-systems are called by it"), false);
+            self.issue(
+                ls.at,
+                8,
+                "the `Lsystem:` label is missing".into(),
+                Some("cpfg requires a label, e.g. `Lsystem: 1`; sub-L-systems are called by it"),
+                false,
+            );
         }
         ls.label = label;
         self.lx.sym();
@@ -225,7 +301,9 @@ impl Parser<'_> {
                     self.expect_eol(k.spelling())
                 }
                 SymTok::Keyword(Keyword::Define) => self.define(ls),
-                SymTok::Keyword(k @ (Keyword::Start | Keyword::StartEach | Keyword::EndEach | Keyword::End)) => {
+                SymTok::Keyword(
+                    k @ (Keyword::Start | Keyword::StartEach | Keyword::EndEach | Keyword::End),
+                ) => {
                     let kind = match k {
                         Keyword::Start => BlockKind::Start,
                         Keyword::StartEach => BlockKind::StartEach,
@@ -243,7 +321,11 @@ impl Parser<'_> {
                     })
                 }
                 SymTok::Eof => {
-                    let _ = self.error::<()>(s, 1, "the file ends before the `Axiom:` of this L-system");
+                    let _ = self.error::<()>(
+                        s,
+                        1,
+                        "the file ends before the `Axiom:` of this L-system",
+                    );
                     return;
                 }
                 _ => {
@@ -290,17 +372,30 @@ impl Parser<'_> {
                                 ExprTok::Op("}") => break,
                                 _ => {
                                     let (s, p) = (self.lx.start, self.lx.pos);
-                                    return self.error(s, p - s, "expected `,` or `}` in the initial values");
+                                    return self.error(
+                                        s,
+                                        p - s,
+                                        "expected `,` or `}` in the initial values",
+                                    );
                                 }
                             }
                         }
                     }
                     if w == "array" {
                         if dims.is_empty() {
-                            return self.error(at, name.len(), format!("array `{name}` needs a size, e.g. `array {name}[10];`"));
+                            return self.error(
+                                at,
+                                name.len(),
+                                format!("array `{name}` needs a size, e.g. `array {name}[10];`"),
+                            );
                         }
                         ls.order.push(HeaderItem::Array(ls.arrays.len()));
-                        ls.arrays.push(ArrayDecl { name, at, dims, init });
+                        ls.arrays.push(ArrayDecl {
+                            name,
+                            at,
+                            dims,
+                            init,
+                        });
                     } else {
                         ls.order.push(HeaderItem::External(ls.externals.len()));
                         ls.externals.push((name, at));
@@ -310,13 +405,22 @@ impl Parser<'_> {
                         ExprTok::Op(";") => break,
                         _ => {
                             let (s, p) = (self.lx.start, self.lx.pos);
-                            return self.error(s, p - s, "expected `,` or `;` after an array declaration");
+                            return self.error(
+                                s,
+                                p - s,
+                                "expected `,` or `;` after an array declaration",
+                            );
                         }
                     }
                 },
                 _ => {
                     let p = self.lx.pos;
-                    return self.error_help(s, p - s, "expected `array` in `define:`", "write `define: { array a[3] = {1, 2, 3}; }`");
+                    return self.error_help(
+                        s,
+                        p - s,
+                        "expected `array` in `define:`",
+                        "write `define: { array a[3] = {1, 2, 3}; }`",
+                    );
                 }
             }
         }
@@ -328,7 +432,12 @@ impl Parser<'_> {
             self.skip_eols();
             match self.lx.peek_sym() {
                 SymTok::Eof
-                | SymTok::Keyword(Keyword::Decomposition | Keyword::Homomorphism | Keyword::Endlsystem | Keyword::Lsystem) => return,
+                | SymTok::Keyword(
+                    Keyword::Decomposition
+                    | Keyword::Homomorphism
+                    | Keyword::Endlsystem
+                    | Keyword::Lsystem,
+                ) => return,
                 _ => match self.production() {
                     Ok(p) => out.push(p),
                     Err(Bail) => self.recover(),
@@ -345,7 +454,13 @@ impl Parser<'_> {
             match tok {
                 SymTok::Keyword(Keyword::Decomposition) => {
                     if ls.homomorphism.is_some() {
-                        self.issue(s, p - s, "`decomposition` must come before `homomorphism`".into(), None, false);
+                        self.issue(
+                            s,
+                            p - s,
+                            "`decomposition` must come before `homomorphism`".into(),
+                            None,
+                            false,
+                        );
                     }
                     let sec = self.section(s, false);
                     ls.decomposition = Some(sec);
@@ -359,12 +474,22 @@ impl Parser<'_> {
                     return;
                 }
                 SymTok::Keyword(Keyword::Lsystem) | SymTok::Eof => {
-                    self.issue(ls.at, 8, "this L-system has no `endlsystem`".into(), None, false);
+                    self.issue(
+                        ls.at,
+                        8,
+                        "this L-system has no `endlsystem`".into(),
+                        None,
+                        false,
+                    );
                     self.lx.pos = s;
                     return;
                 }
                 _ => {
-                    let _ = self.error::<()>(s, p - s, "expected a production, `decomposition`, `homomorphism` or `endlsystem`");
+                    let _ = self.error::<()>(
+                        s,
+                        p - s,
+                        "expected a production, `decomposition`, `homomorphism` or `endlsystem`",
+                    );
                     self.recover();
                 }
             }
@@ -396,7 +521,8 @@ impl Parser<'_> {
             let r = match tok {
                 SymTok::Keyword(Keyword::MaximumDepth) => {
                     self.lx.sym();
-                    self.header_expr("`maximum depth:`").map(|e| sec.maximum_depth = Some(e))
+                    self.header_expr("`maximum depth:`")
+                        .map(|e| sec.maximum_depth = Some(e))
                 }
                 SymTok::Keyword(Keyword::Seed) if homomorphism => {
                     self.lx.sym();
@@ -468,9 +594,19 @@ impl Parser<'_> {
             _ => {
                 let (s, p) = (self.lx.start, self.lx.pos);
                 let found = self.lx.text(s, p).to_string();
-                let found = if found.trim().is_empty() { "the end of the line".to_string() } else { format!("`{found}`") };
-                let help = "productions read `predecessor --> successor` (cpfg does not accept `->`)";
-                return self.error_help(s, (p - s).max(1), format!("expected `-->`, found {found}"), help);
+                let found = if found.trim().is_empty() {
+                    "the end of the line".to_string()
+                } else {
+                    format!("`{found}`")
+                };
+                let help =
+                    "productions read `predecessor --> successor` (cpfg does not accept `->`)";
+                return self.error_help(
+                    s,
+                    (p - s).max(1),
+                    format!("expected `-->`, found {found}"),
+                    help,
+                );
             }
         }
         prod.successor = self.actual_modules(true)?;
@@ -528,12 +664,20 @@ impl Parser<'_> {
                                 ExprTok::Op(")") => break,
                                 _ => {
                                     let (s, p) = (self.lx.start, self.lx.pos);
-                                    return self.error(s, p - s, "expected `,` or `)` after a formal parameter");
+                                    return self.error(
+                                        s,
+                                        p - s,
+                                        "expected `,` or `)` after a formal parameter",
+                                    );
                                 }
                             }
                         }
                     }
-                    out.push(FormalModule { symbol: c, at, params });
+                    out.push(FormalModule {
+                        symbol: c,
+                        at,
+                        params,
+                    });
                 }
                 SymTok::Keyword(k) => {
                     self.lx.sym();
@@ -572,25 +716,48 @@ impl Parser<'_> {
                                 ExprTok::Op(",") => {}
                                 ExprTok::Op(")") => break,
                                 ExprTok::Eol | ExprTok::Eof => {
-                                    return self.error_help(open, 1, "this `(` is not closed before the end of the line",
-                                        "continue a long line by starting the next line with a TAB");
+                                    return self.error_help(
+                                        open,
+                                        1,
+                                        "this `(` is not closed before the end of the line",
+                                        "continue a long line by starting the next line with a TAB",
+                                    );
                                 }
                                 _ => {
                                     let (s, p) = (self.lx.start, self.lx.pos);
-                                    return self.error(s, p - s, "expected `,` or `)` in a parameter list");
+                                    return self.error(
+                                        s,
+                                        p - s,
+                                        "expected `,` or `)` in a parameter list",
+                                    );
                                 }
                             }
                         }
                         if params.len() > crate::string::MAX_PARAMS {
-                            return self.error(at, 1, format!("a module may have at most {} parameters", crate::string::MAX_PARAMS));
+                            return self.error(
+                                at,
+                                1,
+                                format!(
+                                    "a module may have at most {} parameters",
+                                    crate::string::MAX_PARAMS
+                                ),
+                            );
                         }
                     }
-                    out.push(ActualModule { symbol: c, at, params });
+                    out.push(ActualModule {
+                        symbol: c,
+                        at,
+                        params,
+                    });
                 }
                 SymTok::Star => {
                     self.lx.sym();
                     let s = self.lx.start;
-                    return self.error(s, 1, "`*` cannot be a module (it stands for an empty successor or context)");
+                    return self.error(
+                        s,
+                        1,
+                        "`*` cannot be a module (it stands for an empty successor or context)",
+                    );
                 }
                 SymTok::Lt | SymTok::Gt => {
                     self.lx.sym();
@@ -605,8 +772,15 @@ impl Parser<'_> {
                 SymTok::Keyword(k) => {
                     self.lx.sym();
                     let (s, p) = (self.lx.start, self.lx.pos);
-                    return self.error_help(s, p - s, format!("`{}` is a keyword here", self.lx.text(s, p)),
-                        &format!("cpfg reads `{}` as a keyword wherever it appears", k.spelling()));
+                    return self.error_help(
+                        s,
+                        p - s,
+                        format!("`{}` is a keyword here", self.lx.text(s, p)),
+                        &format!(
+                            "cpfg reads `{}` as a keyword wherever it appears",
+                            k.spelling()
+                        ),
+                    );
                 }
                 SymTok::LParen => {
                     self.lx.sym();
@@ -624,7 +798,11 @@ impl Parser<'_> {
             _ => {
                 let (s, p) = (self.lx.start, self.lx.pos);
                 let found = self.lx.text(s, p).to_string();
-                self.error(s, p - s, format!("expected {what}, found `{}`", found.trim()))
+                self.error(
+                    s,
+                    p - s,
+                    format!("expected {what}, found `{}`", found.trim()),
+                )
             }
         }
     }
@@ -635,7 +813,11 @@ impl Parser<'_> {
             t => {
                 let (s, p) = (self.lx.start, self.lx.pos);
                 let found = describe(&t, self.lx.text(s, p));
-                self.error(s, (p - s).max(1), format!("expected `{op}` {context}, found {found}"))
+                self.error(
+                    s,
+                    (p - s).max(1),
+                    format!("expected `{op}` {context}, found {found}"),
+                )
             }
         }
     }
@@ -672,7 +854,11 @@ impl Parser<'_> {
                     } else {
                         Vec::new()
                     };
-                    return Ok(Stmt::If { cond, then, otherwise });
+                    return Ok(Stmt::If {
+                        cond,
+                        then,
+                        otherwise,
+                    });
                 }
                 "while" => {
                     self.lx.expr();
@@ -687,7 +873,11 @@ impl Parser<'_> {
                         ExprTok::Ident(w) if w == "while" => {}
                         _ => {
                             let (s, p) = (self.lx.start, self.lx.pos);
-                            return self.error(s, p - s, "expected `while (...)` after a `do { ... }` block");
+                            return self.error(
+                                s,
+                                p - s,
+                                "expected `while (...)` after a `do { ... }` block",
+                            );
                         }
                     }
                     let cond = self.paren_expr("`while`")?;
@@ -701,9 +891,23 @@ impl Parser<'_> {
         let stmt = if self.lx.peek_expr() == ExprTok::Op("=") {
             self.lx.expr();
             let target = match e.kind {
-                ExprKind::Var(name) => LValue { name, at: e.at, index: Vec::new() },
-                ExprKind::Index(name, index) => LValue { name, at: e.at, index },
-                _ => return self.error(e.at, e.len, "only a variable or an array element can be assigned"),
+                ExprKind::Var(name) => LValue {
+                    name,
+                    at: e.at,
+                    index: Vec::new(),
+                },
+                ExprKind::Index(name, index) => LValue {
+                    name,
+                    at: e.at,
+                    index,
+                },
+                _ => {
+                    return self.error(
+                        e.at,
+                        e.len,
+                        "only a variable or an array element can be assigned",
+                    );
+                }
             };
             let value = self.expr()?;
             Stmt::Assign { target, value }
@@ -715,8 +919,12 @@ impl Parser<'_> {
             t => {
                 let (s, p) = (self.lx.start, self.lx.pos);
                 let found = describe(&t, self.lx.text(s, p));
-                self.error_help(s, (p - s).max(1), format!("expected `;` after a statement, found {found}"),
-                    "in cpfg every statement ends with `;`, the last one in a block too")
+                self.error_help(
+                    s,
+                    (p - s).max(1),
+                    format!("expected `;` after a statement, found {found}"),
+                    "in cpfg every statement ends with `;`, the last one in a block too",
+                )
             }
         }
     }
@@ -736,7 +944,11 @@ impl Parser<'_> {
             self.expect_op(":", "in `condition ? a : b`")?;
             let e = self.expr()?;
             let (at, len) = (c.at, end(&e) - c.at);
-            return Ok(Expr { at, len, kind: ExprKind::Ternary(Box::new(c), Box::new(t), Box::new(e)) });
+            return Ok(Expr {
+                at,
+                len,
+                kind: ExprKind::Ternary(Box::new(c), Box::new(t), Box::new(e)),
+            });
         }
         Ok(c)
     }
@@ -756,7 +968,11 @@ impl Parser<'_> {
             self.lx.expr();
             let rhs = self.binary(level + 1)?;
             let (at, len) = (lhs.at, end(&rhs).saturating_sub(lhs.at));
-            lhs = Expr { at, len, kind: ExprKind::Binary(bop, Box::new(lhs), Box::new(rhs)) };
+            lhs = Expr {
+                at,
+                len,
+                kind: ExprKind::Binary(bop, Box::new(lhs), Box::new(rhs)),
+            };
         }
     }
 
@@ -766,24 +982,49 @@ impl Parser<'_> {
         match tok {
             ExprTok::Op("-") => {
                 let e = self.unary()?;
-                Ok(Expr { at: s, len: end(&e) - s, kind: ExprKind::Unary(UnOp::Neg, Box::new(e)) })
+                Ok(Expr {
+                    at: s,
+                    len: end(&e) - s,
+                    kind: ExprKind::Unary(UnOp::Neg, Box::new(e)),
+                })
             }
             ExprTok::Op("!") => {
                 let e = self.unary()?;
-                Ok(Expr { at: s, len: end(&e) - s, kind: ExprKind::Unary(UnOp::Not, Box::new(e)) })
+                Ok(Expr {
+                    at: s,
+                    len: end(&e) - s,
+                    kind: ExprKind::Unary(UnOp::Not, Box::new(e)),
+                })
             }
             ExprTok::Op("&") => {
                 let (name, _) = self.ident("a variable name after `&`")?;
                 let index = self.subscripts()?;
-                Ok(Expr { at: s, len: self.lx.pos - s, kind: ExprKind::Addr(name, index) })
+                Ok(Expr {
+                    at: s,
+                    len: self.lx.pos - s,
+                    kind: ExprKind::Addr(name, index),
+                })
             }
             ExprTok::Op("(") => {
                 let e = self.expr()?;
                 self.expect_op(")", "to close `(`")?;
-                Ok(Expr { at: s, len: self.lx.pos - s, kind: e.kind })
+                Ok(Expr {
+                    at: s,
+                    len: self.lx.pos - s,
+                    kind: e.kind,
+                })
             }
-            ExprTok::Op("+") => self.error_help(s, 1, "cpfg has no unary `+`", "write the number without `+`"),
-            ExprTok::Number(v) => Ok(Expr { at: s, len: p - s, kind: ExprKind::Number(v) }),
+            ExprTok::Op("+") => self.error_help(
+                s,
+                1,
+                "cpfg has no unary `+`",
+                "write the number without `+`",
+            ),
+            ExprTok::Number(v) => Ok(Expr {
+                at: s,
+                len: p - s,
+                kind: ExprKind::Number(v),
+            }),
             ExprTok::BadNumber => {
                 let text = self.lx.text(s, p).to_string();
                 self.error(s, p - s, format!("bad number `{text}`"))
@@ -791,12 +1032,20 @@ impl Parser<'_> {
             ExprTok::Str(text) => {
                 let idx = self.out.strings.len() as u32;
                 self.out.strings.push(text);
-                Ok(Expr { at: s, len: p - s, kind: ExprKind::Str(idx) })
+                Ok(Expr {
+                    at: s,
+                    len: p - s,
+                    kind: ExprKind::Str(idx),
+                })
             }
             ExprTok::Ident(name) => self.name_expr(name, s),
             t => {
                 let found = describe(&t, self.lx.text(s, p));
-                self.error(s, (p - s).max(1), format!("expected an expression, found {found}"))
+                self.error(
+                    s,
+                    (p - s).max(1),
+                    format!("expected an expression, found {found}"),
+                )
             }
         }
     }
@@ -809,7 +1058,12 @@ impl Parser<'_> {
             if self.lx.peek_expr() == ExprTok::Op(",") {
                 let mut l = self.lx.clone();
                 l.expr();
-                return self.error_help(l.start, 1, "cpfg arrays are indexed `a[i][j]`, not `a[i, j]`", "write one `[ ]` per dimension");
+                return self.error_help(
+                    l.start,
+                    1,
+                    "cpfg arrays are indexed `a[i][j]`, not `a[i, j]`",
+                    "write one `[ ]` per dimension",
+                );
             }
             self.expect_op("]", "to close an array index")?;
         }
@@ -817,12 +1071,24 @@ impl Parser<'_> {
     }
 
     fn name_expr(&mut self, name: String, s: usize) -> PResult<Expr> {
-        if matches!(name.as_str(), "if" | "while" | "do" | "else" | "array" | "external") {
-            return self.error(s, name.len(), format!("`{name}` is a reserved word and cannot start an expression"));
+        if matches!(
+            name.as_str(),
+            "if" | "while" | "do" | "else" | "array" | "external"
+        ) {
+            return self.error(
+                s,
+                name.len(),
+                format!("`{name}` is a reserved word and cannot start an expression"),
+            );
         }
         if self.lx.peek_expr() == ExprTok::Op("(") {
             if name == "atan2" {
-                return self.error_help(s, 5, "`atan2` is reserved in cpfg but cannot be called", "use `atan(y / x)` (in degrees)");
+                return self.error_help(
+                    s,
+                    5,
+                    "`atan2` is reserved in cpfg but cannot be called",
+                    "use `atan(y / x)` (in degrees)",
+                );
             }
             if !FUNCTIONS.contains(&name.as_str()) {
                 let help = match name.as_str() {
@@ -852,14 +1118,26 @@ impl Parser<'_> {
             } else {
                 self.lx.expr();
             }
-            return Ok(Expr { at: s, len: self.lx.pos - s, kind: ExprKind::Call(name, args) });
+            return Ok(Expr {
+                at: s,
+                len: self.lx.pos - s,
+                kind: ExprKind::Call(name, args),
+            });
         }
         let index = self.subscripts()?;
         let len = self.lx.pos - s;
         if index.is_empty() {
-            Ok(Expr { at: s, len: name.len(), kind: ExprKind::Var(name) })
+            Ok(Expr {
+                at: s,
+                len: name.len(),
+                kind: ExprKind::Var(name),
+            })
         } else {
-            Ok(Expr { at: s, len, kind: ExprKind::Index(name, index) })
+            Ok(Expr {
+                at: s,
+                len,
+                kind: ExprKind::Index(name, index),
+            })
         }
     }
 }
@@ -869,7 +1147,12 @@ const LEVELS: &[&[(&str, BinOp)]] = &[
     &[("||", BinOp::Or)],
     &[("&&", BinOp::And)],
     &[("==", BinOp::Eq), ("!=", BinOp::Ne), ("<>", BinOp::Ne)],
-    &[("<", BinOp::Lt), ("<=", BinOp::Le), (">", BinOp::Gt), (">=", BinOp::Ge)],
+    &[
+        ("<", BinOp::Lt),
+        ("<=", BinOp::Le),
+        (">", BinOp::Gt),
+        (">=", BinOp::Ge),
+    ],
     &[("+", BinOp::Add), ("-", BinOp::Sub)],
     &[("*", BinOp::Mul), ("/", BinOp::Div), ("%", BinOp::Rem)],
     &[("^", BinOp::Pow)],

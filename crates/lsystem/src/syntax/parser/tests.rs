@@ -28,10 +28,12 @@ fn thesis_production_with_contexts_blocks_and_probability() {
 
 #[test]
 fn header_items_and_sections() {
-    let f = ok("Lsystem: 1\nring lsystem\nderivation length: 2*3\nignore: +-/\n\
+    let f = ok(
+        "Lsystem: 1\nring lsystem\nderivation length: 2*3\nignore: +-/\n\
                 define: { array a[2][3] = {1,2,3,4,5,6}; array b[4]; }\n\
                 Start: {i = 0;}\nEndEach: {i = i + 1;}\nAxiom: A\nA --> AB\n\n\
-                decomposition\nmaximum depth: 4\nB --> C\nhomomorphism: no warnings\nC --> F\nendlsystem\n");
+                decomposition\nmaximum depth: 4\nB --> C\nhomomorphism: no warnings\nC --> F\nendlsystem\n",
+    );
     let l = &f.lsystems[0];
     assert!(l.ring);
     assert_eq!(l.ignore, Some((false, b"+-/".to_vec())));
@@ -61,7 +63,9 @@ fn multi_character_names_are_several_modules() {
 
 #[test]
 fn string_literals_are_numbered() {
-    let f = ok("Lsystem: 1\nAxiom: @L(\"a\") @Mt(\"phong\", 1)\nA : {printf(\"%g\", 1);} * --> C\nendlsystem\n");
+    let f = ok(
+        "Lsystem: 1\nAxiom: @L(\"a\") @Mt(\"phong\", 1)\nA : {printf(\"%g\", 1);} * --> C\nendlsystem\n",
+    );
     assert_eq!(f.strings, ["a", "phong", "%g"]);
 }
 
@@ -71,15 +75,21 @@ fn precedence_follows_cpfg() {
     let ax = &f.lsystems[0].axiom[0];
     // -2^2 parses as (-2)^2
     match &ax.params[0].kind {
-        ExprKind::Binary(BinOp::Pow, l, _) => assert!(matches!(l.kind, ExprKind::Unary(UnOp::Neg, _))),
+        ExprKind::Binary(BinOp::Pow, l, _) => {
+            assert!(matches!(l.kind, ExprKind::Unary(UnOp::Neg, _)))
+        }
         k => panic!("{k:?}"),
     }
     match &ax.params[1].kind {
-        ExprKind::Binary(BinOp::Add, _, r) => assert!(matches!(r.kind, ExprKind::Binary(BinOp::Mul, _, _))),
+        ExprKind::Binary(BinOp::Add, _, r) => {
+            assert!(matches!(r.kind, ExprKind::Binary(BinOp::Mul, _, _)))
+        }
         k => panic!("{k:?}"),
     }
     match &ax.params[2].kind {
-        ExprKind::Binary(BinOp::Eq, l, _) => assert!(matches!(l.kind, ExprKind::Unary(UnOp::Not, _))),
+        ExprKind::Binary(BinOp::Eq, l, _) => {
+            assert!(matches!(l.kind, ExprKind::Unary(UnOp::Not, _)))
+        }
         k => panic!("{k:?}"),
     }
 }

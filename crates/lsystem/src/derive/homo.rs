@@ -1,0 +1,274 @@
+//! The homomorphism (cpfg-derivation notes §6.2–6.3, §8): applied only for interpretation,
+//! never to the derived string. An interpretation pass walks the string, expands each
+//! module through the homomorphism (recursively, up to `maximum depth`) and hands turtle
+//! commands to the [`crate::interpret::Interpreter`]; query modules get the turtle's state
+//! written back into the string. [`Derivation::homomorphism_string`] writes the expanded
+//! string instead (`cpfg -homo -str`).
+
+use super::Derivation;
+use super::matching;
+use crate::diag::Error;
+use crate::interpret::consumed_after;
+use crate::program::Section;
+use crate::rng::Rand48;
+use crate::string::{Module, ModuleString, module_at, module_len};
+
+/// Where expanded modules go.
+enum Sink<'s> {
+    /// To the interpreter, grouped into turtle commands.
+    Turtle,
+    /// Into a string, module by module.
+    Bytes(&'s mut Vec<u8>, &'s mut usize),
+}
+
+impl<'a> Derivation<'a> {
+    /// Interprets the current string once: homomorphism side effects happen and query
+    /// modules are filled, as in cpfg's interpretation passes.
+    pub fn interpretation_pass(&mut self) -> Result<(), Error> {
+        self.reset_homomorphism_seeds();
+        self.interp.begin();
+        let mut cur = std::mem::take(&mut self.cur);
+        let r = self.walk_string(&mut cur, &mut Sink::Turtle);
+        self.cur = cur;
+        self.interp.end();
+        r
+    }
+
+    /// The current string with the homomorphism applied (what the turtle interprets).
+    pub fn homomorphism_string(&mut self) -> Result<ModuleString, Error> {
+        let mut out = Vec::with_capacity(self.cur.len());
+        let mut n = 0usize;
+        let mut cur = std::mem::take(&mut self.cur);
+        let r = self.walk_string(&mut cur, &mut Sink::Bytes(&mut out, &mut n));
+        self.cur = cur;
+        r?;
+        Ok(ModuleString::from_parts(out, n))
+    }
+
+    fn reset_homomorphism_seeds(&mut self) {
+        for (i, s) in self.prog.systems.iter().enumerate() {
+            self.homo_rng[i] = s
+                .homomorphism
+                .as_ref()
+                .and_then(|h| h.seed)
+                .map(Rand48::for_functions_seeded);
+        }
+    }
+
+    /// Depth 0: the string itself.
+    fn walk_string(&mut self, cur: &mut [u8], sink: &mut Sink) -> Result<(), Error> {
+        let grouped = matches!(sink, Sink::Turtle);
+        self.stack.clear();
+        self.stack.push(0);
+        let mut i = 0;
+        while i < cur.len() {
+            let sys = *self.stack.last().unwrap_or(&0);
+            let len = module_len(cur, i);
+            let m = module_at(cur, i);
+            if grouped && !self.opts.interpret_past_cut && m.symbol == b'%' && m.param_count() == 0
+            {
+                i = matching::cut_end(cur, i);
+                continue;
+            }
+            let end = match self.expand_at_root(sys, cur, i, sink)? {
+                Some(end) => end,
+                None if grouped => {
+                    let end = self.command_at(cur, i, 0, cur.len());
+                    self.answer_query(cur, i, len);
+                    end
+                }
+                None => {
+                    if let Sink::Bytes(out, n) = sink {
+                        out.extend_from_slice(&cur[i..i + len]);
+                        **n += 1;
+                    }
+                    i + len
+                }
+            };
+            if self.prog.systems.len() > 1 {
+                self.follow_subsystems(&cur[i..end]);
+            }
+            i = end;
+        }
+        Ok(())
+    }
+
+    /// Applies the homomorphism production of the module at `i` of the string, if one
+    /// matches; returns the end of its predecessor.
+    fn expand_at_root(
+        &mut self,
+        sys: usize,
+        cur: &[u8],
+        i: usize,
+        sink: &mut Sink,
+    ) -> Result<Option<usize>, Error> {
+        let Some(h) = &self.system(sys).homomorphism else {
+            return Ok(None);
+        };
+        let first_end = i + module_len(cur, i);
+        let Some((pi, end)) = self.homo_match(sys, h, cur, i, cur, (i, first_end))? else {
+            return Ok(None);
+        };
+        if h.max_depth <= 0 {
+            return Ok(None);
+        }
+        // The homomorphism's own random stream, if it has a seed, while this expands.
+        let swapped = self.homo_rng[sys].take();
+        if let Some(r) = swapped {
+            self.homo_rng[sys] = Some(std::mem::replace(&mut self.m.rng, r));
+        }
+        let r = self.expand(sys, h, pi, 1, cur, (i, first_end), sink);
+        if swapped.is_some()
+            && let Some(main) = self.homo_rng[sys].take()
+        {
+            self.homo_rng[sys] = Some(std::mem::replace(&mut self.m.rng, main));
+        }
+        r?;
+        Ok(Some(end))
+    }
+
+    /// Applies production `pi` (post-condition block, successor) and walks its successor at
+    /// `depth`.
+    #[allow(clippy::too_many_arguments)]
+    fn expand(
+        &mut self,
+        sys: usize,
+        h: &'a Section,
+        pi: u32,
+        depth: usize,
+        cur: &[u8],
+        at: (usize, usize),
+        sink: &mut Sink,
+    ) -> Result<(), Error> {
+        let p = &h.rules.productions[pi as usize];
+        if let Some(post) = p.post {
+            self.eval(sys, post)?;
+        }
+        let mut buf = self.take_buffer(depth);
+        self.emit(sys, &p.successor, &mut buf)?;
+        let r = self.walk_buffer(sys, h, &buf, depth, cur, at, sink);
+        self.give_buffer(depth, buf);
+        r
+    }
+
+    /// A successor at `depth`: each module is expanded again while `depth < maximum depth`.
+    #[allow(clippy::too_many_arguments)]
+    fn walk_buffer(
+        &mut self,
+        sys: usize,
+        h: &'a Section,
+        buf: &[u8],
+        depth: usize,
+        cur: &[u8],
+        at: (usize, usize),
+        sink: &mut Sink,
+    ) -> Result<(), Error> {
+        let mut i = 0;
+        while i < buf.len() {
+            let len = module_len(buf, i);
+            if let Some((pi, end)) = self.homo_match(sys, h, buf, i, cur, at)? {
+                if (depth as i64) < h.max_depth as i64 {
+                    self.expand(sys, h, pi, depth + 1, cur, at, sink)?;
+                    i = end;
+                    continue;
+                }
+                if h.warnings {
+                    let at = h.rules.productions[pi as usize].at;
+                    self.note(at, "the homomorphism reached its `maximum depth:` while this production still applies");
+                }
+            }
+            match sink {
+                Sink::Turtle => i = self.command_at(buf, i, depth, buf.len()),
+                Sink::Bytes(out, n) => {
+                    out.extend_from_slice(&buf[i..i + len]);
+                    **n += 1;
+                    i += len;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The first homomorphism production matching at `i` of `s` (contexts in the string,
+    /// around the depth-0 module, with the main L-system's `ignore:`).
+    fn homo_match(
+        &mut self,
+        sys: usize,
+        h: &'a Section,
+        s: &[u8],
+        i: usize,
+        cur: &[u8],
+        at: (usize, usize),
+    ) -> Result<Option<(u32, usize)>, Error> {
+        let rules = self.context_rules(0);
+        for &pi in h.rules.for_symbol(module_at(s, i).symbol) {
+            let p = &h.rules.productions[pi as usize];
+            if let Some(end) = self.try_match_in(sys, p, s, i, cur, (at.0, Some(at.1)), rules)? {
+                return Ok(Some((pi, end)));
+            }
+        }
+        Ok(None)
+    }
+
+    /// Hands the turtle command starting at `i` of `s` to the interpreter; returns its end.
+    fn command_at(&mut self, s: &[u8], i: usize, _depth: usize, limit: usize) -> usize {
+        let first = module_at(s, i);
+        let mut end = i + module_len(s, i);
+        let next = (end < limit).then(|| module_at(s, end));
+        let k = consumed_after(first, next);
+        let mut group: [Module; 3] = [first; 3];
+        let mut n = 1;
+        for slot in group.iter_mut().skip(1).take(k) {
+            if end >= limit {
+                break;
+            }
+            *slot = module_at(s, end);
+            end += module_len(s, end);
+            n += 1;
+        }
+        self.interp.command(&group[..n]);
+        end
+    }
+
+    /// After `?X(…)` at `i` of the string: the interpreter's answer is written into X's
+    /// parameters (three for P, H, L, U; four for Q).
+    fn answer_query(&mut self, cur: &mut [u8], i: usize, len: usize) {
+        if cur[i] != b'?' || i + len >= cur.len() {
+            return;
+        }
+        let at = i + len;
+        let m = module_at(cur, at);
+        let count = match m.symbol {
+            b'P' | b'H' | b'L' | b'U' => 3,
+            b'Q' => 4,
+            _ => return,
+        };
+        let n = m.param_count().min(count);
+        if n == 0 {
+            return;
+        }
+        if let Some(v) = self.interp.query(m.symbol) {
+            for (k, value) in v.iter().take(n).enumerate() {
+                let start = at + 2 + 4 * k;
+                cur[start..start + 4].copy_from_slice(&(*value as f32).to_le_bytes());
+            }
+        }
+    }
+
+    /// The sub-L-system stack during interpretation (`?(id, s)` … `$`).
+    fn follow_subsystems(&mut self, consumed: &[u8]) {
+        let mut i = 0;
+        while i < consumed.len() {
+            let m = module_at(consumed, i);
+            if m.symbol == b'?' && m.param_count() > 0 {
+                let id = crate::vm::c_int(m.param(0) as f64) as i64;
+                if let Some(s) = self.prog.system_by_id(id) {
+                    self.stack.push(s);
+                }
+            } else if m.symbol == b'$' && self.stack.len() > 1 {
+                self.stack.pop();
+            }
+            i += module_len(consumed, i);
+        }
+    }
+}

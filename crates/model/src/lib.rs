@@ -1,0 +1,245 @@
+//! A vlab model folder (vlab framework: the `specifications` file names the cpfg command):
+//! which L-system and view file it uses, and the companion data — functions, curves — the
+//! L-system's expressions read. This is where the language, the view file and the companion
+//! files meet; the CLI and the conformance suite load models through it.
+
+mod args;
+
+pub use args::{CpfgArgs, parse_cpfg_command};
+
+use sprig_companion::{Curve, Function};
+use sprig_lsystem::{DeriveOptions, Error, LSystem, Library, LoadOptions};
+use sprig_view::{FunctionEntry, View};
+use std::path::{Path, PathBuf};
+
+/// The files of a model.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ModelFiles {
+    pub dir: PathBuf,
+    pub lsystem: PathBuf,
+    pub view: Option<PathBuf>,
+    pub args: CpfgArgs,
+}
+
+/// Finds the files of the model at `path`: an L-system file, or a model folder (its
+/// `specifications` file names the cpfg command; without one, its single L-system).
+pub fn find(path: &Path) -> Result<ModelFiles, Error> {
+    if path.is_file() {
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let view = sibling_view(path);
+        return Ok(ModelFiles {
+            dir,
+            lsystem: path.to_path_buf(),
+            view,
+            args: CpfgArgs::default(),
+        });
+    }
+    if !path.is_dir() {
+        return Err(Error::plain(format!(
+            "`{}` is neither an L-system file nor a model folder",
+            path.display()
+        )));
+    }
+    let spec = path.join("specifications");
+    if let Ok(text) = std::fs::read_to_string(&spec)
+        && let Some(args) = text.lines().find_map(parse_cpfg_command)
+        && let Some(l) = &args.lsystem
+    {
+        let lsystem = path.join(l);
+        if !lsystem.is_file() {
+            return Err(Error::plain(format!(
+                "{}: the cpfg command names `{l}`, which is not in the folder",
+                spec.display()
+            )));
+        }
+        return Ok(ModelFiles {
+            dir: path.to_path_buf(),
+            lsystem,
+            view: args
+                .view
+                .as_ref()
+                .map(|v| path.join(v))
+                .filter(|v| v.is_file()),
+            args,
+        });
+    }
+    let mut ls: Vec<PathBuf> = std::fs::read_dir(path)
+        .map_err(|e| Error::plain(format!("cannot read folder `{}`: {e}", path.display())))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "l") && p.file_name().is_some_and(|n| n != "panel.l")
+        })
+        .collect();
+    ls.sort();
+    match ls.len() {
+        1 => {
+            let lsystem = ls.remove(0);
+            Ok(ModelFiles {
+                dir: path.to_path_buf(),
+                view: sibling_view(&lsystem),
+                lsystem,
+                args: CpfgArgs::default(),
+            })
+        }
+        0 => Err(Error::plain(format!(
+            "`{}` has no L-system file (`*.l`)",
+            path.display()
+        ))),
+        _ => {
+            let names: Vec<String> = ls
+                .iter()
+                .filter_map(|p| p.file_name())
+                .map(|n| n.to_string_lossy().into_owned())
+                .collect();
+            Err(Error::plain(format!(
+                "`{}` has several L-systems ({}) and no `specifications` file saying which to use: name the file",
+                path.display(),
+                names.join(", ")
+            )))
+        }
+    }
+}
+
+/// `plant.v` beside `plant.l`, else the folder's only view file.
+fn sibling_view(lsystem: &Path) -> Option<PathBuf> {
+    let same = lsystem.with_extension("v");
+    if same.is_file() {
+        return Some(same);
+    }
+    let dir = lsystem.parent()?;
+    let views: Vec<PathBuf> = std::fs::read_dir(dir)
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "v"))
+        .collect();
+    (views.len() == 1).then(|| views[0].clone())
+}
+
+/// The functions and curves an L-system's expressions use.
+#[derive(Debug, Clone, Default)]
+pub struct Companions {
+    pub functions: Vec<Function>,
+    pub curves: Vec<Curve>,
+}
+
+impl Library for Companions {
+    fn func(&self, id: i32, x: f64) -> Option<f64> {
+        let i = usize::try_from(id).ok()?.checked_sub(1)?;
+        self.functions.get(i).map(|f| f.value(x))
+    }
+
+    fn curve(&self, id: i32, t: f64) -> Option<[f64; 3]> {
+        let i = usize::try_from(id).ok()?.checked_sub(1)?;
+        self.curves.get(i).map(|c| c.at_length(t))
+    }
+
+    fn curve_length(&self, id: i32) -> Option<f64> {
+        let i = usize::try_from(id).ok()?.checked_sub(1)?;
+        self.curves.get(i).map(Curve::length)
+    }
+}
+
+/// A loaded model: its L-system compiled, its view file read, its companion data loaded.
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub files: ModelFiles,
+    pub view: Option<View>,
+    pub lsystem: LSystem,
+    pub companions: Companions,
+}
+
+impl Model {
+    /// Loads a model; `view` overrides the view file the model names.
+    pub fn load(files: ModelFiles, view: Option<&Path>) -> Result<Model, Error> {
+        let mut files = files;
+        if let Some(v) = view {
+            files.view = Some(v.to_path_buf());
+        }
+        let view = files.view.as_deref().map(View::from_file).transpose()?;
+        let mut companions = Companions::default();
+        let mut defines = Vec::new();
+        if let Some(v) = &view {
+            for entry in &v.functions {
+                match entry {
+                    FunctionEntry::File { path, samples } => {
+                        companions.functions.push(
+                            sprig_companion::read_function(path, *samples)
+                                .map_err(|e| Error::plain(e.to_string()))?,
+                        );
+                    }
+                    FunctionEntry::Set(path) => {
+                        let set = sprig_companion::read_function_set(path)
+                            .map_err(|e| Error::plain(e.to_string()))?;
+                        companions.functions.extend(set);
+                    }
+                }
+            }
+            if v.function_names {
+                for (i, f) in companions.functions.iter().enumerate() {
+                    let name = f.name.rsplit_once('.').map_or(f.name.as_str(), |(n, _)| n);
+                    if is_identifier(name) {
+                        defines.push((name.to_string(), (i + 1).to_string()));
+                    }
+                }
+            }
+            for (path, samples) in &v.curves {
+                companions.curves.push(
+                    sprig_companion::read_curve(path, *samples)
+                        .map_err(|e| Error::plain(e.to_string()))?,
+                );
+            }
+        }
+        let lsystem = LSystem::from_file(
+            &files.lsystem,
+            &LoadOptions {
+                defines,
+                ..LoadOptions::default()
+            },
+        )?;
+        Ok(Model {
+            files,
+            view,
+            lsystem,
+            companions,
+        })
+    }
+
+    /// Finds and loads the model at `path`.
+    pub fn open(path: &Path, view: Option<&Path>) -> Result<Model, Error> {
+        Self::load(find(path)?, view)
+    }
+
+    /// Derivation settings from the view file: the final interpretation pass runs when the
+    /// view file has no `box:` (as in cpfg), `%` stops interpretation when asked, and
+    /// `fopen` works in the model's folder.
+    pub fn derive_options(&self) -> DeriveOptions {
+        DeriveOptions {
+            final_pass: !self.view.as_ref().is_some_and(|v| v.has_box),
+            interpret_past_cut: self.view.as_ref().is_none_or(|v| v.interpret_past_cut),
+            model_dir: Some(self.files.dir.clone()),
+            ..DeriveOptions::default()
+        }
+    }
+
+    /// All warnings of loading: view file and L-system.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Some(v) = &self.view {
+            out.extend(v.warnings.iter().map(|d| d.render(&v.sources)));
+        }
+        out.extend(
+            self.lsystem
+                .warnings
+                .iter()
+                .map(|d| d.render(&self.lsystem.sources)),
+        );
+        out
+    }
+}
+
+fn is_identifier(s: &str) -> bool {
+    let mut c = s.chars();
+    c.next()
+        .is_some_and(|f| f.is_ascii_alphabetic() || f == '_')
+        && c.all(|x| x.is_ascii_alphanumeric() || x == '_')
+}
