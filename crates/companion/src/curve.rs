@@ -97,24 +97,24 @@ impl Curve {
             CurveType::Endpoint => {
                 let u = t * (n as f64 - 3.000001);
                 for (k, p) in self.points.iter().enumerate() {
-                    let b = clamped_basis(k, 4, u, n);
-                    for a in 0..3 {
-                        acc[a] += p[a] * b;
-                    }
+                    add_scaled(&mut acc, p, clamped_basis(k, 4, u, n));
                 }
             }
             _ => {
                 let i = 3 + (t * (n as f64 - 3.000001)) as usize;
                 let tt = 3.0 + t * (n as f64 - 3.000001);
                 for j in i - 3..=i.min(n - 1) {
-                    let b = uniform_basis(j as f64, 4, tt);
-                    for a in 0..3 {
-                        acc[a] += self.points[j][a] * b;
-                    }
+                    add_scaled(&mut acc, &self.points[j], uniform_basis(j as f64, 4, tt));
                 }
             }
         }
         acc
+    }
+}
+
+fn add_scaled(acc: &mut [f64; 3], p: &[f64; 3], b: f64) {
+    for (a, x) in acc.iter_mut().zip(p) {
+        *a += x * b;
     }
 }
 

@@ -33,13 +33,7 @@ impl Function {
 
     /// `func(id, x)`: x is clamped to [0, 1].
     pub fn value(&self, x: f64) -> f64 {
-        let x = if x < 0.0 {
-            0.0
-        } else if x > 1.0 {
-            1.0
-        } else {
-            x
-        };
+        let x = x.clamp(0.0, 1.0);
         match &self.table {
             Some(t) => {
                 let last = t.len() - 1;

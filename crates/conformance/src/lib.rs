@@ -63,7 +63,7 @@ pub fn run_case(root: &Path, case: &Case) -> CaseResult {
     let fail = |msg: String| CaseResult {
         id: case.id.clone(),
         plain: Outcome::Failed(msg.clone()),
-        homo: case.homo_expected.then(|| Outcome::Failed(msg)),
+        homo: case.homo_expected.then_some(Outcome::Failed(msg)),
     };
     let Some(args) = parse_cpfg_command(&format!("cpfg {}", case.args)) else {
         return fail("bad cpfg arguments in index.tsv".into());

@@ -58,6 +58,8 @@ impl Rand48 {
 }
 
 #[cfg(test)]
+// The expected values are glibc's output printed with %.17g.
+#[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
 

@@ -149,10 +149,6 @@ impl ModuleString {
         ModuleString { bytes, modules }
     }
 
-    pub(crate) fn into_bytes(self) -> Vec<u8> {
-        self.bytes
-    }
-
     /// Parses cpfg's text string format (`F(1)[+A]B(2.5,-0)`); whitespace is ignored.
     pub fn parse_text(text: &str) -> Result<Self, String> {
         let mut s = ModuleString::new();
@@ -216,10 +212,6 @@ impl ModuleString {
 
     pub fn bytes(&self) -> &[u8] {
         &self.bytes
-    }
-
-    pub(crate) fn bytes_mut(&mut self) -> &mut [u8] {
-        &mut self.bytes
     }
 
     pub fn iter(&self) -> Iter<'_> {

@@ -128,7 +128,8 @@ impl<'a> Derivation<'a> {
     }
 
     /// Applies production `pi` (post-condition block, successor) and walks its successor at
-    /// `depth`.
+    /// `depth`; each module is expanded again while the depth is below `maximum depth`. The
+    /// recursion keeps its own stack (`maximum depth: 100` needs no call stack).
     #[allow(clippy::too_many_arguments)]
     fn expand(
         &mut self,
@@ -140,36 +141,23 @@ impl<'a> Derivation<'a> {
         at: (usize, usize),
         sink: &mut Sink,
     ) -> Result<(), Error> {
-        let p = &h.rules.productions[pi as usize];
-        if let Some(post) = p.post {
-            self.eval(sys, post)?;
-        }
-        let mut buf = self.take_buffer(depth);
-        self.emit(sys, &p.successor, &mut buf)?;
-        let r = self.walk_buffer(sys, h, &buf, depth, cur, at, sink);
-        self.give_buffer(depth, buf);
-        r
-    }
-
-    /// A successor at `depth`: each module is expanded again while `depth < maximum depth`.
-    #[allow(clippy::too_many_arguments)]
-    fn walk_buffer(
-        &mut self,
-        sys: usize,
-        h: &'a Section,
-        buf: &[u8],
-        depth: usize,
-        cur: &[u8],
-        at: (usize, usize),
-        sink: &mut Sink,
-    ) -> Result<(), Error> {
-        let mut i = 0;
-        while i < buf.len() {
-            let len = module_len(buf, i);
-            if let Some((pi, end)) = self.homo_match(sys, h, buf, i, cur, at)? {
+        let mut frames: Vec<(Vec<u8>, usize, usize)> = Vec::new();
+        let first = self.apply_homomorphism(sys, h, pi)?;
+        frames.push((first, 0, depth));
+        while let Some((b, i, depth)) = frames.last() {
+            let (i, depth) = (*i, *depth);
+            if i >= b.len() {
+                if let Some((b, _, _)) = frames.pop() {
+                    self.spare.push(b);
+                }
+                continue;
+            }
+            let top = frames.len() - 1;
+            if let Some((pi, end)) = self.homo_match(sys, h, &frames[top].0, i, cur, at)? {
                 if (depth as i64) < h.max_depth as i64 {
-                    self.expand(sys, h, pi, depth + 1, cur, at, sink)?;
-                    i = end;
+                    let sub = self.apply_homomorphism(sys, h, pi)?;
+                    frames[top].1 = end;
+                    frames.push((sub, 0, depth + 1));
                     continue;
                 }
                 if h.warnings {
@@ -177,16 +165,36 @@ impl<'a> Derivation<'a> {
                     self.note(at, "the homomorphism reached its `maximum depth:` while this production still applies");
                 }
             }
-            match sink {
-                Sink::Turtle => i = self.command_at(buf, i, depth, buf.len()),
+            let b = &frames[top].0;
+            let len = module_len(b, i);
+            let next = match sink {
+                Sink::Turtle => self.command_at(b, i, depth, b.len()),
                 Sink::Bytes(out, n) => {
-                    out.extend_from_slice(&buf[i..i + len]);
+                    out.extend_from_slice(&b[i..i + len]);
                     **n += 1;
-                    i += len;
+                    i + len
                 }
-            }
+            };
+            frames[top].1 = next;
         }
         Ok(())
+    }
+
+    /// Runs the post-condition block of homomorphism production `pi` and writes its
+    /// successor into a fresh buffer.
+    fn apply_homomorphism(
+        &mut self,
+        sys: usize,
+        h: &'a Section,
+        pi: u32,
+    ) -> Result<Vec<u8>, Error> {
+        let p = &h.rules.productions[pi as usize];
+        if let Some(post) = p.post {
+            self.eval(sys, post)?;
+        }
+        let mut buf = self.spare_buffer();
+        self.emit(sys, &p.successor, &mut buf)?;
+        Ok(buf)
     }
 
     /// The first homomorphism production matching at `i` of `s` (contexts in the string,

@@ -97,6 +97,8 @@ pub struct Derivation<'a> {
     stack: Vec<usize>,
     /// Scratch buffers by recursion depth (decomposition, homomorphism).
     pool: Vec<Vec<u8>>,
+    /// Free buffers for explicit recursion stacks.
+    spare: Vec<Vec<u8>>,
     candidates: Vec<(u32, u32, f32)>,
     /// Ratio of the last step's output to its input, to size the next buffer.
     growth: f64,
@@ -158,6 +160,7 @@ impl<'a> Derivation<'a> {
             stopped: false,
             stack: Vec::new(),
             pool: Vec::new(),
+            spare: Vec::new(),
             candidates: Vec::new(),
             growth: 1.0,
             stats: Stats::default(),

@@ -416,7 +416,9 @@ impl<'a> Derivation<'a> {
 
     /// Decomposition (cpfg-derivation notes §6.1): the first matching decomposition
     /// production of each module is applied and its successor decomposed again, down to
-    /// `maximum depth`. Contexts are those of the module being rewritten in `cur`.
+    /// `maximum depth`. Contexts are those of the module being rewritten in `cur`. The
+    /// recursion keeps its own stack of successors, so deep decompositions (`maximum depth:
+    /// 500`) need no call stack.
     #[allow(clippy::too_many_arguments)]
     fn decompose(
         &mut self,
@@ -429,47 +431,64 @@ impl<'a> Derivation<'a> {
         at: (usize, usize),
         cur: &[u8],
     ) -> Result<usize, Error> {
-        let mut i = 0;
+        let mut frames: Vec<(Vec<u8>, usize, usize)> = Vec::new();
+        let mut first = self.spare_buffer();
+        first.extend_from_slice(buf);
+        frames.push((first, 0, depth));
         let mut n = 0;
-        while i < buf.len() {
-            let len = module_len(buf, i);
-            let sym = module_at(buf, i).symbol;
+        while let Some((b, i, depth)) = frames.last() {
+            let (i, depth) = (*i, *depth);
+            if i >= b.len() {
+                if let Some((b, _, _)) = frames.pop() {
+                    self.spare.push(b);
+                }
+                continue;
+            }
+            let len = module_len(b, i);
+            let sym = module_at(b, i).symbol;
             let mut found = None;
             for &pi in rules.for_symbol(sym) {
                 let p = &rules.productions[pi as usize];
+                let rules_ctx = self.context_rules(sys);
                 if let Some(end) = self.try_match_in(
                     sys,
                     p,
-                    buf,
+                    &frames[frames.len() - 1].0,
                     i,
                     cur,
                     (at.0, Some(at.1)),
-                    self.context_rules(sys),
+                    rules_ctx,
                 )? {
                     found = Some((pi, end));
                     break;
                 }
             }
+            let top = frames.len() - 1;
             match found {
                 Some((pi, end)) if (depth as i64) < max_depth as i64 => {
                     let p = &rules.productions[pi as usize];
                     if let Some(post) = p.post {
                         self.eval(sys, post)?;
                     }
-                    let mut sub = self.take_buffer(depth + 1);
+                    let mut sub = self.spare_buffer();
                     self.emit(sys, &p.successor, &mut sub)?;
-                    n += self.decompose(sys, rules, max_depth, &sub, depth + 1, out, at, cur)?;
-                    self.give_buffer(depth + 1, sub);
-                    i = end;
+                    frames[top].1 = end;
+                    frames.push((sub, 0, depth + 1));
                 }
                 _ => {
-                    out.extend_from_slice(&buf[i..i + len]);
+                    out.extend_from_slice(&frames[top].0[i..i + len]);
                     n += 1;
-                    i += len;
+                    frames[top].1 = i + len;
                 }
             }
         }
         Ok(n)
+    }
+
+    pub(super) fn spare_buffer(&mut self) -> Vec<u8> {
+        let mut b = self.spare.pop().unwrap_or_default();
+        b.clear();
+        b
     }
 
     pub(super) fn take_buffer(&mut self, depth: usize) -> Vec<u8> {
@@ -508,17 +527,15 @@ impl<'a> Derivation<'a> {
                 if let Some(r) = self.system(sys).start_each {
                     self.eval(sys, r)?;
                 }
-            } else if m.symbol == b'$' {
-                if self.stack.len() > 1 {
-                    let sys = self.stack.pop().unwrap_or(0);
-                    if let Some(r) = self.system(sys).end_each {
-                        self.eval(sys, r)?;
-                    }
-                    if self.step == self.steps
-                        && let Some(r) = self.system(sys).end
-                    {
-                        self.eval(sys, r)?;
-                    }
+            } else if m.symbol == b'$' && self.stack.len() > 1 {
+                let sys = self.stack.pop().unwrap_or(0);
+                if let Some(r) = self.system(sys).end_each {
+                    self.eval(sys, r)?;
+                }
+                if self.step == self.steps
+                    && let Some(r) = self.system(sys).end
+                {
+                    self.eval(sys, r)?;
                 }
             }
             i += module_len(consumed, i);

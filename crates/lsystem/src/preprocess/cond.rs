@@ -115,7 +115,7 @@ impl Parser<'_> {
         if self.op().is_some_and(|(o, _)| o == "?") {
             self.i += 1;
             let a = self.ternary()?;
-            if !self.op().is_some_and(|(o, _)| o == ":") {
+            if self.op().is_none_or(|(o, _)| o != ":") {
                 return Err((self.i, "expected `:` in `#if` expression".into()));
             }
             self.i += 1;

@@ -162,11 +162,10 @@ impl Preprocessor<'_> {
             if tok.kind == Kind::Ident
                 && let Some(m) = self.macros.get(&tok.text).cloned()
                 && !tok.hide.contains(&m.id)
+                && let Some(result) = self.invoke(&m, &tok, input)
             {
-                if let Some(result) = self.invoke(&m, &tok, input) {
-                    input.push_front(result);
-                    continue;
-                }
+                input.push_front(result);
+                continue;
             }
             if tok.kind == Kind::Ident && &*tok.text == "__LINE__" {
                 let line = self

@@ -177,9 +177,9 @@ fn scan_pp_number(bytes: &[u8], mut i: usize) -> usize {
     i += 1;
     while i < bytes.len() {
         let b = bytes[i];
-        if matches!(b, b'+' | b'-') && matches!(bytes[i - 1], b'e' | b'E' | b'p' | b'P') {
-            i += 1;
-        } else if b.is_ascii_alphanumeric() || b == b'.' || b == b'_' {
+        let exponent_sign =
+            matches!(b, b'+' | b'-') && matches!(bytes[i - 1], b'e' | b'E' | b'p' | b'P');
+        if exponent_sign || b.is_ascii_alphanumeric() || b == b'.' || b == b'_' {
             i += 1;
         } else {
             break;

@@ -144,10 +144,6 @@ impl Parser<'_> {
         Err(Bail)
     }
 
-    fn warn(&mut self, at: usize, len: usize, message: impl Into<String>) {
-        self.issue(at, len, message.into(), None, true);
-    }
-
     /// Skips to just after the end of the current line (outside braces).
     fn recover(&mut self) {
         if self.lx.last_was_eol() {
@@ -609,7 +605,16 @@ impl Parser<'_> {
                 );
             }
         }
+        let star = self.lx.peek_sym() == SymTok::Star;
         prod.successor = self.actual_modules(true)?;
+        if prod.successor.is_empty()
+            && !star
+            && matches!(self.lx.peek_sym(), SymTok::Eol | SymTok::Eof)
+        {
+            let s = self.lx.pos;
+            return self.error_help(s.saturating_sub(1), 1, "the successor is missing after `-->` (write `*` for an empty successor)",
+                "a production ends at the end of its line; to continue it on the next line, start that line with a TAB (spaces do not continue a line in cpfg)");
+        }
         if self.lx.peek_sym() == SymTok::Colon {
             self.lx.sym();
             prod.probability = Some(self.expr()?);

@@ -118,16 +118,13 @@ fn c_char(x: f64) -> u8 {
 
 /// C's `(int)` of a double on x86-64.
 pub fn c_int(x: f64) -> i32 {
-    if x.is_nan() || x >= 2147483648.0 || x <= -2147483649.0 {
-        i32::MIN
-    } else {
-        x as i32
-    }
+    let in_range = x > -2_147_483_649.0 && x < 2_147_483_648.0;
+    if !in_range { i32::MIN } else { x as i32 }
 }
 
 /// C's `(long)` of a double on x86-64.
 pub fn c_long(x: f64) -> i64 {
-    if x.is_nan() || x >= 9.223372036854775807e18 || x < -9.223372036854775807e18 {
+    if !(i64::MIN as f64..-(i64::MIN as f64)).contains(&x) {
         i64::MIN
     } else {
         x as i64
@@ -184,6 +181,8 @@ fn exec(
             Op::Addr(s) => stack.push(s as f64),
             Op::Neg => {
                 let a = pop(stack);
+                // cpfg multiplies by -1: a NaN keeps its sign, unlike `-a`.
+                #[allow(clippy::neg_multiply)]
                 stack.push(a * -1.0);
             }
             Op::Not => {

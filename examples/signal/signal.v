@@ -1,0 +1,3 @@
+angle increment: 30
+line style: cylinder
+initial line width: 0.2
