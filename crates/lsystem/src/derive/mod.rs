@@ -42,6 +42,8 @@ pub struct DeriveOptions {
     pub model_dir: Option<PathBuf>,
     /// Keep `printf` output in memory (see [`Derivation::printed`]) instead of stderr.
     pub capture_printf: bool,
+    /// A `while` or `do` loop that runs more often than this stops with an error.
+    pub max_loop_iterations: u64,
 }
 
 impl Default for DeriveOptions {
@@ -55,6 +57,7 @@ impl Default for DeriveOptions {
             interpret_past_cut: true,
             model_dir: None,
             capture_printf: false,
+            max_loop_iterations: vm::MAX_LOOP_ITERATIONS,
         }
     }
 }
@@ -135,6 +138,7 @@ impl<'a> Derivation<'a> {
         m.globals = [0.0, steps as f64];
         m.derivation_length = steps as f64;
         m.io.root = opts.model_dir.clone();
+        m.loop_limit = opts.max_loop_iterations;
         if opts.capture_printf {
             m.io.captured = Some(String::new());
         }
@@ -392,3 +396,6 @@ fn eval_code(
     };
     vm::run(&mut ctx, m, r)
 }
+
+#[cfg(test)]
+mod tests;

@@ -51,6 +51,8 @@ pub struct Machine {
     pub io: io::Io,
     /// Set by `stop(n)`.
     pub stop_requested: bool,
+    /// Most backward jumps one block may take before it is stopped (an endless `while`).
+    pub loop_limit: u64,
     /// Derivation length as `GetDerivationLength` sees it.
     pub derivation_length: f64,
     /// Runtime warnings by op index: message and count.
@@ -67,6 +69,7 @@ impl Default for Machine {
             nran_value: 0.0,
             io: io::Io::default(),
             stop_requested: false,
+            loop_limit: MAX_LOOP_ITERATIONS,
             derivation_length: 0.0,
             warnings: BTreeMap::new(),
             stack: Vec::with_capacity(256),
@@ -296,13 +299,8 @@ fn exec(
             Op::Jump(t) => {
                 if (t as usize) < pc {
                     back_jumps += 1;
-                    if back_jumps > MAX_LOOP_ITERATIONS {
-                        return Err(RunError {
-                            op: here,
-                            message: format!(
-                                "a loop ran more than {MAX_LOOP_ITERATIONS} times: stopped (endless loop?)"
-                            ),
-                        });
+                    if back_jumps > m.loop_limit {
+                        return Err(loop_error(here, m.loop_limit));
                     }
                 }
                 pc = t as usize;
@@ -319,13 +317,8 @@ fn exec(
                 stack.clear();
                 if c != 0.0 {
                     back_jumps += 1;
-                    if back_jumps > MAX_LOOP_ITERATIONS {
-                        return Err(RunError {
-                            op: here,
-                            message: format!(
-                                "a loop ran more than {MAX_LOOP_ITERATIONS} times: stopped (endless loop?)"
-                            ),
-                        });
+                    if back_jumps > m.loop_limit {
+                        return Err(loop_error(here, m.loop_limit));
                     }
                     pc = t as usize;
                 }
@@ -340,6 +333,13 @@ fn exec(
         }
     }
     Ok(())
+}
+
+fn loop_error(op: u32, limit: u64) -> RunError {
+    RunError {
+        op,
+        message: format!("a loop ran more than {limit} times: stopped (an endless loop?)"),
+    }
 }
 
 fn take_args(stack: &mut Vec<f64>, n: usize) -> Vec<f64> {
