@@ -1,6 +1,5 @@
 //! `sprig derive`.
 
-use sprig_lsystem::{Derivation, NullInterpreter};
 use sprig_model::Model;
 use std::io::Write;
 use std::path::PathBuf;
@@ -63,13 +62,7 @@ pub fn run(args: Args) -> Result<(), String> {
     opts.seed = args.seed;
     opts.max_modules = args.max_modules;
     opts.max_bytes = args.max_memory / 2;
-    let mut d = Derivation::with(
-        &model.lsystem,
-        opts,
-        &model.companions,
-        Box::new(NullInterpreter),
-    )
-    .map_err(|e| e.render())?;
+    let mut d = model.derivation(opts).map_err(|e| e.render())?;
     let derived = d.run();
     if !args.quiet {
         for w in d.warnings() {
@@ -78,14 +71,18 @@ pub fn run(args: Args) -> Result<(), String> {
     }
     derived.map_err(|e| e.render())?;
     let derive_time = t0.elapsed();
-    let string = if args.homomorphism {
-        d.homomorphism_string().map_err(|e| e.render())?
+    let homomorphism = if args.homomorphism {
+        Some(d.homomorphism_string().map_err(|e| e.render())?)
     } else {
-        d.string()
+        None
+    };
+    let (bytes, modules) = match &homomorphism {
+        Some(h) => (h.bytes(), h.len()),
+        None => (d.bytes(), d.module_count()),
     };
     let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
-    sprig_lsystem::output::write_text(&string, &mut out)
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
+    sprig_lsystem::output::write_bytes(bytes, &mut out)
         .and_then(|()| out.flush())
         .map_err(|e| format!("error: cannot write the string: {e}"))?;
     if args.stats {
@@ -93,7 +90,7 @@ pub fn run(args: Args) -> Result<(), String> {
         eprintln!(
             "{} steps, {} modules, {:.1} MB, derived in {:.3} s ({:.1} M modules/s produced), {:.3} s in all",
             s.steps,
-            string.len(),
+            modules,
             s.bytes as f64 / 1e6,
             s.time.as_secs_f64(),
             s.modules_produced as f64 / s.time.as_secs_f64().max(1e-9) / 1e6,

@@ -94,13 +94,9 @@ pub fn run_case(root: &Path, case: &Case) -> CaseResult {
         opts.model_dir = Some(scratch.clone());
     }
     let result = (|| {
-        let mut d = sprig_lsystem::Derivation::with(
-            &model.lsystem,
-            opts,
-            &model.companions,
-            Box::new(sprig_lsystem::NullInterpreter),
-        )
-        .map_err(|e| first_line(&e.to_string()))?;
+        let mut d = model
+            .derivation(opts)
+            .map_err(|e| first_line(&e.to_string()))?;
         d.run().map_err(|e| first_line(&e.to_string()))?;
         let plain = match expected(".str") {
             Ok(text) => compare(&d.string(), &text),

@@ -4,11 +4,94 @@
 
 /// `%.{precision}g` of `x` (precision 6 is `%g`).
 pub fn format_g(x: f64, precision: usize) -> String {
+    let mut out = Vec::with_capacity(16);
+    write_g(x, precision, &mut out);
+    // `write_g` writes ASCII only.
+    String::from_utf8(out).unwrap_or_default()
+}
+
+/// Appends `%.{precision}g` of `x` to `out`. One exact conversion to `%e` digits gives the
+/// significant digits; the fixed form is assembled from them (both forms of `%g` round to
+/// the same digits), so the hot path (writing strings) allocates nothing.
+pub fn write_g(x: f64, precision: usize, out: &mut Vec<u8>) {
     if let Some(s) = non_finite(x) {
-        return s;
+        out.extend_from_slice(s.as_bytes());
+        return;
     }
     let p = precision.max(1);
-    // The exponent after rounding to p significant digits decides the style (C11 7.21.6.1).
+    let mut buf = StackBuf::default();
+    if p > 40 || std::fmt::Write::write_fmt(&mut buf, format_args!("{:.*e}", p - 1, x)).is_err() {
+        out.extend_from_slice(slow_g(x, p).as_bytes());
+        return;
+    }
+    let text = &buf.bytes[..buf.len];
+    let (negative, text) = match text.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, text),
+    };
+    let e = text.iter().position(|&c| c == b'e').unwrap_or(text.len());
+    let digits: Vec<u8> = text[..e]
+        .iter()
+        .copied()
+        .filter(|c| c.is_ascii_digit())
+        .collect();
+    let exp: i32 = std::str::from_utf8(&text[(e + 1).min(text.len())..])
+        .ok()
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(0);
+    if negative {
+        out.push(b'-');
+    }
+    let significant = digits.iter().rposition(|&d| d != b'0').map_or(1, |i| i + 1);
+    if exp < -4 || exp >= p as i32 {
+        out.push(digits[0]);
+        if significant > 1 {
+            out.push(b'.');
+            out.extend_from_slice(&digits[1..significant]);
+        }
+        out.extend_from_slice(exp_suffix(exp).as_bytes());
+    } else if exp >= 0 {
+        let int_len = exp as usize + 1;
+        out.extend_from_slice(&digits[..int_len]);
+        if significant > int_len {
+            out.push(b'.');
+            out.extend_from_slice(&digits[int_len..significant]);
+        }
+    } else {
+        out.extend_from_slice(b"0.");
+        out.extend(std::iter::repeat_n(b'0', (-exp - 1) as usize));
+        out.extend_from_slice(&digits[..significant]);
+    }
+}
+
+struct StackBuf {
+    bytes: [u8; 64],
+    len: usize,
+}
+
+impl Default for StackBuf {
+    fn default() -> Self {
+        StackBuf {
+            bytes: [0; 64],
+            len: 0,
+        }
+    }
+}
+
+impl std::fmt::Write for StackBuf {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        let end = self.len + s.len();
+        if end > self.bytes.len() {
+            return Err(std::fmt::Error);
+        }
+        self.bytes[self.len..end].copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+/// `%g` through two conversions (large precisions).
+fn slow_g(x: f64, p: usize) -> String {
     let sci = format!("{:.*e}", p - 1, x);
     let exp: i32 = sci
         .rsplit_once('e')

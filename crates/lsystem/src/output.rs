@@ -3,15 +3,23 @@
 //! a module once 70 characters were counted on the line (commas are not counted, so lines
 //! run longer).
 
-use crate::cfmt::format_g;
+use crate::cfmt::write_g;
 use crate::string::ModuleString;
 use std::io::{self, Write};
 
 /// Writes `s` in cpfg's text format, ending with a newline.
 pub fn write_text(s: &ModuleString, out: &mut dyn Write) -> io::Result<()> {
+    write_bytes(s.bytes(), out)
+}
+
+/// Writes a string given as its bytes (see [`crate::string`]) in cpfg's text format.
+pub fn write_bytes(bytes: &[u8], out: &mut dyn Write) -> io::Result<()> {
     let mut count = 0usize;
     let mut buf = Vec::with_capacity(64 * 1024);
-    for m in s.iter() {
+    let mut at = 0;
+    while at < bytes.len() {
+        let m = crate::string::module_at(bytes, at);
+        at += crate::string::module_len(bytes, at);
         if count >= 70 {
             buf.push(b'\n');
             count = 0;
@@ -25,9 +33,9 @@ pub fn write_text(s: &ModuleString, out: &mut dyn Write) -> io::Result<()> {
                 if i > 0 {
                     buf.push(b',');
                 }
-                let text = format_param(p);
-                count += text.len();
-                buf.extend_from_slice(text.as_bytes());
+                let before = buf.len();
+                write_param(p, &mut buf);
+                count += buf.len() - before;
             }
             buf.push(b')');
             count += 1;
@@ -42,11 +50,27 @@ pub fn write_text(s: &ModuleString, out: &mut dyn Write) -> io::Result<()> {
 }
 
 /// `%g` of one parameter; integers, the common case, skip the general formatter.
-fn format_param(p: f32) -> String {
+fn write_param(p: f32, out: &mut Vec<u8>) {
     if p == p.trunc() && p.abs() < 1e6 && !(p == 0.0 && p.is_sign_negative()) {
-        return format!("{}", p as i64);
+        let mut v = p as i64;
+        if v < 0 {
+            out.push(b'-');
+            v = -v;
+        }
+        let mut digits = [0u8; 8];
+        let mut n = 0;
+        loop {
+            digits[n] = b'0' + (v % 10) as u8;
+            n += 1;
+            v /= 10;
+            if v == 0 {
+                break;
+            }
+        }
+        out.extend(digits[..n].iter().rev());
+        return;
     }
-    format_g(p as f64, 6)
+    write_g(p as f64, 6, out);
 }
 
 pub fn to_text(s: &ModuleString) -> String {

@@ -8,7 +8,8 @@ mod args;
 pub use args::{CpfgArgs, parse_cpfg_command};
 
 use sprig_companion::{Curve, Function};
-use sprig_lsystem::{DeriveOptions, Error, LSystem, Library, LoadOptions};
+use sprig_lsystem::{Derivation, DeriveOptions, Error, LSystem, Library, LoadOptions};
+use sprig_turtle::{Settings, Turtle};
 use sprig_view::{FunctionEntry, View};
 use std::path::{Path, PathBuf};
 
@@ -146,6 +147,9 @@ pub struct Model {
     pub view: Option<View>,
     pub lsystem: LSystem,
     pub companions: Companions,
+    /// The turtle's settings from the view file (angle, scale, tropisms).
+    pub turtle: Settings,
+    turtle_warnings: Vec<sprig_lsystem::Diagnostic>,
 }
 
 impl Model {
@@ -196,11 +200,14 @@ impl Model {
                 ..LoadOptions::default()
             },
         )?;
+        let (turtle, turtle_warnings) = view.as_ref().map(Settings::from_view).unwrap_or_default();
         Ok(Model {
             files,
             view,
             lsystem,
             companions,
+            turtle,
+            turtle_warnings,
         })
     }
 
@@ -221,11 +228,23 @@ impl Model {
         }
     }
 
+    /// Starts a derivation of the model: its functions and curves for expressions, and a
+    /// turtle (with the view file's settings) for query modules.
+    pub fn derivation(&self, options: DeriveOptions) -> Result<Derivation<'_>, Error> {
+        Derivation::with(
+            &self.lsystem,
+            options,
+            &self.companions,
+            Box::new(Turtle::new(self.turtle.clone())),
+        )
+    }
+
     /// All warnings of loading: view file and L-system.
     pub fn warnings(&self) -> Vec<String> {
         let mut out = Vec::new();
         if let Some(v) = &self.view {
             out.extend(v.warnings.iter().map(|d| d.render(&v.sources)));
+            out.extend(self.turtle_warnings.iter().map(|d| d.render(&v.sources)));
         }
         out.extend(
             self.lsystem

@@ -1,0 +1,421 @@
+//! Turtle interpretation of module strings (cpfg manual §6, thesis §2.2): the turtle's frame
+//! (heading H, left L, up U), its moves and rotations, scale, branches, and tropisms, with
+//! cpfg's formulas (cpfg-turtle notes) so that query modules `?P ?H ?L ?U ?Q` get the values
+//! cpfg writes. The turtle receives commands through the dispatcher interface
+//! [`sprig_lsystem::Interpreter`]; geometry (generalized cylinders, surfaces) builds on it.
+
+pub mod settings;
+pub mod vec3;
+
+pub use settings::{Movement, OldTropism, Settings};
+
+use settings::MAX_MOVEMENTS;
+use sprig_lsystem::{Interpreter, Module};
+use vec3::{Quat, V3, add, cross, dot, norm, normalize, scale, turn};
+
+/// Everything `[` saves and `]` restores.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State {
+    pub position: V3,
+    pub heading: V3,
+    pub left: V3,
+    pub up: V3,
+    /// The frame at the end of the last `F` or `G` (tropisms keep twist relative to it).
+    pub prev_heading: V3,
+    pub prev_up: V3,
+    pub scale: f32,
+    pub width: f32,
+    /// The old tropism's elasticity (`_`).
+    pub old_elasticity: f32,
+    /// The elasticity of each `tropism:`/`torque:` line.
+    pub elasticity: [f64; MAX_MOVEMENTS],
+}
+
+/// The turtle.
+#[derive(Debug, Clone)]
+pub struct Turtle {
+    pub settings: Settings,
+    pub state: State,
+    stack: Vec<State>,
+    /// Scales of `?(id, s)` … `$` (a stack of its own, not saved by `[`).
+    sub_scales: Vec<f64>,
+    sin_angle: f64,
+    cos_angle: f64,
+}
+
+fn deg(a: f64) -> f64 {
+    (a * std::f64::consts::PI) / 180.0
+}
+
+impl Turtle {
+    pub fn new(settings: Settings) -> Turtle {
+        let a = deg(settings.angle as f64);
+        let mut t = Turtle {
+            state: Self::initial(&settings),
+            sin_angle: a.sin(),
+            cos_angle: a.cos(),
+            stack: Vec::new(),
+            sub_scales: Vec::new(),
+            settings,
+        };
+        t.reset();
+        t
+    }
+
+    fn initial(s: &Settings) -> State {
+        let mut elasticity = [0.0; MAX_MOVEMENTS];
+        for (e, m) in elasticity.iter_mut().zip(&s.movements) {
+            *e = m.elasticity;
+        }
+        State {
+            position: [0.0; 3],
+            heading: [0.0, 1.0, 0.0],
+            left: [-1.0, 0.0, 0.0],
+            up: [0.0, 0.0, -1.0],
+            prev_heading: [0.0, 1.0, 0.0],
+            prev_up: [0.0, 0.0, -1.0],
+            scale: s.initial_scale,
+            width: s.initial_width,
+            old_elasticity: s.old_tropism.elasticity,
+            elasticity,
+        }
+    }
+
+    /// Back to the initial state (the start of an interpretation pass).
+    pub fn reset(&mut self) {
+        self.state = Self::initial(&self.settings);
+        self.stack.clear();
+        self.sub_scales.clear();
+        self.sub_scales.push(self.settings.initial_scale as f64);
+    }
+
+    /// The (s, c) of a rotation: the default angle or the module's first parameter.
+    fn angle(&self, m: &Module) -> (f64, f64) {
+        if m.param_count() > 0 {
+            let a = deg(m.param(0) as f64);
+            (a.sin(), a.cos())
+        } else {
+            (self.sin_angle, self.cos_angle)
+        }
+    }
+
+    fn rotate(&mut self, m: &Module) {
+        let (s, c) = self.angle(m);
+        let st = &mut self.state;
+        match m.symbol {
+            b'+' => turn(&mut st.heading, &mut st.left, s, c),
+            b'-' => turn(&mut st.heading, &mut st.left, -s, c),
+            b'&' => turn(&mut st.heading, &mut st.up, s, c),
+            b'^' => turn(&mut st.heading, &mut st.up, -s, c),
+            b'/' => turn(&mut st.left, &mut st.up, s, c),
+            b'\\' => turn(&mut st.left, &mut st.up, -s, c),
+            _ => turn(&mut st.heading, &mut st.left, 0.0, -1.0),
+        }
+    }
+
+    /// `F f G g`: tropisms before the move, the move, the old bend after it.
+    fn forward(&mut self, m: &Module) {
+        self.new_tropisms();
+        let step = if m.param_count() > 0 { m.param(0) } else { 1.0 };
+        let len = (step * self.state.scale) as f64;
+        self.state.position = add(self.state.position, scale(self.state.heading, len));
+        if self.state.old_elasticity != 0.0 {
+            self.bend();
+        }
+        if matches!(m.symbol, b'F' | b'G') {
+            self.state.prev_heading = self.state.heading;
+            self.state.prev_up = self.state.up;
+        }
+    }
+
+    /// The old tropism: H turns towards U, then towards L, by the elasticity times the
+    /// tropism direction's component.
+    fn bend(&mut self) {
+        let st = &mut self.state;
+        let t = self.settings.old_tropism.direction;
+        let e = st.old_elasticity as f64;
+        let b = e * dot(t, st.up);
+        turn(&mut st.heading, &mut st.up, b, (1.0 - b * b).sqrt());
+        let b = e * dot(t, st.left);
+        turn(&mut st.heading, &mut st.left, b, (1.0 - b * b).sqrt());
+    }
+
+    /// The new tropisms (`tropism:` lines) and torques, before every move.
+    fn new_tropisms(&mut self) {
+        if self.settings.movements.is_empty() {
+            return;
+        }
+        let st = &mut self.state;
+        let mut v = [0.0; 3];
+        for (m, &e) in self.settings.movements.iter().zip(&st.elasticity) {
+            if !m.torque {
+                v = add(v, scale(m.direction, e * m.cos_angle));
+            }
+        }
+        for (m, &e) in self.settings.movements.iter().zip(&st.elasticity) {
+            if m.torque || m.sin_angle == 0.0 {
+                continue;
+            }
+            let mut w = cross(st.heading, m.direction);
+            let mut n = norm(w);
+            if n < 1e-7 {
+                w = st.left;
+                n = 1.0;
+            }
+            v = add(v, scale(cross(m.direction, w), e * m.sin_angle / n));
+        }
+        let r = cross(st.heading, v);
+        let m = norm(r);
+        if m >= 1e-6 {
+            let m1 = m.min(1.0);
+            let axis = scale(r, 1.0 / m1);
+            let q = Quat::new((-m1 / 2.0).cos(), scale(axis, (-m1 / 2.0).sin()));
+            st.heading = q.rotate(st.heading);
+            self.twist_free();
+        }
+        self.torque();
+    }
+
+    fn torque(&mut self) {
+        let st = &mut self.state;
+        let mut d = [0.0; 3];
+        let mut any = false;
+        for (m, &e) in self.settings.movements.iter().zip(&st.elasticity) {
+            if m.torque {
+                d = add(d, scale(m.direction, e));
+                any = true;
+            }
+        }
+        let len = norm(d);
+        if !any || len == 0.0 {
+            return;
+        }
+        let t = normalize(d);
+        let x = cross(st.heading, t);
+        if dot(x, x) > 1e-8 {
+            let dd = scale(cross(x, st.heading), len);
+            let y = cross(st.up, dd);
+            let n = norm(y);
+            if n >= 1e-7 {
+                let n1 = n.min(1.0);
+                let axis = scale(y, 1.0 / n1);
+                let q = Quat::new((n1 / 2.0).cos(), scale(axis, (n1 / 2.0).sin()));
+                st.up = q.rotate(st.up);
+                st.left = cross(st.heading, st.up);
+            }
+            st.prev_heading = st.heading;
+            st.prev_up = st.up;
+        }
+    }
+
+    /// Turns the previous up vector by the smallest rotation that takes the previous
+    /// heading to the current one; left follows.
+    fn twist_free(&mut self) {
+        let st = &mut self.state;
+        let r = cross(st.heading, st.prev_heading);
+        let n = norm(r);
+        if n > 1e-6 {
+            st.up = st.prev_up;
+            let n1 = n.min(1.0);
+            let mut half = n1.asin() / 2.0;
+            if dot(st.heading, st.prev_heading) < 0.0 {
+                half = std::f64::consts::FRAC_PI_2 - half;
+            }
+            let axis = scale(r, 1.0 / n1);
+            let q = Quat::new(half.cos(), scale(axis, half.sin()));
+            st.up = q.rotate(st.up);
+        }
+        st.left = cross(st.heading, st.up);
+    }
+
+    /// `@` commands: `@M`, `@R`, `@v`, `@D`, `@Di`, `@Dd`, `@Ts`, `@Ti`, `@Td`, `@Tp`, `@Tf`.
+    fn at_command(&mut self, modules: &[Module]) {
+        let Some(f) = modules.get(1) else {
+            return;
+        };
+        let sub = modules.get(2);
+        let p = |m: &Module, i: usize| m.param(i) as f64;
+        match (f.symbol, sub.map(|s| s.symbol)) {
+            (b'M', _) if f.param_count() >= 2 => {
+                self.state.position = [
+                    p(f, 0),
+                    p(f, 1),
+                    if f.param_count() >= 3 { p(f, 2) } else { 0.0 },
+                ];
+            }
+            (b'R', _) if f.param_count() >= 2 => self.set_heading(f),
+            (b'v', _) => {
+                let st = &mut self.state;
+                let h = st.heading;
+                if h[1] > -1.0 && h[1] < 1.0 {
+                    st.left = normalize([h[2], 0.0, -h[0]]);
+                    st.up = cross(st.left, h);
+                }
+            }
+            (b'D', _) if f.param_count() > 0 => self.state.scale = f.param(0),
+            (b'D', Some(c @ (b'i' | b'd'))) => {
+                let sub = sub.copied().unwrap_or(*f);
+                let m = if sub.param_count() > 0 {
+                    sub.param(0)
+                } else {
+                    self.settings.scale_multiplier
+                };
+                if m != 0.0 {
+                    self.state.scale = if c == b'i' {
+                        self.state.scale * m
+                    } else {
+                        self.state.scale / m
+                    };
+                }
+            }
+            (b'T', Some(c @ (b's' | b'i' | b'd'))) => {
+                let Some(sub) = sub.filter(|s| s.param_count() > 0) else {
+                    return;
+                };
+                let id = sub.param(0) as i16 as i32 - 1;
+                let Some(k) = usize::try_from(id)
+                    .ok()
+                    .filter(|&k| k < self.settings.movements.len())
+                else {
+                    return;
+                };
+                let value = (sub.param_count() > 1).then(|| sub.param(1) as f64);
+                let step = self.settings.movements[k].step;
+                let e = &mut self.state.elasticity[k];
+                match c {
+                    b's' => *e = value.unwrap_or(0.0),
+                    b'i' => *e += value.unwrap_or(step),
+                    _ => *e -= value.unwrap_or(step),
+                }
+            }
+            (b'T', Some(b'p')) => self.twist_free(),
+            (b'T', Some(b'f')) => {
+                self.state.prev_heading = self.state.heading;
+                self.state.prev_up = self.state.up;
+            }
+            _ => {}
+        }
+    }
+
+    fn set_heading(&mut self, f: &Module) {
+        let n = f.param_count();
+        let p = |i: usize| f.param(i) as f64;
+        let h = [p(0), p(1), if n >= 3 { p(2) } else { 0.0 }];
+        let st = &mut self.state;
+        st.heading = if dot(h, h) == 0.0 {
+            [0.0, 1.0, 0.0]
+        } else {
+            normalize(h)
+        };
+        if n >= 6 {
+            let u = [p(3), p(4), p(5)];
+            if dot(u, u) != 0.0 && dot(u, st.heading) == 0.0 {
+                st.up = normalize(u);
+                st.left = cross(st.heading, st.up);
+                return;
+            }
+        }
+        self.twist_free();
+    }
+
+    /// `?(id, s)`: the scale becomes the sub-L-system stack's top times s; `$` restores.
+    fn enter_subsystem(&mut self, m: &Module) {
+        let s = if m.param_count() > 1 {
+            m.param(1) as f64
+        } else {
+            1.0
+        };
+        let top = *self.sub_scales.last().unwrap_or(&1.0);
+        let new = top * s;
+        self.sub_scales.push(new);
+        self.state.scale = new as f32;
+        if top != 0.0 {
+            self.state.width = (self.state.width as f64 * new / top) as f32;
+        }
+    }
+
+    fn leave_subsystem(&mut self) {
+        if self.sub_scales.len() > 1 {
+            let old = self.sub_scales.pop().unwrap_or(1.0);
+            let top = *self.sub_scales.last().unwrap_or(&1.0);
+            self.state.scale = top as f32;
+            if old != 0.0 {
+                self.state.width = (self.state.width as f64 * top / old) as f32;
+            }
+        }
+    }
+
+    /// The orientation as a quaternion (x, y, z, w), for `?Q`.
+    fn quaternion(&self) -> [f64; 4] {
+        let (h, l, u) = (self.state.heading, self.state.left, self.state.up);
+        let w2 = (1.0 + h[0] + l[1] + u[2]) / 4.0;
+        if w2 > 1e-10 {
+            let w = w2.sqrt();
+            return [
+                (l[2] - u[1]) / (4.0 * w),
+                (u[0] - h[2]) / (4.0 * w),
+                (h[1] - l[0]) / (4.0 * w),
+                w,
+            ];
+        }
+        let x2 = -(l[1] + u[2]) / 2.0;
+        if x2 > 1e-10 {
+            let x = x2.sqrt();
+            return [x, h[1] / (2.0 * x), h[2] / (2.0 * x), 0.0];
+        }
+        let y2 = (1.0 - u[2]) / 2.0;
+        if y2 > 1e-10 {
+            let y = y2.sqrt();
+            return [0.0, y, l[2] / (2.0 * y), 0.0];
+        }
+        [0.0, 0.0, 1.0, 0.0]
+    }
+}
+
+impl Interpreter for Turtle {
+    fn begin(&mut self) {
+        self.reset();
+    }
+
+    fn command(&mut self, modules: &[Module<'_>]) {
+        let Some(m) = modules.first() else {
+            return;
+        };
+        match m.symbol {
+            b'+' | b'-' | b'&' | b'^' | b'/' | b'\\' | b'|' => self.rotate(m),
+            b'F' | b'f' | b'G' | b'g' => self.forward(m),
+            b'[' => self.stack.push(self.state),
+            b']' => {
+                if let Some(s) = self.stack.pop() {
+                    self.state = s;
+                }
+            }
+            b'@' => self.at_command(modules),
+            b'_' => {
+                self.state.old_elasticity = if m.param_count() > 0 {
+                    m.param(0)
+                } else {
+                    self.state.old_elasticity + self.settings.old_tropism.increment
+                };
+            }
+            b'?' if m.param_count() > 0 => self.enter_subsystem(m),
+            b'$' => self.leave_subsystem(),
+            _ => {}
+        }
+    }
+
+    fn query(&mut self, letter: u8) -> Option<[f64; 4]> {
+        let v3 = |v: V3| Some([v[0], v[1], v[2], 0.0]);
+        match letter {
+            b'P' => v3(self.state.position),
+            b'H' => v3(self.state.heading),
+            b'L' => v3(self.state.left),
+            b'U' => v3(self.state.up),
+            b'Q' => Some(self.quaternion()),
+            _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
