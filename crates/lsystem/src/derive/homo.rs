@@ -58,6 +58,7 @@ impl<'a> Derivation<'a> {
     /// Depth 0: the string itself.
     fn walk_string(&mut self, cur: &mut [u8], sink: &mut Sink) -> Result<(), Error> {
         let grouped = matches!(sink, Sink::Turtle);
+        self.expanded = 0;
         self.stack.clear();
         self.stack.push(0);
         let mut i = 0;
@@ -164,6 +165,13 @@ impl<'a> Derivation<'a> {
                     let at = h.rules.productions[pi as usize].at;
                     self.note(at, "the homomorphism reached its `maximum depth:` while this production still applies");
                 }
+            }
+            self.expanded += 1;
+            if self.expanded > self.opts.max_modules as u64 {
+                return Err(self.limit_error(format!(
+                    "the homomorphism expands the string to more than {} modules",
+                    self.opts.max_modules
+                )));
             }
             let b = &frames[top].0;
             let len = module_len(b, i);

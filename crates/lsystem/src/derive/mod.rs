@@ -106,6 +106,8 @@ pub struct Derivation<'a> {
     /// Ratio of the last step's output to its input, to size the next buffer.
     growth: f64,
     stats: Stats,
+    /// Modules the homomorphism made in the current pass (bounded by `max_modules`).
+    expanded: u64,
     /// Warnings of the engine itself, by position in the preprocessed text.
     notes: std::collections::BTreeMap<u32, (String, u64)>,
 }
@@ -169,6 +171,7 @@ impl<'a> Derivation<'a> {
             growth: 1.0,
             stats: Stats::default(),
             notes: Default::default(),
+            expanded: 0,
             opts,
         };
         d.enter_first_time(0)?;

@@ -479,6 +479,12 @@ impl<'a> Derivation<'a> {
                     out.extend_from_slice(&frames[top].0[i..i + len]);
                     n += 1;
                     frames[top].1 = i + len;
+                    if n > self.opts.max_modules || out.len() > self.opts.max_bytes {
+                        return Err(self.limit_error(format!(
+                            "decomposition would make more than {} modules",
+                            self.opts.max_modules
+                        )));
+                    }
                 }
             }
         }

@@ -134,9 +134,23 @@ impl Preprocessor<'_> {
 
     /// Expands a list of tokens completely (a macro argument, an `#if` line).
     pub(super) fn expand_tokens(&mut self, tokens: Vec<Token>) -> Vec<Token> {
+        if self.depth >= 200 {
+            if !self.too_large {
+                let at = tokens.first().map(|t| t.origin).unwrap_or_default();
+                self.error(
+                    at,
+                    1,
+                    "macro calls nested more than 200 deep in macro arguments",
+                );
+                self.too_large = true;
+            }
+            return Vec::new();
+        }
+        self.depth += 1;
         let mut input = Input::from_tokens(tokens);
         let mut sink = Vec::new();
         self.expand_into(&mut input, &mut sink, false);
+        self.depth -= 1;
         sink
     }
 

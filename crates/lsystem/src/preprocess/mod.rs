@@ -155,6 +155,8 @@ struct Preprocessor<'a> {
     deferred_newlines: u32,
     diags: Vec<Diagnostic>,
     too_large: bool,
+    /// Nesting of macro calls in macro arguments, bounded so that no input exhausts the stack.
+    depth: u32,
 }
 
 /// One level of `#if` nesting.
@@ -181,6 +183,7 @@ impl<'a> Preprocessor<'a> {
             deferred_newlines: 0,
             diags: Vec::new(),
             too_large: false,
+            depth: 0,
         }
     }
 

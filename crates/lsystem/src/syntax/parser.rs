@@ -91,6 +91,8 @@ pub fn parse(text: &str) -> ParsedFile {
     let mut p = Parser {
         lx: Lexer::new(text),
         out: ParsedFile::default(),
+        depth: 0,
+        item_start: 0,
     };
     p.file();
     let dropped = std::mem::take(&mut p.lx.dropped);
@@ -112,7 +114,14 @@ pub fn parse(text: &str) -> ParsedFile {
 struct Parser<'a> {
     lx: Lexer<'a>,
     out: ParsedFile,
+    /// Nesting of expressions and blocks, bounded so that no input exhausts the stack.
+    depth: u32,
+    /// Where the item (line) being parsed began.
+    item_start: usize,
 }
+
+/// Deepest nesting of parentheses, operators and blocks accepted.
+const MAX_DEPTH: u32 = 100;
 
 impl Parser<'_> {
     fn issue(&mut self, at: usize, len: usize, message: String, help: Option<&str>, warning: bool) {
@@ -144,9 +153,11 @@ impl Parser<'_> {
         Err(Bail)
     }
 
-    /// Skips to just after the end of the current line (outside braces).
+    /// Skips to just after the end of the current line (outside braces). When the error was
+    /// met at the end of the line, the line is already over — unless nothing was read since
+    /// the item began, then the line is skipped anyway so that parsing always moves on.
     fn recover(&mut self) {
-        if self.lx.last_was_eol() {
+        if self.lx.last_was_eol() && self.lx.pos > self.item_start {
             return;
         }
         loop {
@@ -189,14 +200,10 @@ impl Parser<'_> {
                     self.out.lsystems.push(ls);
                 }
                 _ => {
-                    let at = self.lx.clone();
-                    let mut l = at.clone();
-                    l.sym();
-                    let _ = self.error::<()>(
-                        l.start,
-                        l.pos - l.start,
-                        "expected `Lsystem:` to start an L-system",
-                    );
+                    self.item_start = self.lx.pos;
+                    self.lx.sym();
+                    let (s, p) = (self.lx.start, self.lx.pos);
+                    let _ = self.error::<()>(s, p - s, "expected `Lsystem:` to start an L-system");
                     self.recover();
                 }
             }
@@ -256,6 +263,7 @@ impl Parser<'_> {
     fn header(&mut self, ls: &mut LSystemAst) {
         loop {
             self.skip_eols();
+            self.item_start = self.lx.pos;
             let tok = self.lx.sym();
             let (s, p) = (self.lx.start, self.lx.pos);
             let result = match tok {
@@ -434,10 +442,13 @@ impl Parser<'_> {
                     | Keyword::Endlsystem
                     | Keyword::Lsystem,
                 ) => return,
-                _ => match self.production() {
-                    Ok(p) => out.push(p),
-                    Err(Bail) => self.recover(),
-                },
+                _ => {
+                    self.item_start = self.lx.pos;
+                    match self.production() {
+                        Ok(p) => out.push(p),
+                        Err(Bail) => self.recover(),
+                    }
+                }
             }
         }
     }
@@ -445,6 +456,7 @@ impl Parser<'_> {
     fn sections(&mut self, ls: &mut LSystemAst) {
         loop {
             self.skip_eols();
+            self.item_start = self.lx.pos;
             let tok = self.lx.sym();
             let (s, p) = (self.lx.start, self.lx.pos);
             match tok {
@@ -513,6 +525,7 @@ impl Parser<'_> {
         }
         loop {
             self.skip_eols();
+            self.item_start = self.lx.pos;
             let tok = self.lx.peek_sym();
             let r = match tok {
                 SymTok::Keyword(Keyword::MaximumDepth) => {
@@ -829,6 +842,13 @@ impl Parser<'_> {
 
     /// `{ statement; ... }`
     fn block(&mut self) -> PResult<Vec<Stmt>> {
+        self.nest()?;
+        let r = self.block_inner();
+        self.depth -= 1;
+        r
+    }
+
+    fn block_inner(&mut self) -> PResult<Vec<Stmt>> {
         self.expect_op("{", "to open a block")?;
         let mut out = Vec::new();
         loop {
@@ -942,6 +962,27 @@ impl Parser<'_> {
     }
 
     pub fn expr(&mut self) -> PResult<Expr> {
+        self.nest()?;
+        let r = self.expr_inner();
+        self.depth -= 1;
+        r
+    }
+
+    /// One level deeper; an error past [`MAX_DEPTH`].
+    fn nest(&mut self) -> PResult<()> {
+        if self.depth >= MAX_DEPTH {
+            let s = self.lx.pos;
+            return self.error(
+                s,
+                1,
+                format!("expression or block nested more than {MAX_DEPTH} deep"),
+            );
+        }
+        self.depth += 1;
+        Ok(())
+    }
+
+    fn expr_inner(&mut self) -> PResult<Expr> {
         let c = self.binary(0)?;
         if self.lx.peek_expr() == ExprTok::Op("?") {
             self.lx.expr();
@@ -982,6 +1023,13 @@ impl Parser<'_> {
     }
 
     fn unary(&mut self) -> PResult<Expr> {
+        self.nest()?;
+        let r = self.unary_inner();
+        self.depth -= 1;
+        r
+    }
+
+    fn unary_inner(&mut self) -> PResult<Expr> {
         let tok = self.lx.expr();
         let (s, p) = (self.lx.start, self.lx.pos);
         match tok {
