@@ -320,6 +320,9 @@ impl Compiler {
 
     fn call(&mut self, name: &str, args: &[Expr], e: &Expr) -> Vec<usize> {
         let at = e.at;
+        if let Some(note) = interactive_note(name) {
+            self.warn(at, name.len(), format!("`{name}` {note}"));
+        }
         if let Some(f) = func1(name) {
             self.arity(name, args, 1, e);
             if args.is_empty() {
@@ -491,6 +494,18 @@ impl Compiler {
         self.emit(Op::Fscanf { format, targets: t }, e.at);
         Vec::new()
     }
+}
+
+/// What interactive functions do in a derivation without cpfg's window.
+fn interactive_note(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "play" => "plays a sound in cpfg on Windows; sprig ignores it",
+        "Display" => "chooses which frames cpfg's window shows; sprig has no window and ignores it",
+        "vvXmin" | "vvXmax" | "vvYmin" | "vvYmax" => {
+            "reports cpfg's window; without one it is 0, as in cpfg's batch mode"
+        }
+        _ => return None,
+    })
 }
 
 /// Functions whose argument cpfg ignores (cpfg requires one anyway).

@@ -7,6 +7,7 @@
 
 use super::Derivation;
 use super::matching;
+use super::scan::Site;
 use crate::diag::Error;
 use crate::interpret::consumed_after;
 use crate::program::Section;
@@ -216,14 +217,15 @@ impl<'a> Derivation<'a> {
         cur: &[u8],
         at: (usize, usize),
     ) -> Result<Option<(u32, usize)>, Error> {
+        let site = Site {
+            s,
+            pos: i,
+            ctx: cur,
+            left: at.0,
+            right: Some(at.1),
+        };
         let rules = self.context_rules(0);
-        for &pi in h.rules.for_symbol(module_at(s, i).symbol) {
-            let p = &h.rules.productions[pi as usize];
-            if let Some(end) = self.try_match_in(sys, p, s, i, cur, (at.0, Some(at.1)), rules)? {
-                return Ok(Some((pi, end)));
-            }
-        }
-        Ok(None)
+        self.first_match(sys, &h.rules, &site, rules)
     }
 
     /// Hands the turtle command starting at `i` of `s` to the interpreter; returns its end.

@@ -6,6 +6,31 @@ use crate::diag::Error;
 use crate::program::{Production, Rules, Successor};
 use crate::string::{module_at, module_len};
 
+/// Where a production is matched: its strict predecessor at `pos` of `s`, its contexts in
+/// `ctx` — the left one looking left from `left`, the right one from `right` (or from the
+/// end of the predecessor). Decomposition and homomorphism match in a successor but take
+/// their contexts from the string around the module being rewritten.
+pub(super) struct Site<'s> {
+    pub s: &'s [u8],
+    pub pos: usize,
+    pub ctx: &'s [u8],
+    pub left: usize,
+    pub right: Option<usize>,
+}
+
+impl<'s> Site<'s> {
+    /// A site in the string itself.
+    pub fn at(s: &'s [u8], pos: usize) -> Self {
+        Site {
+            s,
+            pos,
+            ctx: s,
+            left: pos,
+            right: None,
+        }
+    }
+}
+
 /// What to do with a module, decided once per L-system and first byte.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub(super) enum Action {
@@ -210,20 +235,8 @@ impl<'a> Derivation<'a> {
         let chosen = if s.stochastic {
             self.stochastic_choice(sys, cur, pos)?
         } else {
-            let mut found = None;
-            for &pi in s.rules.for_symbol(sym) {
-                if let Some(end) = self.try_match(
-                    sys,
-                    &s.rules.productions[pi as usize],
-                    cur,
-                    pos,
-                    (pos, None),
-                )? {
-                    found = Some((pi, end));
-                    break;
-                }
-            }
-            found
+            let rules = self.context_rules(sys);
+            self.first_match(sys, &s.rules, &Site::at(cur, pos), rules)?
         };
         if let Some((pi, end)) = chosen {
             let p = &s.rules.productions[pi as usize];
@@ -260,19 +273,8 @@ impl<'a> Derivation<'a> {
             next.extend_from_slice(&cur[pos..pos + len]);
             return Ok((pos + len, 1));
         };
-        let mut found = None;
-        for &pi in dec.rules.for_symbol(cur[pos] & 0x7F) {
-            if let Some(end) = self.try_match(
-                sys,
-                &dec.rules.productions[pi as usize],
-                cur,
-                pos,
-                (pos, None),
-            )? {
-                found = Some((pi, end));
-                break;
-            }
-        }
+        let rules = self.context_rules(sys);
+        let found = self.first_match(sys, &dec.rules, &Site::at(cur, pos), rules)?;
         match found {
             Some((pi, end)) if dec.max_depth > 0 => {
                 let p = &dec.rules.productions[pi as usize];
@@ -316,7 +318,8 @@ impl<'a> Derivation<'a> {
         let mut total = 0f32;
         for &pi in s.rules.for_symbol(cur[pos] & 0x7F) {
             let p = &s.rules.productions[pi as usize];
-            if let Some(end) = self.try_match(sys, p, cur, pos, (pos, None))? {
+            let rules = self.context_rules(sys);
+            if let Some(end) = self.try_match(sys, p, &Site::at(cur, pos), rules)? {
                 let prob = match p.probability {
                     Some(r) => self.eval(sys, r)? as f32,
                     None => 1.0,
@@ -338,22 +341,6 @@ impl<'a> Derivation<'a> {
         Ok(chosen)
     }
 
-    /// Matches `p` at `pos` of `s` (strict predecessor, right context, left context), then
-    /// runs its pre-condition block and tests its condition. Contexts are searched in `ctx`
-    /// when given (decomposition: the string being rewritten), else in `s`; `at.0` is where
-    /// the left context starts and `at.1` (if any) where the right one starts.
-    pub(super) fn try_match(
-        &mut self,
-        sys: usize,
-        p: &Production,
-        s: &[u8],
-        pos: usize,
-        at: (usize, Option<usize>),
-    ) -> Result<Option<usize>, Error> {
-        let rules = self.context_rules(sys);
-        self.try_match_in(sys, p, s, pos, s, at, rules)
-    }
-
     pub(super) fn context_rules(&self, sys: usize) -> ContextRules<'a> {
         let s = self.system(sys);
         ContextRules {
@@ -362,26 +349,25 @@ impl<'a> Derivation<'a> {
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn try_match_in(
+    /// Matches `p` at a site (strict predecessor, right context, left context), then runs
+    /// its pre-condition block and tests its condition. Returns the predecessor's end.
+    pub(super) fn try_match(
         &mut self,
         sys: usize,
         p: &Production,
-        s: &[u8],
-        pos: usize,
-        ctx: &[u8],
-        at: (usize, Option<usize>),
+        site: &Site,
         rules: ContextRules,
     ) -> Result<Option<usize>, Error> {
         let vars = &mut self.vars[sys];
-        let Some(end) = matching::strict(&p.strict, s, pos, vars) else {
+        let Some(end) = matching::strict(&p.strict, site.s, site.pos, vars) else {
             return Ok(None);
         };
-        if !p.right.is_empty() && !matching::right(&p.right, ctx, at.1.unwrap_or(end), rules, vars)
+        if !p.right.is_empty()
+            && !matching::right(&p.right, site.ctx, site.right.unwrap_or(end), rules, vars)
         {
             return Ok(None);
         }
-        if !p.left.is_empty() && !matching::left(&p.left, ctx, at.0, rules, vars) {
+        if !p.left.is_empty() && !matching::left(&p.left, site.ctx, site.left, rules, vars) {
             return Ok(None);
         }
         if let Some(pre) = p.pre {
@@ -393,6 +379,25 @@ impl<'a> Derivation<'a> {
             return Ok(None);
         }
         Ok(Some(end))
+    }
+
+    /// The first production of `rules` (file order) that matches at `site`: its index and
+    /// the end of its predecessor.
+    pub(super) fn first_match(
+        &mut self,
+        sys: usize,
+        rules: &Rules,
+        site: &Site,
+        ctx_rules: ContextRules,
+    ) -> Result<Option<(u32, usize)>, Error> {
+        for &pi in rules.for_symbol(site.s[site.pos] & 0x7F) {
+            if let Some(end) =
+                self.try_match(sys, &rules.productions[pi as usize], site, ctx_rules)?
+            {
+                return Ok(Some((pi, end)));
+            }
+        }
+        Ok(None)
     }
 
     /// Writes a successor and decomposes what it wrote (if the L-system decomposes).
@@ -445,24 +450,15 @@ impl<'a> Derivation<'a> {
                 continue;
             }
             let len = module_len(b, i);
-            let sym = module_at(b, i).symbol;
-            let mut found = None;
-            for &pi in rules.for_symbol(sym) {
-                let p = &rules.productions[pi as usize];
-                let rules_ctx = self.context_rules(sys);
-                if let Some(end) = self.try_match_in(
-                    sys,
-                    p,
-                    &frames[frames.len() - 1].0,
-                    i,
-                    cur,
-                    (at.0, Some(at.1)),
-                    rules_ctx,
-                )? {
-                    found = Some((pi, end));
-                    break;
-                }
-            }
+            let site = Site {
+                s: &frames[frames.len() - 1].0,
+                pos: i,
+                ctx: cur,
+                left: at.0,
+                right: Some(at.1),
+            };
+            let ctx_rules = self.context_rules(sys);
+            let found = self.first_match(sys, rules, &site, ctx_rules)?;
             let top = frames.len() - 1;
             match found {
                 Some((pi, end)) if (depth as i64) < max_depth as i64 => {

@@ -658,54 +658,21 @@ impl Parser<'_> {
 
     /// Formal modules up to `<`, `>`, `:`, an arrow or the end of the line; `None` for `*`.
     fn formal_modules(&mut self) -> PResult<Option<Vec<FormalModule>>> {
-        let mut out = Vec::new();
         if self.lx.peek_sym() == SymTok::Star {
             self.lx.sym();
             return Ok(None);
         }
-        loop {
-            match self.lx.peek_sym() {
-                SymTok::Symbol(c) => {
-                    self.lx.sym();
-                    let at = self.lx.start;
-                    if !c.is_ascii() {
-                        return self.error(at, 1, "module symbols must be ASCII characters");
-                    }
-                    let mut params = Vec::new();
-                    if self.lx.peek_sym() == SymTok::LParen {
-                        self.lx.sym();
-                        loop {
-                            let (name, pat) = self.ident("a formal parameter name")?;
-                            params.push((name, pat));
-                            match self.lx.expr() {
-                                ExprTok::Op(",") => {}
-                                ExprTok::Op(")") => break,
-                                _ => {
-                                    let (s, p) = (self.lx.start, self.lx.pos);
-                                    return self.error(
-                                        s,
-                                        p - s,
-                                        "expected `,` or `)` after a formal parameter",
-                                    );
-                                }
-                            }
-                        }
-                    }
-                    out.push(FormalModule {
-                        symbol: c,
-                        at,
-                        params,
-                    });
-                }
-                SymTok::Keyword(k) => {
-                    self.lx.sym();
-                    let (s, p) = (self.lx.start, self.lx.pos);
-                    return self.error_help(s, p - s, format!("`{}` is a keyword here", self.lx.text(s, p)),
-                        &format!("cpfg reads `{}` as a keyword wherever it appears; separate the modules with a space", k.spelling()));
-                }
-                _ => return Ok(Some(out)),
+        let mut out = Vec::new();
+        while let Some((symbol, at)) = self.module_symbol()? {
+            let mut params = Vec::new();
+            if self.lx.peek_sym() == SymTok::LParen {
+                self.lx.sym();
+                params =
+                    self.paren_list("a formal parameter", |p| p.ident("a formal parameter name"))?;
             }
+            out.push(FormalModule { symbol, at, params });
         }
+        Ok(Some(out))
     }
 
     /// Modules with actual parameters up to `:` or the end of the line. With `allow_star`,
@@ -718,56 +685,6 @@ impl Parser<'_> {
         }
         loop {
             match self.lx.peek_sym() {
-                SymTok::Symbol(c) => {
-                    self.lx.sym();
-                    let at = self.lx.start;
-                    if !c.is_ascii() {
-                        return self.error(at, 1, "module symbols must be ASCII characters");
-                    }
-                    let mut params = Vec::new();
-                    if self.lx.peek_sym() == SymTok::LParen {
-                        self.lx.sym();
-                        let open = self.lx.start;
-                        loop {
-                            params.push(self.expr()?);
-                            match self.lx.expr() {
-                                ExprTok::Op(",") => {}
-                                ExprTok::Op(")") => break,
-                                ExprTok::Eol | ExprTok::Eof => {
-                                    return self.error_help(
-                                        open,
-                                        1,
-                                        "this `(` is not closed before the end of the line",
-                                        "continue a long line by starting the next line with a TAB",
-                                    );
-                                }
-                                _ => {
-                                    let (s, p) = (self.lx.start, self.lx.pos);
-                                    return self.error(
-                                        s,
-                                        p - s,
-                                        "expected `,` or `)` in a parameter list",
-                                    );
-                                }
-                            }
-                        }
-                        if params.len() > crate::string::MAX_PARAMS {
-                            return self.error(
-                                at,
-                                1,
-                                format!(
-                                    "a module may have at most {} parameters",
-                                    crate::string::MAX_PARAMS
-                                ),
-                            );
-                        }
-                    }
-                    out.push(ActualModule {
-                        symbol: c,
-                        at,
-                        params,
-                    });
-                }
                 SymTok::Star => {
                     self.lx.sym();
                     let s = self.lx.start;
@@ -787,25 +704,90 @@ impl Parser<'_> {
                     let s = self.lx.start;
                     return self.error(s, 3, "a second `-->` in one production");
                 }
-                SymTok::Keyword(k) => {
-                    self.lx.sym();
-                    let (s, p) = (self.lx.start, self.lx.pos);
-                    return self.error_help(
-                        s,
-                        p - s,
-                        format!("`{}` is a keyword here", self.lx.text(s, p)),
-                        &format!(
-                            "cpfg reads `{}` as a keyword wherever it appears",
-                            k.spelling()
-                        ),
-                    );
-                }
                 SymTok::LParen => {
                     self.lx.sym();
                     let s = self.lx.start;
                     return self.error(s, 1, "a parameter list must follow a module symbol");
                 }
-                _ => return Ok(out),
+                _ => {}
+            }
+            let Some((symbol, at)) = self.module_symbol()? else {
+                return Ok(out);
+            };
+            let mut params = Vec::new();
+            if self.lx.peek_sym() == SymTok::LParen {
+                self.lx.sym();
+                params = self.paren_list("a parameter", Self::expr)?;
+                if params.len() > crate::string::MAX_PARAMS {
+                    return self.error(
+                        at,
+                        1,
+                        format!(
+                            "a module may have at most {} parameters",
+                            crate::string::MAX_PARAMS
+                        ),
+                    );
+                }
+            }
+            out.push(ActualModule { symbol, at, params });
+        }
+    }
+
+    /// The next module symbol, if the next token is one.
+    fn module_symbol(&mut self) -> PResult<Option<(u8, usize)>> {
+        match self.lx.peek_sym() {
+            SymTok::Symbol(c) => {
+                self.lx.sym();
+                let at = self.lx.start;
+                if !c.is_ascii() {
+                    return self.error(at, 1, "module symbols must be ASCII characters");
+                }
+                Ok(Some((c, at)))
+            }
+            SymTok::Keyword(k) => {
+                self.lx.sym();
+                let (s, p) = (self.lx.start, self.lx.pos);
+                self.error_help(
+                    s,
+                    p - s,
+                    format!("`{}` is a keyword here", self.lx.text(s, p)),
+                    &format!("cpfg reads `{}` as a keyword wherever it appears; separate the modules with a space", k.spelling()),
+                )
+            }
+            _ => Ok(None),
+        }
+    }
+
+    /// Items separated by `,` up to `)` (the `(` is read); `what` names an item in errors.
+    fn paren_list<T>(
+        &mut self,
+        what: &str,
+        mut item: impl FnMut(&mut Self) -> PResult<T>,
+    ) -> PResult<Vec<T>> {
+        let open = self.lx.start;
+        let mut out = Vec::new();
+        loop {
+            out.push(item(self)?);
+            match self.lx.expr() {
+                ExprTok::Op(",") => {}
+                ExprTok::Op(")") => return Ok(out),
+                ExprTok::Eol | ExprTok::Eof => {
+                    return self.error_help(
+                        open,
+                        1,
+                        "this `(` is not closed before the end of the line",
+                        "continue a long line by starting the next line with a TAB",
+                    );
+                }
+                t => {
+                    let (s, p) = (self.lx.start, self.lx.pos);
+                    let found = describe(&t, self.lx.text(s, p));
+                    return self.error(
+                        s,
+                        (p - s).max(1),
+                        format!("expected `,` or `)` after {what}, found {found}"),
+                    );
+                }
             }
         }
     }
@@ -1154,23 +1136,12 @@ impl Parser<'_> {
                 return self.error_help(s, name.len(), format!("unknown function `{name}`"), help);
             }
             self.lx.expr();
-            let mut args = Vec::new();
-            if self.lx.peek_expr() != ExprTok::Op(")") {
-                loop {
-                    args.push(self.expr()?);
-                    match self.lx.expr() {
-                        ExprTok::Op(",") => {}
-                        ExprTok::Op(")") => break,
-                        t => {
-                            let (a, b) = (self.lx.start, self.lx.pos);
-                            let found = describe(&t, self.lx.text(a, b));
-                            return self.error(a, (b - a).max(1), format!("expected `,` or `)` in the arguments of `{name}`, found {found}"));
-                        }
-                    }
-                }
-            } else {
+            let args = if self.lx.peek_expr() == ExprTok::Op(")") {
                 self.lx.expr();
-            }
+                Vec::new()
+            } else {
+                self.paren_list(&format!("an argument of `{name}`"), Self::expr)?
+            };
             return Ok(Expr {
                 at: s,
                 len: self.lx.pos - s,
