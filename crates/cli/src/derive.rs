@@ -15,7 +15,8 @@ pub struct Args {
     /// Number of derivation steps (instead of the file's `derivation length:`).
     #[arg(short = 'n', long = "steps")]
     steps: Option<u32>,
-    /// Seed for stochastic productions (instead of the file's `seed:`).
+    /// Seed for stochastic productions (instead of the file's `seed:`) and for `ran()` and
+    /// the other random functions (as if the L-system began with `srand(N)`).
     #[arg(long)]
     seed: Option<i64>,
     /// Print the string after the homomorphism (as `cpfg -g -homo -str`).

@@ -1,6 +1,21 @@
 //! The cpfg L-system language (cpfg manual §2–5, thesis Ch. 2.1 and App. B): an in-process
 //! C preprocessor, the parser, productions compiled to bytecode, and a fast derivation engine
 //! that reproduces cpfg's strings, random numbers included.
+//!
+//! ```
+//! use sprig_lsystem::{DeriveOptions, LSystem, LoadOptions};
+//!
+//! let text = "Lsystem: 1\nderivation length: 3\nAxiom: a\na --> ba\nb --> a\nendlsystem\n";
+//! let lsystem = LSystem::from_source("fig2-1.l", text, &LoadOptions::default())?;
+//! let mut derivation = lsystem.derive(DeriveOptions::default())?;
+//! let mut strings = vec![derivation.string().to_text()];
+//! while derivation.step()? {
+//!     // The string after each step, e.g. for an animation.
+//!     strings.push(derivation.string().to_text());
+//! }
+//! assert_eq!(strings, ["a\n", "ba\n", "aba\n", "baaba\n"]);
+//! # Ok::<(), sprig_lsystem::Error>(())
+//! ```
 
 pub mod cfmt;
 pub mod compile;

@@ -108,6 +108,19 @@ proptest! {
     }
 }
 
+/// Inputs the fuzzer (`fuzz/`) once crashed on.
+#[test]
+fn fuzz_regressions_never_panic() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/regressions");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).expect("fuzz/regressions") {
+        let bytes = std::fs::read(entry.expect("a file").path()).expect("readable");
+        exercise(&String::from_utf8_lossy(&bytes));
+        n += 1;
+    }
+    assert!(n > 0);
+}
+
 #[test]
 fn deep_nesting_is_an_error_not_a_crash() {
     let deep = format!(

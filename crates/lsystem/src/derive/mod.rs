@@ -26,7 +26,9 @@ use std::time::Duration;
 pub struct DeriveOptions {
     /// Number of steps instead of the file's `derivation length:`.
     pub steps: Option<u32>,
-    /// Seed instead of the file's `seed:` (stochastic L-systems).
+    /// Seed instead of the file's `seed:` for stochastic productions; it also starts the
+    /// stream of `ran`, `nran`, `bran`, `biran` as `srand(seed)` would. Without it, both
+    /// streams start as in cpfg.
     pub seed: Option<i64>,
     /// The derivation stops with an error when the string would hold more modules.
     pub max_modules: usize,
@@ -137,6 +139,11 @@ impl<'a> Derivation<'a> {
             Rand48::from_words([0, 0, 0])
         };
         let mut m = Machine::default();
+        if let Some(s) = opts.seed {
+            // A seed given by the user also starts the stream of `ran()` … (as `srand(s)`).
+            m.rng = Rand48::for_functions_seeded(s);
+            m.nran_cached = false;
+        }
         m.globals = [0.0, steps as f64];
         m.derivation_length = steps as f64;
         m.io.root = opts.model_dir.clone();

@@ -739,8 +739,8 @@ impl Parser<'_> {
             SymTok::Symbol(c) => {
                 self.lx.sym();
                 let at = self.lx.start;
-                if !c.is_ascii() {
-                    return self.error(at, 1, "module symbols must be ASCII characters");
+                if !c.is_ascii() || c < 0x20 || c == 0x7F {
+                    return self.error(at, 1, format!("module symbols must be printable ASCII characters, not byte 0x{c:02x}"));
                 }
                 Ok(Some((c, at)))
             }

@@ -115,6 +115,12 @@ fn errors_say_what_was_expected() {
 }
 
 #[test]
+fn control_characters_are_not_modules() {
+    let e = first_error("Lsystem: 1\nAxiom: A\u{0}B\nendlsystem\n");
+    assert!(e.message.contains("0x00"), "{e:?}");
+}
+
+#[test]
 fn all_errors_of_a_file_are_reported() {
     let f = parse("Lsystem: 1\nAxiom: A\nA -> B\nB --> C(\nC --> D\nendlsystem\n");
     assert_eq!(f.issues.iter().filter(|i| !i.warning).count(), 2);
