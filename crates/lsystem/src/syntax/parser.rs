@@ -740,7 +740,13 @@ impl Parser<'_> {
                 self.lx.sym();
                 let at = self.lx.start;
                 if !c.is_ascii() || c < 0x20 || c == 0x7F {
-                    return self.error(at, 1, format!("module symbols must be printable ASCII characters, not byte 0x{c:02x}"));
+                    return self.error(
+                        at,
+                        1,
+                        format!(
+                            "module symbols must be printable ASCII characters, not byte 0x{c:02x}"
+                        ),
+                    );
                 }
                 Ok(Some((c, at)))
             }
