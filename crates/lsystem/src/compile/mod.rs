@@ -116,6 +116,9 @@ impl Compiler {
                 }
             }
         }
+        if main && ls.derivation_length.is_none() {
+            self.warn(ls.at, 8, "this L-system has no `derivation length:`, so no step is derived (give one, or use `-n STEPS`)");
+        }
         if let Some((consider, syms)) = &ls.ignore {
             for c in 1..128usize {
                 sys.ignored.0[c] = *consider;
