@@ -31,6 +31,9 @@ pub struct Args {
     /// Stop with an error when the string would need more memory than this (e.g. 512M, 4G).
     #[arg(long, default_value = "4G", value_parser = parse_size)]
     max_memory: usize,
+    /// Write the string to this file instead of stdout.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
     /// Do not print warnings.
     #[arg(short, long)]
     quiet: bool,
@@ -81,11 +84,14 @@ pub fn run(args: Args) -> Result<(), String> {
         Some(h) => (h.bytes(), h.len()),
         None => (d.bytes(), d.module_count()),
     };
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
-    sprig_lsystem::output::write_bytes(bytes, &mut out)
-        .and_then(|()| out.flush())
-        .map_err(|e| format!("error: cannot write the string: {e}"))?;
+    let written = match &args.output {
+        Some(path) => std::fs::File::create(path).and_then(|f| write_string(bytes, f)),
+        None => write_string(bytes, std::io::stdout().lock()),
+    };
+    written.map_err(|e| match &args.output {
+        Some(path) => format!("error: cannot write `{}`: {e}", path.display()),
+        None => format!("error: cannot write the string: {e}"),
+    })?;
     if args.stats {
         let s = d.stats();
         eprintln!(
@@ -99,4 +105,10 @@ pub fn run(args: Args) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+fn write_string(bytes: &[u8], to: impl Write) -> std::io::Result<()> {
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, to);
+    sprig_lsystem::output::write_bytes(bytes, &mut out)?;
+    out.flush()
 }

@@ -25,6 +25,24 @@ impl Program {
         self.systems.iter().position(|s| s.id == id)
     }
 
+    /// Whether interpreting the string can change anything but a turtle: query modules get
+    /// written, or a homomorphism runs code (conditions, blocks, computed parameters, which
+    /// may draw random numbers, print or set variables). When not, an interpretation pass
+    /// without geometry can be skipped.
+    pub fn interpretation_has_effects(&self) -> bool {
+        self.has_queries
+            || self.systems.iter().any(|s| {
+                s.homomorphism.as_ref().is_some_and(|h| {
+                    h.rules.productions.iter().any(|p| {
+                        p.pre.is_some()
+                            || p.condition.is_some()
+                            || p.post.is_some()
+                            || !p.successor.constant()
+                    })
+                })
+            })
+    }
+
     /// The text of string literal `i` (string parameters are stored as their index).
     pub fn string(&self, i: usize) -> Option<&str> {
         self.code.strings.get(i).map(String::as_str)

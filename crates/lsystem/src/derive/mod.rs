@@ -35,7 +35,8 @@ pub struct DeriveOptions {
     /// … or more bytes (about one byte per module without parameters, 3 + 4n with n).
     pub max_bytes: usize,
     /// Interpret the final string once more before it is output, as cpfg does when the view
-    /// file has no `box:` (it can change query modules and random numbers).
+    /// file has no `box:` (it can change query modules and random numbers). Skipped when it
+    /// cannot change anything ([`Program::interpretation_has_effects`]).
     pub final_pass: bool,
     /// `interpretation past %:` of the view file: when false the turtle skips what follows
     /// a `%` in its branch.
@@ -286,7 +287,7 @@ impl<'a> Derivation<'a> {
     /// Runs all remaining steps, then the final interpretation pass if asked for.
     pub fn run(&mut self) -> Result<(), Error> {
         while self.step()? {}
-        if self.opts.final_pass {
+        if self.opts.final_pass && self.prog.interpretation_has_effects() {
             self.interpretation_pass()?;
         }
         Ok(())
