@@ -163,5 +163,8 @@ fn exploding_decomposition_stops() {
             ..DeriveOptions::default()
         })
         .unwrap();
-    assert!(d.run().is_err());
+    // The homomorphism has no code, so the derivation itself does not expand it.
+    d.run().unwrap();
+    assert!(d.homomorphism_string().is_err());
+    assert!(d.interpretation_pass().is_err());
 }
