@@ -17,7 +17,11 @@ fn exercise(text: &str) {
 }
 
 fn exercise_inner(text: &str) {
-    let Ok(ls) = LSystem::from_source("fuzz.l", text, &LoadOptions::default()) else {
+    exercise_at("fuzz.l", text);
+}
+
+fn exercise_at(name: &str, text: &str) {
+    let Ok(ls) = LSystem::from_source(name, text, &LoadOptions::default()) else {
         return;
     };
     let steps = ls
@@ -167,4 +171,48 @@ fn exploding_decomposition_stops() {
     d.run().unwrap();
     assert!(d.homomorphism_string().is_err());
     assert!(d.interpretation_pass().is_err());
+}
+
+/// The real vlab models of the conformance suite, when it is there, each mutated many
+/// times (deterministically) and derived.
+#[test]
+fn mutated_conformance_models_never_panic() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/cpfg-conformance/models");
+    let Ok(dirs) = std::fs::read_dir(&root) else {
+        eprintln!(
+            "conformance models not found at {}: skipped",
+            root.display()
+        );
+        return;
+    };
+    let mut rng = sprig_lsystem::rng::Rand48::from_srand48(2026);
+    let mut draw = |n: usize| (rng.next_f64() * n as f64) as usize;
+    let mut runs = 0;
+    for dir in dirs.flatten() {
+        let Ok(files) = std::fs::read_dir(dir.path()) else {
+            continue;
+        };
+        for f in files.flatten() {
+            let path = f.path();
+            if path.extension().is_none_or(|e| e != "l")
+                || path.file_name().is_some_and(|n| n == "panel.l")
+            {
+                continue;
+            }
+            let Ok(text) = std::fs::read_to_string(&path) else {
+                continue;
+            };
+            for _ in 0..12 {
+                let edits: Vec<(usize, u8, u8)> = (0..1 + draw(6))
+                    .map(|_| (draw(1 << 20), draw(4) as u8, ALPHABET[draw(ALPHABET.len())]))
+                    .collect();
+                let mutated = mutate(&text, &edits);
+                // With its own path, so that `#include`s of the model resolve.
+                exercise_at(path.to_str().unwrap_or("model.l"), &mutated);
+                runs += 1;
+            }
+        }
+    }
+    assert!(runs > 1000, "{runs} runs");
 }
