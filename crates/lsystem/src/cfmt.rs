@@ -90,13 +90,20 @@ impl std::fmt::Write for StackBuf {
     }
 }
 
-/// `%g` through two conversions (large precisions).
-fn slow_g(x: f64, p: usize) -> String {
+/// `%.{p-1}e` of `x` as Rust writes it, and its decimal exponent: what decides between
+/// the fixed and the exponent form of `%g`.
+fn scientific(x: f64, p: usize) -> (String, i32) {
     let sci = format!("{:.*e}", p - 1, x);
-    let exp: i32 = sci
+    let exp = sci
         .rsplit_once('e')
         .and_then(|(_, e)| e.parse().ok())
         .unwrap_or(0);
+    (sci, exp)
+}
+
+/// `%g` through two conversions (large precisions).
+fn slow_g(x: f64, p: usize) -> String {
+    let (sci, exp) = scientific(x, p);
     if exp < -4 || exp >= p as i32 {
         let (mantissa, _) = sci.split_once('e').unwrap_or((&sci, ""));
         format!("{}{}", strip_zeros(mantissa), exp_suffix(exp))
@@ -280,11 +287,7 @@ pub fn format_number(spec: &Spec, x: f64) -> String {
 /// `%#g`: keeps trailing zeros.
 fn format_g_alt(x: f64, precision: usize) -> String {
     let p = precision.max(1);
-    let sci = format!("{:.*e}", p - 1, x);
-    let exp: i32 = sci
-        .rsplit_once('e')
-        .and_then(|(_, e)| e.parse().ok())
-        .unwrap_or(0);
+    let (_, exp) = scientific(x, p);
     if exp < -4 || exp >= p as i32 {
         format_e(x, p - 1)
     } else {

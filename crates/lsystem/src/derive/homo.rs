@@ -7,7 +7,7 @@
 
 use super::Derivation;
 use super::matching;
-use super::scan::Site;
+use super::scan::{Frames, Site};
 use crate::diag::Error;
 use crate::interpret::consumed_after;
 use crate::program::Section;
@@ -143,23 +143,15 @@ impl<'a> Derivation<'a> {
         at: (usize, usize),
         sink: &mut Sink,
     ) -> Result<(), Error> {
-        let mut frames: Vec<(Vec<u8>, usize, usize)> = Vec::new();
+        let mut frames = Frames::default();
         let first = self.apply_homomorphism(sys, h, pi)?;
-        frames.push((first, 0, depth));
-        while let Some((b, i, depth)) = frames.last() {
-            let (i, depth) = (*i, *depth);
-            if i >= b.len() {
-                if let Some((b, _, _)) = frames.pop() {
-                    self.spare.push(b);
-                }
-                continue;
-            }
-            let top = frames.len() - 1;
-            if let Some((pi, end)) = self.homo_match(sys, h, &frames[top].0, i, cur, at)? {
+        frames.stack.push((first, 0, depth));
+        while let Some((top, i, depth)) = frames.next(&mut self.spare) {
+            if let Some((pi, end)) = self.homo_match(sys, h, &frames.stack[top].0, i, cur, at)? {
                 if (depth as i64) < h.max_depth as i64 {
                     let sub = self.apply_homomorphism(sys, h, pi)?;
-                    frames[top].1 = end;
-                    frames.push((sub, 0, depth + 1));
+                    frames.stack[top].1 = end;
+                    frames.stack.push((sub, 0, depth + 1));
                     continue;
                 }
                 if h.warnings {
@@ -174,7 +166,7 @@ impl<'a> Derivation<'a> {
                     self.opts.max_modules
                 )));
             }
-            let b = &frames[top].0;
+            let b = &frames.stack[top].0;
             let len = module_len(b, i);
             let next = match sink {
                 Sink::Turtle => self.command_at(b, i, depth, b.len()),
@@ -184,7 +176,7 @@ impl<'a> Derivation<'a> {
                     i + len
                 }
             };
-            frames[top].1 = next;
+            frames.stack[top].1 = next;
         }
         Ok(())
     }

@@ -31,6 +31,29 @@ impl<'s> Site<'s> {
     }
 }
 
+/// The explicit recursion stack of decomposition and homomorphism: successors being walked,
+/// each with the position reached and its depth.
+#[derive(Default)]
+pub(super) struct Frames {
+    pub stack: Vec<(Vec<u8>, usize, usize)>,
+}
+
+impl Frames {
+    /// The next module to look at: the top frame, its position and depth. Finished frames
+    /// are popped and their buffers returned to `spare`.
+    pub fn next(&mut self, spare: &mut Vec<Vec<u8>>) -> Option<(usize, usize, usize)> {
+        while let Some((b, i, depth)) = self.stack.last() {
+            if *i < b.len() {
+                return Some((self.stack.len() - 1, *i, *depth));
+            }
+            if let Some((b, _, _)) = self.stack.pop() {
+                spare.push(b);
+            }
+        }
+        None
+    }
+}
+
 /// What to do with a module, decided once per L-system and first byte.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub(super) enum Action {
@@ -436,22 +459,16 @@ impl<'a> Derivation<'a> {
         at: (usize, usize),
         cur: &[u8],
     ) -> Result<usize, Error> {
-        let mut frames: Vec<(Vec<u8>, usize, usize)> = Vec::new();
+        let mut frames = Frames::default();
         let mut first = self.spare_buffer();
         first.extend_from_slice(buf);
-        frames.push((first, 0, depth));
+        frames.stack.push((first, 0, depth));
         let mut n = 0;
-        while let Some((b, i, depth)) = frames.last() {
-            let (i, depth) = (*i, *depth);
-            if i >= b.len() {
-                if let Some((b, _, _)) = frames.pop() {
-                    self.spare.push(b);
-                }
-                continue;
-            }
+        while let Some((top, i, depth)) = frames.next(&mut self.spare) {
+            let b = &frames.stack[top].0;
             let len = module_len(b, i);
             let site = Site {
-                s: &frames[frames.len() - 1].0,
+                s: &frames.stack[top].0,
                 pos: i,
                 ctx: cur,
                 left: at.0,
@@ -459,7 +476,6 @@ impl<'a> Derivation<'a> {
             };
             let ctx_rules = self.context_rules(sys);
             let found = self.first_match(sys, rules, &site, ctx_rules)?;
-            let top = frames.len() - 1;
             match found {
                 Some((pi, end)) if (depth as i64) < max_depth as i64 => {
                     let p = &rules.productions[pi as usize];
@@ -468,13 +484,13 @@ impl<'a> Derivation<'a> {
                     }
                     let mut sub = self.spare_buffer();
                     self.emit(sys, &p.successor, &mut sub)?;
-                    frames[top].1 = end;
-                    frames.push((sub, 0, depth + 1));
+                    frames.stack[top].1 = end;
+                    frames.stack.push((sub, 0, depth + 1));
                 }
                 _ => {
-                    out.extend_from_slice(&frames[top].0[i..i + len]);
+                    out.extend_from_slice(&frames.stack[top].0[i..i + len]);
                     n += 1;
-                    frames[top].1 = i + len;
+                    frames.stack[top].1 = i + len;
                     if n > self.opts.max_modules || out.len() > self.opts.max_bytes {
                         return Err(self.limit_error(format!(
                             "decomposition would make more than {} modules",
