@@ -11,8 +11,10 @@ pub trait Interpreter {
     /// An interpretation pass starts.
     fn begin(&mut self) {}
 
-    /// One turtle command: a module and the modules the turtle reads with it.
-    fn command(&mut self, modules: &[Module<'_>]);
+    /// One turtle command: a module and the modules the turtle reads with it. `origin` is
+    /// the index (in modules) of the string module it comes from — itself, or the module
+    /// whose homomorphism produced it.
+    fn command(&mut self, modules: &[Module<'_>], origin: u32);
 
     /// The turtle's answer to `?P`, `?H`, `?L`, `?U` (position, heading, left, up; three
     /// values) or `?Q` (orientation quaternion, four): `None` leaves the module as it is.
@@ -31,7 +33,7 @@ pub trait Interpreter {
 pub struct NullInterpreter;
 
 impl Interpreter for NullInterpreter {
-    fn command(&mut self, _modules: &[Module<'_>]) {}
+    fn command(&mut self, _modules: &[Module<'_>], _origin: u32) {}
 }
 
 /// How many modules after `first` the turtle reads as part of the same command: one after

@@ -377,7 +377,7 @@ impl Interpreter for Turtle {
         self.reset();
     }
 
-    fn command(&mut self, modules: &[Module<'_>]) {
+    fn command(&mut self, modules: &[Module<'_>], _origin: u32) {
         let Some(m) = modules.first() else {
             return;
         };

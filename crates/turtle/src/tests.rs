@@ -28,7 +28,7 @@ fn initial_frame_and_rotations() {
     assert_eq!(cross(t.state.left, t.state.heading), t.state.up);
     let s = sprig_lsystem::ModuleString::parse_text("+F&F/F").unwrap();
     for m in s.iter() {
-        t.command(&[m]);
+        t.command(&[m], 0);
     }
     // + turns H towards L: (−1, 0, 0); & pitches it towards U: (0, 0, −1).
     assert!(
@@ -75,7 +75,7 @@ fn old_tropism_bends_towards_its_direction() {
     let mut t = Turtle::new(settings);
     let s = sprig_lsystem::ModuleString::parse_text("FFFF").unwrap();
     for m in s.iter() {
-        t.command(&[m]);
+        t.command(&[m], 0);
     }
     // The tropism points to +x, which is −L: the heading leans to +x.
     assert!(t.state.heading[0] > 0.5, "{:?}", t.state.heading);
@@ -96,7 +96,7 @@ fn new_tropism_turns_by_at_most_one_radian() {
     };
     let mut t = Turtle::new(settings);
     let s = sprig_lsystem::ModuleString::parse_text("F").unwrap();
-    t.command(&[s.iter().next().unwrap()]);
+    t.command(&[s.iter().next().unwrap()], 0);
     // |H × V| = 0.1: H turns 0.1 rad towards +x before the move.
     assert!(
         (t.state.heading[0] - 0.1f64.sin()).abs() < 1e-12,

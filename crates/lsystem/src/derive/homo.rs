@@ -63,13 +63,16 @@ impl<'a> Derivation<'a> {
         self.stack.clear();
         self.stack.push(0);
         let mut i = 0;
+        self.root_module = 0;
         while i < cur.len() {
             let sys = *self.stack.last().unwrap_or(&0);
             let len = module_len(cur, i);
             let m = module_at(cur, i);
             if grouped && !self.opts.interpret_past_cut && m.symbol == b'%' && m.param_count() == 0
             {
-                i = matching::cut_end(cur, i);
+                let end = matching::cut_end(cur, i);
+                self.root_module += count_modules(&cur[i..end]);
+                i = end;
                 continue;
             }
             let end = match self.expand_at_root(sys, cur, i, sink)? {
@@ -90,6 +93,7 @@ impl<'a> Derivation<'a> {
             if self.prog.systems.len() > 1 {
                 self.follow_subsystems(&cur[i..end]);
             }
+            self.root_module += count_modules(&cur[i..end]);
             i = end;
         }
         Ok(())
@@ -236,7 +240,7 @@ impl<'a> Derivation<'a> {
             end += module_len(s, end);
             n += 1;
         }
-        self.interp.command(&group[..n]);
+        self.interp.command(&group[..n], self.root_module);
         end
     }
 
@@ -281,4 +285,14 @@ impl<'a> Derivation<'a> {
             i += module_len(consumed, i);
         }
     }
+}
+
+fn count_modules(s: &[u8]) -> u32 {
+    let mut i = 0;
+    let mut n = 0;
+    while i < s.len() {
+        i += module_len(s, i);
+        n += 1;
+    }
+    n
 }

@@ -111,6 +111,8 @@ pub struct Derivation<'a> {
     stats: Stats,
     /// Modules the homomorphism made in the current pass (bounded by `max_modules`).
     expanded: u64,
+    /// Index in the string of the module being interpreted (what made each primitive).
+    root_module: u32,
     /// Warnings of the engine itself, by position in the preprocessed text.
     notes: std::collections::BTreeMap<u32, (String, u64)>,
 }
@@ -180,6 +182,7 @@ impl<'a> Derivation<'a> {
             stats: Stats::default(),
             notes: Default::default(),
             expanded: 0,
+            root_module: 0,
             opts,
         };
         d.enter_first_time(0)?;

@@ -404,7 +404,7 @@ impl Interpreter for LineTurtle {
         self.commands.clear();
     }
 
-    fn command(&mut self, modules: &[Module<'_>]) {
+    fn command(&mut self, modules: &[Module<'_>], _origin: u32) {
         let name: String = modules.iter().map(|m| m.symbol as char).collect();
         if name == "F" {
             self.x += 1.0;
@@ -443,7 +443,7 @@ fn the_turtle_gets_grouped_commands() {
     use std::rc::Rc;
     struct Recorder(Rc<RefCell<Vec<String>>>);
     impl Interpreter for Recorder {
-        fn command(&mut self, modules: &[Module<'_>]) {
+        fn command(&mut self, modules: &[Module<'_>], _origin: u32) {
             self.0
                 .borrow_mut()
                 .push(modules.iter().map(|m| m.symbol as char).collect());

@@ -1,0 +1,194 @@
+//! Triangle meshes with what shading, texturing, veins and hairs need to know about them.
+
+use crate::{AppearanceId, Instance, Vec3};
+
+/// Which side of a surface a face is (thesis §2.2: open generalized cylinders and patches
+/// show front and back; closed cylinders only the front).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Side {
+    Front,
+    Back,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeshKind {
+    /// Swept by the turtle from a contour; `open` contours make two-sided surfaces with
+    /// edges, closed ones a tube with a seam.
+    GeneralizedCylinder { open: bool },
+    /// A Bezier surface (`~`), parameter domain mapped to (u, v).
+    Patch,
+    /// A polygon drawn with `{ . }`.
+    Polygon,
+}
+
+/// One segment of a generalized cylinder (thesis Fig. 2.3): a strip of faces between two
+/// rims. Lengths are in world units.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Segment {
+    /// A_k: length of the axis over the segment.
+    pub axis: f32,
+    /// M_k: length of the mid-arc (between the midpoints of the rims).
+    pub mid_arc: f32,
+    /// T_k and B_k: length (or circumference) of the top and bottom rims.
+    pub top_rim: f32,
+    pub bottom_rim: f32,
+    /// The segment's triangles: `triangles[first_triangle..first_triangle + triangles]`
+    /// (front faces, then back faces for open cylinders).
+    pub first_triangle: u32,
+    pub triangles: u32,
+    /// The module that ended the segment (`@Gc`, `@Ge`, `F` …).
+    pub module: u32,
+}
+
+/// An outer edge of an open generalized cylinder: a polyline along the surface rim.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EdgeCurve {
+    pub points: Vec<Vec3>,
+}
+
+/// A triangle mesh. Vertices carry position, shading normal, texture coordinates and a
+/// tangent (xyz, and w = ±1 for the bitangent's handedness); each triangle carries its side,
+/// appearance and the module that made it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mesh {
+    pub kind: MeshKind,
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub uvs: Vec<[f32; 2]>,
+    pub tangents: Vec<[f32; 4]>,
+    pub triangles: Vec<[u32; 3]>,
+    pub sides: Vec<Side>,
+    pub appearances: Vec<AppearanceId>,
+    pub modules: Vec<u32>,
+    /// Generalized cylinders: their segments in order.
+    pub segments: Vec<Segment>,
+    /// Open generalized cylinders: the two outer edges.
+    pub edges: Vec<EdgeCurve>,
+}
+
+impl Mesh {
+    pub fn new(kind: MeshKind) -> Mesh {
+        Mesh {
+            kind,
+            positions: Vec::new(),
+            normals: Vec::new(),
+            uvs: Vec::new(),
+            tangents: Vec::new(),
+            triangles: Vec::new(),
+            sides: Vec::new(),
+            appearances: Vec::new(),
+            modules: Vec::new(),
+            segments: Vec::new(),
+            edges: Vec::new(),
+        }
+    }
+
+    /// Adds a vertex; returns its index.
+    pub fn vertex(&mut self, position: Vec3, normal: Vec3, uv: [f32; 2], tangent: [f32; 4]) -> u32 {
+        self.positions.push(position);
+        self.normals.push(normal);
+        self.uvs.push(uv);
+        self.tangents.push(tangent);
+        (self.positions.len() - 1) as u32
+    }
+
+    pub fn triangle(&mut self, t: [u32; 3], side: Side, appearance: AppearanceId, module: u32) {
+        self.triangles.push(t);
+        self.sides.push(side);
+        self.appearances.push(appearance);
+        self.modules.push(module);
+    }
+
+    /// The area of triangle `i`.
+    pub fn triangle_area(&self, i: usize) -> f64 {
+        let [a, b, c] = self.triangles[i].map(|k| self.positions[k as usize].map(f64::from));
+        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let n = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
+        0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt()
+    }
+
+    /// The surface area, counting each surface once (the back faces of a two-sided surface
+    /// repeat the front ones).
+    pub fn area(&self) -> f64 {
+        (0..self.triangles.len())
+            .filter(|&i| self.sides[i] == Side::Front)
+            .map(|i| self.triangle_area(i))
+            .sum()
+    }
+
+    /// The geometric normal of triangle `i` (from its vertex order), unit length.
+    pub fn face_normal(&self, i: usize) -> Vec3 {
+        let [a, b, c] = self.triangles[i].map(|k| self.positions[k as usize].map(f64::from));
+        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let n = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        if len == 0.0 {
+            return [0.0, 0.0, 0.0];
+        }
+        [
+            (n[0] / len) as f32,
+            (n[1] / len) as f32,
+            (n[2] / len) as f32,
+        ]
+    }
+
+    /// A copy placed by an instance. Normals go through the inverse transpose of the linear
+    /// part, so that non-uniform scaling keeps them perpendicular to the surface.
+    pub fn transformed(&self, inst: &Instance) -> Mesh {
+        let mut m = self.clone();
+        for p in &mut m.positions {
+            *p = inst.apply(*p);
+        }
+        let [a, b, c] = inst.linear;
+        // The cofactor matrix: the inverse transpose up to a positive or negative factor.
+        let cof = [cross(b, c), cross(c, a), cross(a, b)];
+        let det = a[0] * cof[0][0] + a[1] * cof[0][1] + a[2] * cof[0][2];
+        let flip = if det < 0.0 { -1.0 } else { 1.0 };
+        for n in &mut m.normals {
+            let v = [
+                cof[0][0] * n[0] + cof[1][0] * n[1] + cof[2][0] * n[2],
+                cof[0][1] * n[0] + cof[1][1] * n[1] + cof[2][1] * n[2],
+                cof[0][2] * n[0] + cof[1][2] * n[1] + cof[2][2] * n[2],
+            ];
+            *n = normalize([v[0] * flip, v[1] * flip, v[2] * flip]);
+        }
+        for t in &mut m.tangents {
+            let d = normalize(inst.apply_vector([t[0], t[1], t[2]]));
+            *t = [d[0], d[1], d[2], t[3]];
+        }
+        for a in &mut m.appearances {
+            *a = inst.appearance;
+        }
+        for k in &mut m.modules {
+            *k = inst.module;
+        }
+        m
+    }
+}
+
+fn cross(a: Vec3, b: Vec3) -> Vec3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn normalize(v: Vec3) -> Vec3 {
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if l == 0.0 {
+        v
+    } else {
+        [v[0] / l, v[1] / l, v[2] / l]
+    }
+}
