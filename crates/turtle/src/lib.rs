@@ -5,6 +5,7 @@
 //! [`sprig_lsystem::Interpreter`]; geometry (generalized cylinders, surfaces) builds on it.
 
 pub mod settings;
+pub mod texture_space;
 pub mod vec3;
 
 pub use settings::{Movement, OldTropism, Settings};
