@@ -6,10 +6,10 @@
 pub mod camera;
 pub mod raster;
 pub mod shade;
-pub mod tessellate;
 
 use camera::View;
 use raster::{Frame, Vertex};
+use sprig_scene::tessellate;
 use sprig_scene::{Appearance, AppearanceId, Scene, Side};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

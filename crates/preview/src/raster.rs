@@ -5,11 +5,7 @@ use crate::camera::{ScreenPoint, View};
 use sprig_scene::Vec3;
 
 /// A vertex to rasterize: world position and shading normal.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Vertex {
-    pub position: Vec3,
-    pub normal: Vec3,
-}
+pub use sprig_scene::tessellate::Vertex;
 
 /// The frame being drawn: colour and depth per pixel.
 pub struct Frame {

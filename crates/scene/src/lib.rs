@@ -15,6 +15,7 @@
 pub mod appearance;
 pub mod bounds;
 pub mod mesh;
+pub mod tessellate;
 pub mod view;
 
 pub use appearance::{Appearance, AppearanceId, Color, ColorTable, MaterialColor};

@@ -1,8 +1,14 @@
 //! Triangles for the primitives that stay primitives in the scene: lines (tapered
-//! cylinders), spheres and discs.
+//! cylinders), spheres and discs — for rasterizers and exporters that want triangles.
 
-use crate::raster::Vertex;
-use sprig_scene::Vec3;
+use crate::Vec3;
+
+/// A vertex of a tessellated primitive: position and normal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Vertex {
+    pub position: Vec3,
+    pub normal: Vec3,
+}
 
 type V = [f64; 3];
 

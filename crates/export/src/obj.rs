@@ -1,0 +1,192 @@
+//! Wavefront OBJ with an MTL material library: positions, normals and texture coordinates
+//! of every mesh (instances placed), lines as tapered cylinders, spheres and discs as
+//! triangles. One material per appearance side, coloured from the colormap or material
+//! table; faces are grouped by mesh (`o`) and by the module that made them is not kept
+//! (OBJ has no place for it).
+
+use sprig_scene::tessellate::{self, Vertex};
+use sprig_scene::{AppearanceId, MaterialColor, Scene, Side};
+use std::collections::BTreeSet;
+use std::io::{self, Write};
+
+#[derive(Debug, Clone)]
+pub struct ObjOptions {
+    /// The MTL file name written into the OBJ (`mtllib`).
+    pub mtl_name: String,
+    /// Sides of the polygons of lines, discs and spheres.
+    pub round_sides: usize,
+}
+
+impl Default for ObjOptions {
+    fn default() -> Self {
+        ObjOptions {
+            mtl_name: "scene.mtl".into(),
+            round_sides: 8,
+        }
+    }
+}
+
+/// Counts written so far (OBJ indices are global and 1-based).
+#[derive(Default)]
+struct Counter {
+    v: usize,
+    vt: usize,
+    vn: usize,
+}
+
+fn material_name(appearance: AppearanceId, side: Side) -> String {
+    match side {
+        Side::Front => format!("a{appearance}"),
+        Side::Back => format!("a{appearance}_back"),
+    }
+}
+
+/// Writes the scene as OBJ to `obj` and its materials as MTL to `mtl`.
+pub fn write_obj(
+    scene: &Scene,
+    opts: &ObjOptions,
+    obj: &mut dyn Write,
+    mtl: &mut dyn Write,
+) -> io::Result<()> {
+    let mut used: BTreeSet<(AppearanceId, bool)> = BTreeSet::new();
+    writeln!(obj, "# sprig scene")?;
+    writeln!(obj, "mtllib {}", opts.mtl_name)?;
+    let mut n = Counter::default();
+    for (k, mesh) in scene.world_meshes().enumerate() {
+        writeln!(obj, "o mesh{k}")?;
+        for p in &mesh.positions {
+            writeln!(obj, "v {} {} {}", p[0], p[1], p[2])?;
+        }
+        for t in &mesh.uvs {
+            writeln!(obj, "vt {} {}", t[0], t[1])?;
+        }
+        for q in &mesh.normals {
+            writeln!(obj, "vn {} {} {}", q[0], q[1], q[2])?;
+        }
+        let mut current: Option<(AppearanceId, Side)> = None;
+        for (i, t) in mesh.triangles.iter().enumerate() {
+            let key = (mesh.appearances[i], mesh.sides[i]);
+            if current != Some(key) {
+                writeln!(obj, "usemtl {}", material_name(key.0, key.1))?;
+                used.insert((key.0, key.1 == Side::Back));
+                current = Some(key);
+            }
+            let f = |x: u32| {
+                let (v, vt, vn) = (
+                    n.v + x as usize + 1,
+                    n.vt + x as usize + 1,
+                    n.vn + x as usize + 1,
+                );
+                format!("{v}/{vt}/{vn}")
+            };
+            writeln!(obj, "f {} {} {}", f(t[0]), f(t[1]), f(t[2]))?;
+        }
+        n.v += mesh.positions.len();
+        n.vt += mesh.uvs.len();
+        n.vn += mesh.normals.len();
+    }
+    let mut tris: Vec<[Vertex; 3]> = Vec::new();
+    let mut groups: Vec<(AppearanceId, Vec<[Vertex; 3]>)> = Vec::new();
+    for l in &scene.lines {
+        tris.clear();
+        tessellate::cylinder(
+            l.start,
+            l.end,
+            l.width_start / 2.0,
+            l.width_end / 2.0,
+            opts.round_sides,
+            &mut tris,
+        );
+        groups.push((l.appearance, tris.clone()));
+    }
+    for s in &scene.spheres {
+        tris.clear();
+        tessellate::sphere(
+            s.center,
+            s.radius,
+            opts.round_sides / 2 + 1,
+            opts.round_sides,
+            &mut tris,
+        );
+        groups.push((s.appearance, tris.clone()));
+    }
+    for d in &scene.discs {
+        tris.clear();
+        tessellate::disc(
+            d.center,
+            d.normal,
+            d.radius,
+            opts.round_sides * 2,
+            &mut tris,
+        );
+        groups.push((d.appearance, tris.clone()));
+    }
+    if !groups.is_empty() {
+        writeln!(obj, "o primitives")?;
+    }
+    for (appearance, tris) in &groups {
+        writeln!(obj, "usemtl {}", material_name(*appearance, Side::Front))?;
+        used.insert((*appearance, false));
+        for t in tris {
+            for v in t {
+                writeln!(
+                    obj,
+                    "v {} {} {}",
+                    v.position[0], v.position[1], v.position[2]
+                )?;
+                writeln!(obj, "vn {} {} {}", v.normal[0], v.normal[1], v.normal[2])?;
+            }
+            writeln!(
+                obj,
+                "f {}//{} {}//{} {}//{}",
+                n.v + 1,
+                n.vn + 1,
+                n.v + 2,
+                n.vn + 2,
+                n.v + 3,
+                n.vn + 3
+            )?;
+            n.v += 3;
+            n.vn += 3;
+        }
+    }
+    writeln!(mtl, "# sprig materials")?;
+    for (appearance, back) in used {
+        let a = scene
+            .appearances
+            .get(appearance as usize)
+            .copied()
+            .unwrap_or_default();
+        let index = if back { a.back_color } else { a.color };
+        let side = if back { Side::Back } else { Side::Front };
+        write_material(
+            mtl,
+            &material_name(appearance, side),
+            &scene.colors.get(index),
+        )?;
+    }
+    Ok(())
+}
+
+fn write_material(mtl: &mut dyn Write, name: &str, m: &MaterialColor) -> io::Result<()> {
+    writeln!(mtl, "newmtl {name}")?;
+    writeln!(mtl, "Ka {} {} {}", m.ambient[0], m.ambient[1], m.ambient[2])?;
+    writeln!(mtl, "Kd {} {} {}", m.diffuse[0], m.diffuse[1], m.diffuse[2])?;
+    writeln!(
+        mtl,
+        "Ks {} {} {}",
+        m.specular[0], m.specular[1], m.specular[2]
+    )?;
+    if m.emission.iter().any(|&e| e > 0.0) {
+        writeln!(
+            mtl,
+            "Ke {} {} {}",
+            m.emission[0], m.emission[1], m.emission[2]
+        )?;
+    }
+    // OBJ's Ns runs 0..1000 like OpenGL's shininess 0..128 scaled.
+    writeln!(mtl, "Ns {}", m.shininess)?;
+    writeln!(mtl, "d {}", 1.0 - m.transparency)?;
+    writeln!(mtl, "illum 2")?;
+    writeln!(mtl)
+}
