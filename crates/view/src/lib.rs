@@ -6,6 +6,12 @@
 //! (functions, curves, `box:`, `interpretation past %:`) and warns, with file and line,
 //! about commands it does not know. Geometry, camera and lights follow with the turtle.
 
+pub mod settings;
+
+pub use settings::{
+    LightCommand, LineStyle, Projection, RenderMode, TextureCommand, TextureMapping, ViewSettings,
+};
+
 use sprig_lsystem::diag::{Diagnostic, Error};
 use sprig_lsystem::preprocess::{self, DiskLoader};
 use sprig_lsystem::source::{Origin, SourceSet};

@@ -1,0 +1,710 @@
+//! The view file's commands as typed settings (cpfg manual §8.1, thesis App. B), with cpfg's
+//! defaults and its reading quirks where they change results (cpfg-view notes §2): e.g.
+//! `initial line width:` without a style word selects flat ribbons, an unknown `render
+//! mode:` word changes nothing, `contour sides:` defaults to 8.
+
+use crate::{Command, View};
+use sprig_lsystem::diag::Diagnostic;
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Projection {
+    #[default]
+    Parallel,
+    Perspective,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RenderMode {
+    Wireframe,
+    #[default]
+    Filled,
+    Flat,
+    Interpolated,
+    Shaded,
+    Fast,
+    Shadows,
+}
+
+impl RenderMode {
+    /// Lit modes (cpfg's "our lighting" in colormap mode, GL lighting in material mode).
+    pub fn lit(self) -> bool {
+        matches!(
+            self,
+            RenderMode::Flat | RenderMode::Shaded | RenderMode::Shadows
+        )
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LineStyle {
+    /// Lines one pixel per width unit, never lit.
+    #[default]
+    Pixel,
+    /// Flat ribbons in world units.
+    Polygon,
+    /// Cylinders in world units.
+    Cylinder,
+}
+
+/// A `light:` command (material mode).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LightCommand {
+    /// `O:` point light position, or `V:` direction towards the light; neither: a point
+    /// light at (0, 0, 1).
+    pub position: [f64; 3],
+    pub directional: bool,
+    pub ambient: [f64; 3],
+    pub diffuse: [f64; 3],
+    pub specular: [f64; 3],
+    /// `P:` direction, exponent, cutoff (180: not a spot light).
+    pub spot: ([f64; 3], f64, f64),
+    /// `T:` constant, linear, quadratic.
+    pub attenuation: [f64; 3],
+}
+
+impl Default for LightCommand {
+    fn default() -> Self {
+        LightCommand {
+            position: [0.0, 0.0, 1.0],
+            directional: false,
+            ambient: [1.0; 3],
+            diffuse: [1.0; 3],
+            specular: [1.0; 3],
+            spot: ([0.0, 0.0, -1.0], 0.0, 180.0),
+            attenuation: [1.0, 0.0, 0.0],
+        }
+    }
+}
+
+/// `contour: id file`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContourCommand {
+    pub id: i32,
+    pub path: PathBuf,
+}
+
+/// `surface: id file scale [i j] [texture]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfaceCommand {
+    pub id: u8,
+    pub path: PathBuf,
+    pub scale: f64,
+    /// Subdivisions along rows and columns (0: the file's own precision).
+    pub subdivisions: (u32, u32),
+    /// A texture of the view file (1-based), fixed for every use of the surface.
+    pub texture: Option<u32>,
+}
+
+/// How v runs on generalized cylinders (thesis App. B, `M:`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TextureMapping {
+    #[default]
+    Axis,
+    Surface,
+}
+
+/// `texture: F: file E: mode S: R: ratio H: filter L: filter` and the thesis's `I:`, `T:`,
+/// `M:`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TextureCommand {
+    pub path: PathBuf,
+    /// `E: decal` (true) or modulate.
+    pub decal: bool,
+    /// `S:` map per surface, not per patch.
+    pub per_surface: bool,
+    /// `R:` aspect ratio (one pass) or `T:` tile factor (two passes); the last given wins.
+    pub aspect_ratio: f64,
+    pub tiles: Option<f64>,
+    pub mapping: TextureMapping,
+    /// `I:`: not shown by the preview, only texture coordinates are made.
+    pub invisible: bool,
+    /// `H:` and `L:` linear filtering.
+    pub linear_magnify: bool,
+    pub linear_minify: bool,
+}
+
+/// The settings of a view file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ViewSettings {
+    pub initial_color: u16,
+    pub initial_back_color: Option<u16>,
+    pub color_increment: u16,
+    pub back_color_increment: u16,
+    pub initial_width: f64,
+    pub width_increment: f64,
+    pub line_style: LineStyle,
+    pub tapered_lines: bool,
+    pub contour_sides: u32,
+    pub twist_of_cylinders: bool,
+    pub contours: Vec<ContourCommand>,
+    pub surfaces: Vec<SurfaceCommand>,
+    pub textures: Vec<TextureCommand>,
+
+    pub viewpoint: [f64; 3],
+    pub view_reference_point: [f64; 3],
+    /// Tenths of a degree.
+    pub twist: f64,
+    pub projection: Projection,
+    /// Vertical field of view, degrees.
+    pub viewing_angle: f64,
+    pub front_distance: f64,
+    pub back_distance: f64,
+    pub scale_factor: f64,
+    /// `box:` (min, max).
+    pub view_box: Option<([f64; 3], [f64; 3])>,
+
+    pub light_direction: [f64; 3],
+    pub diffuse_reflection: f64,
+    pub surface_ambient: f64,
+    pub surface_diffuse: f64,
+    pub lights: Vec<LightCommand>,
+    pub render_mode: RenderMode,
+    pub z_buffer: bool,
+    pub antialiasing: bool,
+    pub concave_polygons: bool,
+    pub background_scenes: Vec<PathBuf>,
+
+    /// `material modules:` and `shader:` (thesis App. B).
+    pub material_modules: bool,
+    pub shader: Option<PathBuf>,
+    /// `hair:` template files with placement probabilities.
+    pub hairs: Vec<(PathBuf, Option<f64>)>,
+}
+
+impl Default for ViewSettings {
+    fn default() -> Self {
+        ViewSettings {
+            initial_color: 128,
+            initial_back_color: None,
+            color_increment: 1,
+            back_color_increment: 1,
+            initial_width: 1.0,
+            width_increment: 0.0,
+            line_style: LineStyle::Pixel,
+            tapered_lines: true,
+            contour_sides: 8,
+            twist_of_cylinders: false,
+            contours: Vec::new(),
+            surfaces: Vec::new(),
+            textures: Vec::new(),
+            viewpoint: [0.0, 0.0, 1.0],
+            view_reference_point: [0.0; 3],
+            twist: 0.0,
+            projection: Projection::Parallel,
+            viewing_angle: 45.0,
+            front_distance: -100_000.0,
+            back_distance: 100_000.0,
+            scale_factor: 1.0,
+            view_box: None,
+            light_direction: [1.0, 0.0, 0.0],
+            diffuse_reflection: 10.0,
+            surface_ambient: 0.15,
+            surface_diffuse: 0.75,
+            lights: Vec::new(),
+            render_mode: RenderMode::Filled,
+            z_buffer: true,
+            antialiasing: false,
+            concave_polygons: false,
+            background_scenes: Vec::new(),
+            material_modules: false,
+            shader: None,
+            hairs: Vec::new(),
+        }
+    }
+}
+
+/// Numbers of a value: separated by spaces, tabs or commas.
+fn numbers(text: &str) -> Vec<f64> {
+    text.split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|t| !t.is_empty())
+        .map_while(|t| t.parse().ok())
+        .collect()
+}
+
+fn normalize(v: [f64; 3]) -> [f64; 3] {
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if l == 0.0 { v } else { v.map(|x| x / l) }
+}
+
+fn on(text: &str) -> bool {
+    text.trim_start().starts_with("on")
+}
+
+impl ViewSettings {
+    /// The settings of a view file; problems come back as warnings at their lines.
+    pub fn from_view(view: &View) -> (ViewSettings, Vec<Diagnostic>) {
+        let dir = view
+            .path
+            .parent()
+            .map(|p| p.to_path_buf())
+            .unwrap_or_default();
+        let mut s = ViewSettings::default();
+        let mut warnings = Vec::new();
+        for c in &view.commands {
+            if let Err(msg) = s.apply(c, &dir) {
+                warnings.push(
+                    Diagnostic::warning(Some(c.origin), format!("`{}:` {msg}; ignored", c.name))
+                        .with_len(c.name.len()),
+                );
+            }
+        }
+        (s, warnings)
+    }
+
+    fn apply(&mut self, c: &Command, dir: &std::path::Path) -> Result<(), String> {
+        let v = numbers(&c.args);
+        let need = |n: usize| -> Result<(), String> {
+            if v.len() < n {
+                Err(format!("needs {n} number{}", if n == 1 { "" } else { "s" }))
+            } else {
+                Ok(())
+            }
+        };
+        let word = c.args.split_whitespace().next().unwrap_or("");
+        let triple = || -> Result<[f64; 3], String> {
+            need(3)?;
+            Ok([v[0], v[1], v[2]])
+        };
+        match c.name.as_str() {
+            "initial color" => {
+                need(1)?;
+                self.initial_color = v[0].clamp(0.0, u16::MAX as f64) as u16;
+                self.initial_back_color = v.get(1).map(|b| b.clamp(0.0, u16::MAX as f64) as u16);
+            }
+            "color increment" => {
+                need(1)?;
+                self.color_increment = v[0] as u16;
+                self.back_color_increment = v.get(1).map_or(self.color_increment, |b| *b as u16);
+            }
+            "initial line width" => {
+                need(1)?;
+                self.initial_width = v[0];
+                let style = c.args.split_whitespace().nth(1).unwrap_or("");
+                self.line_style = match style.chars().next() {
+                    Some('p') => LineStyle::Pixel,
+                    Some('s') => LineStyle::Cylinder,
+                    _ => LineStyle::Polygon,
+                };
+            }
+            "line width increment" => {
+                need(1)?;
+                self.width_increment = v[0];
+            }
+            "line style" => match word {
+                "pixel" | "1" => self.line_style = LineStyle::Pixel,
+                "polygon" | "2" => self.line_style = LineStyle::Polygon,
+                "cylinder" | "3" => self.line_style = LineStyle::Cylinder,
+                other => {
+                    return Err(format!(
+                        "has an unknown style `{other}` (pixel, polygon or cylinder); the style stays as it was"
+                    ));
+                }
+            },
+            "tapered lines" => self.tapered_lines = word == "on",
+            "contour sides" => {
+                need(1)?;
+                self.contour_sides = (v[0] as u32).max(3);
+            }
+            "polygonization level" => {
+                need(1)?;
+                self.contour_sides = (2f64.powf(v[0] + 1.0).round() as u32).max(3);
+            }
+            "twist of cylinders" => self.twist_of_cylinders = on(&c.args),
+            "contour" => {
+                let mut w = c.args.split_whitespace();
+                let id = w
+                    .next()
+                    .and_then(|x| x.parse().ok())
+                    .ok_or("needs an id and a file")?;
+                let file = w.next().ok_or("needs an id and a file")?;
+                self.contours.push(ContourCommand {
+                    id,
+                    path: dir.join(file),
+                });
+            }
+            "surface" => self.surfaces.push(parse_surface(&c.args, dir)?),
+            "texture" => self.textures.push(parse_texture(&c.args, dir)?),
+            "viewpoint" => self.viewpoint = triple()?,
+            "view reference point" => self.view_reference_point = triple()?,
+            "twist" => {
+                need(1)?;
+                self.twist = v[0];
+            }
+            "projection" => {
+                self.projection = if word.starts_with("perspective") {
+                    Projection::Perspective
+                } else if word.starts_with("parallel") {
+                    Projection::Parallel
+                } else {
+                    return Err(format!(
+                        "has an unknown projection `{word}` (parallel or perspective)"
+                    ));
+                }
+            }
+            "viewing angle" => {
+                need(1)?;
+                self.viewing_angle = v[0];
+            }
+            "front distance" => {
+                need(1)?;
+                self.front_distance = v[0];
+            }
+            "back distance" => {
+                need(1)?;
+                self.back_distance = v[0];
+            }
+            "scale factor" => {
+                need(1)?;
+                self.scale_factor = if v[0] == 0.0 { 1.0 } else { v[0] };
+            }
+            "box" => self.view_box = Some(parse_box(&c.args)?),
+            "light direction" => self.light_direction = normalize(triple()?),
+            "diffuse reflection" => {
+                need(1)?;
+                self.diffuse_reflection = v[0];
+            }
+            "surface ambient" => {
+                need(1)?;
+                self.surface_ambient = v[0];
+            }
+            "surface diffuse" => {
+                need(1)?;
+                self.surface_diffuse = v[0];
+            }
+            "light" => {
+                if self.lights.len() >= 8 {
+                    return Err("more than 8 lights".into());
+                }
+                let l = parse_light(&c.args)?;
+                if self.lights.is_empty() {
+                    // cpfg copies the first light's position into the light direction.
+                    self.light_direction = normalize(l.position);
+                }
+                self.lights.push(l);
+            }
+            "render mode" => {
+                const MODES: [RenderMode; 7] = [
+                    RenderMode::Wireframe,
+                    RenderMode::Filled,
+                    RenderMode::Flat,
+                    RenderMode::Interpolated,
+                    RenderMode::Shaded,
+                    RenderMode::Fast,
+                    RenderMode::Shadows,
+                ];
+                const NAMES: [&str; 7] = [
+                    "wireframe",
+                    "filled",
+                    "flat",
+                    "interpolated",
+                    "shaded",
+                    "fast",
+                    "shadows",
+                ];
+                self.render_mode =
+                    match (NAMES.iter().position(|n| *n == word), word.parse::<usize>()) {
+                        (Some(i), _) => MODES[i],
+                        (_, Ok(k)) if (1..=7).contains(&k) => MODES[k - 1],
+                        _ => {
+                            return Err(format!(
+                                "has an unknown mode `{word}`; the mode stays as it was"
+                            ));
+                        }
+                    };
+            }
+            "shade mode" => {
+                need(1)?;
+                self.render_mode = match v[0] as i64 {
+                    2 => RenderMode::Interpolated,
+                    3 | 6 => RenderMode::Shaded,
+                    4 | 5 | 7 => RenderMode::Wireframe,
+                    _ => RenderMode::Filled,
+                };
+            }
+            "z buffer" => self.z_buffer = on(&c.args),
+            "antialiasing" => self.antialiasing = on(&c.args),
+            "concave polygons" => self.concave_polygons = on(&c.args),
+            "background scene" => {
+                self.background_scenes = word
+                    .split([',', ';'])
+                    .filter(|f| !f.is_empty())
+                    .map(|f| dir.join(f))
+                    .collect();
+            }
+            "material modules" => self.material_modules = on(&c.args),
+            "shader" => self.shader = Some(dir.join(word)),
+            "hair" => {
+                self.hairs = c
+                    .args
+                    .split_whitespace()
+                    .map(|h| match h.rsplit_once(':') {
+                        Some((f, p)) if p.parse::<f64>().is_ok() => (dir.join(f), p.parse().ok()),
+                        _ => (dir.join(h), None),
+                    })
+                    .collect();
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// The view direction vectors (cpfg-view notes §3.1): `n` from the target towards the
+    /// viewer, and the up vector (world y projected, turned by `twist`).
+    pub fn view_vectors(&self) -> ([f64; 3], [f64; 3]) {
+        let d = [0, 1, 2].map(|k| self.viewpoint[k] - self.view_reference_point[k]);
+        let n = normalize(d);
+        let side = [
+            n[1] * 0.0 - n[2] * 1.0,
+            n[2] * 0.0 - n[0] * 0.0,
+            n[0] * 1.0 - n[1] * 0.0,
+        ];
+        let l = (side[0] * side[0] + side[1] * side[1] + side[2] * side[2]).sqrt();
+        let mut side = if l == 0.0 {
+            [-1.0, 0.0, 0.0]
+        } else {
+            side.map(|x| x / l)
+        };
+        if self.twist != 0.0 {
+            let a = (self.twist / 10.0).to_radians();
+            // Rodrigues' rotation of `side` about `n` (side ⟂ n).
+            let c = cross(n, side);
+            side = [0, 1, 2].map(|k| side[k] * a.cos() + c[k] * a.sin());
+        }
+        (n, cross(side, n))
+    }
+
+    /// The eye: the view reference point plus (viewpoint − vrp) / scale factor.
+    pub fn eye(&self) -> [f64; 3] {
+        [0, 1, 2].map(|k| {
+            self.view_reference_point[k]
+                + (self.viewpoint[k] - self.view_reference_point[k]) / self.scale_factor
+        })
+    }
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// `x: a,b y: c,d z: e,f`
+fn parse_box(args: &str) -> Result<([f64; 3], [f64; 3]), String> {
+    let mut min = [0.0; 3];
+    let mut max = [1.0; 3];
+    for (k, axis) in ["x:", "y:", "z:"].iter().enumerate() {
+        let Some(i) = args.find(axis) else {
+            return Err(format!("needs `{axis} min,max`"));
+        };
+        let v = numbers(&args[i + 2..]);
+        if v.len() < 2 {
+            return Err(format!("needs `{axis} min,max`"));
+        }
+        min[k] = v[0];
+        max[k] = v[1];
+    }
+    Ok((min, max))
+}
+
+/// Tokens of `light:` and similar: a subcommand is a token's first letter; numbers follow.
+fn subcommands(args: &str) -> Vec<(char, Vec<f64>)> {
+    let text = args.replace([',', ':', '\t'], " ");
+    let mut out: Vec<(char, Vec<f64>)> = Vec::new();
+    for t in text.split_whitespace() {
+        match t.parse::<f64>() {
+            Ok(x) => {
+                if let Some(last) = out.last_mut() {
+                    last.1.push(x);
+                }
+            }
+            Err(_) => out.push((t.chars().next().unwrap_or(' '), Vec::new())),
+        }
+    }
+    out
+}
+
+fn parse_light(args: &str) -> Result<LightCommand, String> {
+    let mut l = LightCommand::default();
+    for (c, v) in subcommands(args) {
+        let three = || -> Result<[f64; 3], String> {
+            if v.len() < 3 {
+                Err(format!("`{c}:` needs 3 numbers"))
+            } else {
+                Ok([v[0], v[1], v[2]])
+            }
+        };
+        match c {
+            'O' => {
+                l.position = three()?;
+                l.directional = false;
+            }
+            'V' => {
+                l.position = three()?;
+                l.directional = true;
+            }
+            'A' => l.ambient = three()?,
+            'D' => l.diffuse = three()?,
+            'S' => l.specular = three()?,
+            'P' => {
+                if v.len() < 5 {
+                    return Err("`P:` needs 5 numbers (direction, exponent, cutoff)".into());
+                }
+                l.spot = ([v[0], v[1], v[2]], v[3], v[4]);
+            }
+            'T' => l.attenuation = three()?,
+            other => {
+                return Err(format!(
+                    "has an unknown part `{other}` (O: V: A: D: S: P: T:); the light is dropped, as in cpfg"
+                ));
+            }
+        }
+    }
+    Ok(l)
+}
+
+fn parse_surface(args: &str, dir: &std::path::Path) -> Result<SurfaceCommand, String> {
+    let w: Vec<&str> = args.split_whitespace().collect();
+    if w.len() < 3 {
+        return Err("needs an id, a file and a scale".into());
+    }
+    let id = w[0].bytes().next().ok_or("needs an id")?;
+    let scale: f64 = w[2]
+        .parse()
+        .map_err(|_| format!("has a bad scale `{}`", w[2]))?;
+    let ints: Vec<u32> = w[3..].iter().map_while(|x| x.parse().ok()).collect();
+    // cpfg: one integer after the scale is the texture, two are the subdivisions.
+    let (subdivisions, texture) = match ints.as_slice() {
+        [] => ((0, 0), None),
+        [t] => ((0, 0), Some(*t)),
+        [i, j] => ((*i, *j), None),
+        [i, j, t, ..] => ((*i, *j), Some(*t)),
+    };
+    Ok(SurfaceCommand {
+        id,
+        path: dir.join(w[1]),
+        scale: if scale <= 0.0 { 1.0 } else { scale },
+        subdivisions,
+        texture,
+    })
+}
+
+fn parse_texture(args: &str, dir: &std::path::Path) -> Result<TextureCommand, String> {
+    let mut t = TextureCommand {
+        path: PathBuf::new(),
+        decal: false,
+        per_surface: false,
+        aspect_ratio: 1.0,
+        tiles: None,
+        mapping: TextureMapping::Axis,
+        invisible: false,
+        linear_magnify: false,
+        linear_minify: false,
+    };
+    let mut file = None;
+    let words: Vec<&str> = args.split_whitespace().collect();
+    let mut i = 0;
+    while i < words.len() {
+        let key = words[i].trim_end_matches(':');
+        let value = words.get(i + 1).copied().unwrap_or("");
+        let mut takes = true;
+        match key.chars().next() {
+            Some('F') => file = Some(value.to_string()),
+            Some('E') => t.decal = value.starts_with('d'),
+            Some('S') => {
+                t.per_surface = true;
+                takes = false;
+            }
+            Some('I') => {
+                t.invisible = true;
+                takes = false;
+            }
+            Some('R') => {
+                t.aspect_ratio = value
+                    .parse()
+                    .map_err(|_| format!("`R:` needs a number, not `{value}`"))?;
+                t.tiles = None;
+            }
+            Some('T') => {
+                t.tiles = Some(
+                    value
+                        .parse()
+                        .map_err(|_| format!("`T:` needs a number, not `{value}`"))?,
+                )
+            }
+            Some('M') => {
+                t.mapping = match value {
+                    "s" => TextureMapping::Surface,
+                    "a" => TextureMapping::Axis,
+                    other => return Err(format!("`M:` is `a` or `s`, not `{other}`")),
+                }
+            }
+            Some('H') => t.linear_magnify = value.starts_with('l'),
+            Some('L') => t.linear_minify = value.starts_with('l') || value.starts_with('m'),
+            _ => return Err(format!("has an unknown part `{}`", words[i])),
+        }
+        i += if takes { 2 } else { 1 };
+    }
+    t.path = dir.join(file.ok_or("needs `F: file`")?);
+    Ok(t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings(text: &str) -> (ViewSettings, Vec<Diagnostic>) {
+        let dir = std::env::temp_dir().join(format!(
+            "sprig-viewset-{}-{}",
+            std::process::id(),
+            text.len()
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("v.v");
+        std::fs::write(&p, text).unwrap();
+        let v = View::from_file(&p).unwrap();
+        ViewSettings::from_view(&v)
+    }
+
+    #[test]
+    fn cpfg_defaults_and_quirks() {
+        let (s, _) = settings("initial line width: 0.1\n");
+        assert_eq!(s.line_style, LineStyle::Polygon);
+        assert_eq!(s.contour_sides, 8);
+        let (s, w) = settings(
+            "render mode: shaded\nrender mode: glow\nline style: cylinder\nviewpoint: 4,-5,30\nscale factor: 0.9\n",
+        );
+        assert_eq!(s.render_mode, RenderMode::Shaded);
+        assert_eq!(w.len(), 1);
+        assert_eq!(s.line_style, LineStyle::Cylinder);
+        let eye = s.eye();
+        assert!((eye[0] - 4.444445).abs() < 1e-5 && (eye[2] - 33.333336).abs() < 1e-5);
+        let (_, up) = s.view_vectors();
+        assert!(
+            (up[0] - 0.021542).abs() < 1e-5
+                && (up[1] - 0.986627).abs() < 1e-5
+                && (up[2] - 0.161566).abs() < 1e-5,
+            "{up:?}"
+        );
+    }
+
+    #[test]
+    fn lights_textures_surfaces_boxes() {
+        let (s, w) = settings(
+            "light: V: 5,6,10 D 0.5 0.5 0.5\nlight: O:1 2 3\ntexture: F: a.png E: m R: 0.5 T: 1 M: s I:\nsurface: p petal.s 2.75 4 5\nsurface: c calyx.s 2 3\nbox: x: -1,1 y: 0,2 z:-3,3\n",
+        );
+        assert!(w.is_empty(), "{w:?}");
+        assert!(s.lights[0].directional && !s.lights[1].directional);
+        assert_eq!(s.lights[0].diffuse, [0.5; 3]);
+        let t = &s.textures[0];
+        assert_eq!(
+            (t.tiles, t.mapping, t.invisible),
+            (Some(1.0), TextureMapping::Surface, true)
+        );
+        assert_eq!(s.surfaces[0].subdivisions, (4, 5));
+        assert_eq!(s.surfaces[1].texture, Some(3));
+        assert_eq!(s.view_box, Some(([-1.0, 0.0, -3.0], [1.0, 2.0, 3.0])));
+    }
+}
