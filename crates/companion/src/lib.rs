@@ -1,14 +1,20 @@
-//! cpfg companion files (vlab tools manual): function files `.func` and galleries `.fset`,
-//! and the curves of the view file's `curve:`. Contours, surfaces, colormaps and material
-//! tables follow with the geometry issue.
+//! cpfg companion files (vlab tools manual, cpfg manual §5.5, §6.7, §8): function files
+//! (`.func`, `.fset`), curves (`curve:`), contours (`.con`, `.cset`), bicubic surfaces (`.s`),
+//! colormaps (`.map`) and material tables (`.mat`).
 //!
 //! Every reader reports a wrong file as an error naming the file and line.
 
+pub mod colors;
+pub mod contour;
 pub mod curve;
 pub mod function;
+pub mod surface;
 
+pub use colors::{Material, read_colormap, read_materials};
+pub use contour::{Contour, CrossSection, read_contour, read_contour_set};
 pub use curve::{Curve, read_curve};
 pub use function::{Function, read_function, read_function_set};
+pub use surface::{Surface, SurfaceMesh, read_surface};
 
 use std::fmt;
 use std::path::{Path, PathBuf};

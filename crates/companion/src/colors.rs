@@ -1,0 +1,119 @@
+//! Colormaps (`.map`: 256 RGB byte triples) and material tables (`.mat`: 15-byte records)
+//! (vlab tools manual, cpfg-files notes §3). cpfg keeps up to 12 sets of 256 entries; a
+//! colour index in the L-system or view file is relative to set 1 (absolute = 256 + index).
+
+use crate::ParseError;
+use std::path::Path;
+
+/// One material record (colours 0..1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Material {
+    pub ambient: [f64; 3],
+    pub diffuse: [f64; 3],
+    pub emission: [f64; 3],
+    pub specular: [f64; 3],
+    /// The specular exponent, 0..128 as written.
+    pub shininess: f64,
+    /// 0 opaque … 1 fully transparent.
+    pub transparency: f64,
+}
+
+impl Default for Material {
+    /// cpfg's default for an id the file does not define: white diffuse, nothing else.
+    fn default() -> Self {
+        Material {
+            ambient: [0.0; 3],
+            diffuse: [1.0; 3],
+            emission: [0.0; 3],
+            specular: [0.0; 3],
+            shininess: 0.0,
+            transparency: 0.0,
+        }
+    }
+}
+
+/// Reads a colormap: exactly 768 bytes, entry i at bytes 3i..3i+3.
+pub fn read_colormap(path: &Path) -> Result<Vec<[f64; 3]>, ParseError> {
+    let bytes = std::fs::read(path).map_err(|e| ParseError {
+        path: path.to_path_buf(),
+        line: 0,
+        message: format!("cannot read: {e}"),
+    })?;
+    if bytes.len() != 768 {
+        return Err(ParseError {
+            path: path.to_path_buf(),
+            line: 0,
+            message: format!(
+                "a colormap has 768 bytes (256 RGB colours), this file has {}",
+                bytes.len()
+            ),
+        });
+    }
+    Ok(bytes
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]].map(|x| x as f64 / 255.0))
+        .collect())
+}
+
+/// Reads a material table: 256 entries, the records' ids filling them (others default).
+/// Returns the entries and warnings (a trailing partial record, repeated ids).
+pub fn read_materials(path: &Path) -> Result<(Vec<Material>, Vec<String>), ParseError> {
+    let bytes = std::fs::read(path).map_err(|e| ParseError {
+        path: path.to_path_buf(),
+        line: 0,
+        message: format!("cannot read: {e}"),
+    })?;
+    let mut entries = vec![Material::default(); 256];
+    let mut seen = [false; 256];
+    let mut warnings = Vec::new();
+    if bytes.len() % 15 != 0 {
+        warnings.push(format!("{}: {} bytes is not a whole number of 15-byte material records; the last {} bytes are ignored", path.display(), bytes.len(), bytes.len() % 15));
+    }
+    for r in bytes.chunks_exact(15) {
+        let id = r[0] as usize;
+        if seen[id] {
+            warnings.push(format!(
+                "{}: material {id} is defined twice; the later record wins",
+                path.display()
+            ));
+        }
+        seen[id] = true;
+        let c = |i: usize| [r[i], r[i + 1], r[i + 2]].map(|x| x as f64 / 255.0);
+        entries[id] = Material {
+            transparency: r[1] as f64 / 255.0,
+            ambient: c(2),
+            diffuse: c(5),
+            emission: c(8),
+            specular: c(11),
+            shininess: r[14] as f64,
+        };
+    }
+    Ok((entries, warnings))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_maps_and_materials() {
+        let dir = std::env::temp_dir().join(format!("sprig-colors-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let map = dir.join("a.map");
+        let mut bytes = vec![0u8; 768];
+        bytes[3] = 255;
+        std::fs::write(&map, &bytes).unwrap();
+        let m = read_colormap(&map).unwrap();
+        assert_eq!(m[1], [1.0, 0.0, 0.0]);
+        std::fs::write(&map, &bytes[..700]).unwrap();
+        assert!(read_colormap(&map).unwrap_err().message.contains("768"));
+        let mat = dir.join("a.mat");
+        // TexturedSurfaces record 1: id 1, opaque, ambient 0c0f00, diffuse b53e00, shininess 65.
+        let rec = [1u8, 0, 0x0c, 0x0f, 0, 0xb5, 0x3e, 0, 0, 0, 0, 0, 0, 0, 0x41];
+        std::fs::write(&mat, rec).unwrap();
+        let (ms, w) = read_materials(&mat).unwrap();
+        assert!(w.is_empty());
+        assert!((ms[1].diffuse[0] - 0.709_8).abs() < 1e-3 && ms[1].shininess == 65.0);
+        assert_eq!(ms[2], Material::default());
+    }
+}
