@@ -30,6 +30,30 @@ pub struct State {
     pub old_elasticity: f32,
     /// The elasticity of each `tropism:`/`torque:` line.
     pub elasticity: [f64; MAX_MOVEMENTS],
+    /// Drawing parameters (colours, sides, contour, texture, cylinder tangents).
+    pub drawing: Drawing,
+}
+
+/// The turtle's drawing parameters (cpfg manual §6.3, §6.7), saved by `[` with the frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drawing {
+    /// Colour or material index, absolute (256 + the index the model writes).
+    pub color: u16,
+    pub back_color: u16,
+    /// Sides of cylinders (`@!`, `contour sides:`).
+    pub sides: u32,
+    /// Contour of generalized cylinders (`@#`; 0 is the circle).
+    pub contour: i32,
+    /// Texture of the view file (`@Tx`; 0: none).
+    pub texture: u16,
+    /// `@Gt(in, out)`: tangent factors of the cylinder axis.
+    pub tangents: (f32, f32),
+    /// `@Gr`: radius tangents arriving and leaving, as (dt, dradius).
+    pub radius_tangents: ([f64; 2], [f64; 2]),
+    /// `@Gr(1)`: radius tangents are scaled by the segment length.
+    pub scale_radius_tangents: bool,
+    /// Texture coordinate v along lines and cylinders (cpfg's `tex_t`).
+    pub tex_v: f64,
 }
 
 /// The turtle.
@@ -79,7 +103,59 @@ impl Turtle {
             width: s.initial_width,
             old_elasticity: s.old_tropism.elasticity,
             elasticity,
+            drawing: Drawing {
+                color: 256 + s.initial_color,
+                back_color: 256 + s.initial_back_color.unwrap_or(s.initial_color),
+                sides: s.contour_sides.max(3),
+                contour: 0,
+                texture: 0,
+                tangents: (1.2, 1.2),
+                radius_tangents: ([0.0; 2], [0.0; 2]),
+                scale_radius_tangents: false,
+                tex_v: 0.0,
+            },
         }
+    }
+
+    /// `;`, `,`, `@;`, `@,`: cpfg's colour arithmetic — `;` wraps once on the high side of
+    /// set 1, `,` once on the low side (cpfg-files notes §3.4).
+    fn color(&mut self, up: bool, back: bool, m: Option<&Module>) {
+        let inc = if back { self.settings.back_color_increment } else { self.settings.color_increment } as i32;
+        let d = &mut self.state.drawing;
+        let cur = if back { d.back_color } else { d.color } as i32;
+        let mut v = match m.filter(|m| m.param_count() > 0) {
+            Some(m) => 256 + m.param(0) as i32,
+            None if up => cur + inc,
+            None => cur - inc,
+        };
+        if up && v > 511 {
+            v -= 256;
+        } else if !up && v < 256 {
+            v += 256;
+        }
+        let v = v.clamp(0, u16::MAX as i32) as u16;
+        if back {
+            d.back_color = v;
+        } else {
+            d.color = v;
+            if self.settings.initial_back_color.is_none() {
+                d.back_color = v;
+            }
+        }
+    }
+
+    /// `#` and `!`: the width (a diameter) set to the parameter times the scale, or changed by
+    /// the increment.
+    fn width(&mut self, wider: bool, m: &Module) {
+        let s = &mut self.state;
+        let w = if m.param_count() > 0 {
+            m.param(0) * s.scale
+        } else if wider {
+            s.width + self.settings.width_increment * s.scale
+        } else {
+            s.width - self.settings.width_increment * s.scale
+        };
+        s.width = w.max(1e-7);
     }
 
     /// Back to the initial state (the start of an interpretation pass).
@@ -289,6 +365,35 @@ impl Turtle {
                     _ => *e -= value.unwrap_or(step),
                 }
             }
+            (b';', _) => self.color(true, true, Some(f)),
+            (b',', _) => self.color(false, true, Some(f)),
+            (b'!', _) => self.state.drawing.sides = if f.param_count() > 0 { (f.param(0) as i64).max(3) as u32 } else { 8 },
+            (b'#', _) => self.state.drawing.contour = if f.param_count() > 0 { f.param(0) as i32 } else { 0 },
+            (b'T', Some(b'x')) => {
+                let sub = sub.copied().unwrap_or(*f);
+                self.state.drawing.texture = if sub.param_count() > 0 { sub.param(0).max(0.0) as u16 } else { 0 };
+            }
+            (b'G', Some(b't')) => {
+                if let Some(s) = sub.filter(|s| s.param_count() > 0) {
+                    let a = s.param(0);
+                    self.state.drawing.tangents = (a, if s.param_count() > 1 { s.param(1) } else { a });
+                }
+            }
+            (b'G', Some(b'r')) => {
+                if let Some(s) = sub.filter(|s| s.param_count() > 0) {
+                    let v = |i: usize| s.param(i) as f64;
+                    let tangent = |a: f64, l: f64| [l * deg(a).cos(), l * deg(a).sin()];
+                    let d = &mut self.state.drawing;
+                    match s.param_count() {
+                        1 => d.scale_radius_tangents = v(0) != 0.0,
+                        2 | 3 => {
+                            let t = tangent(v(0), v(1));
+                            d.radius_tangents = (t, t);
+                        }
+                        _ => d.radius_tangents = (tangent(v(0), v(1)), tangent(v(2), v(3))),
+                    }
+                }
+            }
             (b'T', Some(b'p')) => self.twist_free(),
             (b'T', Some(b'f')) => {
                 self.state.prev_heading = self.state.heading;
@@ -392,6 +497,10 @@ impl Interpreter for Turtle {
                 }
             }
             b'@' => self.at_command(modules),
+            b';' => self.color(true, false, Some(m)),
+            b',' => self.color(false, false, Some(m)),
+            b'#' => self.width(true, m),
+            b'!' => self.width(false, m),
             b'_' => {
                 self.state.old_elasticity = if m.param_count() > 0 {
                     m.param(0)

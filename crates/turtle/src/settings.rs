@@ -38,6 +38,14 @@ pub struct Settings {
     pub old_tropism: OldTropism,
     /// At most 10, tropisms and torques numbered together from 1 (`@Ts(id, e)`).
     pub movements: Vec<Movement>,
+    /// `initial color:` (relative to colour set 1) and its optional back colour: with two
+    /// numbers, surfaces are double-sided.
+    pub initial_color: u16,
+    pub initial_back_color: Option<u16>,
+    pub color_increment: u16,
+    pub back_color_increment: u16,
+    /// `contour sides:` (cpfg's default 8).
+    pub contour_sides: u32,
 }
 
 impl Default for Settings {
@@ -54,6 +62,11 @@ impl Default for Settings {
                 increment: 0.0,
             },
             movements: Vec::new(),
+            initial_color: 128,
+            initial_back_color: None,
+            color_increment: 1,
+            back_color_increment: 1,
+            contour_sides: 8,
         }
     }
 }
@@ -106,6 +119,16 @@ impl Settings {
                 self.scale_multiplier = if v[0] == 0.0 { 1.0 } else { v[0] as f32 }
             }
             "initial line width" if need(1) => self.initial_width = v[0] as f32,
+            "initial color" if need(1) => {
+                self.initial_color = v[0].clamp(0.0, 2815.0) as u16;
+                self.initial_back_color = v.get(1).map(|b| b.clamp(0.0, 2815.0) as u16);
+            }
+            "color increment" if need(1) => {
+                self.color_increment = v[0].clamp(0.0, 2815.0) as u16;
+                self.back_color_increment = v.get(1).map_or(self.color_increment, |b| b.clamp(0.0, 2815.0) as u16);
+            }
+            "contour sides" if need(1) => self.contour_sides = (v[0] as u32).max(3),
+            "polygonization level" if need(1) => self.contour_sides = (2f64.powf(v[0] + 1.0).round() as u32).max(3),
             "line width increment" if need(1) => self.width_increment = v[0] as f32,
             "tropism direction" if need(3) => {
                 // Normalised in single precision, as cpfg does.
