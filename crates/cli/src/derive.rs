@@ -1,74 +1,31 @@
 //! `sprig derive`.
 
-use sprig_model::Model;
+use crate::common::ModelArgs;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// An L-system file (`.l`) or a model folder (its `specifications` file names the files).
-    path: PathBuf,
-    /// The view file (its `function set:` and other settings matter to derivation).
-    #[arg(long)]
-    view: Option<PathBuf>,
-    /// Number of derivation steps (instead of the file's `derivation length:`).
-    #[arg(short = 'n', long = "steps")]
-    steps: Option<u32>,
-    /// Seed for stochastic productions (instead of the file's `seed:`) and for `ran()` and
-    /// the other random functions (as if the L-system began with `srand(N)`).
-    #[arg(long)]
-    seed: Option<i64>,
+    #[command(flatten)]
+    model: ModelArgs,
     /// Print the string after the homomorphism (as `cpfg -g -homo -str`).
     #[arg(long)]
     homomorphism: bool,
     /// Print steps, module count, memory and time on stderr.
     #[arg(long)]
     stats: bool,
-    /// Stop with an error when the string would hold more modules than this.
-    #[arg(long, default_value_t = 500_000_000)]
-    max_modules: usize,
-    /// Stop with an error when the string would need more memory than this (e.g. 512M, 4G).
-    #[arg(long, default_value = "4G", value_parser = parse_size)]
-    max_memory: usize,
     /// Write the string to this file instead of stdout.
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// Do not print warnings.
-    #[arg(short, long)]
-    quiet: bool,
-}
-
-fn parse_size(s: &str) -> Result<usize, String> {
-    let s = s.trim();
-    let (num, mult) = match s.chars().last().map(|c| c.to_ascii_uppercase()) {
-        Some('K') => (&s[..s.len() - 1], 1usize << 10),
-        Some('M') => (&s[..s.len() - 1], 1 << 20),
-        Some('G') => (&s[..s.len() - 1], 1 << 30),
-        _ => (s, 1),
-    };
-    let n: f64 = num
-        .parse()
-        .map_err(|_| format!("`{s}` is not a size (use e.g. 512M or 4G)"))?;
-    Ok((n * mult as f64) as usize)
 }
 
 pub fn run(args: Args) -> Result<(), String> {
     let t0 = Instant::now();
-    let model = Model::open(&args.path, args.view.as_deref()).map_err(|e| e.render())?;
-    if !args.quiet {
-        for w in model.warnings() {
-            eprint!("{w}");
-        }
-    }
-    let mut opts = model.derive_options();
-    opts.steps = args.steps;
-    opts.seed = args.seed;
-    opts.max_modules = args.max_modules;
-    opts.max_bytes = args.max_memory / 2;
+    let (model, opts) = args.model.load()?;
     let mut d = model.derivation(opts).map_err(|e| e.render())?;
     let derived = d.run();
-    if !args.quiet {
+    if !args.model.quiet {
         for w in d.warnings() {
             eprint!("{}", w.render(&model.lsystem.sources));
         }

@@ -1,6 +1,9 @@
 //! `sprig`: grows plants from cpfg L-system models. A thin layer over the library crates.
 
+mod common;
 mod derive;
+mod mesh;
+mod preview;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -16,12 +19,18 @@ struct Cli {
 enum Command {
     /// Derive an L-system and print the string in cpfg's text format (as `cpfg -g -str`).
     Derive(derive::Args),
+    /// Build the model's scene and write it as OBJ + MTL (uv, normals, colours).
+    Mesh(mesh::Args),
+    /// Build the model's scene and draw it with the software rasterizer into a PNG.
+    Preview(preview::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Derive(args) => derive::run(args),
+        Command::Mesh(args) => mesh::run(args),
+        Command::Preview(args) => preview::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -4,12 +4,16 @@
 //! files meet; the CLI and the conformance suite load models through it.
 
 mod args;
+mod scene;
 
 pub use args::{CpfgArgs, parse_cpfg_command};
+pub use scene::Built;
 
 use sprig_companion::{Curve, Function};
 use sprig_lsystem::{Derivation, DeriveOptions, Error, LSystem, Library, LoadOptions};
-use sprig_turtle::{Settings, Turtle};
+use sprig_scene::{Color, ColorTable};
+use sprig_turtle::{GeometrySettings, Settings, Turtle};
+use sprig_view::settings::ViewSettings;
 use sprig_view::{FunctionEntry, View};
 use std::path::{Path, PathBuf};
 
@@ -32,7 +36,7 @@ pub fn find(path: &Path) -> Result<ModelFiles, Error> {
             dir,
             lsystem: path.to_path_buf(),
             view,
-            args: CpfgArgs::default(),
+            args: sibling_colors(path),
         });
     }
     if !path.is_dir() {
@@ -78,8 +82,8 @@ pub fn find(path: &Path) -> Result<ModelFiles, Error> {
             Ok(ModelFiles {
                 dir: path.to_path_buf(),
                 view: sibling_view(&lsystem),
+                args: sibling_colors(&lsystem),
                 lsystem,
-                args: CpfgArgs::default(),
             })
         }
         0 => Err(Error::plain(format!(
@@ -99,6 +103,38 @@ pub fn find(path: &Path) -> Result<ModelFiles, Error> {
             )))
         }
     }
+}
+
+/// Without a cpfg command naming them, the colours of a model: `plant.mat` beside
+/// `plant.l` (as `-M`), else `plant.map` (as `-m`), else the folder's only `.mat`, else its
+/// only `.map`.
+fn sibling_colors(lsystem: &Path) -> CpfgArgs {
+    let mut args = CpfgArgs::default();
+    let only = |ext: &str| -> Option<PathBuf> {
+        let dir = lsystem.parent()?;
+        let found: Vec<PathBuf> = std::fs::read_dir(if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        })
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == ext))
+        .collect();
+        (found.len() == 1).then(|| found[0].clone())
+    };
+    let name = |p: PathBuf| PathBuf::from(p.file_name().unwrap_or_default());
+    let (mat, map) = (lsystem.with_extension("mat"), lsystem.with_extension("map"));
+    if mat.is_file() {
+        args.materials = Some(name(mat));
+    } else if map.is_file() {
+        args.colormaps.push((1, name(map)));
+    } else if let Some(m) = only("mat") {
+        args.materials = Some(name(m));
+    } else if let Some(m) = only("map") {
+        args.colormaps.push((1, name(m)));
+    }
+    args
 }
 
 /// `plant.v` beside `plant.l`, else the folder's only view file.
@@ -149,7 +185,15 @@ pub struct Model {
     pub companions: Companions,
     /// The turtle's settings from the view file (angle, scale, tropisms).
     pub turtle: Settings,
+    /// The view file's settings (camera, lights, rendering, geometry commands).
+    pub settings: ViewSettings,
+    /// Contours, surfaces and texture rules for the scene builder.
+    pub geometry: GeometrySettings,
+    /// Colours by absolute index (`-m`/`-M`) and the background.
+    pub colors: ColorTable,
+    pub background: Color,
     turtle_warnings: Vec<sprig_lsystem::Diagnostic>,
+    load_warnings: Vec<String>,
 }
 
 impl Model {
@@ -200,14 +244,33 @@ impl Model {
                 ..LoadOptions::default()
             },
         )?;
-        let (turtle, turtle_warnings) = view.as_ref().map(Settings::from_view).unwrap_or_default();
+        let (mut turtle, mut turtle_warnings) =
+            view.as_ref().map(Settings::from_view).unwrap_or_default();
+        let (settings, w) = view
+            .as_ref()
+            .map(ViewSettings::from_view)
+            .unwrap_or_default();
+        turtle_warnings.extend(w);
+        let mut load_warnings = Vec::new();
+        let geometry = scene::geometry(&settings, &mut load_warnings)?;
+        turtle.surface_ends = geometry
+            .surfaces
+            .iter()
+            .map(|s| (s.id, s.surface.end_vector(s.size)))
+            .collect();
+        let (colors, background) = scene::colors(&files.dir, &files.args, &mut load_warnings)?;
         Ok(Model {
             files,
             view,
             lsystem,
             companions,
             turtle,
+            settings,
+            geometry,
+            colors,
+            background,
             turtle_warnings,
+            load_warnings,
         })
     }
 
@@ -246,6 +309,7 @@ impl Model {
             out.extend(v.warnings.iter().map(|d| d.render(&v.sources)));
             out.extend(self.turtle_warnings.iter().map(|d| d.render(&v.sources)));
         }
+        out.extend(self.load_warnings.iter().cloned());
         out.extend(
             self.lsystem
                 .warnings

@@ -1,6 +1,6 @@
 //! From world coordinates to pixels, for a parallel or perspective camera.
 
-use sprig_scene::{Camera, Projection, Vec3};
+use sprig_scene::{Bounds, Camera, Projection, Vec3};
 
 type V = [f64; 3];
 
@@ -10,14 +10,6 @@ fn sub(a: V, b: V) -> V {
 
 fn dot(a: V, b: V) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: V, b: V) -> V {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 fn normalize(a: V) -> V {
@@ -44,6 +36,8 @@ pub struct View {
     perspective: bool,
     /// Pixels per world unit at distance 1 (perspective) or at any distance (parallel).
     focal: f64,
+    /// Camera-space point at the image centre (parallel views framed on the view volume).
+    offset: [f64; 2],
     width: f64,
     height: f64,
     pub near: f64,
@@ -58,35 +52,34 @@ pub struct ScreenPoint {
 }
 
 impl View {
-    pub fn new(c: &Camera, width: u32, height: u32) -> View {
-        let eye = v(c.eye);
-        let forward = normalize(sub(v(c.target), eye));
-        let mut right = cross(forward, v(c.up));
-        if dot(right, right) < 1e-20 {
-            // Up parallel to the view direction: any perpendicular will do.
-            right = cross(
-                forward,
-                if forward[1].abs() < 0.9 {
-                    [0.0, 1.0, 0.0]
-                } else {
-                    [1.0, 0.0, 0.0]
-                },
-            );
-        }
-        let right = normalize(right);
-        let up = cross(right, forward);
+    /// The camera for a `width`×`height` image; parallel views are framed on `volume` (or
+    /// the camera's `box:`) as cpfg frames them.
+    pub fn new(c: &Camera, volume: &Bounds, width: u32, height: u32) -> View {
+        let (right, up, forward) = c.basis();
         let (w, h) = (width as f64, height as f64);
-        let (perspective, focal) = match c.projection {
-            Projection::Perspective => (true, (h / 2.0) / (c.fov.to_radians() as f64 / 2.0).tan()),
-            Projection::Parallel => (false, h / c.height.max(1e-12) as f64),
+        let (perspective, focal, offset) = match c.projection {
+            Projection::Perspective => (
+                true,
+                (h / 2.0) / (c.fov.clamp(0.01, 179.0).to_radians() as f64 / 2.0).tan(),
+                [0.0, 0.0],
+            ),
+            Projection::Parallel => {
+                let [cx, cy, hw, _] = c.parallel_window(volume, (h / w) as f32);
+                (
+                    false,
+                    (w / 2.0) / (hw as f64).max(1e-30),
+                    [cx as f64, cy as f64],
+                )
+            }
         };
         View {
-            eye,
-            right,
-            up,
-            forward,
+            eye: v(c.eye),
+            right: v(right),
+            up: v(up),
+            forward: v(forward),
             perspective,
             focal,
+            offset,
             width: w,
             height: h,
             near: 1e-4,
@@ -107,7 +100,10 @@ impl View {
             }
             (c[0] * self.focal / c[2], c[1] * self.focal / c[2])
         } else {
-            (c[0] * self.focal, c[1] * self.focal)
+            (
+                (c[0] - self.offset[0]) * self.focal,
+                (c[1] - self.offset[1]) * self.focal,
+            )
         };
         Some(ScreenPoint {
             x: self.width / 2.0 + x,

@@ -1,7 +1,9 @@
 //! `sprig preview`: a fast software rasterizer, the analogue of cpfg's OpenGL window and
-//! the renderer shader files name `OPENGL`. Flat or smooth shading with the view file's
-//! lights, colours from the colormap or material table, lines with their width, optional
-//! wireframe, supersampling.
+//! the renderer shader files name `OPENGL`. It frames the plant as cpfg does, follows the
+//! view file's render mode (unlit colours, flat or smooth lighting with the view file's
+//! lights), colours faces from the colormap or material table, draws lines with their
+//! width (pixels, ribbons or tubes, as the line style says), optionally as wireframe, with
+//! supersampling.
 
 pub mod camera;
 pub mod raster;
@@ -10,13 +12,15 @@ pub mod shade;
 use camera::View;
 use raster::{Frame, Vertex};
 use sprig_scene::tessellate;
-use sprig_scene::{Appearance, AppearanceId, Scene, Side};
+use sprig_scene::{AppearanceId, LineStyle, RenderMode, Scene, Side, Vec3};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Shading {
-    /// One normal per triangle.
+    /// Flat colours, no light (cpfg's `filled`, `interpolated`, `fast`).
+    Unlit,
+    /// Lit, one normal per triangle (`flat`).
     Flat,
-    /// Normals interpolated across triangles.
+    /// Lit, normals interpolated across triangles (`shaded`, `shadows`).
     Smooth,
 }
 
@@ -24,7 +28,8 @@ pub enum Shading {
 pub struct Options {
     pub width: u32,
     pub height: u32,
-    pub shading: Shading,
+    /// `None`: as the scene's render mode says.
+    pub shading: Option<Shading>,
     /// Draw triangle edges only.
     pub wireframe: bool,
     /// Samples per pixel along each axis (2 gives 4 samples a pixel).
@@ -36,71 +41,115 @@ impl Default for Options {
         Options {
             width: 800,
             height: 800,
-            shading: Shading::Smooth,
+            shading: None,
             wireframe: false,
             supersample: 2,
         }
     }
 }
 
-/// Sides of the polygons of lines, spheres and discs.
+/// The shading a render mode asks for. Without a colour table, unlit modes would show
+/// grey silhouettes, so such scenes are lit.
+pub fn shading_for(scene: &Scene) -> Shading {
+    match scene.render_mode {
+        RenderMode::Flat => Shading::Flat,
+        RenderMode::Shaded | RenderMode::Shadows => Shading::Smooth,
+        _ if scene.colors.entries.is_empty() => Shading::Smooth,
+        _ => Shading::Unlit,
+    }
+}
+
+/// Sides of the polygons of tubes, spheres and discs.
 const ROUND_SIDES: usize = 12;
 
 /// Renders the scene to an RGB image (sRGB, 8 bits).
 pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
     let ss = opts.supersample.clamp(1, 4);
     let (w, h) = (opts.width.max(1) * ss, opts.height.max(1) * ss);
-    let view = View::new(&scene.camera, w, h);
+    let view = View::new(&scene.camera, &scene.view_volume, w, h);
     let mut frame = Frame::new(w as usize, h as usize, scene.background);
-    let shader = shade::Shader::new(scene, opts.shading);
-    let draw = |frame: &mut Frame, tri: [Vertex; 3], appearance: AppearanceId, side: Side| {
-        if opts.wireframe {
-            let p = tri.map(|v| view.project(v.position));
-            for k in 0..3 {
-                if let (Some(a), Some(b)) = (p[k], p[(k + 1) % 3]) {
-                    raster::line(frame, a, b, [0.9, 0.9, 0.9]);
-                }
-            }
-            return;
-        }
+    let shading = opts.shading.unwrap_or_else(|| shading_for(scene));
+    let wireframe = opts.wireframe || scene.render_mode == RenderMode::Wireframe;
+    let shader = shade::Shader::new(scene, shading);
+    let unlit = shade::Shader::new(scene, Shading::Unlit);
+    let mut draw = |tri: [Vertex; 3], appearance: AppearanceId, side: Side, lit: bool| {
         let look = scene
             .appearances
             .get(appearance as usize)
             .copied()
             .unwrap_or_default();
-        raster::triangle(frame, &view, tri, &mut |frag| {
+        let shader = if lit { &shader } else { &unlit };
+        if wireframe {
+            let p = tri.map(|v| view.project(v.position));
+            let c = scene.colors.get(look.color).diffuse;
+            for k in 0..3 {
+                if let (Some(a), Some(b)) = (p[k], p[(k + 1) % 3]) {
+                    raster::line(&mut frame, a, b, c);
+                }
+            }
+            return;
+        }
+        raster::triangle(&mut frame, &view, tri, &mut |frag| {
             shader.shade(frag, &look, side, &view)
         });
     };
     for mesh in scene.world_meshes() {
         for (i, t) in mesh.triangles.iter().enumerate() {
-            let tri = t.map(|k| Vertex {
-                position: mesh.positions[k as usize],
-                normal: mesh.normals[k as usize],
-            });
-            draw(&mut frame, tri, mesh.appearances[i], mesh.sides[i]);
+            let mut tri = [Vertex {
+                position: [0.0; 3],
+                normal: [0.0; 3],
+            }; 3];
+            for (k, v) in tri.iter_mut().enumerate() {
+                *v = Vertex {
+                    position: mesh.positions[t[k] as usize],
+                    normal: mesh.corner_normal(i, k),
+                };
+            }
+            draw(tri, mesh.appearances[i], mesh.sides[i], true);
         }
     }
     let mut tris = Vec::new();
     for l in &scene.lines {
         tris.clear();
-        tessellate::cylinder(
-            l.start,
-            l.end,
-            l.width_start / 2.0,
-            l.width_end / 2.0,
-            ROUND_SIDES,
-            &mut tris,
-        );
+        let lit = match scene.line_style {
+            LineStyle::Cylinder => {
+                tessellate::cylinder(
+                    l.start,
+                    l.end,
+                    l.width_start / 2.0,
+                    l.width_end / 2.0,
+                    ROUND_SIDES,
+                    &mut tris,
+                );
+                true
+            }
+            LineStyle::Polygon => {
+                ribbon(
+                    &view,
+                    l.start,
+                    l.end,
+                    l.width_start,
+                    l.width_end,
+                    false,
+                    &mut tris,
+                );
+                true
+            }
+            LineStyle::Pixel => {
+                let (a, b) = (l.width_start * ss as f32, l.width_end * ss as f32);
+                ribbon(&view, l.start, l.end, a, b, true, &mut tris);
+                false
+            }
+        };
         for t in &tris {
-            draw(&mut frame, *t, l.appearance, Side::Front);
+            draw(*t, l.appearance, Side::Front, lit);
         }
     }
     for s in &scene.spheres {
         tris.clear();
         tessellate::sphere(s.center, s.radius, ROUND_SIDES / 2, ROUND_SIDES, &mut tris);
         for t in &tris {
-            draw(&mut frame, *t, s.appearance, Side::Front);
+            draw(*t, s.appearance, Side::Front, true);
         }
     }
     for d in &scene.discs {
@@ -113,10 +162,61 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
         };
         tessellate::disc(d.center, normal, d.radius, 2 * ROUND_SIDES, &mut tris);
         for t in &tris {
-            draw(&mut frame, *t, d.appearance, Side::Front);
+            draw(*t, d.appearance, Side::Front, true);
         }
     }
     downsample(&frame, opts.width.max(1), opts.height.max(1), ss)
+}
+
+/// A flat ribbon from `p` to `q` facing the viewer, `w0` and `w1` wide: world units, or
+/// pixels when `pixels` (cpfg's pixel lines, at least one pixel wide).
+fn ribbon(
+    view: &View,
+    p: Vec3,
+    q: Vec3,
+    w0: f32,
+    w1: f32,
+    pixels: bool,
+    out: &mut Vec<[Vertex; 3]>,
+) {
+    let f = |a: Vec3| a.map(f64::from);
+    let (a, b) = (f(p), f(q));
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let e = view.to_eye([
+        (p[0] + q[0]) / 2.0,
+        (p[1] + q[1]) / 2.0,
+        (p[2] + q[2]) / 2.0,
+    ]);
+    let mut side = [
+        d[1] * e[2] - d[2] * e[1],
+        d[2] * e[0] - d[0] * e[2],
+        d[0] * e[1] - d[1] * e[0],
+    ];
+    let n = (side[0] * side[0] + side[1] * side[1] + side[2] * side[2]).sqrt();
+    if n < 1e-30 {
+        return;
+    }
+    side = side.map(|x| x / n);
+    let half = |w: f32, at: Vec3| {
+        if pixels {
+            (w.max(1.0) as f64) / 2.0 / view.pixels_per_unit(view.camera_space(at))
+        } else {
+            w as f64 / 2.0
+        }
+    };
+    let (h0, h1) = (half(w0, p), half(w1, q));
+    let at = |c: [f64; 3], h: f64, s: f64| Vertex {
+        position: [0, 1, 2].map(|k| (c[k] + side[k] * h * s) as f32),
+        normal: e.map(|x| x as f32),
+    };
+    let (a0, a1, b0, b1) = (
+        at(a, h0, -1.0),
+        at(a, h0, 1.0),
+        at(b, h1, -1.0),
+        at(b, h1, 1.0),
+    );
+    out.push([a0, a1, b1]);
+    out.push([a0, b1, b0]);
 }
 
 /// Averages `ss`×`ss` samples per pixel and encodes sRGB.
@@ -148,13 +248,4 @@ fn linear_to_srgb(c: f32) -> f32 {
     } else {
         1.055 * c.powf(1.0 / 2.4) - 0.055
     }
-}
-
-/// The appearance of a face as the preview sees it.
-pub fn appearance_of(scene: &Scene, id: AppearanceId) -> Appearance {
-    scene
-        .appearances
-        .get(id as usize)
-        .copied()
-        .unwrap_or_default()
 }

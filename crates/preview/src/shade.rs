@@ -1,10 +1,12 @@
-//! Lighting of preview pixels: OpenGL-style Phong with the view file's lights and the
-//! material table's records, or the colormap's colours with diffuse light.
+//! Lighting of preview pixels as cpfg's OpenGL window lights them (cpfg-view notes §4):
+//! material tables with OpenGL's fixed-function equation (global ambient 0.2, the lights'
+//! ambient, diffuse and specular, two-sided), colormaps with cpfg's index arithmetic
+//! (index + trunc(diffuse reflection · N·L)), and the unlit modes' flat colours.
 
 use crate::Shading;
 use crate::camera::View;
 use crate::raster::Fragment;
-use sprig_scene::{Appearance, Light, LightKind, Scene, Side};
+use sprig_scene::{Appearance, Color, Light, LightKind, MaterialColor, Scene, Side};
 
 pub struct Shader<'s> {
     scene: &'s Scene,
@@ -21,16 +23,19 @@ fn normalize(a: [f32; 3]) -> [f32; 3] {
     if l == 0.0 { a } else { a.map(|x| x / l) }
 }
 
+/// OpenGL's default global ambient light, which cpfg never changes.
+const GLOBAL_AMBIENT: f32 = 0.2;
+
 impl<'s> Shader<'s> {
     pub fn new(scene: &'s Scene, shading: Shading) -> Self {
         let lights = if scene.lights.is_empty() {
             vec![Light {
                 kind: LightKind::Directional {
-                    towards: [1.0, 1.0, 1.0],
+                    towards: [1.0, 0.0, 0.0],
                 },
-                ambient: [0.2, 0.2, 0.2],
-                diffuse: [1.0, 1.0, 1.0],
-                specular: [1.0, 1.0, 1.0],
+                ambient: [1.0; 3],
+                diffuse: [1.0; 3],
+                specular: [1.0; 3],
                 attenuation: [1.0, 0.0, 0.0],
             }]
         } else {
@@ -43,37 +48,65 @@ impl<'s> Shader<'s> {
         }
     }
 
-    pub fn shade(&self, frag: &Fragment, look: &Appearance, side: Side, view: &View) -> [f32; 3] {
+    /// The colour index of the side the viewer sees.
+    fn index(look: &Appearance, side: Side, front_facing: bool) -> u16 {
+        match (side, front_facing) {
+            (Side::Front, true) | (Side::Back, false) => look.color,
+            _ => look.back_color,
+        }
+    }
+
+    /// The normal turned towards the viewer (two-sided lighting).
+    fn normal(&self, frag: &Fragment) -> [f32; 3] {
         let mut n = normalize(match self.shading {
             Shading::Flat => frag.face_normal,
-            Shading::Smooth => frag.normal,
+            _ => frag.normal,
         });
         let face = if frag.front_facing {
             frag.face_normal
         } else {
             frag.face_normal.map(|x| -x)
         };
-        // Two-sided lighting: the normal is turned towards the viewer.
         if dot(n, face) < 0.0 {
             n = n.map(|x| -x);
         }
-        let index = match (side, frag.front_facing) {
-            (Side::Front, true) | (Side::Back, false) => look.color,
-            _ => look.back_color,
+        n
+    }
+
+    pub fn shade(&self, frag: &Fragment, look: &Appearance, side: Side, view: &View) -> Color {
+        let index = Self::index(look, side, frag.front_facing);
+        let colors = &self.scene.colors;
+        if self.shading == Shading::Unlit {
+            return colors.get(index).diffuse;
+        }
+        let n = self.normal(frag);
+        if colors.colormap {
+            return self.colormap_lit(index, n);
+        }
+        self.material_lit(&colors.get(index), frag, n, view)
+    }
+
+    /// cpfg's colormap lighting: an offset within the colour's map.
+    fn colormap_lit(&self, index: u16, n: [f32; 3]) -> Color {
+        let l = match self.lights[0].kind {
+            LightKind::Directional { towards } => normalize(towards),
+            LightKind::Point { position } | LightKind::Spot { position, .. } => normalize(position),
         };
-        let m = self.scene.colors.get(index);
+        let offset = (self.scene.diffuse_reflection * dot(n, l)).trunc() as i32;
+        let base = index as i32 / 256 * 256;
+        let i = (index as i32 + offset).clamp(base, base + 255);
+        self.scene.colors.get(i as u16).diffuse
+    }
+
+    fn material_lit(&self, m: &MaterialColor, frag: &Fragment, n: [f32; 3], view: &View) -> Color {
         let e = view.to_eye(frag.position);
         let eye = [e[0] as f32, e[1] as f32, e[2] as f32];
-        let mut c = m.emission;
+        let mut c = [0, 1, 2].map(|k| m.emission[k] + GLOBAL_AMBIENT * m.ambient[k]);
         for l in &self.lights {
             let (to_light, att) = match l.kind {
                 LightKind::Directional { towards } => (normalize(towards), 1.0),
                 LightKind::Point { position } | LightKind::Spot { position, .. } => {
-                    let d = [
-                        position[0] - frag.position[0],
-                        position[1] - frag.position[1],
-                        position[2] - frag.position[2],
-                    ];
+                    let d = [0, 1, 2].map(|k| position[k] - frag.position[k]);
                     let dist = dot(d, d).sqrt();
                     let a = l.attenuation;
                     (
@@ -83,22 +116,17 @@ impl<'s> Shader<'s> {
                 }
             };
             let ndl = dot(n, to_light).max(0.0);
-            let ambient = if self.scene.colors.colormap {
-                m.diffuse
-            } else {
-                m.ambient
-            };
             for k in 0..3 {
-                c[k] += l.ambient[k] * ambient[k] + att * l.diffuse[k] * m.diffuse[k] * ndl;
+                c[k] += att * (l.ambient[k] * m.ambient[k] + l.diffuse[k] * m.diffuse[k] * ndl);
             }
             if ndl > 0.0 && m.shininess > 0.0 {
-                let r = [0, 1, 2].map(|k| 2.0 * ndl * n[k] - to_light[k]);
-                let s = dot(r, eye).max(0.0).powf(m.shininess);
+                let h = normalize([0, 1, 2].map(|k| to_light[k] + eye[k]));
+                let s = dot(n, h).max(0.0).powf(m.shininess);
                 for k in 0..3 {
                     c[k] += att * l.specular[k] * m.specular[k] * s;
                 }
             }
         }
-        c
+        c.map(|x| x.clamp(0.0, 1.0))
     }
 }

@@ -21,10 +21,20 @@ pub mod view;
 pub use appearance::{Appearance, AppearanceId, Color, ColorTable, MaterialColor};
 pub use bounds::Bounds;
 pub use mesh::{EdgeCurve, Mesh, MeshKind, Segment, Side};
-pub use view::{Camera, Light, LightKind, Projection};
+pub use view::{Camera, Light, LightKind, Projection, RenderMode};
 
 /// 3D vectors of the scene (f32: what renderers and files use; geometry is computed in f64).
 pub type Vec3 = [f32; 3];
+
+/// How lines are drawn (the view file's `line style:`): their widths are pixels (`Pixel`)
+/// or world units (`Polygon`: flat ribbons facing the viewer, `Cylinder`: tubes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LineStyle {
+    #[default]
+    Pixel,
+    Polygon,
+    Cylinder,
+}
 
 /// A line drawn by the turtle outside a generalized cylinder (`F`, `G`): a (possibly
 /// tapered) cylinder from `start` to `end`.
@@ -32,7 +42,7 @@ pub type Vec3 = [f32; 3];
 pub struct Line {
     pub start: Vec3,
     pub end: Vec3,
-    /// Widths (diameters) at the two ends, in world units.
+    /// Widths (diameters) at the two ends: world units, or pixels in [`LineStyle::Pixel`].
     pub width_start: f32,
     pub width_end: f32,
     pub appearance: AppearanceId,
@@ -108,6 +118,14 @@ pub struct Scene {
     pub camera: Camera,
     pub lights: Vec<Light>,
     pub background: Color,
+    pub line_style: LineStyle,
+    pub render_mode: RenderMode,
+    /// `diffuse reflection:` of colormap lighting: the index offset at full light.
+    pub diffuse_reflection: f32,
+    /// cpfg's view volume: the points the turtle visited (moves, branches, control points,
+    /// disc and sphere corners, mesh vertices), which parallel views are framed on
+    /// (cpfg-view notes §3.3). Empty before interpretation.
+    pub view_volume: Bounds,
 }
 
 impl Scene {

@@ -48,7 +48,9 @@ pub struct EdgeCurve {
 
 /// A triangle mesh. Vertices carry position, shading normal, texture coordinates and a
 /// tangent (xyz, and w = ±1 for the bitangent's handedness); each triangle carries its side,
-/// appearance and the module that made it.
+/// appearance and the module that made it. Normals are the front side's: the back faces
+/// of a two-sided surface share the vertices, reverse the winding, and shade with the
+/// negated normal ([`Mesh::corner_normal`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mesh {
     pub kind: MeshKind,
@@ -142,6 +144,75 @@ impl Mesh {
         ]
     }
 
+    /// Per-vertex tangents from the texture coordinates (the direction of increasing u, made
+    /// perpendicular to the normal; w = ±1 gives the direction of increasing v as
+    /// w·normal×tangent), accumulated over the front faces.
+    pub fn compute_tangents(&mut self) {
+        let n = self.positions.len();
+        let mut tu = vec![[0.0f64; 3]; n];
+        let mut tv = vec![[0.0f64; 3]; n];
+        for (i, t) in self.triangles.iter().enumerate() {
+            if self.sides[i] != Side::Front {
+                continue;
+            }
+            let [a, b, c] = t.map(|k| k as usize);
+            let p = |k: usize| self.positions[k].map(f64::from);
+            let q = |k: usize| self.uvs[k].map(f64::from);
+            let (e1, e2) = (sub(p(b), p(a)), sub(p(c), p(a)));
+            let (d1, d2) = (sub2(q(b), q(a)), sub2(q(c), q(a)));
+            let det = d1[0] * d2[1] - d2[0] * d1[1];
+            if det.abs() < 1e-20 {
+                continue;
+            }
+            let r = 1.0 / det;
+            let su: [f64; 3] = std::array::from_fn(|k| (e1[k] * d2[1] - e2[k] * d1[1]) * r);
+            let sv: [f64; 3] = std::array::from_fn(|k| (e2[k] * d1[0] - e1[k] * d2[0]) * r);
+            for k in [a, b, c] {
+                for j in 0..3 {
+                    tu[k][j] += su[j];
+                    tv[k][j] += sv[j];
+                }
+            }
+        }
+        self.tangents = (0..n)
+            .map(|i| {
+                let nv = self.normals[i].map(f64::from);
+                let d = tu[i][0] * nv[0] + tu[i][1] * nv[1] + tu[i][2] * nv[2];
+                let t: [f64; 3] = std::array::from_fn(|k| tu[i][k] - nv[k] * d);
+                let len = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+                if len < 1e-20 {
+                    return [0.0, 0.0, 0.0, 1.0];
+                }
+                let b = [
+                    nv[1] * t[2] - nv[2] * t[1],
+                    nv[2] * t[0] - nv[0] * t[2],
+                    nv[0] * t[1] - nv[1] * t[0],
+                ];
+                let w = if b[0] * tv[i][0] + b[1] * tv[i][1] + b[2] * tv[i][2] < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                [
+                    (t[0] / len) as f32,
+                    (t[1] / len) as f32,
+                    (t[2] / len) as f32,
+                    w,
+                ]
+            })
+            .collect();
+    }
+
+    /// The shading normal of corner `k` (0..3) of triangle `i`: the vertex normal, turned
+    /// over on back faces (two-sided surfaces share their vertices between the sides).
+    pub fn corner_normal(&self, i: usize, k: usize) -> Vec3 {
+        let n = self.normals[self.triangles[i][k] as usize];
+        match self.sides[i] {
+            Side::Front => n,
+            Side::Back => [-n[0], -n[1], -n[2]],
+        }
+    }
+
     /// A copy placed by an instance. Normals go through the inverse transpose of the linear
     /// part, so that non-uniform scaling keeps them perpendicular to the surface.
     pub fn transformed(&self, inst: &Instance) -> Mesh {
@@ -174,6 +245,14 @@ impl Mesh {
         }
         m
     }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
 }
 
 fn cross(a: Vec3, b: Vec3) -> Vec3 {

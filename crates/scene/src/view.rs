@@ -1,6 +1,6 @@
 //! Camera and lights, as the view file gives them (cpfg manual §8.1.2–8.1.3).
 
-use crate::{Color, Vec3};
+use crate::{Bounds, Color, Vec3};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Projection {
@@ -17,8 +17,106 @@ pub struct Camera {
     pub projection: Projection,
     /// Vertical field of view in degrees (perspective).
     pub fov: f32,
-    /// Height of the view in world units (parallel).
+    /// Height of the view in world units (parallel) when there is nothing to frame.
     pub height: f32,
+    /// `scale factor:`: parallel views fit the view volume, then zoom by it.
+    pub scale: f32,
+    /// `box:` of the view file: frames parallel views instead of the view volume.
+    pub view_box: Option<Bounds>,
+}
+
+impl Camera {
+    /// The camera's right and up vectors (unit), as a look-at matrix builds them.
+    pub fn basis(&self) -> (Vec3, Vec3, Vec3) {
+        let f = normalize(sub(self.target, self.eye));
+        let mut r = cross(f, self.up);
+        if dot(r, r) < 1e-12 {
+            r = cross(
+                f,
+                if f[1].abs() < 0.9 {
+                    [0.0, 1.0, 0.0]
+                } else {
+                    [1.0, 0.0, 0.0]
+                },
+            );
+        }
+        let r = normalize(r);
+        (r, cross(r, f), f)
+    }
+
+    /// cpfg's parallel window (cpfg-view notes §3.3) for an image of aspect `height/width`:
+    /// the box's eight corners in camera coordinates, fitted tightly and zoomed out by
+    /// 1/scale. Returns (centre x, centre y, half width, half height) in camera units.
+    pub fn parallel_window(&self, volume: &Bounds, aspect: f32) -> [f32; 4] {
+        let b = self.view_box.unwrap_or(*volume);
+        if b.is_empty() {
+            let h = self.height / 2.0;
+            return [0.0, 0.0, h / aspect.max(1e-6), h];
+        }
+        let (r, u, _) = self.basis();
+        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+        for c in 0..8 {
+            let p = [0, 1, 2].map(|k| if c >> k & 1 == 1 { b.max[k] } else { b.min[k] });
+            let d = sub(p, self.eye);
+            let xy = [dot(d, r), dot(d, u)];
+            for k in 0..2 {
+                lo[k] = lo[k].min(xy[k]);
+                hi[k] = hi[k].max(xy[k]);
+            }
+        }
+        let (cx, cy) = ((lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0);
+        let (sx, sy) = ((hi[0] - lo[0]) / 2.0, (hi[1] - lo[1]) / 2.0);
+        let scale = if self.scale > 0.0 { self.scale } else { 1.0 };
+        let mut span = sx.max(sy / aspect) / scale;
+        if !(span > 0.0) {
+            span = 1.0;
+        }
+        [cx, cy, span, span * aspect]
+    }
+}
+
+fn sub(a: Vec3, b: Vec3) -> Vec3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn dot(a: Vec3, b: Vec3) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: Vec3, b: Vec3) -> Vec3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn normalize(v: Vec3) -> Vec3 {
+    let l = dot(v, v).sqrt();
+    if l == 0.0 { v } else { v.map(|x| x / l) }
+}
+
+/// cpfg's render modes (view file `render mode:`): what a preview draws and how it lights.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RenderMode {
+    Wireframe,
+    #[default]
+    Filled,
+    Flat,
+    Interpolated,
+    Shaded,
+    Fast,
+    Shadows,
+}
+
+impl RenderMode {
+    /// Lit modes: cpfg's index arithmetic (colormaps) or OpenGL lighting (materials).
+    pub fn lit(self) -> bool {
+        matches!(
+            self,
+            RenderMode::Flat | RenderMode::Shaded | RenderMode::Shadows
+        )
+    }
 }
 
 impl Default for Camera {
@@ -30,6 +128,8 @@ impl Default for Camera {
             projection: Projection::Parallel,
             fov: 45.0,
             height: 2.0,
+            scale: 1.0,
+            view_box: None,
         }
     }
 }

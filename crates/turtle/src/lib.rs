@@ -4,10 +4,12 @@
 //! cpfg writes. The turtle receives commands through the dispatcher interface
 //! [`sprig_lsystem::Interpreter`]; geometry (generalized cylinders, surfaces) builds on it.
 
+pub mod builder;
 pub mod settings;
 pub mod texture_space;
 pub mod vec3;
 
+pub use builder::{GeometrySettings, SceneBuilder, SurfaceDef, TextureV};
 pub use settings::{Movement, OldTropism, Settings};
 
 use settings::MAX_MOVEMENTS;
@@ -120,7 +122,11 @@ impl Turtle {
     /// `;`, `,`, `@;`, `@,`: cpfg's colour arithmetic — `;` wraps once on the high side of
     /// set 1, `,` once on the low side (cpfg-files notes §3.4).
     fn color(&mut self, up: bool, back: bool, m: Option<&Module>) {
-        let inc = if back { self.settings.back_color_increment } else { self.settings.color_increment } as i32;
+        let inc = if back {
+            self.settings.back_color_increment
+        } else {
+            self.settings.color_increment
+        } as i32;
         let d = &mut self.state.drawing;
         let cur = if back { d.back_color } else { d.color } as i32;
         let mut v = match m.filter(|m| m.param_count() > 0) {
@@ -367,16 +373,33 @@ impl Turtle {
             }
             (b';', _) => self.color(true, true, Some(f)),
             (b',', _) => self.color(false, true, Some(f)),
-            (b'!', _) => self.state.drawing.sides = if f.param_count() > 0 { (f.param(0) as i64).max(3) as u32 } else { 8 },
-            (b'#', _) => self.state.drawing.contour = if f.param_count() > 0 { f.param(0) as i32 } else { 0 },
+            (b'!', _) => {
+                self.state.drawing.sides = if f.param_count() > 0 {
+                    (f.param(0) as i64).max(3) as u32
+                } else {
+                    8
+                }
+            }
+            (b'#', _) => {
+                self.state.drawing.contour = if f.param_count() > 0 {
+                    f.param(0) as i32
+                } else {
+                    0
+                }
+            }
             (b'T', Some(b'x')) => {
                 let sub = sub.copied().unwrap_or(*f);
-                self.state.drawing.texture = if sub.param_count() > 0 { sub.param(0).max(0.0) as u16 } else { 0 };
+                self.state.drawing.texture = if sub.param_count() > 0 {
+                    sub.param(0).max(0.0) as u16
+                } else {
+                    0
+                };
             }
             (b'G', Some(b't')) => {
                 if let Some(s) = sub.filter(|s| s.param_count() > 0) {
                     let a = s.param(0);
-                    self.state.drawing.tangents = (a, if s.param_count() > 1 { s.param(1) } else { a });
+                    self.state.drawing.tangents =
+                        (a, if s.param_count() > 1 { s.param(1) } else { a });
                 }
             }
             (b'G', Some(b'r')) => {
@@ -451,6 +474,31 @@ impl Turtle {
         }
     }
 
+    /// After `~x(s)`: the jump to the surface's end point, `P += s·scale·(E.x L + E.y H +
+    /// E.z U)` in single precision as cpfg computes it (only the first parameter counts).
+    fn surface_jump(&mut self, id: &Module) {
+        let Some(&(_, e)) = self
+            .settings
+            .surface_ends
+            .iter()
+            .find(|(s, _)| *s == id.symbol)
+        else {
+            return;
+        };
+        let s = if id.param_count() > 0 {
+            id.param(0)
+        } else {
+            1.0
+        } * self.state.scale;
+        let st = &mut self.state;
+        for k in 0..3 {
+            let d = e[0] as f32 * s * st.left[k] as f32
+                + e[1] as f32 * s * st.heading[k] as f32
+                + e[2] as f32 * s * st.up[k] as f32;
+            st.position[k] = (d + st.position[k] as f32) as f64;
+        }
+    }
+
     /// The orientation as a quaternion (x, y, z, w), for `?Q`.
     fn quaternion(&self) -> [f64; 4] {
         let (h, l, u) = (self.state.heading, self.state.left, self.state.up);
@@ -507,6 +555,11 @@ impl Interpreter for Turtle {
                 } else {
                     self.state.old_elasticity + self.settings.old_tropism.increment
                 };
+            }
+            b'~' => {
+                if let Some(id) = modules.get(1) {
+                    self.surface_jump(id);
+                }
             }
             b'?' if m.param_count() > 0 => self.enter_subsystem(m),
             b'$' => self.leave_subsystem(),

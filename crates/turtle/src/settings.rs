@@ -46,6 +46,10 @@ pub struct Settings {
     pub back_color_increment: u16,
     /// `contour sides:` (cpfg's default 8).
     pub contour_sides: u32,
+    /// The end vector of each bicubic surface `~x` (in surface-local coordinates, for the
+    /// surface's size): the turtle jumps by it after placing the surface (cpfg-turtle
+    /// notes §3.4). The model fills it from the view file's `surface:` lines.
+    pub surface_ends: Vec<(u8, [f64; 3])>,
 }
 
 impl Default for Settings {
@@ -67,6 +71,7 @@ impl Default for Settings {
             color_increment: 1,
             back_color_increment: 1,
             contour_sides: 8,
+            surface_ends: Vec::new(),
         }
     }
 }
@@ -125,10 +130,14 @@ impl Settings {
             }
             "color increment" if need(1) => {
                 self.color_increment = v[0].clamp(0.0, 2815.0) as u16;
-                self.back_color_increment = v.get(1).map_or(self.color_increment, |b| b.clamp(0.0, 2815.0) as u16);
+                self.back_color_increment = v
+                    .get(1)
+                    .map_or(self.color_increment, |b| b.clamp(0.0, 2815.0) as u16);
             }
             "contour sides" if need(1) => self.contour_sides = (v[0] as u32).max(3),
-            "polygonization level" if need(1) => self.contour_sides = (2f64.powf(v[0] + 1.0).round() as u32).max(3),
+            "polygonization level" if need(1) => {
+                self.contour_sides = (2f64.powf(v[0] + 1.0).round() as u32).max(3)
+            }
             "line width increment" if need(1) => self.width_increment = v[0] as f32,
             "tropism direction" if need(3) => {
                 // Normalised in single precision, as cpfg does.

@@ -116,7 +116,9 @@ pub struct TextureCommand {
     /// `R:` aspect ratio (one pass) or `T:` tile factor (two passes); the last given wins.
     pub aspect_ratio: f64,
     pub tiles: Option<f64>,
-    pub mapping: TextureMapping,
+    /// `M:` (a thesis addition): given, v follows the thesis (Eq. 6.1–6.5, no circumference
+    /// compensation); absent, v follows cpfg (axis length over the circumference).
+    pub mapping: Option<TextureMapping>,
     /// `I:`: not shown by the preview, only texture coordinates are made.
     pub invisible: bool,
     /// `H:` and `L:` linear filtering.
@@ -598,7 +600,7 @@ fn parse_texture(args: &str, dir: &std::path::Path) -> Result<TextureCommand, St
         per_surface: false,
         aspect_ratio: 1.0,
         tiles: None,
-        mapping: TextureMapping::Axis,
+        mapping: None,
         invisible: false,
         linear_magnify: false,
         linear_minify: false,
@@ -635,11 +637,11 @@ fn parse_texture(args: &str, dir: &std::path::Path) -> Result<TextureCommand, St
                 )
             }
             Some('M') => {
-                t.mapping = match value {
+                t.mapping = Some(match value {
                     "s" => TextureMapping::Surface,
                     "a" => TextureMapping::Axis,
                     other => return Err(format!("`M:` is `a` or `s`, not `{other}`")),
-                }
+                })
             }
             Some('H') => t.linear_magnify = value.starts_with('l'),
             Some('L') => t.linear_minify = value.starts_with('l') || value.starts_with('m'),
@@ -701,7 +703,7 @@ mod tests {
         let t = &s.textures[0];
         assert_eq!(
             (t.tiles, t.mapping, t.invisible),
-            (Some(1.0), TextureMapping::Surface, true)
+            (Some(1.0), Some(TextureMapping::Surface), true)
         );
         assert_eq!(s.surfaces[0].subdivisions, (4, 5));
         assert_eq!(s.surfaces[1].texture, Some(3));

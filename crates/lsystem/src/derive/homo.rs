@@ -9,15 +9,15 @@ use super::Derivation;
 use super::matching;
 use super::scan::{Frames, Site};
 use crate::diag::Error;
-use crate::interpret::consumed_after;
+use crate::interpret::{Interpreter, NullInterpreter, consumed_after};
 use crate::program::Section;
 use crate::rng::Rand48;
 use crate::string::{Module, ModuleString, module_at, module_len};
 
 /// Where expanded modules go.
 enum Sink<'s> {
-    /// To the interpreter, grouped into turtle commands.
-    Turtle,
+    /// To an interpreter, grouped into turtle commands.
+    Turtle(&'s mut dyn Interpreter),
     /// Into a string, module by module.
     Bytes(&'s mut Vec<u8>, &'s mut usize),
 }
@@ -26,12 +26,24 @@ impl<'a> Derivation<'a> {
     /// Interprets the current string once: homomorphism side effects happen and query
     /// modules are filled, as in cpfg's interpretation passes.
     pub fn interpretation_pass(&mut self) -> Result<(), Error> {
+        // The derivation's own interpreter steps out of `self` for the pass; a zero-sized
+        // stand-in takes its place (no allocation).
+        let mut own = std::mem::replace(&mut self.interp, Box::new(NullInterpreter));
+        let r = self.interpret(&mut *own);
+        self.interp = own;
+        r
+    }
+
+    /// Interprets the current string once with `interp` (a scene builder, say) instead of
+    /// the derivation's own interpreter: the homomorphism applies, its side effects happen
+    /// and query modules are filled, as in any interpretation pass.
+    pub fn interpret(&mut self, interp: &mut dyn Interpreter) -> Result<(), Error> {
         self.reset_homomorphism_seeds();
-        self.interp.begin();
+        interp.begin();
         let mut cur = std::mem::take(&mut self.cur);
-        let r = self.walk_string(&mut cur, &mut Sink::Turtle);
+        let r = self.walk_string(&mut cur, &mut Sink::Turtle(&mut *interp));
         self.cur = cur;
-        self.interp.end();
+        interp.end();
         r
     }
 
@@ -58,7 +70,7 @@ impl<'a> Derivation<'a> {
 
     /// Depth 0: the string itself.
     fn walk_string(&mut self, cur: &mut [u8], sink: &mut Sink) -> Result<(), Error> {
-        let grouped = matches!(sink, Sink::Turtle);
+        let grouped = matches!(sink, Sink::Turtle(_));
         self.expanded = 0;
         self.stack.clear();
         self.stack.push(0);
@@ -77,9 +89,9 @@ impl<'a> Derivation<'a> {
             }
             let end = match self.expand_at_root(sys, cur, i, sink)? {
                 Some(end) => end,
-                None if grouped => {
-                    let end = self.command_at(cur, i, 0, cur.len());
-                    self.answer_query(cur, i, len);
+                None if let Sink::Turtle(interp) = sink => {
+                    let end = self.command_at(&mut **interp, cur, i, cur.len());
+                    self.answer_query(&mut **interp, cur, i, len);
                     end
                 }
                 None => {
@@ -173,7 +185,7 @@ impl<'a> Derivation<'a> {
             let b = &frames.stack[top].0;
             let len = module_len(b, i);
             let next = match sink {
-                Sink::Turtle => self.command_at(b, i, depth, b.len()),
+                Sink::Turtle(interp) => self.command_at(&mut **interp, b, i, b.len()),
                 Sink::Bytes(out, n) => {
                     out.extend_from_slice(&b[i..i + len]);
                     **n += 1;
@@ -225,7 +237,13 @@ impl<'a> Derivation<'a> {
     }
 
     /// Hands the turtle command starting at `i` of `s` to the interpreter; returns its end.
-    fn command_at(&mut self, s: &[u8], i: usize, _depth: usize, limit: usize) -> usize {
+    fn command_at(
+        &mut self,
+        interp: &mut dyn Interpreter,
+        s: &[u8],
+        i: usize,
+        limit: usize,
+    ) -> usize {
         let first = module_at(s, i);
         let mut end = i + module_len(s, i);
         let next = (end < limit).then(|| module_at(s, end));
@@ -240,13 +258,13 @@ impl<'a> Derivation<'a> {
             end += module_len(s, end);
             n += 1;
         }
-        self.interp.command(&group[..n], self.root_module);
+        interp.command(&group[..n], self.root_module);
         end
     }
 
     /// After `?X(…)` at `i` of the string: the interpreter's answer is written into X's
     /// parameters (three for P, H, L, U; four for Q).
-    fn answer_query(&mut self, cur: &mut [u8], i: usize, len: usize) {
+    fn answer_query(&self, interp: &mut dyn Interpreter, cur: &mut [u8], i: usize, len: usize) {
         if cur[i] != b'?' || i + len >= cur.len() {
             return;
         }
@@ -261,7 +279,7 @@ impl<'a> Derivation<'a> {
         if n == 0 {
             return;
         }
-        if let Some(v) = self.interp.query(m.symbol) {
+        if let Some(v) = interp.query(m.symbol) {
             for (k, value) in v.iter().take(n).enumerate() {
                 let start = at + 2 + 4 * k;
                 cur[start..start + 4].copy_from_slice(&(*value as f32).to_le_bytes());

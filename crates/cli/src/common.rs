@@ -1,0 +1,87 @@
+//! What every command that loads a model shares: the model path and view file, derivation
+//! options, limits, warnings.
+
+use sprig_lsystem::DeriveOptions;
+use sprig_model::{Built, Model};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct ModelArgs {
+    /// An L-system file (`.l`) or a model folder (its `specifications` file names the files).
+    pub path: PathBuf,
+    /// The view file (instead of the one the model names).
+    #[arg(long)]
+    pub view: Option<PathBuf>,
+    /// Number of derivation steps (instead of the file's `derivation length:`).
+    #[arg(short = 'n', long = "steps")]
+    pub steps: Option<u32>,
+    /// Seed for stochastic productions (instead of the file's `seed:`) and for `ran()` and
+    /// the other random functions (as if the L-system began with `srand(N)`).
+    #[arg(long)]
+    pub seed: Option<i64>,
+    /// Stop with an error when the string would hold more modules than this.
+    #[arg(long, default_value_t = 500_000_000)]
+    pub max_modules: usize,
+    /// Stop with an error when the string would need more memory than this (e.g. 512M, 4G).
+    #[arg(long, default_value = "4G", value_parser = parse_size)]
+    pub max_memory: usize,
+    /// Do not print warnings.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+pub fn parse_size(s: &str) -> Result<usize, String> {
+    let s = s.trim();
+    let (num, mult) = match s.chars().last().map(|c| c.to_ascii_uppercase()) {
+        Some('K') => (&s[..s.len() - 1], 1usize << 10),
+        Some('M') => (&s[..s.len() - 1], 1 << 20),
+        Some('G') => (&s[..s.len() - 1], 1 << 30),
+        _ => (s, 1),
+    };
+    let n: f64 = num
+        .parse()
+        .map_err(|_| format!("`{s}` is not a size (use e.g. 512M or 4G)"))?;
+    Ok((n * mult as f64) as usize)
+}
+
+impl ModelArgs {
+    /// Loads the model (printing its warnings unless quiet) and the derivation options.
+    pub fn load(&self) -> Result<(Model, DeriveOptions), String> {
+        let model = Model::open(&self.path, self.view.as_deref()).map_err(|e| e.render())?;
+        if !self.quiet {
+            for w in model.warnings() {
+                eprint!("{w}");
+                if !w.ends_with('\n') {
+                    eprintln!();
+                }
+            }
+        }
+        let mut opts = model.derive_options();
+        opts.steps = self.steps;
+        opts.seed = self.seed;
+        opts.max_modules = self.max_modules;
+        opts.max_bytes = self.max_memory / 2;
+        Ok((model, opts))
+    }
+
+    /// Loads, derives and interprets the model into a scene.
+    pub fn scene(&self) -> Result<(Model, Built), String> {
+        let (model, opts) = self.load()?;
+        let built = model.scene(opts).map_err(|e| e.render())?;
+        Ok((model, built))
+    }
+}
+
+/// `WxH`, e.g. `800x600`.
+pub fn parse_image_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("`{s}` is not an image size (use WxH, e.g. 800x600)");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!("`{s}`: width and height must be 1 to 16384 pixels"));
+    }
+    Ok((w, h))
+}

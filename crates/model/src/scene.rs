@@ -1,0 +1,325 @@
+//! From a model to a scene: the view file's geometry settings and companion files for the
+//! scene builder (contours, surfaces, textures), the colour table of cpfg's `-m`/`-M`
+//! options, the camera and the lights.
+
+use crate::Model;
+use sprig_companion::{read_colormap, read_contour, read_materials, read_surface};
+use sprig_lsystem::{DeriveOptions, Error};
+use sprig_scene::{
+    Bounds, Camera, Color, ColorTable, Light, LightKind, LineStyle, MaterialColor, Projection,
+    RenderMode, Scene,
+};
+use sprig_turtle::{GeometrySettings, SceneBuilder, SurfaceDef, TextureV, Turtle};
+use sprig_view::settings::{self, ViewSettings};
+use std::path::{Path, PathBuf};
+
+/// A file a view file or `specifications` names; when the name's case is wrong (models
+/// written on case-insensitive systems), the one file whose name matches ignoring case,
+/// with a warning.
+pub(crate) fn locate(path: &Path, warnings: &mut Vec<String>) -> Option<PathBuf> {
+    if path.is_file() {
+        return Some(path.to_path_buf());
+    }
+    let dir = path.parent()?;
+    let name = path.file_name()?.to_string_lossy().to_lowercase();
+    let found: Vec<PathBuf> = std::fs::read_dir(if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    })
+    .ok()?
+    .filter_map(|e| e.ok().map(|e| e.path()))
+    .filter(|p| {
+        p.file_name()
+            .is_some_and(|n| n.to_string_lossy().to_lowercase() == name)
+    })
+    .collect();
+    match found.as_slice() {
+        [one] => {
+            warnings.push(format!(
+                "warning: `{}` does not exist; using `{}` (same name, other case)",
+                path.display(),
+                one.display()
+            ));
+            Some(one.clone())
+        }
+        _ => None,
+    }
+}
+
+fn missing(path: &Path, what: &str) -> String {
+    format!(
+        "warning: {what} `{}` does not exist; ignored",
+        path.display()
+    )
+}
+
+/// Loads what the view file's geometry commands name. Missing files are warnings (cpfg
+/// goes on without them); files that exist but are wrong are errors naming file and line.
+pub(crate) fn geometry(
+    s: &ViewSettings,
+    warnings: &mut Vec<String>,
+) -> Result<GeometrySettings, Error> {
+    let mut g = GeometrySettings {
+        line_style: match s.line_style {
+            settings::LineStyle::Pixel => LineStyle::Pixel,
+            settings::LineStyle::Polygon => LineStyle::Polygon,
+            settings::LineStyle::Cylinder => LineStyle::Cylinder,
+        },
+        twist: s.twist_of_cylinders,
+        ..GeometrySettings::default()
+    };
+    for c in &s.contours {
+        let Some(path) = locate(&c.path, warnings) else {
+            warnings.push(missing(&c.path, "contour file"));
+            continue;
+        };
+        let contour = read_contour(&path).map_err(|e| Error::plain(e.to_string()))?;
+        g.contours.push((c.id, contour));
+    }
+    for c in &s.surfaces {
+        let Some(path) = locate(&c.path, warnings) else {
+            warnings.push(missing(&c.path, "surface file"));
+            continue;
+        };
+        let surface = read_surface(&path).map_err(|e| Error::plain(e.to_string()))?;
+        let precision = surface.precision_for(c.subdivisions);
+        let texture = c.texture.map(|t| t as u16);
+        let per_surface_uv = texture
+            .and_then(|t| s.textures.get((t as usize).wrapping_sub(1)))
+            .is_some_and(|t| t.per_surface);
+        g.surfaces.push(SurfaceDef {
+            id: c.id,
+            surface,
+            size: c.scale,
+            precision,
+            texture,
+            per_surface_uv,
+        });
+    }
+    for t in &s.textures {
+        let image_aspect = match locate(&t.path, warnings) {
+            Some(p) => match image::image_dimensions(&p) {
+                Ok((w, h)) if h > 0 => w as f64 / h as f64,
+                Ok(_) => 1.0,
+                Err(e) => {
+                    warnings.push(format!(
+                        "warning: texture `{}` cannot be read ({e}); its aspect is taken as 1",
+                        p.display()
+                    ));
+                    1.0
+                }
+            },
+            None => {
+                warnings.push(missing(&t.path, "texture"));
+                1.0
+            }
+        };
+        let surface = t.mapping == Some(settings::TextureMapping::Surface);
+        g.textures.push(match (t.tiles, t.mapping) {
+            (Some(tiles), _) => TextureV::TwoPass { tiles, surface },
+            (None, Some(_)) => TextureV::OnePass {
+                aspect: t.aspect_ratio,
+                surface,
+            },
+            (None, None) => TextureV::Cpfg {
+                aspect: t.aspect_ratio,
+                image_aspect,
+            },
+        });
+    }
+    Ok(g)
+}
+
+/// cpfg's colours are display values; scenes hold linear ones.
+fn linear(c: [f64; 3]) -> Color {
+    c.map(|x| {
+        let x = x.clamp(0.0, 1.0);
+        (if x <= 0.04045 {
+            x / 12.92
+        } else {
+            ((x + 0.055) / 1.055).powf(2.4)
+        }) as f32
+    })
+}
+
+/// cpfg's grey for indices no loaded colormap covers (200, 200, 200).
+fn grey() -> MaterialColor {
+    MaterialColor::flat(linear([200.0 / 255.0; 3]))
+}
+
+/// The colour table from `-m`/`-mN` colormaps or the `-M` material table, by absolute
+/// index (256·set + index), and the background colour (cpfg-view notes §5.1).
+pub(crate) fn colors(
+    model_dir: &Path,
+    args: &crate::CpfgArgs,
+    warnings: &mut Vec<String>,
+) -> Result<(ColorTable, Color), Error> {
+    if let Some(m) = &args.materials {
+        let Some(path) = locate(&model_dir.join(m), warnings) else {
+            warnings.push(missing(&model_dir.join(m), "material file"));
+            return Ok((ColorTable::default(), [0.0; 3]));
+        };
+        let (mats, w) = read_materials(&path).map_err(|e| Error::plain(e.to_string()))?;
+        warnings.extend(
+            w.into_iter()
+                .map(|w| format!("warning: {}: {w}", path.display())),
+        );
+        let mut entries = vec![grey(); 256];
+        entries.extend(mats.iter().map(|m| MaterialColor {
+            ambient: linear(m.ambient),
+            diffuse: linear(m.diffuse),
+            specular: linear(m.specular),
+            emission: linear(m.emission),
+            shininess: m.shininess as f32,
+            transparency: m.transparency as f32,
+        }));
+        let background = entries.get(256).map_or([0.0; 3], |m| m.emission);
+        return Ok((
+            ColorTable {
+                colormap: false,
+                entries,
+            },
+            background,
+        ));
+    }
+    let mut entries: Vec<MaterialColor> = Vec::new();
+    for (set, file) in &args.colormaps {
+        let Some(path) = locate(&model_dir.join(file), warnings) else {
+            warnings.push(missing(&model_dir.join(file), "colormap"));
+            continue;
+        };
+        let map = read_colormap(&path).map_err(|e| Error::plain(e.to_string()))?;
+        let base = 256 * *set as usize;
+        if entries.len() < base + 256 {
+            entries.resize(base + 256, grey());
+        }
+        for (i, c) in map.iter().enumerate() {
+            entries[base + i] = MaterialColor::flat(linear(*c));
+        }
+    }
+    if entries.is_empty() {
+        return Ok((ColorTable::default(), [1.0; 3]));
+    }
+    let background = entries.get(256).map_or(grey().diffuse, |m| m.diffuse);
+    Ok((
+        ColorTable {
+            colormap: true,
+            entries,
+        },
+        background,
+    ))
+}
+
+fn f32x3(v: [f64; 3]) -> [f32; 3] {
+    v.map(|x| x as f32)
+}
+
+/// The camera of the view file (cpfg-view notes §3).
+pub(crate) fn camera(s: &ViewSettings) -> Camera {
+    let (_, up) = s.view_vectors();
+    Camera {
+        eye: f32x3(s.eye()),
+        target: f32x3(s.view_reference_point),
+        up: f32x3(up),
+        projection: match s.projection {
+            settings::Projection::Parallel => Projection::Parallel,
+            settings::Projection::Perspective => Projection::Perspective,
+        },
+        fov: s.viewing_angle as f32,
+        height: 2.0,
+        scale: s.scale_factor as f32,
+        view_box: s.view_box.map(|(min, max)| Bounds {
+            min: f32x3(min),
+            max: f32x3(max),
+        }),
+    }
+}
+
+/// The lights: the view file's `light:` lines, else one directional light from `light
+/// direction:` with cpfg's default colours.
+pub(crate) fn lights(s: &ViewSettings) -> Vec<Light> {
+    if s.lights.is_empty() {
+        return vec![Light {
+            kind: LightKind::Directional {
+                towards: f32x3(s.light_direction),
+            },
+            ambient: [1.0; 3],
+            diffuse: [1.0; 3],
+            specular: [1.0; 3],
+            attenuation: [1.0, 0.0, 0.0],
+        }];
+    }
+    s.lights
+        .iter()
+        .map(|l| Light {
+            kind: if l.directional {
+                LightKind::Directional {
+                    towards: f32x3(l.position),
+                }
+            } else if l.spot.2 != 180.0 {
+                LightKind::Spot {
+                    position: f32x3(l.position),
+                    direction: f32x3(l.spot.0),
+                    exponent: l.spot.1 as f32,
+                    cutoff: l.spot.2 as f32,
+                }
+            } else {
+                LightKind::Point {
+                    position: f32x3(l.position),
+                }
+            },
+            ambient: f32x3(l.ambient),
+            diffuse: f32x3(l.diffuse),
+            specular: f32x3(l.specular),
+            attenuation: f32x3(l.attenuation),
+        })
+        .collect()
+}
+
+pub(crate) fn render_mode(m: settings::RenderMode) -> RenderMode {
+    match m {
+        settings::RenderMode::Wireframe => RenderMode::Wireframe,
+        settings::RenderMode::Filled => RenderMode::Filled,
+        settings::RenderMode::Flat => RenderMode::Flat,
+        settings::RenderMode::Interpolated => RenderMode::Interpolated,
+        settings::RenderMode::Shaded => RenderMode::Shaded,
+        settings::RenderMode::Fast => RenderMode::Fast,
+        settings::RenderMode::Shadows => RenderMode::Shadows,
+    }
+}
+
+/// A derived model, its scene built.
+#[derive(Debug)]
+pub struct Built {
+    pub scene: Scene,
+    pub modules: usize,
+    pub steps: u32,
+}
+
+impl Model {
+    /// Derives the model and interprets the final string into a scene (the homomorphism
+    /// applies; the scene pass is the final interpretation pass).
+    pub fn scene(&self, options: DeriveOptions) -> Result<Built, Error> {
+        let mut d = self.derivation(DeriveOptions {
+            final_pass: false,
+            ..options
+        })?;
+        d.run()?;
+        let mut builder =
+            SceneBuilder::new(Turtle::new(self.turtle.clone()), self.geometry.clone());
+        d.interpret(&mut builder)?;
+        let mut scene = builder.into_scene();
+        scene.colors = self.colors.clone();
+        scene.background = self.background;
+        scene.camera = camera(&self.settings);
+        scene.lights = lights(&self.settings);
+        scene.render_mode = render_mode(self.settings.render_mode);
+        scene.diffuse_reflection = self.settings.diffuse_reflection as f32;
+        Ok(Built {
+            scene,
+            modules: d.module_count(),
+            steps: d.step_count(),
+        })
+    }
+}

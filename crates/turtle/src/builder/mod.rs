@@ -1,0 +1,430 @@
+//! The scene builder: the turtle dispatcher (thesis §2.4) that turns a module string into a
+//! [`Scene`] while the [`Turtle`] keeps the frame. It draws what cpfg draws (cpfg-gencyl
+//! notes): lines for `F`/`G`, generalized cylinders (`@Gs @Gc @Ge`, `{(k)` splines),
+//! polygons `{ . }`, discs and spheres (`@o @c @O`), bicubic surfaces (`~x`), and records
+//! cpfg's view volume for framing.
+
+mod gencyl;
+mod polygon;
+mod surface;
+mod volume;
+
+pub use gencyl::CrossSections;
+
+use crate::vec3::V3;
+use crate::{Drawing, Turtle};
+use gencyl::Spline;
+use polygon::Polygon;
+use sprig_companion::{Contour, Surface};
+use sprig_lsystem::{Interpreter, Module};
+use sprig_scene::{Appearance, AppearanceId, Disc, Line, LineStyle, Scene, Sphere};
+use volume::ViewVolume;
+
+/// How v runs along generalized cylinders for one texture of the view file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TextureV {
+    /// cpfg: axis length over the circumference, `v += d/(π·D)·(W/H)/R` (no `M:` given).
+    Cpfg { aspect: f64, image_aspect: f64 },
+    /// The thesis's one-pass scheme, v = m/R (Eq. 6.1, 6.3), m along the axis or mid-arc.
+    OnePass { aspect: f64, surface: bool },
+    /// The thesis's two-pass scheme, v = m/m_max·T (Eq. 6.5).
+    TwoPass { tiles: f64, surface: bool },
+}
+
+impl Default for TextureV {
+    fn default() -> Self {
+        TextureV::Cpfg {
+            aspect: 1.0,
+            image_aspect: 1.0,
+        }
+    }
+}
+
+/// A bicubic surface of the view file, ready to place.
+#[derive(Debug, Clone)]
+pub struct SurfaceDef {
+    pub id: u8,
+    pub surface: Surface,
+    /// The `surface:` line's size σ.
+    pub size: f64,
+    /// Subdivisions (s, t) after cpfg's precision rules.
+    pub precision: (u32, u32),
+    /// A texture fixed for the surface (1-based), else the turtle's.
+    pub texture: Option<u16>,
+    /// Texture coordinates over the whole surface (`S:`), not per patch.
+    pub per_surface_uv: bool,
+}
+
+/// What the view file and its companion files tell the builder about geometry.
+#[derive(Debug, Clone, Default)]
+pub struct GeometrySettings {
+    pub line_style: LineStyle,
+    /// `twist of cylinders: on`.
+    pub twist: bool,
+    /// `contour: id file`.
+    pub contours: Vec<(i32, Contour)>,
+    pub surfaces: Vec<SurfaceDef>,
+    /// Per texture of the view file (index 0 is texture 1).
+    pub textures: Vec<TextureV>,
+}
+
+/// The start of a line (`F`, `G`), ended by the next move, branch, polygon, surface or `@`
+/// module (cpfg-gencyl notes §2).
+#[derive(Debug, Clone, Copy)]
+struct LineStart {
+    position: V3,
+    width: f32,
+    drawing: Drawing,
+    module: u32,
+}
+
+/// What `[` saves besides the turtle: the spline state when inside a cylinder.
+#[derive(Debug, Clone)]
+struct Frame {
+    spline_flag: u8,
+    spline: Option<Spline>,
+}
+
+/// Builds a scene from the commands of an interpretation pass.
+#[derive(Debug)]
+pub struct SceneBuilder {
+    turtle: Turtle,
+    geometry: GeometrySettings,
+    sections: CrossSections,
+    scene: Scene,
+    line: Option<LineStart>,
+    polygons: Vec<Polygon>,
+    /// 0: no cylinder, 1: F and f add control points, 2: started by `@Gs`.
+    spline_flag: u8,
+    spline: Spline,
+    frames: Vec<Frame>,
+    volume: ViewVolume,
+    /// Per mesh: how its v coordinates are finished (generalized cylinders only).
+    texture_v: Vec<Option<TextureV>>,
+    /// Prototype index of each surface (by position in `geometry.surfaces`), once built.
+    prototypes: Vec<Option<usize>>,
+}
+
+impl SceneBuilder {
+    pub fn new(turtle: Turtle, geometry: GeometrySettings) -> SceneBuilder {
+        let sections = CrossSections::new(&geometry.contours);
+        let prototypes = vec![None; geometry.surfaces.len()];
+        SceneBuilder {
+            turtle,
+            sections,
+            scene: Scene {
+                line_style: geometry.line_style,
+                ..Scene::default()
+            },
+            geometry,
+            line: None,
+            polygons: Vec::new(),
+            spline_flag: 0,
+            spline: Spline::default(),
+            frames: Vec::new(),
+            volume: ViewVolume::default(),
+            texture_v: Vec::new(),
+            prototypes,
+        }
+    }
+
+    /// The scene built by the last pass.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    pub fn into_scene(self) -> Scene {
+        self.scene
+    }
+
+    fn appearance(&mut self, d: &Drawing) -> AppearanceId {
+        self.scene.appearance(Appearance {
+            color: d.color,
+            back_color: d.back_color,
+            texture: (d.texture > 0).then_some(d.texture),
+            material: None,
+        })
+    }
+
+    /// Ends the pending line at the turtle's position with its current width.
+    fn end_line(&mut self) {
+        let Some(start) = self.line.take() else {
+            return;
+        };
+        let s = &self.turtle.state;
+        let (p, q) = (start.position, s.position);
+        let d2: f64 = (0..3).map(|k| (q[k] - p[k]).powi(2)).sum();
+        if d2 <= 1e-5 || s.width <= 0.0 {
+            return;
+        }
+        let width_end = s.width;
+        let appearance = self.appearance(&start.drawing);
+        self.scene.lines.push(Line {
+            start: f32x3(p),
+            end: f32x3(q),
+            width_start: start.width,
+            width_end,
+            appearance,
+            module: start.module,
+        });
+    }
+
+    /// `F f G g`: the move, with the line it draws, polygon vertices and control points.
+    fn forward(&mut self, modules: &[Module], origin: u32) {
+        self.end_line();
+        self.volume.add(self.turtle.state.position);
+        let before = self.turtle.state;
+        self.turtle.command(modules, origin);
+        let sym = modules[0].symbol;
+        if matches!(sym, b'F' | b'G') {
+            self.line = Some(LineStart {
+                position: before.position,
+                width: before.width,
+                drawing: before.drawing,
+                module: origin,
+            });
+        }
+        if matches!(sym, b'F' | b'f') {
+            if let Some(p) = self.polygons.last_mut() {
+                p.add(&self.turtle.state, origin);
+            }
+            if self.spline_flag == 1 {
+                self.control_point(0, origin);
+            }
+        }
+    }
+
+    /// `[`: inside a cylinder the branch continues it from the last control point, in a
+    /// mesh of its own; `]` gives the parent back its cylinder.
+    fn push(&mut self) {
+        let saved = (self.spline_flag != 0).then(|| {
+            let s = self.spline.clone();
+            self.spline.detach();
+            s
+        });
+        self.frames.push(Frame {
+            spline_flag: self.spline_flag,
+            spline: saved,
+        });
+    }
+
+    fn pop(&mut self) {
+        if let Some(f) = self.frames.pop() {
+            self.spline_flag = f.spline_flag;
+            if let Some(s) = f.spline {
+                self.spline = s;
+            }
+        }
+    }
+
+    /// `@o`, `@c` (discs, normal U) and `@O` (spheres): diameter = parameter × scale, or
+    /// the line width.
+    fn round(&mut self, f: &Module, origin: u32) {
+        let s = self.turtle.state;
+        let d = if f.param_count() > 0 {
+            (f.param(0) * s.scale) as f64
+        } else {
+            s.width as f64
+        };
+        let r = d / 2.0;
+        let appearance = self.appearance(&s.drawing);
+        let center = f32x3(s.position);
+        let p = s.position;
+        if f.symbol == b'O' {
+            for c in 0..8 {
+                let sign = |bit: usize| if c >> bit & 1 == 1 { r } else { -r };
+                self.volume
+                    .add([p[0] + sign(0), p[1] + sign(1), p[2] + sign(2)]);
+            }
+            self.scene.spheres.push(Sphere {
+                center,
+                radius: r as f32,
+                appearance,
+                module: origin,
+            });
+        } else {
+            for (dx, dy) in [(-r, -r), (r, -r), (r, r), (-r, r)] {
+                self.volume.add([p[0] + dx, p[1] + dy, p[2]]);
+            }
+            self.scene.discs.push(Disc {
+                center,
+                normal: f32x3(s.up),
+                radius: r as f32,
+                facing_viewer: f.symbol == b'o',
+                appearance,
+                module: origin,
+            });
+        }
+    }
+
+    /// `@…` modules that draw or build; the turtle handles the rest.
+    fn at_command(&mut self, modules: &[Module], origin: u32) {
+        self.end_line();
+        self.volume.add(self.turtle.state.position);
+        let Some(f) = modules.get(1) else {
+            return;
+        };
+        let sub = modules.get(2);
+        match (f.symbol, sub.map(|m| m.symbol)) {
+            (b'G', Some(b's')) => {
+                self.spline = Spline::new(false, false, 4);
+                self.spline_flag = 2;
+                self.control_point(0, origin);
+            }
+            (b'G', Some(c @ (b'c' | b'e'))) => {
+                let strips = sub
+                    .filter(|s| s.param_count() > 0)
+                    .map_or(0, |s| (s.param(0) as i64).max(1) as u32);
+                if self.spline_flag == 0 {
+                    self.spline = Spline::new(false, false, 4);
+                    self.spline_flag = 1;
+                }
+                self.control_point(strips, origin);
+                if c == b'e' {
+                    self.finish_spline(origin);
+                }
+            }
+            (b'o' | b'c' | b'O', _) => self.round(f, origin),
+            _ => self.turtle.command(modules, origin),
+        }
+    }
+
+    /// `{`: a polygon (no parameter or 0) or a spline of kind k (cpfg-gencyl notes §1.1).
+    fn open_brace(&mut self, m: &Module, origin: u32) {
+        self.end_line();
+        self.volume.add(self.turtle.state.position);
+        let k = if m.param_count() > 0 {
+            m.param(0) as i64
+        } else {
+            0
+        };
+        if k == 0 {
+            self.polygons.push(Polygon::new(origin));
+        } else if (1..=4).contains(&k) {
+            let kind = k - 1;
+            let strips = if m.param_count() > 1 && m.param(1) > 0.0 {
+                m.param(1) as u32
+            } else {
+                4
+            };
+            self.spline = Spline::new(kind % 2 == 1, kind / 2 == 1, strips);
+            self.spline_flag = 1;
+        }
+    }
+
+    fn close_brace(&mut self, m: &Module, origin: u32) {
+        self.end_line();
+        self.volume.add(self.turtle.state.position);
+        let k = if m.param_count() > 0 { m.param(0) } else { 0.0 };
+        if k == 0.0 {
+            if let Some(p) = self.polygons.pop() {
+                p.build(self);
+            }
+        } else if self.spline_flag != 0 {
+            self.finish_spline(origin);
+        }
+    }
+
+    /// `.`: a polygon vertex inside `{ }`, else a control point.
+    fn dot(&mut self, m: &Module, origin: u32) {
+        if let Some(p) = self.polygons.last_mut() {
+            p.add(&self.turtle.state, origin);
+        } else if self.spline_flag != 0 {
+            let strips = if m.param_count() > 0 {
+                (m.param(0) as i64).max(0) as u32
+            } else {
+                0
+            };
+            self.control_point(strips, origin);
+        }
+    }
+
+    /// Finishes every mesh (two-pass texture coordinates) and the view volume.
+    fn finish(&mut self) {
+        for (mesh, tv) in self.scene.meshes.iter_mut().zip(&self.texture_v) {
+            if let Some(tv) = tv {
+                gencyl::finish_texture_v(mesh, *tv);
+            }
+        }
+        self.scene.view_volume = self.volume.bounds();
+    }
+}
+
+impl Interpreter for SceneBuilder {
+    fn begin(&mut self) {
+        self.turtle.reset();
+        let keep = (
+            self.scene.camera,
+            std::mem::take(&mut self.scene.lights),
+            std::mem::take(&mut self.scene.colors),
+            self.scene.background,
+        );
+        self.scene = Scene {
+            line_style: self.geometry.line_style,
+            camera: keep.0,
+            lights: keep.1,
+            colors: keep.2,
+            background: keep.3,
+            ..Scene::default()
+        };
+        self.line = None;
+        self.polygons.clear();
+        self.spline_flag = 0;
+        self.spline = Spline::default();
+        self.frames.clear();
+        self.volume = ViewVolume::default();
+        self.texture_v.clear();
+        self.prototypes.iter_mut().for_each(|p| *p = None);
+    }
+
+    fn command(&mut self, modules: &[Module<'_>], origin: u32) {
+        let Some(m) = modules.first() else {
+            return;
+        };
+        match m.symbol {
+            b'F' | b'f' | b'G' | b'g' => self.forward(modules, origin),
+            b'[' => {
+                self.end_line();
+                self.volume.add(self.turtle.state.position);
+                self.push();
+                self.turtle.command(modules, origin);
+            }
+            b']' => {
+                self.end_line();
+                self.volume.add(self.turtle.state.position);
+                self.pop();
+                self.turtle.command(modules, origin);
+            }
+            b'@' => self.at_command(modules, origin),
+            b'{' => self.open_brace(m, origin),
+            b'}' => self.close_brace(m, origin),
+            b'.' => self.dot(m, origin),
+            b'~' => {
+                self.end_line();
+                self.volume.add(self.turtle.state.position);
+                if let Some(id) = modules.get(1) {
+                    self.place_surface(id, origin);
+                }
+                self.turtle.command(modules, origin);
+            }
+            _ => self.turtle.command(modules, origin),
+        }
+    }
+
+    fn query(&mut self, letter: u8) -> Option<[f64; 4]> {
+        self.turtle.query(letter)
+    }
+
+    fn end(&mut self) {
+        self.end_line();
+        self.volume.add(self.turtle.state.position);
+        self.finish();
+    }
+}
+
+fn f32x3(v: V3) -> [f32; 3] {
+    [v[0] as f32, v[1] as f32, v[2] as f32]
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,98 @@
+//! Bicubic surfaces `~x`, `~x(s)`, `~x(sx,sy,sz)` (cpfg-gencyl notes §4): each surface of
+//! the view file is tessellated once in its local coordinates (a prototype mesh, front and
+//! back) and placed by an instance: world = P + sx·x·L + sy·y·H + sz·z·U, each scale the
+//! parameter times the turtle's scale. The turtle's jump to the end point is the turtle's.
+
+use super::{SceneBuilder, f32x3};
+use crate::vec3::V3;
+use sprig_lsystem::Module;
+use sprig_scene::{Appearance, Instance, Mesh, MeshKind, Side};
+
+impl SceneBuilder {
+    pub(super) fn place_surface(&mut self, id: &Module, origin: u32) {
+        let Some(k) = self
+            .geometry
+            .surfaces
+            .iter()
+            .position(|s| s.id == id.symbol)
+        else {
+            return;
+        };
+        let proto = self.prototype(k);
+        let st = self.turtle.state;
+        let p = |i: usize| id.param(i) * st.scale;
+        let s: V3 = match id.param_count() {
+            0 => [st.scale as f64; 3],
+            1 | 2 => [p(0) as f64; 3],
+            _ => [p(0) as f64, p(1) as f64, p(2) as f64],
+        };
+        let col = |v: V3, k: f64| f32x3(v.map(|x| x * k));
+        let def = &self.geometry.surfaces[k];
+        let texture = def
+            .texture
+            .or((st.drawing.texture > 0).then_some(st.drawing.texture));
+        let appearance = self.scene.appearance(Appearance {
+            color: st.drawing.color,
+            back_color: st.drawing.back_color,
+            texture,
+            material: None,
+        });
+        // cpfg's view volume takes the patches' control points, placed.
+        let points: Vec<V3> = def
+            .surface
+            .patches
+            .iter()
+            .flat_map(|patch| patch.points.iter())
+            .map(|&q| {
+                let l = def.surface.local(q, def.size);
+                std::array::from_fn(|c| {
+                    st.position[c]
+                        + s[0] * l[0] * st.left[c]
+                        + s[1] * l[1] * st.heading[c]
+                        + s[2] * l[2] * st.up[c]
+                })
+            })
+            .collect();
+        for q in points {
+            self.volume.add(q);
+        }
+        self.scene.instances.push(Instance {
+            prototype: proto,
+            linear: [col(st.left, s[0]), col(st.heading, s[1]), col(st.up, s[2])],
+            translation: f32x3(st.position),
+            appearance,
+            module: origin,
+        });
+    }
+
+    /// The prototype mesh of surface `k`, tessellated on first use.
+    fn prototype(&mut self, k: usize) -> usize {
+        if let Some(p) = self.prototypes[k] {
+            return p;
+        }
+        let def = &self.geometry.surfaces[k];
+        let (sp, tp) = def.precision;
+        let sm = def.surface.tessellate(def.size, sp, tp, def.per_surface_uv);
+        let mut mesh = Mesh::new(MeshKind::Patch);
+        for i in 0..sm.positions.len() {
+            let uv = sm.uvs[i];
+            mesh.vertex(
+                f32x3(sm.positions[i]),
+                f32x3(sm.normals[i]),
+                [uv[0] as f32, uv[1] as f32],
+                [0.0, 0.0, 0.0, 1.0],
+            );
+        }
+        for t in &sm.triangles {
+            mesh.triangle(*t, Side::Front, 0, 0);
+        }
+        for t in &sm.triangles {
+            mesh.triangle([t[0], t[2], t[1]], Side::Back, 0, 0);
+        }
+        mesh.compute_tangents();
+        self.scene.prototypes.push(mesh);
+        let idx = self.scene.prototypes.len() - 1;
+        self.prototypes[k] = Some(idx);
+        idx
+    }
+}

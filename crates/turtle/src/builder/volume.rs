@@ -1,0 +1,51 @@
+//! cpfg's view volume (cpfg-view notes §3.3): the box starts inverted, min = (1,1,1) and
+//! max = (0,0,0), and each point updates min or else max per axis. The first point (the
+//! turtle's start) therefore always lies inside, and parallel views frame exactly what cpfg
+//! frames.
+
+use crate::vec3::V3;
+use sprig_scene::Bounds;
+
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ViewVolume {
+    min: V3,
+    max: V3,
+    any: bool,
+}
+
+impl Default for ViewVolume {
+    fn default() -> Self {
+        ViewVolume {
+            min: [1.0; 3],
+            max: [0.0; 3],
+            any: false,
+        }
+    }
+}
+
+impl ViewVolume {
+    pub(super) fn add(&mut self, p: V3) {
+        self.any = true;
+        for k in 0..3 {
+            if !p[k].is_finite() {
+                continue;
+            }
+            if p[k] < self.min[k] {
+                self.min[k] = p[k];
+            } else if p[k] > self.max[k] {
+                self.max[k] = p[k];
+            }
+        }
+    }
+
+    /// The box; empty when nothing was recorded.
+    pub(super) fn bounds(&self) -> Bounds {
+        if !self.any {
+            return Bounds::default();
+        }
+        Bounds {
+            min: self.min.map(|x| x as f32),
+            max: self.max.map(|x| x as f32),
+        }
+    }
+}
