@@ -2,7 +2,9 @@
 //! compares with the strings cpfg derived, with the suite's tolerance (symbols and
 //! parameter counts equal, parameters within a relative 1e-5).
 
-use sprig_lsystem::ModuleString;
+pub mod geometry;
+
+use sprig_lsystem::{DeriveOptions, ModuleString};
 use sprig_model::{Model, ModelFiles, parse_cpfg_command};
 use std::path::{Path, PathBuf};
 
@@ -65,34 +67,10 @@ pub fn run_case(root: &Path, case: &Case) -> CaseResult {
         plain: Outcome::Failed(msg.clone()),
         homo: case.homo_expected.then_some(Outcome::Failed(msg)),
     };
-    let Some(args) = parse_cpfg_command(&format!("cpfg {}", case.args)) else {
-        return fail("bad cpfg arguments in index.tsv".into());
+    let (model, opts, scratch) = match load_case(case) {
+        Ok(x) => x,
+        Err(e) => return fail(e),
     };
-    let Some(l) = &args.lsystem else {
-        return fail("no L-system in the cpfg arguments".into());
-    };
-    let files = ModelFiles {
-        dir: case.folder.clone(),
-        lsystem: case.folder.join(l),
-        view: args.view.as_ref().map(|v| case.folder.join(v)),
-        args: args.clone(),
-    };
-    let model = match Model::load(files, None) {
-        Ok(m) => m,
-        Err(e) => return fail(first_line(&e.to_string())),
-    };
-    let mut opts = model.derive_options();
-    opts.max_modules = 20_000_000;
-    opts.capture_printf = true;
-    // Models that write files do so in a scratch copy, never in the suite.
-    let scratch = std::env::temp_dir().join(format!(
-        "sprig-conformance-{}-{}",
-        std::process::id(),
-        case.id
-    ));
-    if copy_dir(&case.folder, &scratch).is_ok() {
-        opts.model_dir = Some(scratch.clone());
-    }
     let result = (|| {
         let mut d = model
             .derivation(opts)
@@ -122,6 +100,36 @@ pub fn run_case(root: &Path, case: &Case) -> CaseResult {
         },
         Err(e) => fail(e),
     }
+}
+
+/// Loads a case's model with the suite's limits; models that write files do so in a
+/// scratch copy of the folder (returned, for removal), never in the suite.
+pub fn load_case(case: &Case) -> Result<(Model, DeriveOptions, PathBuf), String> {
+    let args = parse_cpfg_command(&format!("cpfg {}", case.args))
+        .ok_or("bad cpfg arguments in index.tsv")?;
+    let l = args
+        .lsystem
+        .as_ref()
+        .ok_or("no L-system in the cpfg arguments")?;
+    let files = ModelFiles {
+        dir: case.folder.clone(),
+        lsystem: case.folder.join(l),
+        view: args.view.as_ref().map(|v| case.folder.join(v)),
+        args: args.clone(),
+    };
+    let model = Model::load(files, None).map_err(|e| first_line(&e.to_string()))?;
+    let mut opts = model.derive_options();
+    opts.max_modules = 20_000_000;
+    opts.capture_printf = true;
+    let scratch = std::env::temp_dir().join(format!(
+        "sprig-conformance-{}-{}",
+        std::process::id(),
+        case.id
+    ));
+    if copy_dir(&case.folder, &scratch).is_ok() {
+        opts.model_dir = Some(scratch.clone());
+    }
+    Ok((model, opts, scratch))
 }
 
 fn first_line(s: &str) -> String {

@@ -8,11 +8,12 @@ mod scene;
 
 pub use args::{CpfgArgs, parse_cpfg_command};
 pub use scene::Built;
+pub use sprig_turtle::{GeometrySettings, SurfaceDef};
 
 use sprig_companion::{Curve, Function};
 use sprig_lsystem::{Derivation, DeriveOptions, Error, LSystem, Library, LoadOptions};
 use sprig_scene::{Color, ColorTable};
-use sprig_turtle::{GeometrySettings, Settings, Turtle};
+use sprig_turtle::{Settings, Turtle};
 use sprig_view::settings::ViewSettings;
 use sprig_view::{FunctionEntry, View};
 use std::path::{Path, PathBuf};
