@@ -12,6 +12,13 @@ pub struct ModelArgs {
     /// The view file (instead of the one the model names).
     #[arg(long)]
     pub view: Option<PathBuf>,
+    /// A colormap (cpfg's `-m`): colour indices select its 256 colours. Repeat as
+    /// `-m 2=FILE` for further maps.
+    #[arg(short = 'm', long = "colormap", value_name = "[N=]FILE")]
+    pub colormaps: Vec<String>,
+    /// A material table (cpfg's `-M`): colour indices select materials.
+    #[arg(short = 'M', long = "materials", value_name = "FILE")]
+    pub materials: Option<PathBuf>,
     /// Number of derivation steps (instead of the file's `derivation length:`).
     #[arg(short = 'n', long = "steps")]
     pub steps: Option<u32>,
@@ -47,7 +54,30 @@ pub fn parse_size(s: &str) -> Result<usize, String> {
 impl ModelArgs {
     /// Loads the model (printing its warnings unless quiet) and the derivation options.
     pub fn load(&self) -> Result<(Model, DeriveOptions), String> {
-        let model = Model::open(&self.path, self.view.as_deref()).map_err(|e| e.render())?;
+        let mut files = sprig_model::find(&self.path).map_err(|e| e.render())?;
+        let cwd = std::env::current_dir().unwrap_or_default();
+        if !self.colormaps.is_empty() {
+            files.args.colormaps.clear();
+            files.args.materials = None;
+            for m in &self.colormaps {
+                let (n, f) = match m.split_once('=') {
+                    Some((n, f)) => (
+                        n.parse::<u32>()
+                            .ok()
+                            .filter(|n| (1..=11).contains(n))
+                            .ok_or_else(|| format!("error: `-m {m}`: the map number is 1 to 11"))?,
+                        f,
+                    ),
+                    None => (1, m.as_str()),
+                };
+                files.args.colormaps.push((n, cwd.join(f)));
+            }
+        }
+        if let Some(m) = &self.materials {
+            files.args.colormaps.clear();
+            files.args.materials = Some(cwd.join(m));
+        }
+        let model = Model::load(files, self.view.as_deref()).map_err(|e| e.render())?;
         if !self.quiet {
             for w in model.warnings() {
                 eprint!("{w}");

@@ -260,6 +260,8 @@ impl Model {
             .map(|s| (s.id, s.surface.end_vector(s.size)))
             .collect();
         let (colors, background) = scene::colors(&files.dir, &files.args, &mut load_warnings)?;
+        let mut geometry = geometry;
+        geometry.patch_colors = colors.colormap;
         Ok(Model {
             files,
             view,

@@ -316,6 +316,8 @@ impl Model {
         scene.lights = lights(&self.settings);
         scene.render_mode = render_mode(self.settings.render_mode);
         scene.diffuse_reflection = self.settings.diffuse_reflection as f32;
+        scene.surface_ambient = self.settings.surface_ambient as f32;
+        scene.surface_diffuse = self.settings.surface_diffuse as f32;
         Ok(Built {
             scene,
             modules: d.module_count(),

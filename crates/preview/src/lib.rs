@@ -12,7 +12,7 @@ pub mod shade;
 use camera::View;
 use raster::{Frame, Vertex};
 use sprig_scene::tessellate;
-use sprig_scene::{AppearanceId, LineStyle, RenderMode, Scene, Side, Vec3};
+use sprig_scene::{AppearanceId, LineStyle, MeshKind, RenderMode, Scene, Side, Vec3};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Shading {
@@ -72,28 +72,30 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
     let wireframe = opts.wireframe || scene.render_mode == RenderMode::Wireframe;
     let shader = shade::Shader::new(scene, shading);
     let unlit = shade::Shader::new(scene, Shading::Unlit);
-    let mut draw = |tri: [Vertex; 3], appearance: AppearanceId, side: Side, lit: bool| {
-        let look = scene
-            .appearances
-            .get(appearance as usize)
-            .copied()
-            .unwrap_or_default();
-        let shader = if lit { &shader } else { &unlit };
-        if wireframe {
-            let p = tri.map(|v| view.project(v.position));
-            let c = scene.colors.get(look.color).diffuse;
-            for k in 0..3 {
-                if let (Some(a), Some(b)) = (p[k], p[(k + 1) % 3]) {
-                    raster::line(&mut frame, a, b, c);
+    let mut draw =
+        |tri: [Vertex; 3], appearance: AppearanceId, side: Side, lit: bool, surface: bool| {
+            let look = scene
+                .appearances
+                .get(appearance as usize)
+                .copied()
+                .unwrap_or_default();
+            let shader = if lit { &shader } else { &unlit };
+            if wireframe {
+                let p = tri.map(|v| view.project(v.position));
+                let c = scene.colors.get(look.color).diffuse;
+                for k in 0..3 {
+                    if let (Some(a), Some(b)) = (p[k], p[(k + 1) % 3]) {
+                        raster::line(&mut frame, a, b, c);
+                    }
                 }
+                return;
             }
-            return;
-        }
-        raster::triangle(&mut frame, &view, tri, &mut |frag| {
-            shader.shade(frag, &look, side, &view)
-        });
-    };
+            raster::triangle(&mut frame, &view, tri, &mut |frag| {
+                shader.shade(frag, &look, side, surface, &view)
+            });
+        };
     for mesh in scene.world_meshes() {
+        let patch = mesh.kind == MeshKind::Patch;
         for (i, t) in mesh.triangles.iter().enumerate() {
             let mut tri = [Vertex {
                 position: [0.0; 3],
@@ -105,7 +107,7 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
                     normal: mesh.corner_normal(i, k),
                 };
             }
-            draw(tri, mesh.appearances[i], mesh.sides[i], true);
+            draw(tri, mesh.appearances[i], mesh.sides[i], true, patch);
         }
     }
     let mut tris = Vec::new();
@@ -142,14 +144,14 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
             }
         };
         for t in &tris {
-            draw(*t, l.appearance, Side::Front, lit);
+            draw(*t, l.appearance, Side::Front, lit, false);
         }
     }
     for s in &scene.spheres {
         tris.clear();
         tessellate::sphere(s.center, s.radius, ROUND_SIDES / 2, ROUND_SIDES, &mut tris);
         for t in &tris {
-            draw(*t, s.appearance, Side::Front, true);
+            draw(*t, s.appearance, Side::Front, true, false);
         }
     }
     for d in &scene.discs {
@@ -162,7 +164,7 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
         };
         tessellate::disc(d.center, normal, d.radius, 2 * ROUND_SIDES, &mut tris);
         for t in &tris {
-            draw(*t, d.appearance, Side::Front, true);
+            draw(*t, d.appearance, Side::Front, true, false);
         }
     }
     downsample(&frame, opts.width.max(1), opts.height.max(1), ss)

@@ -73,13 +73,25 @@ impl<'s> Shader<'s> {
         n
     }
 
-    pub fn shade(&self, frag: &Fragment, look: &Appearance, side: Side, view: &View) -> Color {
+    /// The colour of a pixel; `surface` marks bicubic surfaces, which colormaps light with
+    /// their own rule.
+    pub fn shade(
+        &self,
+        frag: &Fragment,
+        look: &Appearance,
+        side: Side,
+        surface: bool,
+        view: &View,
+    ) -> Color {
         let index = Self::index(look, side, frag.front_facing);
         let colors = &self.scene.colors;
         if self.shading == Shading::Unlit {
             return colors.get(index).diffuse;
         }
         let n = self.normal(frag);
+        if colors.colormap && surface {
+            return self.colormap_surface(index, n);
+        }
         if colors.colormap {
             return self.colormap_lit(index, n);
         }
@@ -88,14 +100,30 @@ impl<'s> Shader<'s> {
 
     /// cpfg's colormap lighting: an offset within the colour's map.
     fn colormap_lit(&self, index: u16, n: [f32; 3]) -> Color {
-        let l = match self.lights[0].kind {
-            LightKind::Directional { towards } => normalize(towards),
-            LightKind::Point { position } | LightKind::Spot { position, .. } => normalize(position),
-        };
+        let l = self.light_direction();
         let offset = (self.scene.diffuse_reflection * dot(n, l)).trunc() as i32;
         let base = index as i32 / 256 * 256;
         let i = (index as i32 + offset).clamp(base, base + 255);
         self.scene.colors.get(i as u16).diffuse
+    }
+
+    /// cpfg's colormap lighting of bicubic surfaces: four ramps of 64 entries, the
+    /// position in the ramp scaled by ambient + diffuse·|N·L|.
+    fn colormap_surface(&self, index: u16, n: [f32; 3]) -> Color {
+        let c = (index as i32 - 256).rem_euclid(256);
+        let (hue, t) = (c / 64, c % 64);
+        let ndl = dot(n, self.light_direction()).abs();
+        let s = self.scene.surface_ambient + self.scene.surface_diffuse * ndl;
+        let k = ((t as f32 * s).trunc() as i32).clamp(0, 63);
+        self.scene.colors.get((256 + 64 * hue + k) as u16).diffuse
+    }
+
+    /// The first light's direction, which colormap lighting uses.
+    fn light_direction(&self) -> [f32; 3] {
+        match self.lights[0].kind {
+            LightKind::Directional { towards } => normalize(towards),
+            LightKind::Point { position } | LightKind::Spot { position, .. } => normalize(position),
+        }
     }
 
     fn material_lit(&self, m: &MaterialColor, frag: &Fragment, n: [f32; 3], view: &View) -> Color {

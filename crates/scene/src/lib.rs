@@ -78,6 +78,10 @@ pub struct Instance {
     pub linear: [Vec3; 3],
     pub translation: Vec3,
     pub appearance: AppearanceId,
+    /// Per-part appearances: a prototype's triangles name a part in their appearance
+    /// field (a Bezier surface's patch, which may have colours of its own); parts past
+    /// this list use `appearance`.
+    pub part_appearances: Vec<AppearanceId>,
     pub module: u32,
 }
 
@@ -122,6 +126,9 @@ pub struct Scene {
     pub render_mode: RenderMode,
     /// `diffuse reflection:` of colormap lighting: the index offset at full light.
     pub diffuse_reflection: f32,
+    /// `surface ambient:` and `surface diffuse:` of colormap lighting on bicubic surfaces.
+    pub surface_ambient: f32,
+    pub surface_diffuse: f32,
     /// cpfg's view volume: the points the turtle visited (moves, branches, control points,
     /// disc and sphere corners, mesh vertices), which parallel views are framed on
     /// (cpfg-view notes §3.3). Empty before interpretation.

@@ -238,7 +238,11 @@ impl Mesh {
             *t = [d[0], d[1], d[2], t[3]];
         }
         for a in &mut m.appearances {
-            *a = inst.appearance;
+            *a = inst
+                .part_appearances
+                .get(*a as usize)
+                .copied()
+                .unwrap_or(inst.appearance);
         }
         for k in &mut m.modules {
             *k = inst.module;

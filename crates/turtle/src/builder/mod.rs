@@ -66,6 +66,9 @@ pub struct GeometrySettings {
     pub surfaces: Vec<SurfaceDef>,
     /// Per texture of the view file (index 0 is texture 1).
     pub textures: Vec<TextureV>,
+    /// Colormap mode: a surface patch's own colours (non-zero `TOP COLOR:`, `BOTTOM
+    /// COLOR:`) replace the turtle's, as cpfg colours them.
+    pub patch_colors: bool,
 }
 
 /// The start of a line (`F`, `G`), ended by the next move, branch, polygon, surface or `@`

@@ -31,12 +31,30 @@ impl SceneBuilder {
         let texture = def
             .texture
             .or((st.drawing.texture > 0).then_some(st.drawing.texture));
-        let appearance = self.scene.appearance(Appearance {
+        let base = Appearance {
             color: st.drawing.color,
             back_color: st.drawing.back_color,
             texture,
             material: None,
-        });
+        };
+        let appearance = self.scene.appearance(base);
+        let mut part_appearances = Vec::new();
+        if self.geometry.patch_colors {
+            for patch in &def.surface.patches {
+                let pick = |c: u32, turtle: u16| {
+                    if c != 0 {
+                        (256 + c.min(2559)) as u16
+                    } else {
+                        turtle
+                    }
+                };
+                part_appearances.push(self.scene.appearance(Appearance {
+                    color: pick(patch.top_color, base.color),
+                    back_color: pick(patch.bottom_color, base.back_color),
+                    ..base
+                }));
+            }
+        }
         // cpfg's view volume takes the patches' control points, placed.
         let points: Vec<V3> = def
             .surface
@@ -61,6 +79,7 @@ impl SceneBuilder {
             linear: [col(st.left, s[0]), col(st.heading, s[1]), col(st.up, s[2])],
             translation: f32x3(st.position),
             appearance,
+            part_appearances,
             module: origin,
         });
     }
@@ -83,11 +102,12 @@ impl SceneBuilder {
                 [0.0, 0.0, 0.0, 1.0],
             );
         }
-        for t in &sm.triangles {
-            mesh.triangle(*t, Side::Front, 0, 0);
+        // The appearance field names the patch (see `Instance::part_appearances`).
+        for (t, &p) in sm.triangles.iter().zip(&sm.patch_of) {
+            mesh.triangle(*t, Side::Front, p, 0);
         }
-        for t in &sm.triangles {
-            mesh.triangle([t[0], t[2], t[1]], Side::Back, 0, 0);
+        for (t, &p) in sm.triangles.iter().zip(&sm.patch_of) {
+            mesh.triangle([t[0], t[2], t[1]], Side::Back, p, 0);
         }
         mesh.compute_tangents();
         self.scene.prototypes.push(mesh);
