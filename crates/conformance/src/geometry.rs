@@ -46,7 +46,7 @@ impl GeometryResult {
 }
 
 /// The triangles sprig has where cpfg writes `triangle`s: generalized cylinders (one
-/// triangle per face, so front faces only) and the surface definitions cpfg writes as plain
+/// triangle per face, so front faces only), background scenes, and the surface definitions cpfg writes as plain
 /// triangles in local coordinates (every surface whose `surface:` line names a texture,
 /// placed or not).
 pub fn sprig_triangles(scene: &Scene, geometry: &GeometrySettings) -> Triangles {
@@ -73,10 +73,12 @@ pub fn sprig_triangles(scene: &Scene, geometry: &GeometrySettings) -> Triangles 
             }
         }
     }
-    let meshes = scene
-        .meshes
-        .iter()
-        .filter(|m| matches!(m.kind, MeshKind::GeneralizedCylinder { .. }));
+    let meshes = scene.meshes.iter().filter(|m| {
+        matches!(
+            m.kind,
+            MeshKind::GeneralizedCylinder { .. } | MeshKind::Scenery
+        )
+    });
     for m in meshes {
         for i in 0..m.triangles.len() {
             if m.sides[i] != Side::Front {

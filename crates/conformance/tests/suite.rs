@@ -2,6 +2,7 @@
 //! machines have it; the project's own tests do not need it). Fails when fewer models pass
 //! than `baseline.txt` records.
 
+use sprig_conformance::geometry::{Verdict, run_geometry};
 use sprig_conformance::{Outcome, cases, run_case};
 use std::path::PathBuf;
 
@@ -12,17 +13,71 @@ fn suite_dir() -> PathBuf {
         .unwrap_or_else(|| manifest.join("../../../shared/cpfg-conformance"))
 }
 
-fn baseline() -> (usize, usize) {
+fn count(key: &str) -> usize {
     let text = include_str!("../baseline.txt");
-    let get = |key: &str| {
-        text.lines()
-            .find_map(|l| {
-                l.strip_prefix(key)
-                    .map(|v| v.trim().parse::<usize>().expect("a count in baseline.txt"))
-            })
-            .expect("a count in baseline.txt")
-    };
-    (get("plain "), get("homomorphism "))
+    text.lines()
+        .find_map(|l| {
+            l.strip_prefix(key)
+                .map(|v| v.trim().parse::<usize>().expect("a count in baseline.txt"))
+        })
+        .expect("a count in baseline.txt")
+}
+
+fn baseline() -> (usize, usize) {
+    (count("plain "), count("homomorphism "))
+}
+
+/// Every model becomes a scene and a preview; the triangles of those where cpfg wrote
+/// some match cpfg's (bounding box within 2 % of the diagonal, area within 3 %), and the
+/// counts of lines, spheres, discs and polygons agree.
+#[test]
+fn geometry_matches_cpfg() {
+    let root = suite_dir();
+    if !root.join("geometry/summary.json").is_file() {
+        eprintln!("cpfg geometry not found at {}: skipped", root.display());
+        return;
+    }
+    let all = cases(&root).expect("index.tsv");
+    let (mut pass, mut compared, mut prims) = (0, 0, 0);
+    let mut failed = Vec::new();
+    for case in &all {
+        let r = run_geometry(&root, case);
+        match &r.verdict {
+            Verdict::Pass => {
+                pass += 1;
+                compared += 1;
+            }
+            Verdict::Differs(d) => {
+                compared += 1;
+                eprintln!("  {}: {d}", r.id);
+            }
+            Verdict::NoTriangles => {}
+            Verdict::Failed(e) => failed.push(format!("{}: {e}", r.id)),
+        }
+        if r.primitives_match() {
+            prims += 1;
+        } else {
+            eprintln!(
+                "  {}: primitive counts (sprig, cpfg) {:?}",
+                r.id, r.primitives
+            );
+        }
+    }
+    eprintln!(
+        "geometry: {pass}/{compared} within tolerance, primitive counts equal for {prims}/{}",
+        all.len()
+    );
+    assert!(failed.is_empty(), "models without a scene: {failed:#?}");
+    assert!(
+        pass >= count("geometry "),
+        "geometry: {pass} pass, baseline.txt records {}",
+        count("geometry ")
+    );
+    assert!(
+        prims >= count("primitives "),
+        "primitives: {prims} match, baseline.txt records {}",
+        count("primitives ")
+    );
 }
 
 #[test]

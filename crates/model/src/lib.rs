@@ -193,6 +193,8 @@ pub struct Model {
     /// Colours by absolute index (`-m`/`-M`) and the background.
     pub colors: ColorTable,
     pub background: Color,
+    /// The view file's background scenes.
+    pub backgrounds: Vec<sprig_view::background::BackgroundScene>,
     turtle_warnings: Vec<sprig_lsystem::Diagnostic>,
     load_warnings: Vec<String>,
 }
@@ -262,6 +264,7 @@ impl Model {
         let (colors, background) = scene::colors(&files.dir, &files.args, &mut load_warnings)?;
         let mut geometry = geometry;
         geometry.patch_colors = colors.colormap;
+        let backgrounds = scene::backgrounds(&settings, &mut load_warnings)?;
         Ok(Model {
             files,
             view,
@@ -272,6 +275,7 @@ impl Model {
             geometry,
             colors,
             background,
+            backgrounds,
             turtle_warnings,
             load_warnings,
         })

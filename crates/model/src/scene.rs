@@ -6,10 +6,11 @@ use crate::Model;
 use sprig_companion::{read_colormap, read_contour, read_materials, read_surface};
 use sprig_lsystem::{DeriveOptions, Error};
 use sprig_scene::{
-    Bounds, Camera, Color, ColorTable, Light, LightKind, LineStyle, MaterialColor, Projection,
-    RenderMode, Scene,
+    Appearance, Bounds, Camera, Color, ColorTable, Disc, Light, LightKind, Line, LineStyle,
+    MaterialColor, Mesh, MeshKind, Projection, RenderMode, Scene, Side, Sphere,
 };
 use sprig_turtle::{GeometrySettings, SceneBuilder, SurfaceDef, TextureV, Turtle};
+use sprig_view::background::{BackgroundItem, BackgroundScene, read_background};
 use sprig_view::settings::{self, ViewSettings};
 use std::path::{Path, PathBuf};
 
@@ -129,6 +130,24 @@ pub(crate) fn geometry(
         });
     }
     Ok(g)
+}
+
+/// The view file's background scenes; a missing file is a warning.
+pub(crate) fn backgrounds(
+    s: &ViewSettings,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<BackgroundScene>, Error> {
+    let mut out = Vec::new();
+    for p in &s.background_scenes {
+        let Some(path) = locate(p, warnings) else {
+            warnings.push(missing(p, "background scene"));
+            continue;
+        };
+        let (bg, w) = read_background(&path)?;
+        warnings.extend(w);
+        out.push(bg);
+    }
+    Ok(out)
 }
 
 /// cpfg's colours are display values; scenes hold linear ones.
@@ -289,6 +308,107 @@ pub(crate) fn render_mode(m: settings::RenderMode) -> RenderMode {
     }
 }
 
+/// Adds a background scene: its triangles as one mesh, cones and spheres as primitives,
+/// its materials as further colour-table entries (colour 0 of the model where it has none).
+fn add_background(scene: &mut Scene, bg: &BackgroundScene) {
+    let first = scene.colors.entries.len().max(257) as u16;
+    if !bg.materials.is_empty() && scene.colors.entries.len() < first as usize {
+        let fill = scene.colors.get(256);
+        scene.colors.entries.resize(first as usize, fill);
+    }
+    let colormap = scene.colors.colormap;
+    for m in &bg.materials {
+        let rgb = |c: [f64; 4]| linear([c[0], c[1], c[2]]);
+        scene.colors.entries.push(if colormap {
+            MaterialColor::flat(rgb(m.diffuse))
+        } else {
+            MaterialColor {
+                ambient: rgb(m.ambient),
+                diffuse: rgb(m.diffuse),
+                specular: rgb(m.specular),
+                emission: rgb(m.emission),
+                shininess: m.shininess as f32,
+                transparency: (1.0 - m.diffuse[3]).clamp(0.0, 1.0) as f32,
+            }
+        });
+    }
+    let look = |scene: &mut Scene, material: Option<usize>| {
+        let color = material.map_or(256, |k| first + k as u16);
+        scene.appearance(Appearance {
+            color,
+            back_color: color,
+            texture: None,
+            material: None,
+        })
+    };
+    let mut mesh = Mesh::new(MeshKind::Scenery);
+    for item in &bg.items {
+        match item {
+            BackgroundItem::Triangles {
+                positions,
+                normals,
+                material,
+            } => {
+                let a = look(scene, *material);
+                for (tri, ns) in positions.chunks_exact(3).zip(normals.chunks_exact(3)) {
+                    let base = mesh.positions.len() as u32;
+                    for (p, n) in tri.iter().zip(ns) {
+                        mesh.vertex(f32x3(*p), f32x3(*n), [0.0, 0.0], [0.0, 0.0, 0.0, 1.0]);
+                    }
+                    mesh.triangle([base, base + 1, base + 2], Side::Front, a, 0);
+                }
+            }
+            BackgroundItem::Cone {
+                base,
+                top,
+                base_radius,
+                top_radius,
+                material,
+            } => {
+                let appearance = look(scene, *material);
+                scene.lines.push(Line {
+                    start: f32x3(*base),
+                    end: f32x3(*top),
+                    width_start: 2.0 * *base_radius as f32,
+                    width_end: 2.0 * *top_radius as f32,
+                    appearance,
+                    module: 0,
+                });
+                let axis: [f32; 3] = std::array::from_fn(|k| (top[k] - base[k]) as f32);
+                for (c, r, sign) in [(base, base_radius, -1.0f32), (top, top_radius, 1.0)] {
+                    if *r > 0.0 {
+                        scene.discs.push(Disc {
+                            center: f32x3(*c),
+                            normal: axis.map(|x| x * sign),
+                            radius: *r as f32,
+                            facing_viewer: false,
+                            appearance,
+                            module: 0,
+                        });
+                    }
+                }
+            }
+            BackgroundItem::Sphere {
+                center,
+                radius,
+                material,
+            } => {
+                let appearance = look(scene, *material);
+                scene.spheres.push(Sphere {
+                    center: f32x3(*center),
+                    radius: *radius as f32,
+                    appearance,
+                    module: 0,
+                });
+            }
+        }
+    }
+    if !mesh.triangles.is_empty() {
+        mesh.compute_tangents();
+        scene.meshes.push(mesh);
+    }
+}
+
 /// A derived model, its scene built.
 #[derive(Debug)]
 pub struct Built {
@@ -311,6 +431,9 @@ impl Model {
         d.interpret(&mut builder)?;
         let mut scene = builder.into_scene();
         scene.colors = self.colors.clone();
+        for bg in &self.backgrounds {
+            add_background(&mut scene, bg);
+        }
         scene.background = self.background;
         scene.camera = camera(&self.settings);
         scene.lights = lights(&self.settings);

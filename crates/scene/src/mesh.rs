@@ -19,6 +19,8 @@ pub enum MeshKind {
     Patch,
     /// A polygon drawn with `{ . }`.
     Polygon,
+    /// A background scene of the view file (`background scene:`), one-sided.
+    Scenery,
 }
 
 /// One segment of a generalized cylinder (thesis Fig. 2.3): a strip of faces between two

@@ -6,6 +6,7 @@
 //! (functions, curves, `box:`, `interpretation past %:`) and warns, with file and line,
 //! about commands it does not know. Geometry, camera and lights follow with the turtle.
 
+pub mod background;
 pub mod settings;
 
 pub use settings::{

@@ -428,8 +428,11 @@ impl ViewSettings {
             "antialiasing" => self.antialiasing = on(&c.args),
             "concave polygons" => self.concave_polygons = on(&c.args),
             "background scene" => {
-                self.background_scenes = word
-                    .split([',', ';'])
+                // Files separated by `,`, `;` or spaces (soil3d's view file names two with a
+                // space, and cpfg's geometry has both).
+                self.background_scenes = c
+                    .args
+                    .split([',', ';', ' ', '\t'])
                     .filter(|f| !f.is_empty())
                     .map(|f| dir.join(f))
                     .collect();

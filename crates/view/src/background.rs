@@ -1,0 +1,462 @@
+//! Background scene files (cpfg manual §8.3; cpfg-view notes §6): after the C preprocessor,
+//! a sequence of `keyword number number …`. Primitives (`polygon`, `polygonuv`,
+//! `rectangle`, `mesh`, `box`/`prism`, `cone`, `cylinder`, `sphere`) are placed by a matrix
+//! stack (`pushmatrix`, `popmatrix`, `translate`, `rotate`, `scale`, `multmatrix`), coloured
+//! by the last `material` (which stands in for colour index 0 of the model).
+
+use sprig_lsystem::diag::{Diagnostic, Error};
+use sprig_lsystem::preprocess::{self, DiskLoader};
+use sprig_lsystem::source::SourceSet;
+use std::path::Path;
+
+type V3 = [f64; 3];
+
+/// A `material` statement: ambient, diffuse, specular, emission (RGBA) and shininess; the
+/// groups it leaves out keep the values before it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BackgroundMaterial {
+    pub ambient: [f64; 4],
+    pub diffuse: [f64; 4],
+    pub specular: [f64; 4],
+    pub emission: [f64; 4],
+    pub shininess: f64,
+}
+
+/// One primitive, in world coordinates; `material` is the index of the material in effect
+/// (`None`: the model's colour 0).
+#[derive(Debug, Clone, PartialEq)]
+pub enum BackgroundItem {
+    /// Triangles with per-corner normals.
+    Triangles {
+        positions: Vec<V3>,
+        normals: Vec<V3>,
+        material: Option<usize>,
+    },
+    /// A cone or cylinder from `base` to `top` (with end discs).
+    Cone {
+        base: V3,
+        top: V3,
+        base_radius: f64,
+        top_radius: f64,
+        material: Option<usize>,
+    },
+    Sphere {
+        center: V3,
+        radius: f64,
+        material: Option<usize>,
+    },
+}
+
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BackgroundScene {
+    pub items: Vec<BackgroundItem>,
+    pub materials: Vec<BackgroundMaterial>,
+}
+
+/// Column-major 4×4 matrices, as OpenGL's `multmatrix` takes them.
+type M4 = [f64; 16];
+
+const IDENTITY: M4 = [
+    1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+];
+
+fn mul(a: &M4, b: &M4) -> M4 {
+    let mut r = [0.0; 16];
+    for c in 0..4 {
+        for row in 0..4 {
+            r[c * 4 + row] = (0..4).map(|k| a[k * 4 + row] * b[c * 4 + k]).sum();
+        }
+    }
+    r
+}
+
+fn point(m: &M4, p: V3) -> V3 {
+    std::array::from_fn(|r| m[r] * p[0] + m[4 + r] * p[1] + m[8 + r] * p[2] + m[12 + r])
+}
+
+fn vector(m: &M4, v: V3) -> V3 {
+    std::array::from_fn(|r| m[r] * v[0] + m[4 + r] * v[1] + m[8 + r] * v[2])
+}
+
+/// Normals go through the inverse transpose; the cofactor matrix is that up to a factor.
+fn normal(m: &M4, n: V3) -> V3 {
+    let (a, b, c) = ([m[0], m[1], m[2]], [m[4], m[5], m[6]], [m[8], m[9], m[10]]);
+    let cof = [cross(b, c), cross(c, a), cross(a, b)];
+    let det = dot(a, cof[0]);
+    let v: V3 = std::array::from_fn(|r| cof[0][r] * n[0] + cof[1][r] * n[1] + cof[2][r] * n[2]);
+    let v = if det < 0.0 { v.map(|x| -x) } else { v };
+    unit(v)
+}
+
+fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn unit(v: V3) -> V3 {
+    let l = dot(v, v).sqrt();
+    if l > 0.0 { v.map(|x| x / l) } else { v }
+}
+
+/// A word of the file with where it starts.
+struct Word<'a> {
+    text: &'a str,
+    offset: usize,
+}
+
+struct Reader<'a> {
+    words: Vec<Word<'a>>,
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn number(&mut self) -> Option<f64> {
+        let w = self.words.get(self.at)?;
+        let v = w.text.parse().ok()?;
+        self.at += 1;
+        Some(v)
+    }
+
+    /// All numbers up to the next keyword.
+    fn numbers(&mut self) -> Vec<f64> {
+        let mut v = Vec::new();
+        while let Some(x) = self.number() {
+            v.push(x);
+        }
+        v
+    }
+}
+
+struct Builder {
+    stack: Vec<M4>,
+    m: M4,
+    material: Option<usize>,
+    scene: BackgroundScene,
+}
+
+impl Builder {
+    fn triangles(&mut self, corners: &[(V3, V3)]) {
+        let positions = corners.iter().map(|(p, _)| point(&self.m, *p)).collect();
+        let normals = corners.iter().map(|(_, n)| normal(&self.m, *n)).collect();
+        self.scene.items.push(BackgroundItem::Triangles {
+            positions,
+            normals,
+            material: self.material,
+        });
+    }
+
+    /// A fan over the points, with one normal from the first three.
+    fn fan(&mut self, pts: &[V3], normals: Option<&[V3]>) {
+        let flat = unit(cross(sub(pts[1], pts[0]), sub(pts[2], pts[0])));
+        let n = |i: usize| normals.map_or(flat, |ns| ns[i]);
+        let mut corners = Vec::new();
+        for i in 2..pts.len() {
+            corners.extend([(pts[0], n(0)), (pts[i - 1], n(i - 1)), (pts[i], n(i))]);
+        }
+        self.triangles(&corners);
+    }
+
+    fn quad(&mut self, q: [V3; 4]) {
+        self.fan(&q, None);
+    }
+}
+
+fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn triples(v: &[f64]) -> Vec<V3> {
+    v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+}
+
+/// Reads and preprocesses a background scene file. Unknown keywords are warnings (cpfg
+/// skips them), returned rendered; a primitive with too few numbers is an error at its line.
+pub fn read_background(path: &Path) -> Result<(BackgroundScene, Vec<String>), Error> {
+    let mut sources = SourceSet::new();
+    let (pp, mut warnings) = preprocess::preprocess(
+        path,
+        &DiskLoader,
+        &preprocess::Options::default(),
+        &mut sources,
+    )
+    .map_err(|d| Error::new(d, sources.clone()))?;
+    let mut words = Vec::new();
+    let mut offset = 0;
+    for line in pp.text.split_inclusive('\n') {
+        if !line.trim_start().starts_with('#') {
+            let base = line.as_ptr() as usize;
+            for w in line.split_whitespace() {
+                words.push(Word {
+                    text: w,
+                    offset: offset + (w.as_ptr() as usize - base),
+                });
+            }
+        }
+        offset += line.len();
+    }
+    let mut r = Reader { words, at: 0 };
+    let mut b = Builder {
+        stack: Vec::new(),
+        m: IDENTITY,
+        material: None,
+        scene: BackgroundScene::default(),
+    };
+    let mut current = BackgroundMaterial {
+        ambient: [0.2, 0.2, 0.2, 1.0],
+        diffuse: [0.8, 0.8, 0.8, 1.0],
+        specular: [0.0, 0.0, 0.0, 1.0],
+        emission: [0.0, 0.0, 0.0, 1.0],
+        shininess: 0.0,
+    };
+    while r.at < r.words.len() {
+        let w = &r.words[r.at];
+        let (keyword, at) = (w.text.to_ascii_lowercase(), pp.origin(w.offset));
+        r.at += 1;
+        let v = r.numbers();
+        let need = |n: usize, what: &str| -> Result<(), Error> {
+            if v.len() < n {
+                Err(Error::new(
+                    vec![Diagnostic::error(
+                        Some(at),
+                        format!("`{keyword}` needs {what}; it has {} numbers", v.len()),
+                    )],
+                    sources.clone(),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        match keyword.as_str() {
+            "polygon" => {
+                need(9, "at least three points (x y z)")?;
+                b.fan(&triples(&v), None);
+            }
+            "polygonuv" => {
+                need(18, "at least three points with normals (x y z nx ny nz)")?;
+                let rows: Vec<&[f64]> = v.chunks_exact(6).collect();
+                let pts: Vec<V3> = rows.iter().map(|c| [c[0], c[1], c[2]]).collect();
+                let ns: Vec<V3> = rows.iter().map(|c| unit([c[3], c[4], c[5]])).collect();
+                b.fan(&pts, Some(&ns));
+            }
+            "rectangle" => {
+                need(2, "its sides a and b")?;
+                let (x0, y0) = (
+                    v.get(2).copied().unwrap_or(0.0),
+                    v.get(3).copied().unwrap_or(0.0),
+                );
+                let (x1, y1) = (x0 + v[0], y0 + v[1]);
+                b.quad([[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]]);
+            }
+            "mesh" => {
+                need(12, "at least two pairs of points")?;
+                let p = triples(&v);
+                for k in (0..p.len().saturating_sub(3)).step_by(2) {
+                    b.quad([p[k], p[k + 1], p[k + 3], p[k + 2]]);
+                }
+            }
+            "box" | "prism" => {
+                need(3, "its sides a b c")?;
+                let (a, bb, c) = (v[0], v[1], v[2]);
+                let p = |x: f64, y: f64, z: f64| [x * a, y * bb, z * c];
+                let faces = [
+                    [p(0., 0., 0.), p(0., 1., 0.), p(1., 1., 0.), p(1., 0., 0.)],
+                    [p(0., 0., 1.), p(1., 0., 1.), p(1., 1., 1.), p(0., 1., 1.)],
+                    [p(0., 0., 0.), p(1., 0., 0.), p(1., 0., 1.), p(0., 0., 1.)],
+                    [p(0., 1., 0.), p(0., 1., 1.), p(1., 1., 1.), p(1., 1., 0.)],
+                    [p(0., 0., 0.), p(0., 0., 1.), p(0., 1., 1.), p(0., 1., 0.)],
+                    [p(1., 0., 0.), p(1., 1., 0.), p(1., 1., 1.), p(1., 0., 1.)],
+                ];
+                for f in faces {
+                    b.quad(f);
+                }
+            }
+            "cone" | "cylinder" => {
+                let (r0, r1, h) = if keyword == "cone" {
+                    need(3, "r1 r2 h")?;
+                    (v[0], v[1], v[2])
+                } else {
+                    need(2, "r h")?;
+                    (v[0], v[0], v[1])
+                };
+                // Radii follow the transform's scale across the axis.
+                let across =
+                    (dot(vector(&b.m, [1.0, 0.0, 0.0]), vector(&b.m, [1.0, 0.0, 0.0]))).sqrt();
+                b.scene.items.push(BackgroundItem::Cone {
+                    base: point(&b.m, [0.0; 3]),
+                    top: point(&b.m, [0.0, h, 0.0]),
+                    base_radius: r0 * across,
+                    top_radius: r1 * across,
+                    material: b.material,
+                });
+            }
+            "sphere" => {
+                need(1, "its radius")?;
+                let det = {
+                    let m = &b.m;
+                    dot(
+                        [m[0], m[1], m[2]],
+                        cross([m[4], m[5], m[6]], [m[8], m[9], m[10]]),
+                    )
+                };
+                b.scene.items.push(BackgroundItem::Sphere {
+                    center: point(&b.m, [0.0; 3]),
+                    radius: v[0] * det.abs().cbrt(),
+                    material: b.material,
+                });
+            }
+            "material" => {
+                let groups: [&mut [f64; 4]; 4] = [
+                    &mut current.ambient,
+                    &mut current.diffuse,
+                    &mut current.specular,
+                    &mut current.emission,
+                ];
+                for (g, chunk) in groups.into_iter().zip(v.chunks(4)) {
+                    for (k, x) in chunk.iter().enumerate() {
+                        g[k] = *x;
+                    }
+                }
+                if let Some(s) = v.get(16) {
+                    current.shininess = *s;
+                }
+                b.scene.materials.push(current);
+                b.material = Some(b.scene.materials.len() - 1);
+            }
+            "pushmatrix" => b.stack.push(b.m),
+            "popmatrix" => b.m = b.stack.pop().unwrap_or(IDENTITY),
+            "translate" => {
+                need(3, "x y z")?;
+                let mut t = IDENTITY;
+                t[12..15].copy_from_slice(&v[..3]);
+                b.m = mul(&b.m, &t);
+            }
+            "scale" => {
+                need(3, "x y z")?;
+                let mut s = IDENTITY;
+                (s[0], s[5], s[10]) = (v[0], v[1], v[2]);
+                b.m = mul(&b.m, &s);
+            }
+            "rotate" => {
+                need(4, "an angle and an axis x y z")?;
+                b.m = mul(&b.m, &rotation(v[0], [v[1], v[2], v[3]]));
+            }
+            "multmatrix" => {
+                need(16, "16 numbers (column by column)")?;
+                let mut m = [0.0; 16];
+                m.copy_from_slice(&v[..16]);
+                b.m = mul(&b.m, &m);
+            }
+            _ => warnings.push(Diagnostic::warning(
+                Some(at),
+                format!("unknown background scene keyword `{keyword}`; skipped"),
+            )),
+        }
+    }
+    let rendered = warnings.iter().map(|d| d.render(&sources)).collect();
+    Ok((b.scene, rendered))
+}
+
+/// OpenGL's `glRotate`: `angle` degrees about `axis`, counter-clockwise looking down it.
+fn rotation(angle: f64, axis: V3) -> M4 {
+    let a = unit(axis);
+    let (s, c) = angle.to_radians().sin_cos();
+    let t = 1.0 - c;
+    let [x, y, z] = a;
+    [
+        t * x * x + c,
+        t * x * y + s * z,
+        t * x * z - s * y,
+        0.0,
+        t * x * y - s * z,
+        t * y * y + c,
+        t * y * z + s * x,
+        0.0,
+        t * x * z + s * y,
+        t * y * z - s * x,
+        t * z * z + c,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(text: &str) -> Result<(BackgroundScene, Vec<String>), Error> {
+        let dir =
+            std::env::temp_dir().join(format!("sprig-bg-{}-{}", std::process::id(), text.len()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("b.dat");
+        std::fs::write(&p, text).unwrap();
+        read_background(&p)
+    }
+
+    fn triangles(s: &BackgroundScene) -> usize {
+        s.items
+            .iter()
+            .map(|i| match i {
+                BackgroundItem::Triangles { positions, .. } => positions.len() / 3,
+                _ => 0,
+            })
+            .sum()
+    }
+
+    #[test]
+    fn primitives_transforms_and_materials() {
+        let (s, w) = read(
+            "#define R 0.5\nmaterial 0.1 0.1 0.1 1  0 0.5 0 1\npushmatrix\ntranslate 1 2 3\nrotate 90 0 0 1\nsphere R\npopmatrix\npolygon\n0 0 0  1 0 0  1 1 0  0 1 0\nprism 1 2 3\nmesh 0 0 0 1 0 0  0 1 0 1 1 0  0 2 0 1 2 0\ncylinder 0.3 2\n",
+        )
+        .unwrap();
+        assert!(w.is_empty(), "{w:?}");
+        assert_eq!(triangles(&s), 2 + 12 + 4);
+        assert_eq!(s.materials.len(), 1);
+        assert_eq!(s.materials[0].diffuse, [0.0, 0.5, 0.0, 1.0]);
+        let BackgroundItem::Sphere {
+            center,
+            radius,
+            material,
+        } = &s.items[0]
+        else {
+            panic!("{:?}", s.items[0]);
+        };
+        assert_eq!(
+            (*center, *radius, *material),
+            ([1.0, 2.0, 3.0], 0.5, Some(0))
+        );
+        let BackgroundItem::Cone { top, .. } = s.items.last().unwrap() else {
+            panic!()
+        };
+        assert!((top[1] - 2.0).abs() < 1e-12);
+        // The polygon faces +z.
+        let BackgroundItem::Triangles { normals, .. } = &s.items[1] else {
+            panic!()
+        };
+        assert!((normals[0][2] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rotation_follows_opengl() {
+        let m = rotation(90.0, [0.0, 0.0, 1.0]);
+        let p = point(&m, [1.0, 0.0, 0.0]);
+        assert!((p[0]).abs() < 1e-12 && (p[1] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn errors_and_warnings_name_the_line() {
+        let e = read("polygon\n0 0 0\n1 1 1\n").unwrap_err();
+        assert!(e.to_string().contains("b.dat:1"), "{e}");
+        let (_, w) = read("sphere 1\nloadidentity\n").unwrap();
+        assert_eq!(w.len(), 1);
+    }
+}
