@@ -109,7 +109,13 @@ pub struct SceneBuilder {
 }
 
 impl SceneBuilder {
-    pub fn new(turtle: Turtle, geometry: GeometrySettings) -> SceneBuilder {
+    pub fn new(mut turtle: Turtle, geometry: GeometrySettings) -> SceneBuilder {
+        // The turtle jumps to each surface's end point (cpfg-turtle notes §3.4).
+        turtle.settings.surface_ends = geometry
+            .surfaces
+            .iter()
+            .map(|s| (s.id, s.surface.end_vector(s.size)))
+            .collect();
         let sections = CrossSections::new(&geometry.contours);
         let prototypes = vec![None; geometry.surfaces.len()];
         SceneBuilder {
