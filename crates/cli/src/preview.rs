@@ -18,12 +18,22 @@ pub struct Args {
     /// Draw triangle edges only.
     #[arg(long)]
     wireframe: bool,
-    /// One normal per triangle (else as the view file's render mode says).
-    #[arg(long)]
-    flat: bool,
+    /// Lighting: `unlit` (flat colours), `flat` (one normal a triangle) or `smooth`
+    /// (interpolated normals); by default as the view file's `render mode:` says.
+    #[arg(long, value_parser = parse_shading)]
+    shading: Option<Shading>,
     /// Samples per pixel along each axis (antialiasing; 1 to 4).
     #[arg(long, default_value_t = 2)]
     supersample: u32,
+}
+
+fn parse_shading(s: &str) -> Result<Shading, String> {
+    match s {
+        "unlit" => Ok(Shading::Unlit),
+        "flat" => Ok(Shading::Flat),
+        "smooth" => Ok(Shading::Smooth),
+        _ => Err(format!("`{s}`: use unlit, flat or smooth")),
+    }
 }
 
 pub fn run(args: Args) -> Result<(), String> {
@@ -32,7 +42,7 @@ pub fn run(args: Args) -> Result<(), String> {
     let opts = Options {
         width: args.size.0,
         height: args.size.1,
-        shading: if args.flat { Some(Shading::Flat) } else { None },
+        shading: args.shading,
         wireframe: args.wireframe,
         supersample: args.supersample.clamp(1, 4),
     };

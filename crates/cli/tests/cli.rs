@@ -132,3 +132,162 @@ fn explosions_stop_at_the_limit() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("100000 modules"), "{}", stderr(&o));
 }
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sprig-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn mesh_writes_obj_and_mtl_with_the_material_tables_colours() {
+    let dir = scratch("mesh");
+    let obj = dir.join("stem.obj");
+    let o = sprig(&[
+        "mesh",
+        "examples/flowering-stem",
+        "-o",
+        obj.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&obj).unwrap();
+    let mtl = std::fs::read_to_string(dir.join("stem.mtl")).unwrap();
+    assert!(text.contains("mtllib stem.mtl"));
+    let count = |p: &str| text.lines().filter(|l| l.starts_with(p)).count();
+    assert!(count("v ") > 1000 && count("vt ") > 1000 && count("vn ") > 1000);
+    // Every face names vertices that exist, with uv and normal.
+    let (v, vt, vn) = (count("v "), count("vt "), count("vn "));
+    for f in text.lines().filter(|l| l.starts_with("f ")) {
+        for corner in f.split_whitespace().skip(1) {
+            let ids: Vec<usize> = corner.split('/').map(|x| x.parse().unwrap_or(0)).collect();
+            assert!(ids[0] >= 1 && ids[0] <= v, "{f}");
+            assert!(ids[1] == 0 || ids[1] <= vt, "{f}");
+            assert!(ids[2] >= 1 && ids[2] <= vn, "{f}");
+        }
+    }
+    // stem.mat's leaf (material 2): diffuse (50, 140, 40)/255, as linear RGB.
+    let lin = |c: f64| ((c / 255.0 + 0.055) / 1.055f64).powf(2.4) as f32;
+    assert!(
+        mtl.contains(&format!("Kd {} {} {}", lin(50.0), lin(140.0), lin(40.0))),
+        "{mtl}"
+    );
+    assert!(stderr(&o).contains("triangles"), "{}", stderr(&o));
+}
+
+fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
+    assert_eq!(a.dimensions(), b.dimensions());
+    let mse: f64 = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(x, y)| (*x as f64 - *y as f64).powi(2))
+        .sum::<f64>()
+        / a.as_raw().len() as f64;
+    if mse == 0.0 {
+        return f64::INFINITY;
+    }
+    10.0 * (255.0f64 * 255.0 / mse).log10()
+}
+
+#[test]
+fn preview_matches_the_golden_image() {
+    let dir = scratch("preview");
+    let png = dir.join("stem.png");
+    let o = sprig(&[
+        "preview",
+        "examples/flowering-stem",
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "160x160",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let got = image::open(&png).unwrap().to_rgb8();
+    assert_eq!(got.dimensions(), (160, 160));
+    // The background is material 0's emission (225, 232, 240).
+    assert_eq!(got.get_pixel(0, 0).0, [225, 232, 240]);
+    let golden = image::open(root().join("crates/cli/tests/golden/flowering-stem.png"))
+        .unwrap()
+        .to_rgb8();
+    let p = psnr(&got, &golden);
+    assert!(p > 35.0, "PSNR against the golden image: {p:.1} dB");
+    // Green stem and leaves, pink petals.
+    let c = |p: &image::Rgb<u8>| p.0.map(i32::from);
+    let green = got
+        .pixels()
+        .map(c)
+        .filter(|p| p[1] > p[0] + 40 && p[1] > p[2] + 40)
+        .count();
+    let pink = got
+        .pixels()
+        .map(c)
+        .filter(|p| p[0] > 150 && p[0] > p[1] + 50)
+        .count();
+    assert!(green > 500 && pink > 50, "green {green}, pink {pink}");
+}
+
+#[test]
+fn preview_options_and_errors() {
+    let dir = scratch("options");
+    let png = dir.join("wire.png");
+    let o = sprig(&[
+        "preview",
+        "examples/bush",
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "64x48",
+        "--wireframe",
+        "--shading",
+        "flat",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(image::open(&png).unwrap().to_rgb8().dimensions(), (64, 48));
+    let o = sprig(&["preview", "examples/bush", "-o", "x.png", "--size", "64"]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("is not an image size"),
+        "{}",
+        stderr(&o)
+    );
+    // A broken contour file is an error naming the file and line.
+    let model = dir.join("model");
+    std::fs::create_dir_all(&model).unwrap();
+    std::fs::write(
+        model.join("a.l"),
+        "Lsystem: 1\nAxiom: @#(1)@GsF@Ge\nendlsystem\n",
+    )
+    .unwrap();
+    std::fs::write(
+        model.join("a.v"),
+        "line style: cylinder\ncontour: 1 bad.con\nsurface: s missing.s 1\n",
+    )
+    .unwrap();
+    std::fs::write(
+        model.join("bad.con"),
+        "cver 1 1\nname: x\npoints: 3 3\ntype: o r\n0 0 0 1\nnot a number\n",
+    )
+    .unwrap();
+    let o = sprig(&[
+        "mesh",
+        model.to_str().unwrap(),
+        "-o",
+        dir.join("a.obj").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("bad.con:6"), "{}", stderr(&o));
+    // Without it, the missing surface file is a warning and the mesh is written.
+    std::fs::write(
+        model.join("a.v"),
+        "line style: cylinder\nsurface: s missing.s 1\n",
+    )
+    .unwrap();
+    let o = sprig(&[
+        "mesh",
+        model.to_str().unwrap(),
+        "-o",
+        dir.join("a.obj").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("missing.s"), "{}", stderr(&o));
+}

@@ -63,6 +63,14 @@ pub fn write_obj(
         for q in &mesh.normals {
             writeln!(obj, "vn {} {} {}", q[0], q[1], q[2])?;
         }
+        // Back faces share the vertices and shade with the turned normals, written after
+        // the front ones.
+        let two_sided = mesh.sides.contains(&Side::Back);
+        if two_sided {
+            for q in &mesh.normals {
+                writeln!(obj, "vn {} {} {}", -q[0], -q[1], -q[2])?;
+            }
+        }
         let mut current: Option<(AppearanceId, Side)> = None;
         for (i, t) in mesh.triangles.iter().enumerate() {
             let key = (mesh.appearances[i], mesh.sides[i]);
@@ -71,11 +79,16 @@ pub fn write_obj(
                 used.insert((key.0, key.1 == Side::Back));
                 current = Some(key);
             }
+            let turned = if mesh.sides[i] == Side::Back {
+                mesh.normals.len()
+            } else {
+                0
+            };
             let f = |x: u32| {
                 let (v, vt, vn) = (
                     n.v + x as usize + 1,
                     n.vt + x as usize + 1,
-                    n.vn + x as usize + 1,
+                    n.vn + turned + x as usize + 1,
                 );
                 format!("{v}/{vt}/{vn}")
             };
@@ -83,7 +96,7 @@ pub fn write_obj(
         }
         n.v += mesh.positions.len();
         n.vt += mesh.uvs.len();
-        n.vn += mesh.normals.len();
+        n.vn += mesh.normals.len() * if two_sided { 2 } else { 1 };
     }
     let mut tris: Vec<[Vertex; 3]> = Vec::new();
     let mut groups: Vec<(AppearanceId, Vec<[Vertex; 3]>)> = Vec::new();
@@ -189,4 +202,67 @@ fn write_material(mtl: &mut dyn Write, name: &str, m: &MaterialColor) -> io::Res
     writeln!(mtl, "d {}", 1.0 - m.transparency)?;
     writeln!(mtl, "illum 2")?;
     writeln!(mtl)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sprig_scene::{Appearance, ColorTable, Line, Mesh, MeshKind};
+
+    fn scene() -> Scene {
+        let mut s = Scene::default();
+        let a = s.appearance(Appearance {
+            color: 257,
+            back_color: 258,
+            ..Appearance::default()
+        });
+        s.colors = ColorTable {
+            colormap: false,
+            entries: (0..300)
+                .map(|i| MaterialColor::flat([i as f32 / 300.0, 0.5, 0.25]))
+                .collect(),
+        };
+        let mut m = Mesh::new(MeshKind::GeneralizedCylinder { open: true });
+        for p in [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+            m.vertex(p, [0.0, 0.0, 1.0], [p[0], p[1]], [1.0, 0.0, 0.0, 1.0]);
+        }
+        m.triangle([0, 1, 2], Side::Front, a, 0);
+        m.triangle([0, 2, 1], Side::Back, a, 0);
+        s.meshes.push(m);
+        s.lines.push(Line {
+            start: [0.0; 3],
+            end: [0.0, 1.0, 0.0],
+            width_start: 0.1,
+            width_end: 0.1,
+            appearance: a,
+            module: 0,
+        });
+        s
+    }
+
+    #[test]
+    fn two_sided_meshes_turn_the_back_normals() {
+        let (mut obj, mut mtl) = (Vec::new(), Vec::new());
+        let opts = ObjOptions {
+            round_sides: 4,
+            ..ObjOptions::default()
+        };
+        write_obj(&scene(), &opts, &mut obj, &mut mtl).unwrap();
+        let obj = String::from_utf8(obj).unwrap();
+        let mtl = String::from_utf8(mtl).unwrap();
+        let count = |p: &str| obj.lines().filter(|l| l.starts_with(p)).count();
+        // 3 mesh vertices + 4-sided tube (2 triangles a side, 3 vertices each).
+        assert_eq!(count("v "), 3 + 4 * 2 * 3);
+        assert_eq!(count("vt "), 3);
+        assert_eq!(count("vn "), 6 + 4 * 2 * 3);
+        assert_eq!(count("f "), 2 + 8);
+        let faces: Vec<&str> = obj.lines().filter(|l| l.starts_with("f ")).collect();
+        assert_eq!(faces[0], "f 1/1/1 2/2/2 3/3/3");
+        assert_eq!(faces[1], "f 1/1/4 3/3/6 2/2/5");
+        assert!(obj.contains("vn -0 -0 -1"));
+        // Front and back materials from the colour table's entries 257 and 258.
+        assert!(mtl.contains("newmtl a0\n") && mtl.contains("newmtl a0_back\n"));
+        assert!(mtl.contains(&format!("Kd {} 0.5 0.25", 257.0f32 / 300.0)));
+        assert!(mtl.contains(&format!("Kd {} 0.5 0.25", 258.0f32 / 300.0)));
+    }
 }

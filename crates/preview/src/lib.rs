@@ -230,8 +230,8 @@ fn downsample(frame: &Frame, w: u32, h: u32, ss: u32) -> image::RgbImage {
             for dy in 0..ss {
                 for dx in 0..ss {
                     let i = ((y * ss + dy) * frame.width as u32 + x * ss + dx) as usize;
-                    for k in 0..3 {
-                        acc[k] += frame.color[i][k];
+                    for (a, c) in acc.iter_mut().zip(frame.color[i]) {
+                        *a += c;
                     }
                 }
             }

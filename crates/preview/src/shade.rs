@@ -144,14 +144,14 @@ impl<'s> Shader<'s> {
                 }
             };
             let ndl = dot(n, to_light).max(0.0);
-            for k in 0..3 {
-                c[k] += att * (l.ambient[k] * m.ambient[k] + l.diffuse[k] * m.diffuse[k] * ndl);
+            for (k, ck) in c.iter_mut().enumerate() {
+                *ck += att * (l.ambient[k] * m.ambient[k] + l.diffuse[k] * m.diffuse[k] * ndl);
             }
             if ndl > 0.0 && m.shininess > 0.0 {
                 let h = normalize([0, 1, 2].map(|k| to_light[k] + eye[k]));
                 let s = dot(n, h).max(0.0).powf(m.shininess);
-                for k in 0..3 {
-                    c[k] += att * l.specular[k] * m.specular[k] * s;
+                for (k, ck) in c.iter_mut().enumerate() {
+                    *ck += att * l.specular[k] * m.specular[k] * s;
                 }
             }
         }

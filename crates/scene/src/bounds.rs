@@ -23,10 +23,10 @@ impl Bounds {
     }
 
     pub fn extend(&mut self, p: Vec3) {
-        for k in 0..3 {
-            if p[k].is_finite() {
-                self.min[k] = self.min[k].min(p[k]);
-                self.max[k] = self.max[k].max(p[k]);
+        for (k, x) in p.into_iter().enumerate() {
+            if x.is_finite() {
+                self.min[k] = self.min[k].min(x);
+                self.max[k] = self.max[k].max(x);
             }
         }
     }

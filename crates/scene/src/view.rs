@@ -68,7 +68,7 @@ impl Camera {
         let (sx, sy) = ((hi[0] - lo[0]) / 2.0, (hi[1] - lo[1]) / 2.0);
         let scale = if self.scale > 0.0 { self.scale } else { 1.0 };
         let mut span = sx.max(sy / aspect) / scale;
-        if !(span > 0.0) {
+        if span.is_nan() || span <= 0.0 {
             span = 1.0;
         }
         [cx, cy, span, span * aspect]

@@ -509,7 +509,7 @@ impl SceneBuilder {
             s.tangents
                 .push([tangent[0] as f32, tangent[1] as f32, tangent[2] as f32, w]);
         }
-        let mid = if sides % 2 == 0 {
+        let mid = if sides.is_multiple_of(2) {
             s.positions[sides / 2]
         } else {
             let (p, q) = (s.positions[sides / 2], s.positions[sides / 2 + 1]);

@@ -62,7 +62,11 @@ fn closed_cylinder_area_is_the_prisms() {
     assert_eq!(m.len(), 1);
     let n = 32.0f64;
     let prism = n * 3.0 * (std::f64::consts::PI / n).sin() * 4.0;
-    assert!((m[0].area() - prism).abs() < 1e-4 * prism, "{} vs {prism}", m[0].area());
+    assert!(
+        (m[0].area() - prism).abs() < 1e-4 * prism,
+        "{} vs {prism}",
+        m[0].area()
+    );
     let analytic = 2.0 * std::f64::consts::PI * 1.5 * 4.0;
     assert!((m[0].area() - analytic).abs() / analytic < 0.007);
     assert_eq!(m[0].triangles.len(), 2 * 32 * 3);
@@ -96,24 +100,41 @@ fn open_contours_are_two_sided_with_edges() {
     assert_eq!(m.len(), 1);
     let m = m[0];
     assert_eq!(m.kind, MeshKind::GeneralizedCylinder { open: true });
-    let fronts: Vec<usize> = (0..m.triangles.len()).filter(|&i| m.sides[i] == Side::Front).collect();
-    let backs: Vec<usize> = (0..m.triangles.len()).filter(|&i| m.sides[i] == Side::Back).collect();
+    let fronts: Vec<usize> = (0..m.triangles.len())
+        .filter(|&i| m.sides[i] == Side::Front)
+        .collect();
+    let backs: Vec<usize> = (0..m.triangles.len())
+        .filter(|&i| m.sides[i] == Side::Back)
+        .collect();
     assert_eq!(fronts.len(), backs.len());
     assert_eq!(fronts.len(), 2 * 10 * 4);
     // Each strip writes its front faces, then the same faces reversed.
     for seg in &m.segments {
         let half = seg.triangles as usize / 2;
         for k in 0..half {
-            let (f, b) = (seg.first_triangle as usize + k, seg.first_triangle as usize + half + k);
+            let (f, b) = (
+                seg.first_triangle as usize + k,
+                seg.first_triangle as usize + half + k,
+            );
             assert_eq!((m.sides[f], m.sides[b]), (Side::Front, Side::Back));
-            let (nf, nb) = (m.face_normal(f).map(f64::from), m.face_normal(b).map(f64::from));
+            let (nf, nb) = (
+                m.face_normal(f).map(f64::from),
+                m.face_normal(b).map(f64::from),
+            );
             if length(nf) > 0.0 {
-                assert!((dot(nf, nb) + 1.0).abs() < 1e-5, "geometric normals not opposite");
+                assert!(
+                    (dot(nf, nb) + 1.0).abs() < 1e-5,
+                    "geometric normals not opposite"
+                );
             }
             for c in 0..3 {
                 let v = m.triangles[b][c] as usize;
                 let n = m.normals[v].map(|x| -x);
-                assert_eq!(m.corner_normal(b, c), n, "back faces shade with the turned normal");
+                assert_eq!(
+                    m.corner_normal(b, c),
+                    n,
+                    "back faces shade with the turned normal"
+                );
                 assert_eq!(m.corner_normal(f, c).map(|x| x as f64), {
                     let w = m.triangles[f][c] as usize;
                     m.normals[w].map(|x| x as f64)
@@ -134,7 +155,10 @@ fn open_contours_are_two_sided_with_edges() {
 /// has exactly its two end rims as boundary, so no cracks between segments.
 #[test]
 fn no_cracks_between_segments() {
-    let s = build("!(1)@!(8)@Gsf(1)@Gc(2)+(20)f(1)@Gc(3)&(30)!(0.5)f(1)@Ge(2)", cylinders());
+    let s = build(
+        "!(1)@!(8)@Gsf(1)@Gc(2)+(20)f(1)@Gc(3)&(30)!(0.5)f(1)@Ge(2)",
+        cylinders(),
+    );
     let m = gc_meshes(&s);
     assert_eq!(m.len(), 1);
     let m = m[0];
@@ -143,11 +167,16 @@ fn no_cracks_between_segments() {
     for (i, t) in m.triangles.iter().enumerate() {
         assert_eq!(m.sides[i], Side::Front);
         for k in 0..3 {
-            let (a, b) = (key(m.positions[t[k] as usize]), key(m.positions[t[(k + 1) % 3] as usize]));
+            let (a, b) = (
+                key(m.positions[t[k] as usize]),
+                key(m.positions[t[(k + 1) % 3] as usize]),
+            );
             if a == b {
                 continue;
             }
-            *edges.entry(if a < b { (a, b) } else { (b, a) }).or_default() += 1;
+            *edges
+                .entry(if a < b { (a, b) } else { (b, a) })
+                .or_default() += 1;
         }
     }
     let boundary = edges.values().filter(|&&n| n == 1).count();
@@ -186,7 +215,11 @@ fn helix_twist(twist: bool) -> f64 {
         let c = centre(k);
         let (a, b) = (sub3(p(k, 0), c), sub3(p(k, 2), c));
         let h = unit(cross(a, b));
-        let next = if k + 1 < rings { sub3(centre(k + 1), c) } else { sub3(c, centre(k - 1)) };
+        let next = if k + 1 < rings {
+            sub3(centre(k + 1), c)
+        } else {
+            sub3(c, centre(k - 1))
+        };
         let h = if dot(h, next) < 0.0 { h.map(|x| -x) } else { h };
         (h, unit(a))
     };
@@ -230,9 +263,17 @@ fn unit(a: [f64; 3]) -> [f64; 3] {
 fn rotation_minimizing_frame_does_not_twist_along_a_helix() {
     let rmf = helix_twist(false);
     let turtle = helix_twist(true);
-    eprintln!("twist along the helix: rotation-minimizing {rmf:.2e} rad, turtle frame {turtle:.3} rad");
-    assert!(rmf.abs() < 0.01, "twist of the rotation-minimizing frame: {rmf} rad");
-    assert!(turtle.abs() > 0.2 && turtle.abs() > 20.0 * rmf.abs(), "the turtle's frame twists: {turtle} rad");
+    eprintln!(
+        "twist along the helix: rotation-minimizing {rmf:.2e} rad, turtle frame {turtle:.3} rad"
+    );
+    assert!(
+        rmf.abs() < 0.01,
+        "twist of the rotation-minimizing frame: {rmf} rad"
+    );
+    assert!(
+        turtle.abs() > 0.2 && turtle.abs() > 20.0 * rmf.abs(),
+        "the turtle's frame twists: {turtle} rad"
+    );
 }
 
 /// Thesis Fig. 6.2: a half-sphere (radius 1) swept from an open half-circle contour along
@@ -263,7 +304,10 @@ fn half_sphere(surface: bool) -> Vec<(f64, f64)> {
     (0..m.positions.len() / ring)
         .map(|k| {
             let z = m.positions[k * ring][1] as f64;
-            (m.uvs[k * ring][1] as f64, z.clamp(0.0, 1.0).asin() / std::f64::consts::FRAC_PI_2)
+            (
+                m.uvs[k * ring][1] as f64,
+                z.clamp(0.0, 1.0).asin() / std::f64::consts::FRAC_PI_2,
+            )
         })
         .collect()
 }
@@ -303,26 +347,41 @@ fn thesis_figure_6_4_on_a_cylinder() {
     });
     let dec = crate::texture_space::dec;
     for (n, want) in [(1, 0.2), (6, 0.2), (12, 0.4)] {
-        assert!((dec(one[n] + 1e-9) - want).abs() < 1e-5, "one pass after {n}: {}", one[n]);
+        assert!(
+            (dec(one[n] + 1e-9) - want).abs() < 1e-5,
+            "one pass after {n}: {}",
+            one[n]
+        );
     }
     let two = v_after(TextureV::TwoPass {
         tiles: 1.0,
         surface: true,
     });
     for (n, want) in [(1, 1.0 / 12.0), (6, 0.5), (12, 1.0)] {
-        assert!((two[n] - want).abs() < 1e-5, "two passes after {n}: {}", two[n]);
+        assert!(
+            (two[n] - want).abs() < 1e-5,
+            "two passes after {n}: {}",
+            two[n]
+        );
     }
 }
 
 #[test]
 fn lines_polygons_discs_spheres_and_module_indices() {
-    let s = build("F(2)#(3)F;(4)[+F]{.f(1)+(90)f(1)+(90)f(1)}@O(2)@c(4)@o", GeometrySettings::default());
+    let s = build(
+        "F(2)#(3)F;(4)[+F]{.f(1)+(90)f(1)+(90)f(1)}@O(2)@c(4)@o",
+        GeometrySettings::default(),
+    );
     // F(2) ends at the second F with the width then (3): a cone.
     assert_eq!(s.lines.len(), 3);
     assert_eq!((s.lines[0].width_start, s.lines[0].width_end), (1.0, 3.0));
     assert_eq!(s.lines[0].module, 0);
     assert_eq!(s.lines[1].start, [0.0, 2.0, 0.0]);
-    let polys: Vec<&Mesh> = s.meshes.iter().filter(|m| m.kind == MeshKind::Polygon).collect();
+    let polys: Vec<&Mesh> = s
+        .meshes
+        .iter()
+        .filter(|m| m.kind == MeshKind::Polygon)
+        .collect();
     assert_eq!(polys.len(), 1);
     assert_eq!(polys[0].positions.len(), 4);
     assert_eq!(polys[0].triangles.len(), 4);
@@ -344,7 +403,10 @@ fn lines_polygons_discs_spheres_and_module_indices() {
 
 #[test]
 fn branches_continue_the_cylinder_from_the_last_control_point() {
-    let s = build("!(1)@Gsf(1)@Gc(1)[+(30)f(1)@Ge(1)][-(30)f(1)@Ge(1)]", cylinders());
+    let s = build(
+        "!(1)@Gsf(1)@Gc(1)[+(30)f(1)@Ge(1)][-(30)f(1)@Ge(1)]",
+        cylinders(),
+    );
     let m = gc_meshes(&s);
     // The stem, and each branch in a mesh of its own, starting where the stem ended.
     assert_eq!(m.len(), 3);

@@ -26,14 +26,14 @@ impl Default for ViewVolume {
 impl ViewVolume {
     pub(super) fn add(&mut self, p: V3) {
         self.any = true;
-        for k in 0..3 {
-            if !p[k].is_finite() {
+        for (k, x) in p.into_iter().enumerate() {
+            if !x.is_finite() {
                 continue;
             }
-            if p[k] < self.min[k] {
-                self.min[k] = p[k];
-            } else if p[k] > self.max[k] {
-                self.max[k] = p[k];
+            if x < self.min[k] {
+                self.min[k] = x;
+            } else if x > self.max[k] {
+                self.max[k] = x;
             }
         }
     }
