@@ -175,9 +175,10 @@ fn twist_angle(a: &ControlPoint, b: &ControlPoint) -> f64 {
     angle
 }
 
-/// One ring being computed, before it joins the mesh.
-#[derive(Default)]
-struct RingScratch {
+/// One ring being computed, before it joins the mesh (kept between rings to save the
+/// allocations).
+#[derive(Debug, Default)]
+pub(super) struct RingScratch {
     positions: Vec<V3>,
     normals: Vec<V3>,
     tangents: Vec<[f32; 4]>,
@@ -481,7 +482,10 @@ impl SceneBuilder {
         prev: Option<&RingRef>,
     ) -> RingRef {
         let sides = ca.points.len() - 1;
-        let mut s = RingScratch::default();
+        let mut s = std::mem::take(&mut self.ring_scratch);
+        s.positions.clear();
+        s.normals.clear();
+        s.tangents.clear();
         let t = at.t;
         for i in 0..=sides {
             let (pa, pb) = (
@@ -568,6 +572,7 @@ impl SceneBuilder {
             left.points.push(f32x3(s.positions[0]));
             right.points.push(f32x3(s.positions[sides]));
         }
+        self.ring_scratch = s;
         RingRef {
             first_vertex: first,
             sides: sides as u32,

@@ -106,6 +106,7 @@ pub struct SceneBuilder {
     texture_v: Vec<Option<TextureV>>,
     /// Prototype index of each surface (by position in `geometry.surfaces`), once built.
     prototypes: Vec<Option<usize>>,
+    ring_scratch: gencyl::RingScratch,
 }
 
 impl SceneBuilder {
@@ -134,6 +135,7 @@ impl SceneBuilder {
             volume: ViewVolume::default(),
             texture_v: Vec::new(),
             prototypes,
+            ring_scratch: Default::default(),
         }
     }
 
