@@ -164,7 +164,7 @@ pub fn judge(sprig: &Triangles, cpfg: &Triangles) -> Verdict {
 }
 
 /// Builds a case's scene and compares it with cpfg's geometry; a small preview is drawn
-/// too, so that every model is shown to render.
+/// and the OBJ export written (to nowhere) too, so that every model is shown to work.
 pub fn run_geometry(root: &Path, case: &Case) -> GeometryResult {
     let mut result = GeometryResult {
         id: case.id.clone(),
@@ -204,6 +204,15 @@ pub fn run_geometry(root: &Path, case: &Case) -> GeometryResult {
             ..Default::default()
         },
     );
+    if let Err(e) = sprig_export::write_obj(
+        scene,
+        &sprig_export::ObjOptions::default(),
+        &mut std::io::sink(),
+        &mut std::io::sink(),
+    ) {
+        result.verdict = Verdict::Failed(format!("OBJ export: {e}"));
+        return result;
+    }
     result.sprig = sprig_triangles(scene, &model.geometry);
     result.cpfg = cpfg_triangles(&summary);
     let kind = |k: &str| summary["kinds"][k].as_u64().unwrap_or(0) as usize;
