@@ -6,8 +6,8 @@ use crate::Model;
 use sprig_companion::{read_colormap, read_contour, read_materials, read_surface};
 use sprig_lsystem::{DeriveOptions, Error};
 use sprig_scene::{
-    Appearance, Bounds, Camera, Color, ColorTable, Disc, Light, LightKind, Line, LineStyle,
-    MaterialColor, Mesh, MeshKind, Projection, RenderMode, Scene, Side, Sphere,
+    Appearance, Bounds, Camera, Color, ColorTable, Disc, Light, LightKind, Line, MaterialColor,
+    Mesh, MeshKind, Scene, Side, Sphere,
 };
 use sprig_turtle::{GeometrySettings, SceneBuilder, SurfaceDef, TextureV, Turtle};
 use sprig_view::background::{BackgroundItem, BackgroundScene, read_background};
@@ -62,11 +62,7 @@ pub(crate) fn geometry(
     warnings: &mut Vec<String>,
 ) -> Result<GeometrySettings, Error> {
     let mut g = GeometrySettings {
-        line_style: match s.line_style {
-            settings::LineStyle::Pixel => LineStyle::Pixel,
-            settings::LineStyle::Polygon => LineStyle::Polygon,
-            settings::LineStyle::Cylinder => LineStyle::Cylinder,
-        },
+        line_style: s.line_style,
         twist: s.twist_of_cylinders,
         ..GeometrySettings::default()
     };
@@ -241,10 +237,7 @@ pub(crate) fn camera(s: &ViewSettings) -> Camera {
         eye: f32x3(s.eye()),
         target: f32x3(s.view_reference_point),
         up: f32x3(up),
-        projection: match s.projection {
-            settings::Projection::Parallel => Projection::Parallel,
-            settings::Projection::Perspective => Projection::Perspective,
-        },
+        projection: s.projection,
         fov: s.viewing_angle as f32,
         height: 2.0,
         scale: s.scale_factor as f32,
@@ -294,18 +287,6 @@ pub(crate) fn lights(s: &ViewSettings) -> Vec<Light> {
             attenuation: f32x3(l.attenuation),
         })
         .collect()
-}
-
-pub(crate) fn render_mode(m: settings::RenderMode) -> RenderMode {
-    match m {
-        settings::RenderMode::Wireframe => RenderMode::Wireframe,
-        settings::RenderMode::Filled => RenderMode::Filled,
-        settings::RenderMode::Flat => RenderMode::Flat,
-        settings::RenderMode::Interpolated => RenderMode::Interpolated,
-        settings::RenderMode::Shaded => RenderMode::Shaded,
-        settings::RenderMode::Fast => RenderMode::Fast,
-        settings::RenderMode::Shadows => RenderMode::Shadows,
-    }
 }
 
 /// Adds a background scene: its triangles as one mesh, cones and spheres as primitives,
@@ -437,7 +418,7 @@ impl Model {
         scene.background = self.background;
         scene.camera = camera(&self.settings);
         scene.lights = lights(&self.settings);
-        scene.render_mode = render_mode(self.settings.render_mode);
+        scene.render_mode = self.settings.render_mode;
         scene.diffuse_reflection = self.settings.diffuse_reflection as f32;
         scene.surface_ambient = self.settings.surface_ambient as f32;
         scene.surface_diffuse = self.settings.surface_diffuse as f32;

@@ -103,16 +103,20 @@ impl Mesh {
         self.modules.push(module);
     }
 
-    /// The area of triangle `i`.
-    pub fn triangle_area(&self, i: usize) -> f64 {
+    /// Twice the area vector of triangle `i` (the cross product of its edges), in f64.
+    fn area_vector(&self, i: usize) -> [f64; 3] {
         let [a, b, c] = self.triangles[i].map(|k| self.positions[k as usize].map(f64::from));
-        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-        let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-        let n = [
+        let (u, v) = (sub(b, a), sub(c, a));
+        [
             u[1] * v[2] - u[2] * v[1],
             u[2] * v[0] - u[0] * v[2],
             u[0] * v[1] - u[1] * v[0],
-        ];
+        ]
+    }
+
+    /// The area of triangle `i`.
+    pub fn triangle_area(&self, i: usize) -> f64 {
+        let n = self.area_vector(i);
         0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt()
     }
 
@@ -127,14 +131,7 @@ impl Mesh {
 
     /// The geometric normal of triangle `i` (from its vertex order), unit length.
     pub fn face_normal(&self, i: usize) -> Vec3 {
-        let [a, b, c] = self.triangles[i].map(|k| self.positions[k as usize].map(f64::from));
-        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-        let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-        let n = [
-            u[1] * v[2] - u[2] * v[1],
-            u[2] * v[0] - u[0] * v[2],
-            u[0] * v[1] - u[1] * v[0],
-        ];
+        let n = self.area_vector(i);
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
         if len == 0.0 {
             return [0.0, 0.0, 0.0];

@@ -7,45 +7,9 @@ use crate::{Command, View};
 use sprig_lsystem::diag::Diagnostic;
 use std::path::PathBuf;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Projection {
-    #[default]
-    Parallel,
-    Perspective,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum RenderMode {
-    Wireframe,
-    #[default]
-    Filled,
-    Flat,
-    Interpolated,
-    Shaded,
-    Fast,
-    Shadows,
-}
-
-impl RenderMode {
-    /// Lit modes (cpfg's "our lighting" in colormap mode, GL lighting in material mode).
-    pub fn lit(self) -> bool {
-        matches!(
-            self,
-            RenderMode::Flat | RenderMode::Shaded | RenderMode::Shadows
-        )
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum LineStyle {
-    /// Lines one pixel per width unit, never lit.
-    #[default]
-    Pixel,
-    /// Flat ribbons in world units.
-    Polygon,
-    /// Cylinders in world units.
-    Cylinder,
-}
+/// The scene's own types for what the view file chooses: projection, render mode, line
+/// style (the scene is what backends read; the view file only picks).
+pub use sprig_scene::{LineStyle, Projection, RenderMode};
 
 /// A `light:` command (material mode).
 #[derive(Debug, Clone, Copy, PartialEq)]
