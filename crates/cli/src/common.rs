@@ -98,6 +98,11 @@ impl ModelArgs {
     pub fn scene(&self) -> Result<(Model, Built), String> {
         let (model, opts) = self.load()?;
         let built = model.scene(opts).map_err(|e| e.render())?;
+        if !self.quiet {
+            for w in &built.warnings {
+                eprintln!("{w}");
+            }
+        }
         Ok((model, built))
     }
 }

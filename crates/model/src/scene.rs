@@ -394,6 +394,8 @@ fn add_background(scene: &mut Scene, bg: &BackgroundScene) {
 #[derive(Debug)]
 pub struct Built {
     pub scene: Scene,
+    /// Warnings of building the scene.
+    pub warnings: Vec<String>,
     pub modules: usize,
     pub steps: u32,
 }
@@ -410,6 +412,11 @@ impl Model {
         let mut builder =
             SceneBuilder::new(Turtle::new(self.turtle.clone()), self.geometry.clone());
         d.interpret(&mut builder)?;
+        let warnings = builder
+            .warnings()
+            .into_iter()
+            .map(|w| format!("warning: {w}"))
+            .collect();
         let mut scene = builder.into_scene();
         scene.colors = self.colors.clone();
         for bg in &self.backgrounds {
@@ -424,6 +431,7 @@ impl Model {
         scene.surface_diffuse = self.settings.surface_diffuse as f32;
         Ok(Built {
             scene,
+            warnings,
             modules: d.module_count(),
             steps: d.step_count(),
         })

@@ -130,7 +130,7 @@ impl Turtle {
         let d = &mut self.state.drawing;
         let cur = if back { d.back_color } else { d.color } as i32;
         let mut v = match m.filter(|m| m.param_count() > 0) {
-            Some(m) => 256 + m.param(0) as i32,
+            Some(m) => (m.param(0) as i32).saturating_add(256),
             None if up => cur + inc,
             None => cur - inc,
         };

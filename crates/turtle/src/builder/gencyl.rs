@@ -364,6 +364,13 @@ impl SceneBuilder {
         ends: (V3, V3),
     ) {
         let (tc, rc) = tr;
+        if strips > super::MAX_STRIPS {
+            self.warn(format!(
+                "a cylinder segment asks for {strips} strips; it gets {}",
+                super::MAX_STRIPS
+            ));
+        }
+        let strips = strips.clamp(1, super::MAX_STRIPS);
         let step = f32r(1.0 / strips as f64);
         if self.geometry.line_style != LineStyle::Cylinder {
             let mut prev = a.p;
@@ -377,7 +384,14 @@ impl SceneBuilder {
             self.gc_line(prev, a.width, b.p, b.width, a);
             return;
         }
-        let sides = a.d.sides.max(3);
+        if a.d.sides > super::MAX_SIDES {
+            self.warn(format!(
+                "a cylinder asks for {} sides; it gets {}",
+                a.d.sides,
+                super::MAX_SIDES
+            ));
+        }
+        let sides = a.d.sides.clamp(3, super::MAX_SIDES);
         let ca = self.sections.get(a.d.contour, sides);
         let cb = self.sections.get(b.d.contour, sides);
         let start = RingPlace {

@@ -107,7 +107,14 @@ pub struct SceneBuilder {
     /// Prototype index of each surface (by position in `geometry.surfaces`), once built.
     prototypes: Vec<Option<usize>>,
     ring_scratch: gencyl::RingScratch,
+    /// Problems met while building, each once.
+    notes: std::collections::BTreeSet<String>,
 }
+
+/// Most sides and strips a cylinder segment gets (beyond, the model asks for more
+/// triangles than any picture needs; the values are clamped with a warning).
+pub const MAX_SIDES: u32 = 1024;
+pub const MAX_STRIPS: u32 = 1024;
 
 impl SceneBuilder {
     pub fn new(mut turtle: Turtle, geometry: GeometrySettings) -> SceneBuilder {
@@ -136,6 +143,18 @@ impl SceneBuilder {
             texture_v: Vec::new(),
             prototypes,
             ring_scratch: Default::default(),
+            notes: Default::default(),
+        }
+    }
+
+    /// Warnings of the last pass (each once).
+    pub fn warnings(&self) -> Vec<String> {
+        self.notes.iter().cloned().collect()
+    }
+
+    pub(super) fn warn(&mut self, message: String) {
+        if self.notes.len() < 100 {
+            self.notes.insert(message);
         }
     }
 
@@ -386,6 +405,7 @@ impl Interpreter for SceneBuilder {
         self.volume = ViewVolume::default();
         self.texture_v.clear();
         self.prototypes.iter_mut().for_each(|p| *p = None);
+        self.notes.clear();
     }
 
     fn command(&mut self, modules: &[Module<'_>], origin: u32) {
