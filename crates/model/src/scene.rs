@@ -437,3 +437,109 @@ impl Model {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Model, find};
+
+    fn folder(name: &str, files: &[(&str, &[u8])]) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("sprig-model-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        for (f, bytes) in files {
+            std::fs::write(d.join(f), bytes).unwrap();
+        }
+        d
+    }
+
+    fn material(i: u8, diffuse: [u8; 3], emission: [u8; 3]) -> Vec<u8> {
+        let mut r = vec![i, 0, 10, 10, 10];
+        r.extend(diffuse);
+        r.extend(emission);
+        r.extend([0, 0, 0, 0]);
+        r
+    }
+
+    #[test]
+    fn materials_background_and_case_fallback() {
+        let mut mat = material(0, [0, 0, 0], [255, 0, 0]);
+        mat.extend(material(2, [0, 255, 0], [0, 0, 0]));
+        let d = folder(
+            "mat",
+            &[
+                (
+                    "plant.l",
+                    b"Lsystem: 1\nAxiom: ;(2)!(2)@Gsf(1)@Ge(1)\nendlsystem\n",
+                ),
+                ("plant.v", b"line style: cylinder\ncontour: 1 Leaf.con\n"),
+                ("leaf.con", b"4 2 open\n0 0\n1 0\n2 0\n3 0\n"),
+                ("plant.mat", &mat),
+            ],
+        );
+        let model = Model::open(&d, None).unwrap();
+        // The contour's name has the wrong case: found anyway, with a warning.
+        assert_eq!(model.geometry.contours.len(), 1);
+        assert!(
+            model.warnings().iter().any(|w| w.contains("other case")),
+            "{:?}",
+            model.warnings()
+        );
+        let built = model.scene(model.derive_options()).unwrap();
+        let s = &built.scene;
+        assert!(!s.colors.colormap);
+        assert_eq!(s.background, [1.0, 0.0, 0.0]);
+        let a = s.appearances[s.meshes[0].appearances[0] as usize];
+        assert_eq!(a.color, 258);
+        assert_eq!(s.colors.get(258).diffuse, [0.0, 1.0, 0.0]);
+        assert_eq!(s.meshes[0].triangles.len(), 16);
+    }
+
+    #[test]
+    fn colormaps_by_number_and_missing_files() {
+        let mut map = vec![0u8; 768];
+        map[0..3].copy_from_slice(&[255, 255, 255]);
+        let d = folder(
+            "map",
+            &[
+                ("a.l", b"Lsystem: 1\nAxiom: F\nendlsystem\n"),
+                ("a.v", b"surface: s gone.s 1\nbackground scene: bg.dat\n"),
+                ("a.map", &map),
+                ("bg.dat", b"polygon 0 0 0 1 0 0 1 1 0\n"),
+            ],
+        );
+        let mut files = find(&d.join("a.l")).unwrap();
+        assert_eq!(files.args.colormaps, vec![(1, PathBuf::from("a.map"))]);
+        files.args.colormaps.push((2, PathBuf::from("a.map")));
+        let model = Model::load(files, None).unwrap();
+        assert!(model.warnings().iter().any(|w| w.contains("gone.s")));
+        let built = model.scene(model.derive_options()).unwrap();
+        let s = &built.scene;
+        assert!(s.colors.colormap);
+        assert_eq!(s.colors.entries.len(), 3 * 256);
+        assert_eq!(s.background, [1.0, 1.0, 1.0]);
+        // The background scene: one triangle in colour 0 of the model (absolute 256).
+        let bg: Vec<_> = s
+            .meshes
+            .iter()
+            .filter(|m| m.kind == MeshKind::Scenery)
+            .collect();
+        assert_eq!(bg.len(), 1);
+        assert_eq!(s.appearances[bg[0].appearances[0] as usize].color, 256);
+        assert_eq!(s.lines.len(), 1);
+    }
+
+    #[test]
+    fn a_broken_surface_is_an_error_with_its_line() {
+        let d = folder(
+            "bad",
+            &[
+                ("a.l", b"Lsystem: 1\nAxiom: ~s\nendlsystem\n"),
+                ("a.v", b"surface: s s.s 1\n"),
+                ("s.s", b"0 1 0 1 0 1\nCONTACT POINT X: 0 Y: zero Z: 0\n"),
+            ],
+        );
+        let e = Model::open(&d, None).unwrap_err().to_string();
+        assert!(e.contains("s.s:2"), "{e}");
+    }
+}
