@@ -419,6 +419,12 @@ impl Model {
             .collect();
         let mut scene = builder.into_scene();
         scene.colors = self.colors.clone();
+        scene.textures = self
+            .settings
+            .textures
+            .iter()
+            .map(|t| t.path.clone())
+            .collect();
         for bg in &self.backgrounds {
             add_background(&mut scene, bg);
         }

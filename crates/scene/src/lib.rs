@@ -119,6 +119,8 @@ pub struct Scene {
     pub discs: Vec<Disc>,
     pub appearances: Vec<Appearance>,
     pub colors: ColorTable,
+    /// Image files of the view file's textures (`Appearance::texture` 1 is the first).
+    pub textures: Vec<std::path::PathBuf>,
     pub camera: Camera,
     pub lights: Vec<Light>,
     pub background: Color,

@@ -1,0 +1,372 @@
+//! Ray tracing behind sprig's own interface, [`Accelerator`]: closest hit, any hit
+//! (shadows) and all hits along a ray (translucent shadows). [`Bvh`] implements it on
+//! `obvhs`'s eight-wide compressed BVH over triangles, spheres and curve segments (hairs);
+//! an Embree backend can implement the same trait later.
+
+use crate::math::{Vec3, Vec3A};
+use obvhs::aabb::Aabb;
+use obvhs::cwbvh::CwBvh;
+use obvhs::cwbvh::builder::build_cwbvh;
+use obvhs::ray::{Ray, RayHit};
+use obvhs::{Boundable, BvhBuildParams};
+use std::time::{Duration, Instant};
+
+/// A curve segment (a hair piece): a cone frustum from `p0` (radius `r0`) to `p1` (`r1`),
+/// without caps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurveSegment {
+    pub p0: Vec3,
+    pub p1: Vec3,
+    pub r0: f32,
+    pub r1: f32,
+}
+
+/// What the accelerator is built from. Primitive ids run over triangles, then spheres,
+/// then curve segments.
+#[derive(Debug, Clone, Default)]
+pub struct Geometry {
+    pub triangles: Vec<[Vec3; 3]>,
+    pub spheres: Vec<(Vec3, f32)>,
+    pub curves: Vec<CurveSegment>,
+}
+
+/// A ray's hit: the primitive, the distance, and (u, v): barycentrics of vertices 1 and 2
+/// for triangles, the axial parameter and angle for curves, nothing for spheres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hit {
+    pub primitive: u32,
+    pub t: f32,
+    pub u: f32,
+    pub v: f32,
+}
+
+pub trait Accelerator: Send + Sync {
+    /// The closest hit with `t` in (0, tmax).
+    fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit>;
+    /// Whether anything lies on the ray before `tmax`.
+    fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32) -> bool;
+    /// Every hit before `tmax`, in no particular order; `visit` returns false to stop.
+    fn all_hits(&self, origin: Vec3, dir: Vec3, tmax: f32, visit: &mut dyn FnMut(&Hit) -> bool);
+}
+
+/// Primitives in the BVH's order, for locality.
+#[derive(Debug, Clone, Copy)]
+enum Prim {
+    Triangle { v0: Vec3A, e1: Vec3A, e2: Vec3A },
+    Sphere { c: Vec3A, r: f32 },
+    Curve(CurveSegment),
+}
+
+impl Boundable for Prim {
+    fn aabb(&self) -> Aabb {
+        match *self {
+            Prim::Triangle { v0, e1, e2 } => {
+                let (a, b) = (v0 + e1, v0 + e2);
+                Aabb {
+                    min: v0.min(a).min(b),
+                    max: v0.max(a).max(b),
+                }
+            }
+            Prim::Sphere { c, r } => Aabb {
+                min: c - Vec3A::splat(r),
+                max: c + Vec3A::splat(r),
+            },
+            Prim::Curve(s) => {
+                let r = s.r0.max(s.r1);
+                let (p, q) = (Vec3A::from(s.p0), Vec3A::from(s.p1));
+                Aabb {
+                    min: p.min(q) - Vec3A::splat(r),
+                    max: p.max(q) + Vec3A::splat(r),
+                }
+            }
+        }
+    }
+}
+
+impl Prim {
+    /// (t, u, v) of the ray's intersection, or t = ∞.
+    #[inline]
+    fn intersect(&self, ray: &Ray) -> (f32, f32, f32) {
+        match *self {
+            Prim::Triangle { v0, e1, e2 } => triangle(ray, v0, e1, e2),
+            Prim::Sphere { c, r } => (sphere(ray, c, r), 0.0, 0.0),
+            Prim::Curve(s) => curve(ray, &s),
+        }
+    }
+}
+
+/// Möller–Trumbore, both sides.
+#[inline]
+fn triangle(ray: &Ray, v0: Vec3A, e1: Vec3A, e2: Vec3A) -> (f32, f32, f32) {
+    const MISS: (f32, f32, f32) = (f32::INFINITY, 0.0, 0.0);
+    let p = ray.direction.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-20 {
+        return MISS;
+    }
+    let inv = 1.0 / det;
+    let s = ray.origin - v0;
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return MISS;
+    }
+    let q = s.cross(e1);
+    let v = ray.direction.dot(q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return MISS;
+    }
+    let t = e2.dot(q) * inv;
+    if t > ray.tmin && t < ray.tmax {
+        (t, u, v)
+    } else {
+        MISS
+    }
+}
+
+/// The nearer root in range, computed with the numerically stable form (Haines et al.,
+/// Ray Tracing Gems ch. 7).
+#[inline]
+fn sphere(ray: &Ray, c: Vec3A, r: f32) -> f32 {
+    let d = ray.direction;
+    let a = d.dot(d);
+    let f = ray.origin - c;
+    let b = -f.dot(d);
+    let l = f + (b / a) * d;
+    let disc = r * r - l.dot(l);
+    if disc < 0.0 {
+        return f32::INFINITY;
+    }
+    let q = b + b.signum() * (a * disc).sqrt();
+    let c0 = f.dot(f) - r * r;
+    let (mut t0, mut t1) = (c0 / q, q / a);
+    if t0 > t1 {
+        std::mem::swap(&mut t0, &mut t1);
+    }
+    for t in [t0, t1] {
+        if t > ray.tmin && t < ray.tmax {
+            return t;
+        }
+    }
+    f32::INFINITY
+}
+
+/// A cone frustum along p0 → p1 without caps: the quadratic of the infinite cone, then
+/// the axial range. Returns (t, axial parameter, 0).
+#[inline]
+fn curve(ray: &Ray, s: &CurveSegment) -> (f32, f32, f32) {
+    const MISS: (f32, f32, f32) = (f32::INFINITY, 0.0, 0.0);
+    let p0 = Vec3A::from(s.p0);
+    let axis = Vec3A::from(s.p1) - p0;
+    let len = axis.length();
+    if len <= 0.0 {
+        return MISS;
+    }
+    let w = axis / len;
+    let k = (s.r1 - s.r0) / len;
+    let o = ray.origin - p0;
+    let d = ray.direction;
+    let (dw, ow) = (d.dot(w), o.dot(w));
+    let (dp, op) = (d - dw * w, o - ow * w);
+    // |op + t dp|² = (r0 + k (ow + t dw))²
+    let rr = s.r0 + k * ow;
+    let a = dp.dot(dp) - k * k * dw * dw;
+    let b = 2.0 * (op.dot(dp) - k * rr * dw);
+    let c = op.dot(op) - rr * rr;
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 || a.abs() < 1e-20 {
+        return MISS;
+    }
+    let sq = disc.sqrt();
+    let q = -0.5 * (b + b.signum() * sq);
+    let (mut t0, mut t1) = (q / a, c / q);
+    if t0 > t1 {
+        std::mem::swap(&mut t0, &mut t1);
+    }
+    for t in [t0, t1] {
+        if t > ray.tmin && t < ray.tmax {
+            let h = ow + t * dw;
+            if (0.0..=len).contains(&h) && s.r0 + k * h >= 0.0 {
+                return (t, h / len, 0.0);
+            }
+        }
+    }
+    MISS
+}
+
+/// `obvhs`'s CWBVH with sprig's primitives.
+pub struct Bvh {
+    bvh: CwBvh,
+    prims: Vec<Prim>,
+    /// The primitive id of each entry of `prims`.
+    ids: Vec<u32>,
+    /// Time the build took.
+    pub build_time: Duration,
+}
+
+impl Bvh {
+    pub fn build(g: &Geometry) -> Bvh {
+        let t0 = Instant::now();
+        let mut prims: Vec<Prim> =
+            Vec::with_capacity(g.triangles.len() + g.spheres.len() + g.curves.len());
+        prims.extend(g.triangles.iter().map(|[a, b, c]| Prim::Triangle {
+            v0: Vec3A::from(*a),
+            e1: Vec3A::from(*b - *a),
+            e2: Vec3A::from(*c - *a),
+        }));
+        prims.extend(g.spheres.iter().map(|&(c, r)| Prim::Sphere {
+            c: Vec3A::from(c),
+            r,
+        }));
+        prims.extend(g.curves.iter().map(|&s| Prim::Curve(s)));
+        if prims.is_empty() {
+            return Bvh {
+                bvh: CwBvh::default(),
+                prims,
+                ids: Vec::new(),
+                build_time: t0.elapsed(),
+            };
+        }
+        let bvh = build_cwbvh(
+            &prims,
+            BvhBuildParams::medium_build(),
+            &mut Duration::default(),
+        );
+        // Reorder the primitives as the leaves reference them.
+        let ids: Vec<u32> = bvh.primitive_indices.clone();
+        let ordered = ids.iter().map(|&i| prims[i as usize]).collect();
+        Bvh {
+            bvh,
+            prims: ordered,
+            ids,
+            build_time: t0.elapsed(),
+        }
+    }
+
+    fn ray(origin: Vec3, dir: Vec3, tmax: f32) -> Ray {
+        Ray::new(Vec3A::from(origin), Vec3A::from(dir), 0.0, tmax)
+    }
+}
+
+impl Accelerator for Bvh {
+    fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
+        if self.prims.is_empty() {
+            return None;
+        }
+        let mut hit = RayHit::none();
+        let mut uv = (0.0, 0.0);
+        let found = self
+            .bvh
+            .ray_traverse(Self::ray(origin, dir, tmax), &mut hit, |ray, i| {
+                let (t, u, v) = self.prims[i].intersect(ray);
+                if t < ray.tmax {
+                    uv = (u, v);
+                }
+                t
+            });
+        found.then(|| Hit {
+            primitive: self.ids[hit.primitive_id as usize],
+            t: hit.t,
+            u: uv.0,
+            v: uv.1,
+        })
+    }
+
+    fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32) -> bool {
+        if self.prims.is_empty() {
+            return false;
+        }
+        !self
+            .bvh
+            .ray_traverse_miss(Self::ray(origin, dir, tmax), |ray, i| {
+                self.prims[i].intersect(ray).0
+            })
+    }
+
+    fn all_hits(&self, origin: Vec3, dir: Vec3, tmax: f32, visit: &mut dyn FnMut(&Hit) -> bool) {
+        if self.prims.is_empty() {
+            return;
+        }
+        let mut go = true;
+        self.bvh
+            .ray_traverse_anyhit(Self::ray(origin, dir, tmax), |ray, i| {
+                if !go {
+                    return;
+                }
+                let (t, u, v) = self.prims[i].intersect(ray);
+                if t < ray.tmax {
+                    go = visit(&Hit {
+                        primitive: self.ids[i],
+                        t,
+                        u,
+                        v,
+                    });
+                }
+            });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene() -> Bvh {
+        Bvh::build(&Geometry {
+            triangles: vec![
+                [
+                    Vec3::new(-1.0, -1.0, 0.0),
+                    Vec3::new(1.0, -1.0, 0.0),
+                    Vec3::new(0.0, 1.0, 0.0),
+                ],
+                [
+                    Vec3::new(-1.0, -1.0, 2.0),
+                    Vec3::new(1.0, -1.0, 2.0),
+                    Vec3::new(0.0, 1.0, 2.0),
+                ],
+            ],
+            spheres: vec![(Vec3::new(5.0, 0.0, 0.0), 1.0)],
+            curves: vec![CurveSegment {
+                p0: Vec3::new(-5.0, -1.0, 0.0),
+                p1: Vec3::new(-5.0, 1.0, 0.0),
+                r0: 0.5,
+                r1: 0.25,
+            }],
+        })
+    }
+
+    #[test]
+    fn closest_any_and_all_hits() {
+        let b = scene();
+        let o = Vec3::new(0.0, 0.0, -3.0);
+        let h = b.intersect(o, Vec3::Z, f32::INFINITY).unwrap();
+        assert_eq!(h.primitive, 0);
+        assert!((h.t - 3.0).abs() < 1e-5);
+        assert!((h.u - 0.25).abs() < 1e-5 && (h.v - 0.5).abs() < 1e-5);
+        assert!(b.occluded(o, Vec3::Z, 10.0));
+        assert!(!b.occluded(o, Vec3::Z, 2.5));
+        let mut all = Vec::new();
+        b.all_hits(o, Vec3::Z, 100.0, &mut |h| {
+            all.push(h.primitive);
+            true
+        });
+        all.sort();
+        assert_eq!(all, vec![0, 1]);
+        // Sphere and curve.
+        let h = b
+            .intersect(Vec3::new(5.0, 0.0, -3.0), Vec3::Z, f32::INFINITY)
+            .unwrap();
+        assert_eq!(h.primitive, 2);
+        assert!((h.t - 2.0).abs() < 1e-5);
+        let h = b
+            .intersect(Vec3::new(-5.0, 0.0, -3.0), Vec3::Z, f32::INFINITY)
+            .unwrap();
+        assert_eq!(h.primitive, 3);
+        // At the middle the radius is 0.375.
+        assert!((h.t - (3.0 - 0.375)).abs() < 1e-4, "{}", h.t);
+        assert!((h.u - 0.5).abs() < 1e-4);
+        assert!(
+            b.intersect(Vec3::new(-5.0, 1.5, -3.0), Vec3::Z, f32::INFINITY)
+                .is_none()
+        );
+        assert!(b.intersect(o, -Vec3::Z, f32::INFINITY).is_none());
+    }
+}

@@ -1,0 +1,133 @@
+//! Camera rays from the view file's camera (cpfg-view notes §3): perspective with the
+//! vertical viewing angle, or parallel framed on the view volume as cpfg frames it.
+
+use crate::math::Vec3;
+use sprig_scene::{Bounds, Camera, Projection};
+
+#[derive(Debug, Clone, Copy)]
+pub struct RayCamera {
+    origin: Vec3,
+    right: Vec3,
+    up: Vec3,
+    forward: Vec3,
+    perspective: bool,
+    /// Half extents of the image plane at distance 1 (perspective) or in world units
+    /// (parallel), and the window's centre (parallel).
+    half: (f32, f32),
+    centre: (f32, f32),
+    /// Parallel rays start this far behind the eye, so that nothing is clipped.
+    back: f32,
+    width: f32,
+    height: f32,
+}
+
+impl RayCamera {
+    pub fn new(c: &Camera, volume: &Bounds, scene: &Bounds, width: u32, height: u32) -> RayCamera {
+        let (r, u, f) = c.basis();
+        let (w, h) = (width as f32, height as f32);
+        let aspect = h / w;
+        let (perspective, half, centre) = match c.projection {
+            Projection::Perspective => {
+                let t = (c.fov.clamp(0.01, 179.0).to_radians() / 2.0).tan();
+                (true, (t / aspect, t), (0.0, 0.0))
+            }
+            Projection::Parallel => {
+                let [cx, cy, hw, hh] = c.parallel_window(volume, aspect);
+                (false, (hw, hh), (cx, cy))
+            }
+        };
+        let eye = Vec3::from(c.eye);
+        let back = if scene.is_empty() {
+            0.0
+        } else {
+            (Vec3::from(scene.center()) - eye).length() + scene.diagonal()
+        };
+        RayCamera {
+            origin: eye,
+            right: Vec3::from(r),
+            up: Vec3::from(u),
+            forward: Vec3::from(f),
+            perspective,
+            half,
+            centre,
+            back,
+            width: w,
+            height: h,
+        }
+    }
+
+    /// The ray through film position (x, y), in pixels from the top left.
+    pub fn ray(&self, x: f32, y: f32) -> (Vec3, Vec3) {
+        let sx = 2.0 * x / self.width - 1.0;
+        let sy = 1.0 - 2.0 * y / self.height;
+        if self.perspective {
+            let d = self.forward + self.right * (sx * self.half.0) + self.up * (sy * self.half.1);
+            (self.origin, d.normalize())
+        } else {
+            let o = self.origin
+                + self.right * (self.centre.0 + sx * self.half.0)
+                + self.up * (self.centre.1 + sy * self.half.1)
+                - self.forward * self.back;
+            (o, self.forward)
+        }
+    }
+
+    /// World size of a pixel at distance `d` along the view (for lines `pixels` wide).
+    pub fn pixel_size(&self, d: f32) -> f32 {
+        if self.perspective {
+            2.0 * self.half.1 * d.max(0.0) / self.height
+        } else {
+            2.0 * self.half.1 / self.height
+        }
+    }
+
+    pub fn eye(&self) -> Vec3 {
+        self.origin
+    }
+
+    pub fn forward(&self) -> Vec3 {
+        self.forward
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn perspective_and_parallel_rays() {
+        let cam = Camera {
+            eye: [0.0, 0.0, 10.0],
+            target: [0.0, 0.0, 0.0],
+            up: [0.0, 1.0, 0.0],
+            projection: Projection::Perspective,
+            fov: 90.0,
+            ..Camera::default()
+        };
+        let b = Bounds {
+            min: [-1.0; 3],
+            max: [1.0; 3],
+        };
+        let rc = RayCamera::new(&cam, &b, &b, 200, 100);
+        let (o, d) = rc.ray(100.0, 50.0);
+        assert_eq!(o, Vec3::new(0.0, 0.0, 10.0));
+        assert!((d - Vec3::new(0.0, 0.0, -1.0)).length() < 1e-6);
+        // The top edge at 45° up.
+        let (_, d) = rc.ray(100.0, 0.0);
+        assert!((d.y - d.z.abs()).abs() < 1e-5, "{d:?}");
+        let par = RayCamera::new(
+            &Camera {
+                projection: Projection::Parallel,
+                ..cam
+            },
+            &b,
+            &b,
+            100,
+            100,
+        );
+        // The box ±1 fills the view: the corner pixel's ray passes x = −1, y = 1.
+        let (o, d) = par.ray(0.0, 0.0);
+        assert!((o.x + 1.0).abs() < 1e-5 && (o.y - 1.0).abs() < 1e-5 && o.z > 10.0);
+        assert_eq!(d, Vec3::new(0.0, 0.0, -1.0));
+    }
+}

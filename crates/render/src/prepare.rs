@@ -1,0 +1,289 @@
+//! From a [`Scene`] to what the path tracer traces: triangles (meshes, placed surfaces,
+//! lines as tubes, discs) with their shading data, spheres, materials resolved from the
+//! colour table, textures loaded, an optional ground plane, and the accelerator.
+
+use crate::accel::{Bvh, Geometry};
+use crate::bsdf::Material;
+use crate::camera::RayCamera;
+use crate::math::{Vec2, Vec3};
+use crate::texture::Texture;
+use sprig_scene::tessellate::{self, Vertex};
+use sprig_scene::{Appearance, AppearanceId, LineStyle, MaterialColor, Scene, Side};
+use std::collections::HashMap;
+
+/// Shading data of one triangle (in the order of the accelerator's primitive ids).
+#[derive(Debug, Clone, Copy)]
+pub struct TriInfo {
+    pub p: [Vec3; 3],
+    pub n: [Vec3; 3],
+    pub uv: [Vec2; 3],
+    /// Unit geometric normal of the front side.
+    pub ng: Vec3,
+    pub front: u32,
+    pub back: u32,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct SphereInfo {
+    pub center: Vec3,
+    pub radius: f32,
+    pub material: u32,
+    /// The sphere light it is, if it emits.
+    pub light: Option<usize>,
+}
+
+/// A ground plane under the plant (thesis Fig. 5.9: light reflected from the ground).
+#[derive(Debug, Clone, Copy)]
+pub struct Ground {
+    pub albedo: Vec3,
+}
+
+pub struct RenderScene {
+    pub bvh: Bvh,
+    pub tris: Vec<TriInfo>,
+    pub spheres: Vec<SphereInfo>,
+    pub materials: Vec<Material>,
+    pub textures: Vec<Texture>,
+    pub any_transparent: bool,
+    pub bounds: (Vec3, Vec3),
+    /// Problems met (textures that could not be read …).
+    pub warnings: Vec<String>,
+}
+
+impl RenderScene {
+    pub fn triangle_count(&self) -> usize {
+        self.tris.len()
+    }
+}
+
+/// A renderer material from a colour table entry: Phong where it has a specular colour
+/// and exponent, else Lambert; emission and transparency kept.
+pub fn material_of(c: &MaterialColor, colormap: bool) -> Material {
+    let d = Vec3::from(c.diffuse);
+    let mut m = if !colormap && c.shininess > 0.0 && Vec3::from(c.specular).max_element() > 0.0 {
+        Material::phong(d, Vec3::from(c.specular), c.shininess, 1.0)
+    } else {
+        Material::lambert(d.min(Vec3::ONE))
+    };
+    m.ambient = if colormap { d } else { Vec3::from(c.ambient) };
+    m.emission = Vec3::from(c.emission);
+    m.transparency = c.transparency.clamp(0.0, 1.0);
+    m
+}
+
+struct Builder<'s> {
+    scene: &'s Scene,
+    geometry: Geometry,
+    tris: Vec<TriInfo>,
+    materials: Vec<Material>,
+    keys: HashMap<(u16, Option<u16>), u32>,
+    looks: HashMap<AppearanceId, (u32, u32)>,
+}
+
+impl Builder<'_> {
+    fn material(&mut self, color: u16, texture: Option<u16>) -> u32 {
+        if let Some(&m) = self.keys.get(&(color, texture)) {
+            return m;
+        }
+        let mut m = material_of(&self.scene.colors.get(color), self.scene.colors.colormap);
+        m.texture = texture.filter(|&t| t > 0).map(|t| t as u32 - 1);
+        self.materials.push(m);
+        let id = self.materials.len() as u32 - 1;
+        self.keys.insert((color, texture), id);
+        id
+    }
+
+    /// Front and back materials of an appearance.
+    fn look(&mut self, a: AppearanceId) -> (u32, u32) {
+        if let Some(&l) = self.looks.get(&a) {
+            return l;
+        }
+        let ap: Appearance = self
+            .scene
+            .appearances
+            .get(a as usize)
+            .copied()
+            .unwrap_or_default();
+        let l = (
+            self.material(ap.color, ap.texture),
+            self.material(ap.back_color, ap.texture),
+        );
+        self.looks.insert(a, l);
+        l
+    }
+
+    fn triangle(&mut self, p: [Vec3; 3], n: [Vec3; 3], uv: [Vec2; 3], look: (u32, u32)) {
+        let ng = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+        if ng == Vec3::ZERO || !p.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        let n = n.map(|x| {
+            let x = x.normalize_or_zero();
+            if x == Vec3::ZERO { ng } else { x }
+        });
+        self.geometry.triangles.push(p);
+        self.tris.push(TriInfo {
+            p,
+            n,
+            uv,
+            ng,
+            front: look.0,
+            back: look.1,
+        });
+    }
+
+    fn tessellated(&mut self, tris: &[[Vertex; 3]], look: (u32, u32)) {
+        for t in tris {
+            let p = t.map(|v| Vec3::from(v.position));
+            let n = t.map(|v| Vec3::from(v.normal));
+            self.triangle(p, n, [Vec2::ZERO; 3], look);
+        }
+    }
+}
+
+/// Builds the render scene. `camera` gives pixel sizes for `line style: pixel`; `ground`
+/// adds a plane under the plant's lowest point.
+pub fn prepare(scene: &Scene, camera: &RayCamera, ground: Option<Ground>) -> RenderScene {
+    let mut b = Builder {
+        scene,
+        geometry: Geometry::default(),
+        tris: Vec::new(),
+        materials: Vec::new(),
+        keys: HashMap::new(),
+        looks: HashMap::new(),
+    };
+    for mesh in scene.world_meshes() {
+        for (i, t) in mesh.triangles.iter().enumerate() {
+            // Two-sided surfaces are traced once; their back faces give the back material.
+            if mesh.sides[i] == Side::Back {
+                continue;
+            }
+            let at = |k: usize| t[k] as usize;
+            let p = [0, 1, 2].map(|k| Vec3::from(mesh.positions[at(k)]));
+            let n = [0, 1, 2].map(|k| Vec3::from(mesh.normals[at(k)]));
+            let uv = [0, 1, 2].map(|k| Vec2::from(mesh.uvs[at(k)]));
+            let look = b.look(mesh.appearances[i]);
+            b.triangle(p, n, uv, look);
+        }
+    }
+    let mut tris = Vec::new();
+    for l in &scene.lines {
+        let (mut w0, mut w1) = (l.width_start, l.width_end);
+        if scene.line_style == LineStyle::Pixel {
+            let depth = |p: [f32; 3]| (Vec3::from(p) - camera.eye()).dot(camera.forward());
+            w0 *= camera.pixel_size(depth(l.start)).max(1e-9);
+            w1 *= camera.pixel_size(depth(l.end)).max(1e-9);
+        }
+        tris.clear();
+        tessellate::cylinder(l.start, l.end, w0 / 2.0, w1 / 2.0, 8, &mut tris);
+        let look = b.look(l.appearance);
+        b.tessellated(&tris, look);
+    }
+    for d in &scene.discs {
+        tris.clear();
+        tessellate::disc(d.center, d.normal, d.radius, 24, &mut tris);
+        let look = b.look(d.appearance);
+        b.tessellated(&tris, look);
+    }
+    let mut spheres = Vec::new();
+    for s in &scene.spheres {
+        if s.radius.is_nan() || s.radius <= 0.0 || !s.center.iter().all(|x| x.is_finite()) {
+            continue;
+        }
+        let material = b.look(s.appearance).0;
+        b.geometry.spheres.push((Vec3::from(s.center), s.radius));
+        spheres.push(SphereInfo {
+            center: Vec3::from(s.center),
+            radius: s.radius,
+            material,
+            light: None,
+        });
+    }
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    for t in &b.geometry.triangles {
+        for p in t {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+    }
+    for &(c, r) in &b.geometry.spheres {
+        lo = lo.min(c - r);
+        hi = hi.max(c + r);
+    }
+    if let Some(g) = ground.filter(|_| lo.x.is_finite()) {
+        let size = (hi - lo).length().max(1e-3) * 50.0;
+        let c = (lo + hi) / 2.0;
+        let y = lo.y;
+        let corner = |x: f32, z: f32| Vec3::new(c.x + x * size, y, c.z + z * size);
+        let m = {
+            b.materials
+                .push(Material::lambert(g.albedo.clamp(Vec3::ZERO, Vec3::ONE)));
+            b.materials.len() as u32 - 1
+        };
+        let up = [Vec3::Y; 3];
+        let (q0, q1, q2, q3) = (
+            corner(-1.0, -1.0),
+            corner(1.0, -1.0),
+            corner(1.0, 1.0),
+            corner(-1.0, 1.0),
+        );
+        b.triangle([q0, q2, q1], up, [Vec2::ZERO; 3], (m, m));
+        b.triangle([q0, q3, q2], up, [Vec2::ZERO; 3], (m, m));
+    }
+    let mut warnings = Vec::new();
+    let textures = scene
+        .textures
+        .iter()
+        .map(|p| {
+            Texture::open(p).unwrap_or_else(|e| {
+                warnings.push(format!(
+                    "warning: {e}; the surfaces using it are untextured"
+                ));
+                Texture {
+                    width: 0,
+                    height: 0,
+                    texels: Vec::new(),
+                }
+            })
+        })
+        .collect();
+    let any_transparent = b.materials.iter().any(|m| m.transparency > 0.0);
+    let bvh = Bvh::build(&b.geometry);
+    RenderScene {
+        bvh,
+        tris: b.tris,
+        spheres,
+        materials: b.materials,
+        textures,
+        any_transparent,
+        bounds: (lo, hi),
+        warnings,
+    }
+}
+
+/// Adds emissive spheres for sphere lights (so that rays see them) and returns the scene
+/// rebuilt; `lights[k]` becomes the sphere with `light == Some(k)`.
+pub fn add_sphere_lights(rs: &mut RenderScene, lights: &[crate::light::SphereLight]) {
+    if lights.is_empty() {
+        return;
+    }
+    let mut g = Geometry {
+        triangles: rs.tris.iter().map(|t| t.p).collect(),
+        spheres: rs.spheres.iter().map(|s| (s.center, s.radius)).collect(),
+        curves: Vec::new(),
+    };
+    for (k, l) in lights.iter().enumerate() {
+        let mut m = Material::lambert(Vec3::ZERO);
+        m.emission = l.radiance;
+        rs.materials.push(m);
+        g.spheres.push((l.center, l.radius));
+        rs.spheres.push(SphereInfo {
+            center: l.center,
+            radius: l.radius,
+            material: rs.materials.len() as u32 - 1,
+            light: Some(k),
+        });
+    }
+    rs.bvh = Bvh::build(&g);
+}

@@ -1,0 +1,160 @@
+//! Progressive, tile-parallel rendering: passes of growing sample counts over 16×16 tiles
+//! with rayon; after each pass the caller hears how far it got and may stop it (Ctrl-C, a
+//! time limit). Each pixel's samples are summed in a fixed order, so the image is the same
+//! for any number of threads.
+
+use crate::camera::RayCamera;
+use crate::film::Film;
+use crate::integrator::Integrator;
+use crate::math::Vec3;
+use crate::sampler::PixelSampler;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+const TILE: u32 = 16;
+
+#[derive(Debug, Clone, Copy)]
+pub struct Progress {
+    /// Samples per pixel done (every pixel has at least this many).
+    pub samples: u32,
+    pub target: u32,
+    pub rays: u64,
+    pub elapsed: Duration,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct Schedule {
+    pub spp: u32,
+    pub seed: u32,
+    pub time_limit: Option<Duration>,
+}
+
+/// A tent filter of radius one pixel, sampled by inversion (filter importance sampling:
+/// every sample has weight one and stays in its pixel's sum).
+fn tent(u: f32) -> f32 {
+    if u < 0.5 {
+        (2.0 * u).sqrt() - 1.0
+    } else {
+        1.0 - (2.0 - 2.0 * u).sqrt()
+    }
+}
+
+struct Tile {
+    x0: u32,
+    y0: u32,
+    x1: u32,
+    y1: u32,
+}
+
+fn tiles(w: u32, h: u32) -> Vec<Tile> {
+    let mut out = Vec::new();
+    for y0 in (0..h).step_by(TILE as usize) {
+        for x0 in (0..w).step_by(TILE as usize) {
+            out.push(Tile {
+                x0,
+                y0,
+                x1: (x0 + TILE).min(w),
+                y1: (y0 + TILE).min(h),
+            });
+        }
+    }
+    out
+}
+
+/// Renders into `film` (which may already hold samples: rendering continues from its
+/// counts). Stops early when `cancel` is set or the time limit passes; `progress` is called
+/// after every pass.
+pub fn render(
+    integrator: &Integrator,
+    camera: &RayCamera,
+    film: &mut Film,
+    schedule: &Schedule,
+    cancel: &AtomicBool,
+    progress: &mut dyn FnMut(&Progress),
+) {
+    let t0 = Instant::now();
+    let (w, h) = (film.width, film.height);
+    let all = tiles(w, h);
+    let mut done = film.sample_range().0;
+    let mut rays = 0u64;
+    let mut pass = 1u32;
+    let stop =
+        || cancel.load(Ordering::Relaxed) || schedule.time_limit.is_some_and(|l| t0.elapsed() >= l);
+    while done < schedule.spp && !stop() {
+        let n = pass.min(schedule.spp - done);
+        let results: Vec<Option<(Vec<[f64; 3]>, u64)>> = all
+            .par_iter()
+            .map(|t| {
+                if stop() {
+                    return None;
+                }
+                let mut sums = Vec::with_capacity(((t.x1 - t.x0) * (t.y1 - t.y0)) as usize);
+                let mut tile_rays = 0u64;
+                for y in t.y0..t.y1 {
+                    for x in t.x0..t.x1 {
+                        let pixel = y * w + x;
+                        let mut acc = Vec3::ZERO;
+                        for k in done..done + n {
+                            let mut s = PixelSampler::new(pixel, k, schedule.seed);
+                            let [fx, fy, _, _] = s.next4();
+                            let (px, py) = (x as f32 + 0.5 + tent(fx), y as f32 + 0.5 + tent(fy));
+                            let (o, d) = camera.ray(px, py);
+                            let l = integrator.radiance(o, d, &mut s, &mut tile_rays);
+                            // A NaN or infinite sample would poison the pixel; drop it.
+                            if l.is_finite() {
+                                acc += l;
+                            }
+                        }
+                        sums.push([acc.x as f64, acc.y as f64, acc.z as f64]);
+                    }
+                }
+                Some((sums, tile_rays))
+            })
+            .collect();
+        for (t, r) in all.iter().zip(results) {
+            let Some((sums, tile_rays)) = r else {
+                continue;
+            };
+            rays += tile_rays;
+            let mut k = 0;
+            for y in t.y0..t.y1 {
+                for x in t.x0..t.x1 {
+                    let i = (y * w + x) as usize;
+                    for (f, s) in film.sum[i].iter_mut().zip(sums[k]) {
+                        *f += s;
+                    }
+                    film.count[i] += n;
+                    k += 1;
+                }
+            }
+        }
+        done = film.sample_range().0;
+        progress(&Progress {
+            samples: done,
+            target: schedule.spp,
+            rays,
+            elapsed: t0.elapsed(),
+        });
+        pass = (pass * 2).min(16);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tent_samples_stay_within_one_pixel_and_peak_at_the_centre() {
+        let mut near = 0;
+        for i in 0..1000 {
+            let x = tent((i as f32 + 0.5) / 1000.0);
+            assert!((-1.0..=1.0).contains(&x));
+            if x.abs() < 0.5 {
+                near += 1;
+            }
+        }
+        // ∫_{-1/2}^{1/2} tent = 3/4.
+        assert!((near as f32 / 1000.0 - 0.75).abs() < 0.01);
+    }
+}

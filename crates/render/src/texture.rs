@@ -1,0 +1,80 @@
+//! Image textures (PNG, JPEG): linear RGB, bilinear lookup, wrapping in both directions.
+
+use crate::math::{Vec2, Vec3};
+use std::path::Path;
+
+#[derive(Debug, Clone)]
+pub struct Texture {
+    pub width: usize,
+    pub height: usize,
+    /// Linear RGB, row 0 at the top of the image (v = 1).
+    pub texels: Vec<Vec3>,
+}
+
+fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+impl Texture {
+    pub fn open(path: &Path) -> Result<Texture, String> {
+        let img = image::open(path)
+            .map_err(|e| format!("cannot read texture `{}`: {e}", path.display()))?
+            .to_rgb8();
+        let (w, h) = img.dimensions();
+        let texels = img
+            .pixels()
+            .map(|p| Vec3::from(p.0.map(|c| srgb_to_linear(c as f32 / 255.0))))
+            .collect();
+        Ok(Texture {
+            width: w as usize,
+            height: h as usize,
+            texels,
+        })
+    }
+
+    /// Bilinear lookup at (u, v), wrapping; v = 0 is the bottom of the image.
+    pub fn lookup(&self, uv: Vec2) -> Vec3 {
+        if self.texels.is_empty() {
+            return Vec3::ONE;
+        }
+        let x = uv.x.rem_euclid(1.0) * self.width as f32 - 0.5;
+        let y = (1.0 - uv.y.rem_euclid(1.0)) * self.height as f32 - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let at = |i: f32, j: f32| {
+            let i = (i as i64).rem_euclid(self.width as i64) as usize;
+            let j = (j as i64).rem_euclid(self.height as i64) as usize;
+            self.texels[j * self.width + i]
+        };
+        let top = at(x0, y0).lerp(at(x0 + 1.0, y0), fx);
+        let bottom = at(x0, y0 + 1.0).lerp(at(x0 + 1.0, y0 + 1.0), fx);
+        top.lerp(bottom, fy)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bilinear_and_wrapping() {
+        let t = Texture {
+            width: 2,
+            height: 1,
+            texels: vec![Vec3::ZERO, Vec3::ONE],
+        };
+        // Texel centres at u = 0.25 and 0.75; halfway between them is grey.
+        assert!((t.lookup(Vec2::new(0.5, 0.5)) - Vec3::splat(0.5)).length() < 1e-6);
+        assert!((t.lookup(Vec2::new(0.25, 0.5)) - Vec3::ZERO).length() < 1e-6);
+        assert_eq!(
+            t.lookup(Vec2::new(1.25, 7.5)),
+            t.lookup(Vec2::new(0.25, 0.5))
+        );
+        // u = 0 wraps between the last and the first texel.
+        assert!((t.lookup(Vec2::new(0.0, 0.5)) - Vec3::splat(0.5)).length() < 1e-6);
+    }
+}
