@@ -22,9 +22,8 @@ pub struct ModelArgs {
     /// Number of derivation steps (instead of the file's `derivation length:`).
     #[arg(short = 'n', long = "steps")]
     pub steps: Option<u32>,
-    /// Seed for stochastic productions (instead of the file's `seed:`) and for `ran()` and
-    /// the other random functions (as if the L-system began with `srand(N)`).
-    #[arg(long)]
+    /// The L-system's seed (each command names its own option for it).
+    #[arg(skip)]
     pub seed: Option<i64>,
     /// Stop with an error when the string would hold more modules than this.
     #[arg(long, default_value_t = 500_000_000)]
@@ -35,6 +34,15 @@ pub struct ModelArgs {
     /// Do not print warnings.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// `--seed` of the commands that derive: the L-system's seed.
+#[derive(clap::Args)]
+pub struct SeedArg {
+    /// Seed for stochastic productions (instead of the file's `seed:`) and for `ran()` and
+    /// the other random functions (as if the L-system began with `srand(N)`).
+    #[arg(long)]
+    pub seed: Option<i64>,
 }
 
 pub fn parse_size(s: &str) -> Result<usize, String> {

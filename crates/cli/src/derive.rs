@@ -1,6 +1,6 @@
 //! `sprig derive`.
 
-use crate::common::ModelArgs;
+use crate::common::{ModelArgs, SeedArg};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -9,6 +9,8 @@ use std::time::Instant;
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    seed: SeedArg,
     /// Print the string after the homomorphism (as `cpfg -g -homo -str`).
     #[arg(long)]
     homomorphism: bool,
@@ -20,7 +22,8 @@ pub struct Args {
     output: Option<PathBuf>,
 }
 
-pub fn run(args: Args) -> Result<(), String> {
+pub fn run(mut args: Args) -> Result<(), String> {
+    args.model.seed = args.seed.seed;
     let t0 = Instant::now();
     let (model, opts) = args.model.load()?;
     let mut d = model.derivation(opts).map_err(|e| e.render())?;

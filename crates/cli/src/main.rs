@@ -4,6 +4,7 @@ mod common;
 mod derive;
 mod mesh;
 mod preview;
+mod render;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -23,6 +24,9 @@ enum Command {
     Mesh(mesh::Args),
     /// Build the model's scene and draw it with the software rasterizer into a PNG.
     Preview(preview::Args),
+    /// Build the model's scene and render it with the path tracer (sun, sky, global
+    /// illumination) into a PNG and optionally an EXR.
+    Render(render::Args),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +35,7 @@ fn main() -> ExitCode {
         Command::Derive(args) => derive::run(args),
         Command::Mesh(args) => mesh::run(args),
         Command::Preview(args) => preview::run(args),
+        Command::Render(args) => render::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

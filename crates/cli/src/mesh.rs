@@ -1,6 +1,6 @@
 //! `sprig mesh`: the scene as OBJ + MTL.
 
-use crate::common::ModelArgs;
+use crate::common::{ModelArgs, SeedArg};
 use sprig_export::{ObjOptions, write_obj};
 use std::io::Write;
 use std::path::PathBuf;
@@ -10,6 +10,8 @@ use std::time::Instant;
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    seed: SeedArg,
     /// The OBJ file to write; its materials go beside it with the extension `.mtl`.
     #[arg(short, long)]
     output: PathBuf,
@@ -18,7 +20,8 @@ pub struct Args {
     round_sides: usize,
 }
 
-pub fn run(args: Args) -> Result<(), String> {
+pub fn run(mut args: Args) -> Result<(), String> {
+    args.model.seed = args.seed.seed;
     let t0 = Instant::now();
     let (_, built) = args.model.scene()?;
     let scene = &built.scene;

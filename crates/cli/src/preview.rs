@@ -1,6 +1,6 @@
 //! `sprig preview`: a quick picture from the software rasterizer (cpfg's OpenGL window).
 
-use crate::common::{ModelArgs, parse_image_size};
+use crate::common::{ModelArgs, SeedArg, parse_image_size};
 use sprig_preview::{Options, Shading};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -9,6 +9,8 @@ use std::time::Instant;
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    seed: SeedArg,
     /// The PNG file to write.
     #[arg(short, long)]
     output: PathBuf,
@@ -36,7 +38,8 @@ fn parse_shading(s: &str) -> Result<Shading, String> {
     }
 }
 
-pub fn run(args: Args) -> Result<(), String> {
+pub fn run(mut args: Args) -> Result<(), String> {
+    args.model.seed = args.seed.seed;
     let t0 = Instant::now();
     let (_, built) = args.model.scene()?;
     let opts = Options {

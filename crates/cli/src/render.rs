@@ -1,0 +1,260 @@
+//! `sprig render`: the path tracer, with a progress bar; Ctrl-C or the time limit writes
+//! the image computed so far.
+
+use crate::common::{ModelArgs, parse_image_size};
+use indicatif::{ProgressBar, ProgressStyle};
+use sprig_render::math::Vec3;
+use sprig_render::{
+    Background, LightSettings, Mode, RenderSettings, SkySetting, SunSetting, prepare, render,
+};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// The PNG file to write (tone-mapped: exposure, clamp, sRGB).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Also write the linear radiance as OpenEXR.
+    #[arg(long)]
+    exr: Option<PathBuf>,
+    /// Image size in pixels.
+    #[arg(long, default_value = "800x800", value_parser = parse_image_size)]
+    size: (u32, u32),
+    /// Samples per pixel.
+    #[arg(long, default_value_t = 64)]
+    spp: u32,
+    /// Seed of the sample sequence (the same seed gives the same image on any thread count).
+    #[arg(long, default_value_t = 0)]
+    seed: u32,
+    /// The L-system's seed (as `sprig derive --seed`).
+    #[arg(long)]
+    lsystem_seed: Option<i64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Stop after this many seconds and write what was computed.
+    #[arg(long, value_name = "S")]
+    time_limit: Option<f64>,
+    /// Longest path, in bounces.
+    #[arg(long, default_value_t = 8)]
+    max_depth: u32,
+    /// Direct light only (classic ray tracing, thesis Fig. 5.10a).
+    #[arg(long)]
+    direct: bool,
+    /// Direct light plus this constant ambient light instead of indirect light (Fig. 5.10b).
+    #[arg(long, value_name = "R,G,B", value_parser = parse_rgb)]
+    ambient: Option<Vec3>,
+    /// Direction towards the sun (instead of the view file's lights).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_rgb)]
+    sun: Option<Vec3>,
+    /// The sun's angular diameter in degrees.
+    #[arg(long, value_name = "DEG", default_value_t = sprig_render::SUN_SIZE)]
+    sun_size: f32,
+    /// The sun's radiance (default: what gives an irradiance of 2.4 on a surface facing it).
+    #[arg(long, value_name = "R,G,B", value_parser = parse_rgb)]
+    sun_radiance: Option<Vec3>,
+    /// No sun.
+    #[arg(long)]
+    no_sun: bool,
+    /// The sky: `R,G,B` (constant), `R,G,B:R,G,B` (zenith to horizon), `preetham` or
+    /// `preetham:T` (Preetham daylight of turbidity T, default 3), `uniform:R,G,B` (also
+    /// below the horizon).
+    #[arg(long, value_parser = parse_sky)]
+    sky: Option<SkySetting>,
+    /// The sky from a photograph: an equirectangular panorama (PNG/JPEG), `FILE[:SCALE]`.
+    #[arg(long, value_name = "FILE[:SCALE]")]
+    sky_photo: Option<String>,
+    /// No sky.
+    #[arg(long)]
+    no_sky: bool,
+    /// A ground plane of this albedo under the plant.
+    #[arg(long, value_name = "R,G,B", value_parser = parse_rgb)]
+    ground: Option<Vec3>,
+    /// What is seen where rays miss: `sky`, or a colour `R,G,B` (default: the model's
+    /// background colour).
+    #[arg(long, value_parser = parse_background)]
+    background: Option<Background>,
+    /// Multiplies the radiance before it is written to the PNG.
+    #[arg(long, default_value_t = 1.0)]
+    exposure: f32,
+}
+
+fn parse_rgb(s: &str) -> Result<Vec3, String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("`{s}` is not three numbers R,G,B"))?;
+    match v.as_slice() {
+        [r, g, b] if v.iter().all(|x| x.is_finite()) => Ok(Vec3::new(*r, *g, *b)),
+        [x] if x.is_finite() => Ok(Vec3::splat(*x)),
+        _ => Err(format!("`{s}` is not three numbers R,G,B")),
+    }
+}
+
+fn parse_sky(s: &str) -> Result<SkySetting, String> {
+    if let Some(t) = s.strip_prefix("preetham") {
+        let turbidity = match t.strip_prefix(':') {
+            Some(t) => t
+                .parse()
+                .map_err(|_| format!("`{s}`: turbidity is a number"))?,
+            None if t.is_empty() => 3.0,
+            None => return Err(format!("`{s}`: write preetham or preetham:T")),
+        };
+        return Ok(SkySetting::Preetham {
+            turbidity,
+            zenith: 0.3,
+        });
+    }
+    if let Some(c) = s.strip_prefix("uniform:") {
+        return Ok(SkySetting::Uniform(parse_rgb(c)?));
+    }
+    match s.split_once(':') {
+        Some((z, h)) => Ok(SkySetting::Gradient {
+            zenith: parse_rgb(z)?,
+            horizon: parse_rgb(h)?,
+        }),
+        None => Ok(SkySetting::Constant(parse_rgb(s)?)),
+    }
+}
+
+fn parse_background(s: &str) -> Result<Background, String> {
+    if s == "sky" {
+        Ok(Background::Sky)
+    } else {
+        Ok(Background::Color(parse_rgb(s)?))
+    }
+}
+
+impl Args {
+    fn settings(&self) -> Result<RenderSettings, String> {
+        let mut lights = LightSettings {
+            sun_size: self.sun_size,
+            sun_radiance: self.sun_radiance,
+            ground: self.ground,
+            ..LightSettings::default()
+        };
+        if let Some(d) = self.sun {
+            lights.sun = SunSetting::Direction(d);
+        }
+        if self.no_sun {
+            lights.sun = SunSetting::Off;
+        }
+        if let Some(s) = &self.sky {
+            lights.sky = s.clone();
+        }
+        if let Some(p) = &self.sky_photo {
+            let (file, scale) = match p.rsplit_once(':') {
+                Some((f, k)) if k.parse::<f32>().is_ok() => (f, k.parse().unwrap_or(1.0)),
+                _ => (p.as_str(), 1.0),
+            };
+            lights.sky = SkySetting::Photo(PathBuf::from(file), scale);
+        }
+        if self.no_sky {
+            lights.sky = SkySetting::Off;
+        }
+        if self.spp == 0 || self.spp > 1 << 20 {
+            return Err("error: --spp is 1 to 1048576".into());
+        }
+        let mode = match (self.direct, self.ambient) {
+            (true, Some(_)) => {
+                return Err("error: --direct and --ambient exclude each other".into());
+            }
+            (true, None) => Mode::Direct,
+            (false, Some(a)) => Mode::Ambient(a),
+            (false, None) => Mode::Path,
+        };
+        Ok(RenderSettings {
+            width: self.size.0,
+            height: self.size.1,
+            spp: self.spp,
+            seed: self.seed,
+            max_depth: self.max_depth.clamp(1, 64),
+            mode,
+            background: self.background,
+            lights,
+            time_limit: self.time_limit.map(|s| Duration::from_secs_f64(s.max(0.0))),
+        })
+    }
+}
+
+pub fn run(mut args: Args) -> Result<(), String> {
+    args.model.seed = args.lsystem_seed;
+    let t0 = Instant::now();
+    let settings = args.settings()?;
+    let (_, built) = args.model.scene()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| format!("error: cannot start the worker threads: {e}"))?;
+    let prepared = pool.install(|| prepare(&built.scene, &settings))?;
+    let quiet = args.model.quiet;
+    if !quiet {
+        for w in &prepared.warnings {
+            eprintln!("{w}");
+        }
+        eprintln!(
+            "{} triangles, BVH built in {:.2} s",
+            prepared.scene.triangle_count(),
+            prepared.scene.bvh.build_time.as_secs_f64()
+        );
+    }
+    let cancel = Arc::new(AtomicBool::new(false));
+    {
+        let c = cancel.clone();
+        // A second Ctrl-C while the image is being written is not caught: it ends sprig.
+        let _ = ctrlc::set_handler(move || c.store(true, Ordering::Relaxed));
+    }
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(settings.spp as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} spp  {msg}  ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let film = pool.install(|| {
+        render(&prepared, &settings, &cancel, &mut |p| {
+            bar.set_position(p.samples as u64);
+            let secs = p.elapsed.as_secs_f64().max(1e-9);
+            bar.set_message(format!("{:.1} Mrays/s", p.rays as f64 / secs / 1e6));
+        })
+    });
+    bar.finish_and_clear();
+    let image = film.to_rgb8(args.exposure);
+    image
+        .save(&args.output)
+        .map_err(|e| format!("error: cannot write `{}`: {e}", args.output.display()))?;
+    if let Some(exr) = &args.exr {
+        film.write_exr(exr).map_err(|e| format!("error: {e}"))?;
+    }
+    let (lo, hi) = film.sample_range();
+    if !quiet {
+        let held = if lo == hi {
+            format!("{lo} samples per pixel")
+        } else {
+            format!("{lo} to {hi} samples per pixel")
+        };
+        let why = if lo >= settings.spp {
+            String::new()
+        } else if cancel.load(Ordering::Relaxed) {
+            " (interrupted)".to_string()
+        } else {
+            " (time limit)".to_string()
+        };
+        eprintln!(
+            "{}: {}x{}, {held}{why}, {:.1} s",
+            args.output.display(),
+            settings.width,
+            settings.height,
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
