@@ -26,7 +26,7 @@ enum Command {
     Preview(preview::Args),
     /// Build the model's scene and render it with the path tracer (sun, sky, global
     /// illumination) into a PNG and optionally an EXR.
-    Render(render::Args),
+    Render(Box<render::Args>),
 }
 
 fn main() -> ExitCode {
@@ -35,7 +35,7 @@ fn main() -> ExitCode {
         Command::Derive(args) => derive::run(args),
         Command::Mesh(args) => mesh::run(args),
         Command::Preview(args) => preview::run(args),
-        Command::Render(args) => render::run(args),
+        Command::Render(args) => render::run(*args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
