@@ -2,6 +2,7 @@
 
 mod common;
 mod derive;
+mod export;
 mod mesh;
 mod preview;
 mod render;
@@ -27,6 +28,8 @@ enum Command {
     /// Build the model's scene and render it with the path tracer (sun, sky, global
     /// illumination) into a PNG and optionally an EXR.
     Render(Box<render::Args>),
+    /// Write the scene the path tracer renders for another renderer (Mitsuba 3 `.xml`).
+    Export(Box<export::Args>),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +39,7 @@ fn main() -> ExitCode {
         Command::Mesh(args) => mesh::run(args),
         Command::Preview(args) => preview::run(args),
         Command::Render(args) => render::run(*args),
+        Command::Export(args) => export::run(*args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -16,12 +16,29 @@ use std::time::{Duration, Instant};
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    render: RenderArgs,
     /// The PNG file to write (tone-mapped: exposure, clamp, sRGB).
     #[arg(short, long)]
     output: PathBuf,
     /// Also write the linear radiance as OpenEXR.
     #[arg(long)]
     exr: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Stop after this many seconds and write what was computed.
+    #[arg(long, value_name = "S")]
+    time_limit: Option<f64>,
+    /// Multiplies the radiance before it is written to the PNG.
+    #[arg(long, default_value_t = 1.0)]
+    exposure: f32,
+}
+
+/// What a render is: size, samples, light transport and lights. `sprig render` and
+/// `sprig export` share them, so that an exported scene is the rendered one.
+#[derive(clap::Args)]
+pub struct RenderArgs {
     /// Image size in pixels.
     #[arg(long, default_value = "800x800", value_parser = parse_image_size)]
     size: (u32, u32),
@@ -34,12 +51,6 @@ pub struct Args {
     /// The L-system's seed (as `sprig derive --seed`).
     #[arg(long)]
     lsystem_seed: Option<i64>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Stop after this many seconds and write what was computed.
-    #[arg(long, value_name = "S")]
-    time_limit: Option<f64>,
     /// Longest path, in bounces.
     #[arg(long, default_value_t = 8)]
     max_depth: u32,
@@ -79,9 +90,6 @@ pub struct Args {
     /// background colour).
     #[arg(long, value_parser = parse_background)]
     background: Option<Background>,
-    /// Multiplies the radiance before it is written to the PNG.
-    #[arg(long, default_value_t = 1.0)]
-    exposure: f32,
 }
 
 fn parse_rgb(s: &str) -> Result<Vec3, String> {
@@ -131,8 +139,9 @@ fn parse_background(s: &str) -> Result<Background, String> {
     }
 }
 
-impl Args {
-    fn settings(&self) -> Result<RenderSettings, String> {
+impl RenderArgs {
+    /// The render settings; `time_limit` from the caller.
+    pub fn settings(&self, time_limit: Option<f64>) -> Result<RenderSettings, String> {
         let mut lights = LightSettings {
             sun_size: self.sun_size,
             sun_radiance: self.sun_radiance,
@@ -178,23 +187,22 @@ impl Args {
             mode,
             background: self.background,
             lights,
-            time_limit: self.time_limit.map(|s| Duration::from_secs_f64(s.max(0.0))),
+            time_limit: time_limit.map(|s| Duration::from_secs_f64(s.max(0.0))),
         })
     }
 }
 
-pub fn run(mut args: Args) -> Result<(), String> {
-    args.model.seed = args.lsystem_seed;
-    let t0 = Instant::now();
-    let settings = args.settings()?;
-    let (_, built) = args.model.scene()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| format!("error: cannot start the worker threads: {e}"))?;
-    let prepared = pool.install(|| prepare(&built.scene, &settings))?;
-    let quiet = args.model.quiet;
-    if !quiet {
+/// Loads the model, builds its scene and prepares it for `settings`.
+pub fn prepared(
+    model: &mut ModelArgs,
+    render: &RenderArgs,
+    settings: &RenderSettings,
+    pool: &rayon::ThreadPool,
+) -> Result<sprig_render::Prepared, String> {
+    model.seed = render.lsystem_seed;
+    let (_, built) = model.scene()?;
+    let prepared = pool.install(|| prepare(&built.scene, settings))?;
+    if !model.quiet {
         for w in &prepared.warnings {
             eprintln!("{w}");
         }
@@ -204,6 +212,18 @@ pub fn run(mut args: Args) -> Result<(), String> {
             prepared.scene.bvh.build_time.as_secs_f64()
         );
     }
+    Ok(prepared)
+}
+
+pub fn run(mut args: Args) -> Result<(), String> {
+    let t0 = Instant::now();
+    let settings = args.render.settings(args.time_limit)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| format!("error: cannot start the worker threads: {e}"))?;
+    let prepared = prepared(&mut args.model, &args.render, &settings, &pool)?;
+    let quiet = args.model.quiet;
     let cancel = Arc::new(AtomicBool::new(false));
     {
         let c = cancel.clone();
@@ -219,6 +239,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} spp  {msg}  ETA {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    let t_render = Instant::now();
     let film = pool.install(|| {
         render(&prepared, &settings, &cancel, &mut |p| {
             bar.set_position(p.samples as u64);
@@ -227,6 +248,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
         })
     });
     bar.finish_and_clear();
+    let render_secs = t_render.elapsed().as_secs_f64();
     let image = film.to_rgb8(args.exposure);
     image
         .save(&args.output)
@@ -249,7 +271,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
             " (time limit)".to_string()
         };
         eprintln!(
-            "{}: {}x{}, {held}{why}, {:.1} s",
+            "{}: {}x{}, {held}{why}, rendered in {render_secs:.2} s, {:.2} s in all",
             args.output.display(),
             settings.width,
             settings.height,

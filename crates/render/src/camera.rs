@@ -85,6 +85,33 @@ impl RayCamera {
         self.origin
     }
 
+    pub fn up(&self) -> Vec3 {
+        self.up
+    }
+
+    pub fn right(&self) -> Vec3 {
+        self.right
+    }
+
+    pub fn is_perspective(&self) -> bool {
+        self.perspective
+    }
+
+    /// Perspective: the vertical field of view in degrees.
+    pub fn fov_y(&self) -> f32 {
+        2.0 * self.half.1.atan().to_degrees()
+    }
+
+    /// Parallel: the window's centre (camera units) and half extents.
+    pub fn window(&self) -> ((f32, f32), (f32, f32)) {
+        (self.centre, self.half)
+    }
+
+    /// Parallel: how far behind the eye rays start.
+    pub fn back(&self) -> f32 {
+        self.back
+    }
+
     pub fn forward(&self) -> Vec3 {
         self.forward
     }

@@ -1,0 +1,231 @@
+//! Mitsuba 3 scenes: the exact triangles, spheres, materials, camera and lights the built-in
+//! path tracer renders ([`sprig_render::Prepared`]), as a `scene.xml` with binary PLY meshes
+//! beside it, so that both renderers can be compared sample for sample.
+//!
+//! * Meshes: one PLY per material (positions, normals, uv); materials as `twosided`
+//!   `diffuse` (front and back reflectance). Phong's specular part has no Mitsuba 3
+//!   counterpart here and is dropped with a warning.
+//! * The sun: an emitting sphere 10⁴ scene sizes away with the sun's angular size and
+//!   radiance; sphere lights as emitting spheres.
+//! * The sky: `constant` for a uniform sky; any other sky baked into an equirectangular
+//!   `sky.exr` for an `envmap`, dark below the horizon.
+//! * Camera: `perspective` (vertical field of view) or `orthographic`, `tent` filter, the
+//!   `path` integrator with the same depth.
+
+use sprig_render::light::Sky;
+use sprig_render::math::Vec3;
+use sprig_render::{Background, Mode, Prepared, RenderSettings};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::Path;
+
+fn v3(v: Vec3) -> String {
+    format!("{}, {}, {}", v.x, v.y, v.z)
+}
+
+/// Writes `xml` (and its meshes and sky beside it); returns warnings.
+pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Vec<String>, String> {
+    let dir = xml.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let stem = xml
+        .file_stem()
+        .map(|x| x.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene".into());
+    let mesh_dir = format!("{stem}-meshes");
+    std::fs::create_dir_all(dir.join(&mesh_dir))
+        .map_err(|e| format!("cannot create `{}`: {e}", dir.join(&mesh_dir).display()))?;
+    let mut warnings = Vec::new();
+    let mut out = String::new();
+    let _ = writeln!(out, "<scene version=\"3.0.0\">");
+    if s.mode != Mode::Path {
+        warnings.push("the Mitsuba scene uses global illumination (`path`), not --direct or --ambient".into());
+    }
+    // sprig counts bounces after the camera segment; Mitsuba counts segments.
+    let _ = writeln!(
+        out,
+        "  <integrator type=\"path\">\n    <integer name=\"max_depth\" value=\"{}\"/>\n    <integer name=\"rr_depth\" value=\"4\"/>\n  </integrator>",
+        s.max_depth + 1
+    );
+    write_sensor(&mut out, p, s);
+    write_materials_and_meshes(&mut out, p, dir, &mesh_dir, &mut warnings)?;
+    write_lights(&mut out, p, dir, &stem, &mut warnings)?;
+    if let Background::Color(c) = p.background
+        && c != Vec3::ZERO
+    {
+        warnings.push("Mitsuba shows the sky where rays miss; render sprig with --background sky to compare".into());
+    }
+    let _ = writeln!(out, "</scene>");
+    std::fs::write(xml, out).map_err(|e| format!("cannot write `{}`: {e}", xml.display()))?;
+    Ok(warnings)
+}
+
+fn write_sensor(out: &mut String, p: &Prepared, s: &RenderSettings) {
+    let c = &p.camera;
+    let eye = c.eye();
+    let up = c.up();
+    let film = format!(
+        "    <film type=\"hdrfilm\">\n      <integer name=\"width\" value=\"{}\"/>\n      <integer name=\"height\" value=\"{}\"/>\n      <string name=\"pixel_format\" value=\"rgb\"/>\n      <rfilter type=\"tent\"/>\n    </film>\n    <sampler type=\"independent\">\n      <integer name=\"sample_count\" value=\"{}\"/>\n    </sampler>",
+        s.width, s.height, s.spp
+    );
+    if c.is_perspective() {
+        let target = eye + c.forward();
+        let _ = writeln!(
+            out,
+            "  <sensor type=\"perspective\">\n    <string name=\"fov_axis\" value=\"y\"/>\n    <float name=\"fov\" value=\"{}\"/>\n    <float name=\"near_clip\" value=\"0.001\"/>\n    <float name=\"far_clip\" value=\"1e7\"/>\n    <transform name=\"to_world\">\n      <lookat origin=\"{}\" target=\"{}\" up=\"{}\"/>\n    </transform>\n{film}\n  </sensor>",
+            c.fov_y(),
+            v3(eye),
+            v3(target),
+            v3(up)
+        );
+    } else {
+        let ((cx, cy), (hw, hh)) = c.window();
+        let origin = eye + c.right() * cx + up * cy - c.forward() * c.back();
+        let _ = writeln!(
+            out,
+            "  <sensor type=\"orthographic\">\n    <float name=\"near_clip\" value=\"0.001\"/>\n    <float name=\"far_clip\" value=\"1e7\"/>\n    <transform name=\"to_world\">\n      <scale x=\"{hw}\" y=\"{hh}\"/>\n      <lookat origin=\"{}\" target=\"{}\" up=\"{}\"/>\n    </transform>\n{film}\n  </sensor>",
+            v3(origin),
+            v3(origin + c.forward()),
+            v3(up)
+        );
+    }
+}
+
+/// One binary PLY with `(position, normal, uv)` per corner.
+fn write_ply(path: &Path, corners: &[([f32; 3], [f32; 3], [f32; 2])]) -> Result<(), String> {
+    let f = std::fs::File::create(path).map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    let mut w = std::io::BufWriter::new(f);
+    let n = corners.len();
+    let head = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex {n}\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\nproperty float u\nproperty float v\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n",
+        n / 3
+    );
+    let io = |e: std::io::Error| format!("cannot write `{}`: {e}", path.display());
+    w.write_all(head.as_bytes()).map_err(io)?;
+    for (p, nn, uv) in corners {
+        for x in p.iter().chain(nn).chain(uv) {
+            w.write_all(&x.to_le_bytes()).map_err(io)?;
+        }
+    }
+    for t in 0..n / 3 {
+        w.write_all(&[3u8]).map_err(io)?;
+        for k in 0..3 {
+            w.write_all(&((3 * t + k) as i32).to_le_bytes()).map_err(io)?;
+        }
+    }
+    w.flush().map_err(io)
+}
+
+fn write_materials_and_meshes(
+    out: &mut String,
+    p: &Prepared,
+    dir: &Path,
+    mesh_dir: &str,
+    warnings: &mut Vec<String>,
+) -> Result<(), String> {
+    let rs = &p.scene;
+    let mut groups: BTreeMap<(u32, u32), Vec<([f32; 3], [f32; 3], [f32; 2])>> = BTreeMap::new();
+    for t in &rs.tris {
+        let g = groups.entry((t.front, t.back)).or_default();
+        for k in 0..3 {
+            g.push((t.p[k].to_array(), t.n[k].to_array(), t.uv[k].to_array()));
+        }
+    }
+    if rs.materials.iter().any(|m| m.specular != Vec3::ZERO) {
+        warnings.push("specular parts of Phong materials are not exported to Mitsuba".into());
+    }
+    if rs.materials.iter().any(|m| m.texture.is_some()) {
+        warnings.push("textures are not exported to Mitsuba".into());
+    }
+    let diffuse = |m: u32| rs.materials[m as usize].diffuse;
+    for (k, ((front, back), corners)) in groups.iter().enumerate() {
+        let name = format!("{mesh_dir}/m{k}.ply");
+        write_ply(&dir.join(&name), corners)?;
+        let _ = writeln!(
+            out,
+            "  <shape type=\"ply\">\n    <string name=\"filename\" value=\"{name}\"/>\n    <boolean name=\"face_normals\" value=\"false\"/>\n    <bsdf type=\"twosided\">\n      <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>\n      <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>\n    </bsdf>\n  </shape>",
+            v3(diffuse(*front)),
+            v3(diffuse(*back))
+        );
+    }
+    for s in rs.spheres.iter().filter(|s| s.light.is_none()) {
+        let _ = writeln!(
+            out,
+            "  <shape type=\"sphere\">\n    <point name=\"center\" value=\"{}\"/>\n    <float name=\"radius\" value=\"{}\"/>\n    <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>\n  </shape>",
+            v3(s.center),
+            s.radius,
+            v3(diffuse(s.material))
+        );
+    }
+    Ok(())
+}
+
+fn emitting_sphere(out: &mut String, c: Vec3, r: f32, radiance: Vec3) {
+    let _ = writeln!(
+        out,
+        "  <shape type=\"sphere\">\n    <point name=\"center\" value=\"{}\"/>\n    <float name=\"radius\" value=\"{}\"/>\n    <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"0\"/></bsdf>\n    <emitter type=\"area\"><rgb name=\"radiance\" value=\"{}\"/></emitter>\n  </shape>",
+        v3(c),
+        r,
+        v3(radiance)
+    );
+}
+
+fn write_lights(
+    out: &mut String,
+    p: &Prepared,
+    dir: &Path,
+    stem: &str,
+    warnings: &mut Vec<String>,
+) -> Result<(), String> {
+    let (lo, hi) = p.scene.bounds;
+    let (centre, size) = if lo.x.is_finite() {
+        ((lo + hi) / 2.0, (hi - lo).length().max(1e-3))
+    } else {
+        (Vec3::ZERO, 1.0)
+    };
+    for sun in &p.lights.suns {
+        let d = size * 1e4;
+        let r = d * (1.0 - sun.cos_max * sun.cos_max).sqrt() / sun.cos_max;
+        emitting_sphere(out, centre + sun.direction * d, r, sun.radiance);
+    }
+    for l in &p.lights.spheres {
+        emitting_sphere(out, l.center, l.radius, l.radiance);
+    }
+    match &p.lights.sky {
+        Sky::None => {}
+        Sky::Uniform(c) => {
+            let _ = writeln!(
+                out,
+                "  <emitter type=\"constant\"><rgb name=\"radiance\" value=\"{}\"/></emitter>",
+                v3(*c)
+            );
+        }
+        sky => {
+            let name = format!("{stem}-sky.exr");
+            bake_sky(sky, &dir.join(&name))?;
+            warnings.push(format!(
+                "the sky is baked into `{name}` (512×256, equirectangular) for Mitsuba's envmap"
+            ));
+            let _ = writeln!(
+                out,
+                "  <emitter type=\"envmap\"><string name=\"filename\" value=\"{name}\"/></emitter>"
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The sky as an equirectangular image in Mitsuba's envmap convention (+y up; u from the
+/// azimuth atan2(x, −z), v from the polar angle).
+fn bake_sky(sky: &Sky, path: &Path) -> Result<(), String> {
+    let (w, h) = (512usize, 256usize);
+    exr::prelude::write_rgb_file(path, w, h, |x, y| {
+        let u = (x as f32 + 0.5) / w as f32;
+        let v = (y as f32 + 0.5) / h as f32;
+        let phi = (u - 0.5) * std::f32::consts::TAU;
+        let theta = v * std::f32::consts::PI;
+        let d = Vec3::new(phi.sin() * theta.sin(), theta.cos(), -phi.cos() * theta.sin());
+        let c = sky.radiance(d);
+        (c.x, c.y, c.z)
+    })
+    .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+}
