@@ -5,7 +5,7 @@ initial line width: 1.2 cylinders
 line style: cylinder
 contour sides: 8
 contour: 1 leaf.con
-viewpoint: 14,9,22
+viewpoint: 10,7.5,15
 view reference point: 0,5.5,0
 projection: perspective
 viewing angle: 40

@@ -240,8 +240,10 @@ pub fn run(mut args: Args) -> Result<(), String> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let t_render = Instant::now();
+    let mut total_rays = 0u64;
     let film = pool.install(|| {
         render(&prepared, &settings, &cancel, &mut |p| {
+            total_rays = p.rays;
             bar.set_position(p.samples as u64);
             let secs = p.elapsed.as_secs_f64().max(1e-9);
             bar.set_message(format!("{:.1} Mrays/s", p.rays as f64 / secs / 1e6));
@@ -271,10 +273,11 @@ pub fn run(mut args: Args) -> Result<(), String> {
             " (time limit)".to_string()
         };
         eprintln!(
-            "{}: {}x{}, {held}{why}, rendered in {render_secs:.2} s, {:.2} s in all",
+            "{}: {}x{}, {held}{why}, rendered in {render_secs:.2} s ({:.2} M rays/s), {:.2} s in all",
             args.output.display(),
             settings.width,
             settings.height,
+            total_rays as f64 / render_secs.max(1e-9) / 1e6,
             t0.elapsed().as_secs_f64()
         );
     }

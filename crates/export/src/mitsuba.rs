@@ -26,7 +26,10 @@ fn v3(v: Vec3) -> String {
 
 /// Writes `xml` (and its meshes and sky beside it); returns warnings.
 pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Vec<String>, String> {
-    let dir = xml.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = xml
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let stem = xml
         .file_stem()
         .map(|x| x.to_string_lossy().into_owned())
@@ -38,7 +41,9 @@ pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Vec
     let mut out = String::new();
     let _ = writeln!(out, "<scene version=\"3.0.0\">");
     if s.mode != Mode::Path {
-        warnings.push("the Mitsuba scene uses global illumination (`path`), not --direct or --ambient".into());
+        warnings.push(
+            "the Mitsuba scene uses global illumination (`path`), not --direct or --ambient".into(),
+        );
     }
     // sprig counts bounces after the camera segment; Mitsuba counts segments.
     let _ = writeln!(
@@ -52,7 +57,10 @@ pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Vec
     if let Background::Color(c) = p.background
         && c != Vec3::ZERO
     {
-        warnings.push("Mitsuba shows the sky where rays miss; render sprig with --background sky to compare".into());
+        warnings.push(
+            "Mitsuba shows the sky where rays miss; render sprig with --background sky to compare"
+                .into(),
+        );
     }
     let _ = writeln!(out, "</scene>");
     std::fs::write(xml, out).map_err(|e| format!("cannot write `{}`: {e}", xml.display()))?;
@@ -90,9 +98,13 @@ fn write_sensor(out: &mut String, p: &Prepared, s: &RenderSettings) {
     }
 }
 
+/// One mesh corner: position, normal, uv.
+type Corner = ([f32; 3], [f32; 3], [f32; 2]);
+
 /// One binary PLY with `(position, normal, uv)` per corner.
-fn write_ply(path: &Path, corners: &[([f32; 3], [f32; 3], [f32; 2])]) -> Result<(), String> {
-    let f = std::fs::File::create(path).map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+fn write_ply(path: &Path, corners: &[Corner]) -> Result<(), String> {
+    let f = std::fs::File::create(path)
+        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
     let mut w = std::io::BufWriter::new(f);
     let n = corners.len();
     let head = format!(
@@ -109,7 +121,8 @@ fn write_ply(path: &Path, corners: &[([f32; 3], [f32; 3], [f32; 2])]) -> Result<
     for t in 0..n / 3 {
         w.write_all(&[3u8]).map_err(io)?;
         for k in 0..3 {
-            w.write_all(&((3 * t + k) as i32).to_le_bytes()).map_err(io)?;
+            w.write_all(&((3 * t + k) as i32).to_le_bytes())
+                .map_err(io)?;
         }
     }
     w.flush().map_err(io)
@@ -123,7 +136,7 @@ fn write_materials_and_meshes(
     warnings: &mut Vec<String>,
 ) -> Result<(), String> {
     let rs = &p.scene;
-    let mut groups: BTreeMap<(u32, u32), Vec<([f32; 3], [f32; 3], [f32; 2])>> = BTreeMap::new();
+    let mut groups: BTreeMap<(u32, u32), Vec<Corner>> = BTreeMap::new();
     for t in &rs.tris {
         let g = groups.entry((t.front, t.back)).or_default();
         for k in 0..3 {
@@ -223,7 +236,11 @@ fn bake_sky(sky: &Sky, path: &Path) -> Result<(), String> {
         let v = (y as f32 + 0.5) / h as f32;
         let phi = (u - 0.5) * std::f32::consts::TAU;
         let theta = v * std::f32::consts::PI;
-        let d = Vec3::new(phi.sin() * theta.sin(), theta.cos(), -phi.cos() * theta.sin());
+        let d = Vec3::new(
+            phi.sin() * theta.sin(),
+            theta.cos(),
+            -phi.cos() * theta.sin(),
+        );
         let c = sky.radiance(d);
         (c.x, c.y, c.z)
     })

@@ -8,7 +8,7 @@
 //! `Direct` is classic ray tracing (direct light only); `Ambient` adds a constant ambient
 //! term instead of indirect light (thesis Fig. 5.10a and b).
 
-use crate::accel::Accelerator;
+use crate::accel::{Accelerator, Query};
 use crate::bsdf::{Bsdf, Material};
 use crate::light::Lights;
 use crate::math::{Frame, Vec2, Vec3, offset_origin, power_heuristic};
@@ -41,6 +41,39 @@ pub struct Integrator<'a> {
     pub background: Background,
 }
 
+/// The state of one path: its current ray, throughput, radiance so far, sampler.
+#[derive(Debug, Clone, Copy)]
+pub struct Path {
+    o: Vec3,
+    d: Vec3,
+    beta: Vec3,
+    /// Radiance gathered so far.
+    pub l: Vec3,
+    prev_pdf: f32,
+    prev_p: Vec3,
+    depth: u32,
+    sampler: PixelSampler,
+    pub alive: bool,
+}
+
+/// A shadow ray of next-event estimation and what it brings if it gets through.
+#[derive(Debug, Clone, Copy)]
+struct Shadow {
+    origin: Vec3,
+    dir: Vec3,
+    distance: f32,
+    contribution: Vec3,
+}
+
+/// Shadow rays stop just short of a light at a finite distance.
+fn shadow_tmax(dist: f32) -> f32 {
+    if dist.is_finite() {
+        dist * (1.0 - 1e-4)
+    } else {
+        f32::INFINITY
+    }
+}
+
 /// A shading point.
 struct Hit {
     p: Vec3,
@@ -54,9 +87,8 @@ struct Hit {
 }
 
 impl Integrator<'_> {
-    fn hit(&self, o: Vec3, d: Vec3, rays: &mut u64) -> Option<(Hit, f32)> {
-        *rays += 1;
-        let h = self.scene.bvh.intersect(o, d, f32::INFINITY)?;
+    /// The shading point of a ray's hit.
+    fn surface(&self, o: Vec3, d: Vec3, h: &crate::accel::Hit) -> Option<Hit> {
         let ntri = self.scene.tris.len() as u32;
         if h.primitive < ntri {
             let t = &self.scene.tris[h.primitive as usize];
@@ -72,17 +104,14 @@ impl Integrator<'_> {
             }
             let uv = t.uv[0] * w + t.uv[1] * u + t.uv[2] * v;
             let m = self.scene.materials[if front { t.front } else { t.back } as usize];
-            return Some((
-                Hit {
-                    p,
-                    ng,
-                    ns,
-                    uv,
-                    material: m,
-                    light: None,
-                },
-                h.t,
-            ));
+            return Some(Hit {
+                p,
+                ng,
+                ns,
+                uv,
+                material: m,
+                light: None,
+            });
         }
         let s = self.scene.spheres.get((h.primitive - ntri) as usize)?;
         let p = o + d * h.t;
@@ -90,17 +119,14 @@ impl Integrator<'_> {
         if d.dot(n) > 0.0 {
             n = -n;
         }
-        Some((
-            Hit {
-                p,
-                ng: n,
-                ns: n,
-                uv: Vec2::ZERO,
-                material: self.scene.materials[s.material as usize],
-                light: s.light,
-            },
-            h.t,
-        ))
+        Some(Hit {
+            p,
+            ng: n,
+            ns: n,
+            uv: Vec2::ZERO,
+            material: self.scene.materials[s.material as usize],
+            light: s.light,
+        })
     }
 
     /// The fraction of light that reaches along a shadow ray: 0 or 1, or the product of
@@ -149,101 +175,181 @@ impl Integrator<'_> {
         }
     }
 
-    /// Radiance arriving at the camera along the ray.
-    pub fn radiance(&self, mut o: Vec3, mut d: Vec3, s: &mut PixelSampler, rays: &mut u64) -> Vec3 {
-        let mut l = Vec3::ZERO;
-        let mut beta = Vec3::ONE;
-        // The pdf of the BSDF sample that made the current ray (0: the camera's).
-        let mut prev_pdf = 0.0f32;
-        let mut prev_p = o;
-        let mis = self.mode == Mode::Path;
-        let mut depth = 0;
+    /// A path starting with the camera ray (o, d).
+    pub fn start(&self, o: Vec3, d: Vec3, sampler: PixelSampler) -> Path {
+        Path {
+            o,
+            d,
+            beta: Vec3::ONE,
+            l: Vec3::ZERO,
+            prev_pdf: 0.0,
+            prev_p: o,
+            depth: 0,
+            sampler,
+            alive: true,
+        }
+    }
+
+    /// Radiance arriving at the camera along the ray, one path at a time.
+    pub fn radiance(&self, o: Vec3, d: Vec3, s: &mut PixelSampler, rays: &mut u64) -> Vec3 {
+        let mut p = self.start(o, d, *s);
+        while p.alive {
+            *rays += 1;
+            let hit = self.scene.bvh.intersect(p.o, p.d, f32::INFINITY);
+            if let Some(sh) = self.advance(&mut p, hit) {
+                let tr = self.transmittance(sh.origin, sh.dir, sh.distance, rays);
+                p.l += sh.contribution * tr;
+            }
+        }
+        *s = p.sampler;
+        p.l
+    }
+
+    /// Advances many paths together: their rays are traced in interleaved batches (see
+    /// `accel::traverse`), then each path is shaded. Gives exactly what [`Self::radiance`]
+    /// gives for each path.
+    pub fn radiance_batch(&self, paths: &mut [Path], rays: &mut u64) {
+        let mut queries = Vec::with_capacity(paths.len());
+        let mut owners = Vec::with_capacity(paths.len());
+        let mut shadows: Vec<(usize, Shadow)> = Vec::with_capacity(paths.len());
         loop {
-            let [u_tr, u_pick, u_l1, u_l2] = s.next4();
-            let [u_lobe, u_b1, u_b2, u_rr] = s.next4();
-            let Some((h, _)) = self.hit(o, d, rays) else {
-                l += beta * self.escaped(d, prev_pdf, depth, mis);
+            queries.clear();
+            owners.clear();
+            for (i, p) in paths.iter().enumerate().filter(|(_, p)| p.alive) {
+                queries.push(Query::new(p.o, p.d, f32::INFINITY));
+                owners.push(i);
+            }
+            if queries.is_empty() {
                 break;
-            };
-            if h.material.transparency > 0.0 && u_tr < h.material.transparency {
-                // Passes straight through (stochastic transparency).
-                o = offset_origin(h.p, -h.ng);
-                depth += 1;
-                if depth > self.max_depth + 8 {
-                    break;
+            }
+            *rays += queries.len() as u64;
+            self.scene.bvh.intersect_batch(&mut queries);
+            shadows.clear();
+            for (q, &i) in queries.iter().zip(&owners) {
+                if let Some(sh) = self.advance(&mut paths[i], q.hit) {
+                    shadows.push((i, sh));
+                }
+            }
+            if self.scene.any_transparent {
+                for (i, sh) in &shadows {
+                    let tr = self.transmittance(sh.origin, sh.dir, sh.distance, rays);
+                    paths[*i].l += sh.contribution * tr;
                 }
                 continue;
             }
-            if h.material.emission != Vec3::ZERO {
-                let w = match h.light {
-                    Some(k) if prev_pdf > 0.0 && mis => {
-                        power_heuristic(prev_pdf, self.lights.sphere_pdf(k, prev_p))
-                    }
-                    Some(_) if depth > 0 && !mis => 0.0,
-                    _ => 1.0,
-                };
-                l += beta * h.material.emission * w;
-            }
-            if h.light.is_some() || depth >= self.max_depth {
-                break;
-            }
-            let bsdf = self.bsdf(&h);
-            let mut frame = Frame::new(h.ns);
-            let wo_world = -d;
-            let mut wo = frame.to_local(wo_world);
-            if wo.z <= 0.0 {
-                frame = Frame::new(h.ng);
-                wo = frame.to_local(wo_world);
-            }
-            let origin = offset_origin(h.p, h.ng);
-            // Next-event estimation.
-            if let Some(ls) = self.lights.sample(h.p, u_pick, Vec2::new(u_l1, u_l2))
-                && ls.wi.dot(h.ng) > 0.0
-            {
-                let wi = frame.to_local(ls.wi);
-                let f = bsdf.eval(wo, wi) * wi.z.abs();
-                if f.max_element() > 0.0 {
-                    let tr = self.transmittance(origin, ls.wi, ls.distance, rays);
-                    if tr > 0.0 {
-                        let w = if mis {
-                            power_heuristic(ls.pdf, bsdf.pdf(wo, wi))
-                        } else {
-                            1.0
-                        };
-                        l += beta * f * ls.radiance * (tr * w / ls.pdf);
-                    }
+            queries.clear();
+            queries.extend(
+                shadows
+                    .iter()
+                    .map(|(_, sh)| Query::new(sh.origin, sh.dir, shadow_tmax(sh.distance))),
+            );
+            *rays += queries.len() as u64;
+            self.scene.bvh.occluded_batch(&mut queries);
+            for (q, (i, sh)) in queries.iter().zip(&shadows) {
+                if q.hit.is_none() {
+                    paths[*i].l += sh.contribution;
                 }
-            }
-            match self.mode {
-                Mode::Direct => break,
-                Mode::Ambient(a) => {
-                    l += beta * a * bsdf.diffuse;
-                    break;
-                }
-                Mode::Path => {}
-            }
-            let Some(bs) = bsdf.sample(wo, u_lobe, Vec2::new(u_b1, u_b2)) else {
-                break;
-            };
-            let wi = frame.to_world(bs.wi);
-            if wi.dot(h.ng) <= 0.0 {
-                break;
-            }
-            beta *= bs.f * (bs.wi.z / bs.pdf);
-            prev_pdf = bs.pdf;
-            prev_p = h.p;
-            o = origin;
-            d = wi;
-            depth += 1;
-            if depth >= 3 {
-                let q = beta.max_element().min(0.95);
-                if u_rr >= q {
-                    break;
-                }
-                beta /= q;
             }
         }
-        l
+    }
+
+    /// One step of a path, given what its ray hit: emission and the sky where it arrives,
+    /// next-event estimation (returned as a shadow ray to test), the next direction.
+    fn advance(&self, p: &mut Path, hit: Option<crate::accel::Hit>) -> Option<Shadow> {
+        let mis = self.mode == Mode::Path;
+        let [u_tr, u_pick, u_l1, u_l2] = p.sampler.next4();
+        let [u_lobe, u_b1, u_b2, u_rr] = p.sampler.next4();
+        let Some(h) = hit.and_then(|h| self.surface(p.o, p.d, &h)) else {
+            p.l += p.beta * self.escaped(p.d, p.prev_pdf, p.depth, mis);
+            p.alive = false;
+            return None;
+        };
+        if h.material.transparency > 0.0 && u_tr < h.material.transparency {
+            // Passes straight through (stochastic transparency).
+            p.o = offset_origin(h.p, -h.ng);
+            p.depth += 1;
+            p.alive = p.depth <= self.max_depth + 8;
+            return None;
+        }
+        if h.material.emission != Vec3::ZERO {
+            let w = match h.light {
+                Some(k) if p.prev_pdf > 0.0 && mis => {
+                    power_heuristic(p.prev_pdf, self.lights.sphere_pdf(k, p.prev_p))
+                }
+                Some(_) if p.depth > 0 && !mis => 0.0,
+                _ => 1.0,
+            };
+            p.l += p.beta * h.material.emission * w;
+        }
+        if h.light.is_some() || p.depth >= self.max_depth {
+            p.alive = false;
+            return None;
+        }
+        let bsdf = self.bsdf(&h);
+        let mut frame = Frame::new(h.ns);
+        let wo_world = -p.d;
+        let mut wo = frame.to_local(wo_world);
+        if wo.z <= 0.0 {
+            frame = Frame::new(h.ng);
+            wo = frame.to_local(wo_world);
+        }
+        let origin = offset_origin(h.p, h.ng);
+        // Next-event estimation: the contribution if the shadow ray gets through.
+        let mut shadow = None;
+        if let Some(ls) = self.lights.sample(h.p, u_pick, Vec2::new(u_l1, u_l2))
+            && ls.wi.dot(h.ng) > 0.0
+        {
+            let wi = frame.to_local(ls.wi);
+            let f = bsdf.eval(wo, wi) * wi.z.abs();
+            if f.max_element() > 0.0 {
+                let w = if mis {
+                    power_heuristic(ls.pdf, bsdf.pdf(wo, wi))
+                } else {
+                    1.0
+                };
+                shadow = Some(Shadow {
+                    origin,
+                    dir: ls.wi,
+                    distance: ls.distance,
+                    contribution: p.beta * f * ls.radiance * (w / ls.pdf),
+                });
+            }
+        }
+        match self.mode {
+            Mode::Direct => {
+                p.alive = false;
+                return shadow;
+            }
+            Mode::Ambient(a) => {
+                p.l += p.beta * a * bsdf.diffuse;
+                p.alive = false;
+                return shadow;
+            }
+            Mode::Path => {}
+        }
+        let next = bsdf
+            .sample(wo, u_lobe, Vec2::new(u_b1, u_b2))
+            .map(|bs| (bs, frame.to_world(bs.wi)))
+            .filter(|(_, wi)| wi.dot(h.ng) > 0.0);
+        let Some((bs, wi)) = next else {
+            p.alive = false;
+            return shadow;
+        };
+        p.beta *= bs.f * (bs.wi.z / bs.pdf);
+        p.prev_pdf = bs.pdf;
+        p.prev_p = h.p;
+        p.o = origin;
+        p.d = wi;
+        p.depth += 1;
+        if p.depth >= 3 {
+            let q = p.beta.max_element().min(0.95);
+            if u_rr >= q {
+                p.alive = false;
+                return shadow;
+            }
+            p.beta /= q;
+        }
+        shadow
     }
 
     /// A ray that leaves the scene: the background for camera rays, else the sky and sun

@@ -13,6 +13,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 const TILE: u32 = 16;
+/// Paths traced together.
+const BATCH: usize = 512;
 
 #[derive(Debug, Clone, Copy)]
 pub struct Progress {
@@ -89,26 +91,38 @@ pub fn render(
                 if stop() {
                     return None;
                 }
-                let mut sums = Vec::with_capacity(((t.x1 - t.x0) * (t.y1 - t.y0)) as usize);
                 let mut tile_rays = 0u64;
+                // Every sample of the tile's pixels for this pass, traced together.
+                let mut paths = Vec::with_capacity(((t.x1 - t.x0) * (t.y1 - t.y0) * n) as usize);
                 for y in t.y0..t.y1 {
                     for x in t.x0..t.x1 {
                         let pixel = y * w + x;
-                        let mut acc = Vec3::ZERO;
                         for k in done..done + n {
                             let mut s = PixelSampler::new(pixel, k, schedule.seed);
                             let [fx, fy, _, _] = s.next4();
                             let (px, py) = (x as f32 + 0.5 + tent(fx), y as f32 + 0.5 + tent(fy));
                             let (o, d) = camera.ray(px, py);
-                            let l = integrator.radiance(o, d, &mut s, &mut tile_rays);
-                            // A NaN or infinite sample would poison the pixel; drop it.
-                            if l.is_finite() {
-                                acc += l;
-                            }
+                            paths.push(integrator.start(o, d, s));
                         }
-                        sums.push([acc.x as f64, acc.y as f64, acc.z as f64]);
                     }
                 }
+                for chunk in paths.chunks_mut(BATCH) {
+                    integrator.radiance_batch(chunk, &mut tile_rays);
+                }
+                // Summed per pixel in sample order, whatever the batching.
+                let sums = paths
+                    .chunks(n as usize)
+                    .map(|samples| {
+                        let mut acc = Vec3::ZERO;
+                        for p in samples {
+                            // A NaN or infinite sample would poison the pixel; drop it.
+                            if p.l.is_finite() {
+                                acc += p.l;
+                            }
+                        }
+                        [acc.x as f64, acc.y as f64, acc.z as f64]
+                    })
+                    .collect::<Vec<_>>();
                 Some((sums, tile_rays))
             })
             .collect();

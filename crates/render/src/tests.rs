@@ -316,3 +316,33 @@ fn direct_and_ambient_modes() {
         "{direct:?} {path:?} {ambient:?}"
     );
 }
+
+/// The batched path tracer gives exactly what the one-path-at-a-time one gives.
+#[test]
+fn batched_paths_equal_single_paths() {
+    let s = leaves();
+    let settings = settings(1);
+    let p = prepare(&s, &settings).unwrap();
+    let integrator = Integrator {
+        scene: &p.scene,
+        lights: &p.lights,
+        max_depth: 8,
+        mode: Mode::Path,
+        background: p.background,
+    };
+    let mut paths = Vec::new();
+    let mut single = Vec::new();
+    let mut rays = 0;
+    for i in 0..300u32 {
+        let (x, y) = ((i % 32) as f32 + 0.5, (i / 32) as f32 * 3.0 + 0.5);
+        let (o, d) = p.camera.ray(x, y);
+        let mut sampler = sampler::PixelSampler::new(i, 0, 0);
+        paths.push(integrator.start(o, d, sampler));
+        single.push(integrator.radiance(o, d, &mut sampler, &mut rays));
+    }
+    integrator.radiance_batch(&mut paths, &mut rays);
+    for (a, b) in paths.iter().zip(&single) {
+        assert_eq!(a.l, *b);
+    }
+    assert!(single.iter().any(|l| l.max_element() > 0.0));
+}

@@ -1,15 +1,19 @@
 //! Ray tracing behind sprig's own interface, [`Accelerator`]: closest hit, any hit
 //! (shadows) and all hits along a ray (translucent shadows). [`Bvh`] implements it on
-//! `obvhs`'s eight-wide compressed BVH over triangles, spheres and curve segments (hairs);
-//! an Embree backend can implement the same trait later.
+//! `obvhs`'s eight-wide compressed BVH over triangles, spheres and curve segments (hairs),
+//! traversed by sprig's own interleaved traversal (`traverse.rs`); an Embree backend can
+//! implement the same trait later.
 
 use crate::math::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::builder::build_cwbvh;
-use obvhs::ray::{Ray, RayHit};
+use obvhs::ray::Ray;
 use obvhs::{Boundable, BvhBuildParams};
 use std::time::{Duration, Instant};
+
+mod huge;
+mod traverse;
 
 /// A curve segment (a hair piece): a cone frustum from `p0` (radius `r0`) to `p1` (`r1`),
 /// without caps.
@@ -231,9 +235,15 @@ impl Bvh {
             BvhBuildParams::medium_build(),
             &mut Duration::default(),
         );
-        // Reorder the primitives as the leaves reference them.
+        // Reorder the primitives as the leaves reference them, in memory backed by huge
+        // pages where the system offers them (incoherent rays miss the TLB otherwise).
+        let mut bvh = bvh;
         let ids: Vec<u32> = bvh.primitive_indices.clone();
-        let ordered = ids.iter().map(|&i| prims[i as usize]).collect();
+        let mut ordered = huge::vec(ids.len());
+        ordered.extend(ids.iter().map(|&i| prims[i as usize]));
+        let mut nodes = huge::vec(bvh.nodes.len());
+        nodes.extend_from_slice(&bvh.nodes);
+        bvh.nodes = nodes;
         Bvh {
             bvh,
             prims: ordered,
@@ -247,39 +257,55 @@ impl Bvh {
     }
 }
 
+/// A query of a batch: a ray and its answer.
+#[derive(Debug, Clone, Copy)]
+pub struct Query {
+    pub origin: Vec3,
+    pub dir: Vec3,
+    pub tmax: f32,
+    /// Closest hit (or, for shadow queries, whether anything was hit: `Some` with t).
+    pub hit: Option<Hit>,
+}
+
+impl Query {
+    pub fn new(origin: Vec3, dir: Vec3, tmax: f32) -> Query {
+        Query {
+            origin,
+            dir,
+            tmax,
+            hit: None,
+        }
+    }
+}
+
+impl Bvh {
+    /// Closest hits of a batch of rays, traversed interleaved so that their memory
+    /// accesses overlap.
+    pub fn intersect_batch(&self, queries: &mut [Query]) {
+        for chunk in queries.chunks_mut(traverse::LANES) {
+            traverse::run(self, chunk, false);
+        }
+    }
+
+    /// Shadow queries of a batch: `hit` is `Some` when the ray is blocked.
+    pub fn occluded_batch(&self, queries: &mut [Query]) {
+        for chunk in queries.chunks_mut(traverse::LANES) {
+            traverse::run(self, chunk, true);
+        }
+    }
+}
+
 impl Accelerator for Bvh {
     fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
-        if self.prims.is_empty() {
-            return None;
-        }
-        let mut hit = RayHit::none();
-        let mut uv = (0.0, 0.0);
-        let found = self
-            .bvh
-            .ray_traverse(Self::ray(origin, dir, tmax), &mut hit, |ray, i| {
-                let (t, u, v) = self.prims[i].intersect(ray);
-                if t < ray.tmax {
-                    uv = (u, v);
-                }
-                t
-            });
-        found.then(|| Hit {
-            primitive: self.ids[hit.primitive_id as usize],
-            t: hit.t,
-            u: uv.0,
-            v: uv.1,
-        })
+        let mut q = [Query::new(origin, dir, tmax)];
+        traverse::run(self, &mut q, false);
+        q[0].hit
     }
 
     fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32) -> bool {
-        if self.prims.is_empty() {
-            return false;
-        }
-        !self
-            .bvh
-            .ray_traverse_miss(Self::ray(origin, dir, tmax), |ray, i| {
-                self.prims[i].intersect(ray).0
-            })
+        let mut q = [Query::new(origin, dir, tmax)];
+        traverse::run(self, &mut q, true);
+        q[0].hit.is_some()
     }
 
     fn all_hits(&self, origin: Vec3, dir: Vec3, tmax: f32, visit: &mut dyn FnMut(&Hit) -> bool) {
@@ -368,5 +394,55 @@ mod tests {
                 .is_none()
         );
         assert!(b.intersect(o, -Vec3::Z, f32::INFINITY).is_none());
+    }
+
+    /// The interleaved batch traversal answers as the traversal of `obvhs` does, on a
+    /// cloud of random triangles and rays.
+    #[test]
+    fn batches_agree_with_obvhs() {
+        let r = |i: u32, d: u32| sobol_burley::sample(i, d, 3);
+        let mut g = Geometry::default();
+        for i in 0..3000 {
+            let c = Vec3::new(r(i, 0), r(i, 1), r(i, 2)) * 10.0;
+            g.triangles.push([
+                c,
+                c + Vec3::new(0.4, 0.0, 0.1),
+                c + Vec3::new(0.0, 0.3, 0.2),
+            ]);
+        }
+        g.spheres.push((Vec3::new(5.0, 5.0, 5.0), 1.0));
+        let b = Bvh::build(&g);
+        let mut qs: Vec<Query> = (0..500)
+            .map(|i| {
+                let o = Vec3::new(r(i, 3), r(i, 4), r(i, 5)) * 10.0;
+                let z = 2.0 * r(i, 6) - 1.0;
+                let phi = std::f32::consts::TAU * r(i, 7);
+                let s = (1.0 - z * z).sqrt();
+                Query::new(
+                    o,
+                    Vec3::new(s * phi.cos(), z, s * phi.sin()),
+                    if i % 3 == 0 { 2.0 } else { f32::INFINITY },
+                )
+            })
+            .collect();
+        let mut shadows = qs.clone();
+        b.intersect_batch(&mut qs);
+        b.occluded_batch(&mut shadows);
+        let mut hits = 0;
+        for (q, s) in qs.iter().zip(&shadows) {
+            let mut want = obvhs::ray::RayHit::none();
+            let ray = Ray::new(Vec3A::from(q.origin), Vec3A::from(q.dir), 0.0, q.tmax);
+            let found = b
+                .bvh
+                .ray_traverse(ray, &mut want, |ray, i| b.prims[i].intersect(ray).0);
+            assert_eq!(q.hit.is_some(), found);
+            assert_eq!(s.hit.is_some(), found);
+            if let Some(h) = q.hit {
+                hits += 1;
+                assert_eq!(h.primitive, b.ids[want.primitive_id as usize]);
+                assert!((h.t - want.t).abs() < 1e-5);
+            }
+        }
+        assert!(hits > 100, "{hits}");
     }
 }

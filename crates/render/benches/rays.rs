@@ -1,0 +1,112 @@
+//! Ray traversal speed on a plant of over a million triangles (the canopy example):
+//! incoherent rays (diffuse bounces: from surface points in cosine-distributed
+//! directions), closest hit and shadow (any hit), one core. The BVH build is timed too.
+//! Issue 4's target: at least 2 M incoherent rays per second per core.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use sprig_render::accel::{Accelerator, Bvh, Geometry, Query};
+use sprig_render::math::{Frame, Vec2, Vec3, cosine_hemisphere};
+use std::path::Path;
+use std::time::Duration;
+
+fn canopy() -> Geometry {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/canopy");
+    let model = sprig_model::Model::open(&dir, None).expect("the canopy example loads");
+    let built = model
+        .scene(model.derive_options())
+        .expect("the canopy builds");
+    let settings = sprig_render::RenderSettings {
+        width: 64,
+        height: 64,
+        ..Default::default()
+    };
+    let p = sprig_render::prepare(&built.scene, &settings).expect("prepares");
+    Geometry {
+        triangles: p.scene.tris.iter().map(|t| t.p).collect(),
+        ..Geometry::default()
+    }
+}
+
+/// Rays leaving surface points in cosine-weighted directions about the surface normal.
+fn incoherent_rays(g: &Geometry, n: usize) -> Vec<(Vec3, Vec3)> {
+    (0..n)
+        .map(|i| {
+            let h = sprig_render::sampler::hash(i as u32) as usize;
+            let t = g.triangles[h % g.triangles.len()];
+            let [a, b, c, d] = sobol_burley::sample_4d(i as u32, 0, 77);
+            let (u, v) = if a + b > 1.0 {
+                (1.0 - a, 1.0 - b)
+            } else {
+                (a, b)
+            };
+            let p = t[0] + (t[1] - t[0]) * u + (t[2] - t[0]) * v;
+            let mut nrm = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or(Vec3::Y);
+            if i % 2 == 1 {
+                nrm = -nrm;
+            }
+            let dir = Frame::new(nrm).to_world(cosine_hemisphere(Vec2::new(c, d)));
+            (p + nrm * 1e-4, dir)
+        })
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let g = canopy();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let bvh = one.install(|| Bvh::build(&g));
+    eprintln!(
+        "canopy: {} triangles, BVH built in {:.2} s on one thread",
+        g.triangles.len(),
+        bvh.build_time.as_secs_f64()
+    );
+    let rays = incoherent_rays(&g, 1 << 16);
+    let mut group = c.benchmark_group("rays");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(6));
+    group.throughput(Throughput::Elements(rays.len() as u64));
+    group.bench_function("incoherent closest hit, 1.2M triangles", |b| {
+        b.iter(|| {
+            rays.iter()
+                .filter(|(o, d)| bvh.intersect(*o, *d, f32::INFINITY).is_some())
+                .count()
+        })
+    });
+    group.bench_function("incoherent shadow rays, 1.2M triangles", |b| {
+        b.iter(|| {
+            rays.iter()
+                .filter(|(o, d)| bvh.occluded(*o, *d, f32::INFINITY))
+                .count()
+        })
+    });
+    let queries: Vec<Query> = rays
+        .iter()
+        .map(|(o, d)| Query::new(*o, *d, f32::INFINITY))
+        .collect();
+    group.bench_function("incoherent closest hit, batches of 8", |b| {
+        b.iter(|| {
+            let mut q = queries.clone();
+            bvh.intersect_batch(&mut q);
+            q.iter().filter(|q| q.hit.is_some()).count()
+        })
+    });
+    group.bench_function("incoherent shadow rays, batches of 8", |b| {
+        b.iter(|| {
+            let mut q = queries.clone();
+            bvh.occluded_batch(&mut q);
+            q.iter().filter(|q| q.hit.is_some()).count()
+        })
+    });
+    group.finish();
+    let mut build = c.benchmark_group("bvh");
+    build.sample_size(10);
+    build.bench_function("build, 1.2M triangles, one thread", |b| {
+        b.iter(|| one.install(|| Bvh::build(&g)).build_time)
+    });
+    build.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
