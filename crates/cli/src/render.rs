@@ -51,6 +51,10 @@ pub struct RenderArgs {
     /// The L-system's seed (as `sprig derive --seed`).
     #[arg(long)]
     lsystem_seed: Option<i64>,
+    /// Ray-tracing backend: `bvh` (built in) or `embree` (when sprig was built with
+    /// `--features embree`); the default is the fastest one this build has.
+    #[arg(long, value_name = "BACKEND")]
+    accel: Option<sprig_render::accel::Backend>,
     /// Longest path, in bounces.
     #[arg(long, default_value_t = 8)]
     max_depth: u32,
@@ -188,6 +192,7 @@ impl RenderArgs {
             background: self.background,
             lights,
             time_limit: time_limit.map(|s| Duration::from_secs_f64(s.max(0.0))),
+            accel: self.accel.unwrap_or_default(),
         })
     }
 }
@@ -207,9 +212,10 @@ pub fn prepared(
             eprintln!("{w}");
         }
         eprintln!(
-            "{} triangles, BVH built in {:.2} s",
+            "{} triangles, {} built in {:.2} s",
             prepared.scene.triangle_count(),
-            prepared.scene.bvh.build_time.as_secs_f64()
+            prepared.scene.accel.name(),
+            prepared.scene.accel.build_time().as_secs_f64()
         );
     }
     Ok(prepared)

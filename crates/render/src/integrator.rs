@@ -8,7 +8,7 @@
 //! `Direct` is classic ray tracing (direct light only); `Ambient` adds a constant ambient
 //! term instead of indirect light (thesis Fig. 5.10a and b).
 
-use crate::accel::{Accelerator, Query};
+use crate::accel::Query;
 use crate::bsdf::{Bsdf, Material};
 use crate::light::Lights;
 use crate::math::{Frame, Vec2, Vec3, offset_origin, power_heuristic};
@@ -139,7 +139,7 @@ impl Integrator<'_> {
             f32::INFINITY
         };
         if !self.scene.any_transparent {
-            return if self.scene.bvh.occluded(o, d, tmax) {
+            return if self.scene.accel.occluded(o, d, tmax) {
                 0.0
             } else {
                 1.0
@@ -147,7 +147,7 @@ impl Integrator<'_> {
         }
         let mut tr = 1.0f32;
         let ntri = self.scene.tris.len() as u32;
-        self.scene.bvh.all_hits(o, d, tmax, &mut |h| {
+        self.scene.accel.all_hits(o, d, tmax, &mut |h| {
             let m = if h.primitive < ntri {
                 self.scene.tris[h.primitive as usize].front
             } else {
@@ -195,7 +195,7 @@ impl Integrator<'_> {
         let mut p = self.start(o, d, *s);
         while p.alive {
             *rays += 1;
-            let hit = self.scene.bvh.intersect(p.o, p.d, f32::INFINITY);
+            let hit = self.scene.accel.intersect(p.o, p.d, f32::INFINITY);
             if let Some(sh) = self.advance(&mut p, hit) {
                 let tr = self.transmittance(sh.origin, sh.dir, sh.distance, rays);
                 p.l += sh.contribution * tr;
@@ -223,7 +223,7 @@ impl Integrator<'_> {
                 break;
             }
             *rays += queries.len() as u64;
-            self.scene.bvh.intersect_batch(&mut queries);
+            self.scene.accel.intersect_batch(&mut queries);
             shadows.clear();
             for (q, &i) in queries.iter().zip(&owners) {
                 if let Some(sh) = self.advance(&mut paths[i], q.hit) {
@@ -244,7 +244,7 @@ impl Integrator<'_> {
                     .map(|(_, sh)| Query::new(sh.origin, sh.dir, shadow_tmax(sh.distance))),
             );
             *rays += queries.len() as u64;
-            self.scene.bvh.occluded_batch(&mut queries);
+            self.scene.accel.occluded_batch(&mut queries);
             for (q, (i, sh)) in queries.iter().zip(&shadows) {
                 if q.hit.is_none() {
                     paths[*i].l += sh.contribution;

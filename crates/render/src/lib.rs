@@ -106,6 +106,8 @@ pub struct RenderSettings {
     pub background: Option<Background>,
     pub lights: LightSettings,
     pub time_limit: Option<Duration>,
+    /// The ray-tracing backend.
+    pub accel: accel::Backend,
 }
 
 impl Default for RenderSettings {
@@ -120,6 +122,7 @@ impl Default for RenderSettings {
             background: None,
             lights: LightSettings::default(),
             time_limit: None,
+            accel: accel::Backend::best(),
         }
     }
 }
@@ -160,7 +163,7 @@ pub fn prepare(scene: &Scene, s: &RenderSettings) -> Result<Prepared, String> {
         s.height,
     );
     let ground = s.lights.ground.map(|albedo| Ground { albedo });
-    let mut rs = prepare::prepare(scene, &camera, ground);
+    let mut rs = prepare::prepare(scene, &camera, ground, s.accel)?;
     let centre = (rs.bounds.0 + rs.bounds.1) / 2.0;
     let diag = (rs.bounds.1 - rs.bounds.0).length();
     let centre = if centre.is_finite() {
@@ -226,7 +229,7 @@ pub fn prepare(scene: &Scene, s: &RenderSettings) -> Result<Prepared, String> {
             Sky::Preetham(Preetham::new(sun_dir, *turbidity, *zenith))
         }
     };
-    prepare::add_sphere_lights(&mut rs, &spheres);
+    prepare::add_sphere_lights(&mut rs, &spheres)?;
     let lights = Lights::new(suns, spheres, sky, centre);
     let background = s
         .background

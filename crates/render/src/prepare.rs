@@ -2,7 +2,7 @@
 //! lines as tubes, discs) with their shading data, spheres, materials resolved from the
 //! colour table, textures loaded, an optional ground plane, and the accelerator.
 
-use crate::accel::{Bvh, Geometry};
+use crate::accel::{self, Accelerator, Backend, Geometry};
 use crate::bsdf::Material;
 use crate::camera::RayCamera;
 use crate::math::{Vec2, Vec3};
@@ -39,7 +39,8 @@ pub struct Ground {
 }
 
 pub struct RenderScene {
-    pub bvh: Bvh,
+    pub accel: Box<dyn Accelerator>,
+    pub backend: Backend,
     pub tris: Vec<TriInfo>,
     pub spheres: Vec<SphereInfo>,
     pub materials: Vec<Material>,
@@ -143,7 +144,12 @@ impl Builder<'_> {
 
 /// Builds the render scene. `camera` gives pixel sizes for `line style: pixel`; `ground`
 /// adds a plane under the plant's lowest point.
-pub fn prepare(scene: &Scene, camera: &RayCamera, ground: Option<Ground>) -> RenderScene {
+pub fn prepare(
+    scene: &Scene,
+    camera: &RayCamera,
+    ground: Option<Ground>,
+    backend: Backend,
+) -> Result<RenderScene, String> {
     let mut b = Builder {
         scene,
         geometry: Geometry::default(),
@@ -249,9 +255,10 @@ pub fn prepare(scene: &Scene, camera: &RayCamera, ground: Option<Ground>) -> Ren
         })
         .collect();
     let any_transparent = b.materials.iter().any(|m| m.transparency > 0.0);
-    let bvh = Bvh::build(&b.geometry);
-    RenderScene {
-        bvh,
+    let accel = accel::build(&b.geometry, backend)?;
+    Ok(RenderScene {
+        accel,
+        backend,
         tris: b.tris,
         spheres,
         materials: b.materials,
@@ -259,14 +266,17 @@ pub fn prepare(scene: &Scene, camera: &RayCamera, ground: Option<Ground>) -> Ren
         any_transparent,
         bounds: (lo, hi),
         warnings,
-    }
+    })
 }
 
 /// Adds emissive spheres for sphere lights (so that rays see them) and returns the scene
 /// rebuilt; `lights[k]` becomes the sphere with `light == Some(k)`.
-pub fn add_sphere_lights(rs: &mut RenderScene, lights: &[crate::light::SphereLight]) {
+pub fn add_sphere_lights(
+    rs: &mut RenderScene,
+    lights: &[crate::light::SphereLight],
+) -> Result<(), String> {
     if lights.is_empty() {
-        return;
+        return Ok(());
     }
     let mut g = Geometry {
         triangles: rs.tris.iter().map(|t| t.p).collect(),
@@ -285,5 +295,6 @@ pub fn add_sphere_lights(rs: &mut RenderScene, lights: &[crate::light::SphereLig
             light: Some(k),
         });
     }
-    rs.bvh = Bvh::build(&g);
+    rs.accel = accel::build(&g, rs.backend)?;
+    Ok(())
 }

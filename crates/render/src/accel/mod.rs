@@ -1,8 +1,8 @@
 //! Ray tracing behind sprig's own interface, [`Accelerator`]: closest hit, any hit
 //! (shadows) and all hits along a ray (translucent shadows). [`Bvh`] implements it on
 //! `obvhs`'s eight-wide compressed BVH over triangles, spheres and curve segments (hairs),
-//! traversed by sprig's own interleaved traversal (`traverse.rs`); an Embree backend can
-//! implement the same trait later.
+//! traversed by sprig's own interleaved traversal (`traverse.rs`). With the `embree`
+//! feature, [`Backend::Embree`] implements it on Intel's Embree 3 (`embree.rs`).
 
 use crate::math::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
@@ -12,6 +12,8 @@ use obvhs::ray::Ray;
 use obvhs::{Boundable, BvhBuildParams};
 use std::time::{Duration, Instant};
 
+#[cfg(feature = "embree")]
+mod embree;
 mod huge;
 mod traverse;
 
@@ -51,6 +53,85 @@ pub trait Accelerator: Send + Sync {
     fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32) -> bool;
     /// Every hit before `tmax`, in no particular order; `visit` returns false to stop.
     fn all_hits(&self, origin: Vec3, dir: Vec3, tmax: f32, visit: &mut dyn FnMut(&Hit) -> bool);
+    /// Closest hits of a batch of rays (a backend may trace them together).
+    fn intersect_batch(&self, queries: &mut [Query]) {
+        for q in queries {
+            q.hit = self.intersect(q.origin, q.dir, q.tmax);
+        }
+    }
+    /// Shadow queries of a batch: `hit` is `Some` when the ray is blocked.
+    fn occluded_batch(&self, queries: &mut [Query]) {
+        for q in queries {
+            q.hit = self.occluded(q.origin, q.dir, q.tmax).then_some(Hit {
+                primitive: 0,
+                t: q.tmax,
+                u: 0.0,
+                v: 0.0,
+            });
+        }
+    }
+    /// How long building it took.
+    fn build_time(&self) -> Duration;
+    /// The backend's name, for messages.
+    fn name(&self) -> &'static str;
+}
+
+/// Which ray-tracing backend to build.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    /// sprig's own traversal of `obvhs`'s compressed wide BVH: always available.
+    Bvh,
+    /// Intel's Embree 3 (the `embree` feature; Debian's `libembree-dev`).
+    Embree,
+}
+
+impl Backend {
+    /// The best backend this build has: Embree when compiled in.
+    pub const fn best() -> Backend {
+        if cfg!(feature = "embree") {
+            Backend::Embree
+        } else {
+            Backend::Bvh
+        }
+    }
+
+    pub fn available(self) -> bool {
+        self == Backend::Bvh || cfg!(feature = "embree")
+    }
+}
+
+impl Default for Backend {
+    fn default() -> Self {
+        Backend::best()
+    }
+}
+
+impl std::str::FromStr for Backend {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Backend, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "bvh" | "obvhs" => Ok(Backend::Bvh),
+            "embree" => Ok(Backend::Embree),
+            _ => Err(format!(
+                "unknown ray-tracing backend `{s}` (expected bvh or embree)"
+            )),
+        }
+    }
+}
+
+/// Builds the accelerator of a backend over the geometry.
+pub fn build(g: &Geometry, backend: Backend) -> Result<Box<dyn Accelerator>, String> {
+    match backend {
+        Backend::Bvh => Ok(Box::new(Bvh::build(g))),
+        #[cfg(feature = "embree")]
+        Backend::Embree => Ok(Box::new(embree::EmbreeAccel::build(g)?)),
+        #[cfg(not(feature = "embree"))]
+        Backend::Embree => Err(
+            "this sprig was built without Embree (rebuild with `--features embree`, \
+             which needs libembree-dev); use the built-in BVH (`--accel bvh`)"
+                .into(),
+        ),
+    }
 }
 
 /// Primitives in the BVH's order, for locality.
@@ -278,24 +359,28 @@ impl Query {
     }
 }
 
-impl Bvh {
-    /// Closest hits of a batch of rays, traversed interleaved so that their memory
-    /// accesses overlap.
-    pub fn intersect_batch(&self, queries: &mut [Query]) {
+impl Accelerator for Bvh {
+    /// Traversed interleaved (`traverse.rs`) so that the rays' memory accesses overlap.
+    fn intersect_batch(&self, queries: &mut [Query]) {
         for chunk in queries.chunks_mut(traverse::LANES) {
             traverse::run(self, chunk, false);
         }
     }
 
-    /// Shadow queries of a batch: `hit` is `Some` when the ray is blocked.
-    pub fn occluded_batch(&self, queries: &mut [Query]) {
+    fn occluded_batch(&self, queries: &mut [Query]) {
         for chunk in queries.chunks_mut(traverse::LANES) {
             traverse::run(self, chunk, true);
         }
     }
-}
 
-impl Accelerator for Bvh {
+    fn build_time(&self) -> Duration {
+        self.build_time
+    }
+
+    fn name(&self) -> &'static str {
+        "BVH"
+    }
+
     fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
         let mut q = [Query::new(origin, dir, tmax)];
         traverse::run(self, &mut q, false);
