@@ -48,8 +48,9 @@ pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Vec
     // sprig counts bounces after the camera segment; Mitsuba counts segments.
     let _ = writeln!(
         out,
-        "  <integrator type=\"path\">\n    <integer name=\"max_depth\" value=\"{}\"/>\n    <integer name=\"rr_depth\" value=\"4\"/>\n  </integrator>",
-        s.max_depth + 1
+        "  <integrator type=\"path\">\n    <integer name=\"max_depth\" value=\"{}\"/>\n    <integer name=\"rr_depth\" value=\"{}\"/>\n  </integrator>",
+        s.max_depth + 1,
+        sprig_render::integrator::RR_DEPTH + 1
     );
     write_sensor(&mut out, p, s);
     write_materials_and_meshes(&mut out, p, dir, &mesh_dir, &mut warnings)?;

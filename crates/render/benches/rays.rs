@@ -1,10 +1,11 @@
 //! Ray traversal speed on a plant of over a million triangles (the canopy example):
 //! incoherent rays (diffuse bounces: from surface points in cosine-distributed
 //! directions), closest hit and shadow (any hit), one core. The BVH build is timed too.
-//! Issue 4's target: at least 2 M incoherent rays per second per core.
+//! Issue 4's target: at least 2 M incoherent rays per second per core. Both backends
+//! when built with `--features embree`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use sprig_render::accel::{Accelerator, Bvh, Geometry, Query};
+use sprig_render::accel::{Backend, Geometry, Query, build};
 use sprig_render::math::{Frame, Vec2, Vec3, cosine_hemisphere};
 use std::path::Path;
 use std::time::Duration;
@@ -56,56 +57,68 @@ fn bench(c: &mut Criterion) {
         .num_threads(1)
         .build()
         .unwrap();
-    let bvh = one.install(|| Bvh::build(&g));
-    eprintln!(
-        "canopy: {} triangles, BVH built in {:.2} s on one thread",
-        g.triangles.len(),
-        bvh.build_time.as_secs_f64()
-    );
     let rays = incoherent_rays(&g, 1 << 16);
-    let mut group = c.benchmark_group("rays");
-    group.sample_size(10);
-    group.measurement_time(Duration::from_secs(6));
-    group.throughput(Throughput::Elements(rays.len() as u64));
-    group.bench_function("incoherent closest hit, 1.2M triangles", |b| {
-        b.iter(|| {
-            rays.iter()
-                .filter(|(o, d)| bvh.intersect(*o, *d, f32::INFINITY).is_some())
-                .count()
-        })
-    });
-    group.bench_function("incoherent shadow rays, 1.2M triangles", |b| {
-        b.iter(|| {
-            rays.iter()
-                .filter(|(o, d)| bvh.occluded(*o, *d, f32::INFINITY))
-                .count()
-        })
-    });
     let queries: Vec<Query> = rays
         .iter()
         .map(|(o, d)| Query::new(*o, *d, f32::INFINITY))
         .collect();
-    group.bench_function("incoherent closest hit, batches of 8", |b| {
-        b.iter(|| {
-            let mut q = queries.clone();
-            bvh.intersect_batch(&mut q);
-            q.iter().filter(|q| q.hit.is_some()).count()
-        })
-    });
-    group.bench_function("incoherent shadow rays, batches of 8", |b| {
-        b.iter(|| {
-            let mut q = queries.clone();
-            bvh.occluded_batch(&mut q);
-            q.iter().filter(|q| q.hit.is_some()).count()
-        })
-    });
-    group.finish();
-    let mut build = c.benchmark_group("bvh");
-    build.sample_size(10);
-    build.bench_function("build, 1.2M triangles, one thread", |b| {
-        b.iter(|| one.install(|| Bvh::build(&g)).build_time)
-    });
-    build.finish();
+    for backend in [Backend::Bvh, Backend::Embree] {
+        if !backend.available() {
+            continue;
+        }
+        let accel = one
+            .install(|| build(&g, backend))
+            .expect("the accelerator builds");
+        let name = accel.name();
+        eprintln!(
+            "canopy: {} triangles, {name} built in {:.2} s",
+            g.triangles.len(),
+            accel.build_time().as_secs_f64()
+        );
+        let mut group = c.benchmark_group(format!("rays/{name}"));
+        group.sample_size(10);
+        group.measurement_time(Duration::from_secs(6));
+        group.throughput(Throughput::Elements(rays.len() as u64));
+        group.bench_function("incoherent closest hit, 1.2M triangles", |b| {
+            b.iter(|| {
+                rays.iter()
+                    .filter(|(o, d)| accel.intersect(*o, *d, f32::INFINITY).is_some())
+                    .count()
+            })
+        });
+        group.bench_function("incoherent shadow rays, 1.2M triangles", |b| {
+            b.iter(|| {
+                rays.iter()
+                    .filter(|(o, d)| accel.occluded(*o, *d, f32::INFINITY))
+                    .count()
+            })
+        });
+        group.bench_function("incoherent closest hit, batched", |b| {
+            b.iter(|| {
+                let mut q = queries.clone();
+                accel.intersect_batch(&mut q);
+                q.iter().filter(|q| q.hit.is_some()).count()
+            })
+        });
+        group.bench_function("incoherent shadow rays, batched", |b| {
+            b.iter(|| {
+                let mut q = queries.clone();
+                accel.occluded_batch(&mut q);
+                q.iter().filter(|q| q.hit.is_some()).count()
+            })
+        });
+        group.finish();
+        let mut build_group = c.benchmark_group(format!("build/{name}"));
+        build_group.sample_size(10);
+        build_group.bench_function("1.2M triangles, one thread", |b| {
+            b.iter(|| {
+                one.install(|| build(&g, backend))
+                    .expect("the accelerator builds")
+                    .build_time()
+            })
+        });
+        build_group.finish();
+    }
 }
 
 criterion_group!(benches, bench);

@@ -1,6 +1,7 @@
 //! The unidirectional path tracer (thesis §3.3): next-event estimation towards one light
 //! chosen by power, BSDF sampling for the next bounce, both combined by multiple
-//! importance sampling (power heuristic), Russian roulette after three bounces, a depth
+//! importance sampling (power heuristic), Russian roulette from the second bounce on (as
+//! pbrt-v4: survival by the path throughput, at most 0.95), a depth
 //! limit. Surfaces know front from back; shading normals are kept on the side of the
 //! geometric normal the ray arrives from, and directions below the geometric surface are
 //! rejected (the usual guard against light leaking through the terminator).
@@ -9,6 +10,7 @@
 //! term instead of indirect light (thesis Fig. 5.10a and b).
 
 use crate::accel::Query;
+
 use crate::bsdf::{Bsdf, Material};
 use crate::light::Lights;
 use crate::math::{Frame, Vec2, Vec3, offset_origin, power_heuristic};
@@ -40,6 +42,9 @@ pub struct Integrator<'a> {
     pub mode: Mode,
     pub background: Background,
 }
+
+/// Bounces after which Russian roulette may end a path (pbrt-v4's choice).
+pub const RR_DEPTH: u32 = 2;
 
 /// The state of one path: its current ray, throughput, radiance so far, sampler.
 #[derive(Debug, Clone, Copy)]
@@ -175,6 +180,10 @@ impl Integrator<'_> {
         }
     }
 
+    pub fn prepare_thread(&self) {
+        self.scene.accel.prepare_thread();
+    }
+
     /// A path starting with the camera ray (o, d).
     pub fn start(&self, o: Vec3, d: Vec3, sampler: PixelSampler) -> Path {
         Path {
@@ -224,6 +233,15 @@ impl Integrator<'_> {
             }
             *rays += queries.len() as u64;
             self.scene.accel.intersect_batch(&mut queries);
+            // The hit triangles' shading data, read at random: fetched all at once.
+            for q in &queries {
+                if let Some(t) = q
+                    .hit
+                    .and_then(|h| self.scene.tris.get(h.primitive as usize))
+                {
+                    crate::accel::prefetch(t);
+                }
+            }
             shadows.clear();
             for (q, &i) in queries.iter().zip(&owners) {
                 if let Some(sh) = self.advance(&mut paths[i], q.hit) {
@@ -341,7 +359,7 @@ impl Integrator<'_> {
         p.o = origin;
         p.d = wi;
         p.depth += 1;
-        if p.depth >= 3 {
+        if p.depth >= RR_DEPTH {
             let q = p.beta.max_element().min(0.95);
             if u_rr >= q {
                 p.alive = false;

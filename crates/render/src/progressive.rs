@@ -91,6 +91,7 @@ pub fn render(
                 if stop() {
                     return None;
                 }
+                integrator.prepare_thread();
                 let mut tile_rays = 0u64;
                 // Every sample of the tile's pixels for this pass, traced together.
                 let mut paths = Vec::with_capacity(((t.x1 - t.x0) * (t.y1 - t.y0) * n) as usize);

@@ -133,6 +133,11 @@ impl Accelerator for EmbreeAccel {
         }
     }
 
+    /// Embree's performance advice: denormals flushed to zero (per thread).
+    fn prepare_thread(&self) {
+        embree3::enable_ftz_and_daz();
+    }
+
     fn build_time(&self) -> Duration {
         self.build_time
     }

@@ -17,6 +17,8 @@ mod embree;
 mod huge;
 mod traverse;
 
+pub(crate) use traverse::prefetch;
+
 /// A curve segment (a hair piece): a cone frustum from `p0` (radius `r0`) to `p1` (`r1`),
 /// without caps.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,6 +72,8 @@ pub trait Accelerator: Send + Sync {
             });
         }
     }
+    /// Sets up the calling thread for queries (once per tile; cheap).
+    fn prepare_thread(&self) {}
     /// How long building it took.
     fn build_time(&self) -> Duration;
     /// The backend's name, for messages.
@@ -529,5 +533,62 @@ mod tests {
             }
         }
         assert!(hits > 100, "{hits}");
+    }
+}
+
+/// The Embree backend answers as the built-in one: same primitive ids, distances and
+/// barycentrics, spheres and curves included, for closest, any and all hits.
+#[cfg(all(test, feature = "embree"))]
+mod embree_tests {
+    use super::*;
+
+    #[test]
+    fn embree_agrees_with_the_bvh() {
+        let r = |i: u32, d: u32| sobol_burley::sample(i, d, 5);
+        let mut g = Geometry::default();
+        for i in 0..2000 {
+            let c = Vec3::new(r(i, 0), r(i, 1), r(i, 2)) * 10.0;
+            g.triangles.push([
+                c,
+                c + Vec3::new(0.5, 0.0, 0.1),
+                c + Vec3::new(0.0, 0.4, 0.2),
+            ]);
+        }
+        g.spheres.push((Vec3::new(5.0, 5.0, 5.0), 1.0));
+        g.curves.push(CurveSegment {
+            p0: Vec3::new(2.0, 0.0, 2.0),
+            p1: Vec3::new(2.0, 10.0, 2.0),
+            r0: 0.3,
+            r1: 0.1,
+        });
+        let bvh = build(&g, Backend::Bvh).unwrap();
+        let emb = build(&g, Backend::Embree).unwrap();
+        let mut hits = 0;
+        for i in 0..2000 {
+            let o = Vec3::new(r(i, 3), r(i, 4), r(i, 5)) * 10.0;
+            let z = 2.0 * r(i, 6) - 1.0;
+            let phi = std::f32::consts::TAU * r(i, 7);
+            let s = (1.0 - z * z).sqrt();
+            let d = Vec3::new(s * phi.cos(), z, s * phi.sin());
+            let tmax = if i % 4 == 0 { 1.5 } else { f32::INFINITY };
+            let (a, b) = (bvh.intersect(o, d, tmax), emb.intersect(o, d, tmax));
+            assert_eq!(a.map(|h| h.primitive), b.map(|h| h.primitive), "ray {i}");
+            if let (Some(a), Some(b)) = (a, b) {
+                hits += 1;
+                assert!((a.t - b.t).abs() < 1e-4 && (a.u - b.u).abs() < 1e-3);
+            }
+            assert_eq!(bvh.occluded(o, d, tmax), emb.occluded(o, d, tmax));
+            let all = |acc: &dyn Accelerator| {
+                let mut v = Vec::new();
+                acc.all_hits(o, d, tmax, &mut |h| {
+                    v.push(h.primitive);
+                    true
+                });
+                v.sort();
+                v
+            };
+            assert_eq!(all(bvh.as_ref()), all(emb.as_ref()), "ray {i}");
+        }
+        assert!(hits > 500, "{hits}");
     }
 }

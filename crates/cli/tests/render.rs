@@ -1,0 +1,185 @@
+//! End-to-end: `sprig render` and `sprig export` on the bundled examples.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn sprig(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sprig"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("sprig runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch folder");
+    d
+}
+
+fn path(p: &std::path::Path) -> &str {
+    p.to_str().expect("a UTF-8 path")
+}
+
+#[test]
+fn render_writes_a_lit_plant_as_png_and_exr() {
+    let d = scratch("render-png-exr");
+    let (png, exr) = (d.join("plant.png"), d.join("plant.exr"));
+    let o = sprig(&[
+        "render",
+        "examples/flowering-stem",
+        "-o",
+        path(&png),
+        "--exr",
+        path(&exr),
+        "--size",
+        "96x80",
+        "--spp",
+        "8",
+        "--accel",
+        "bvh",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("8 samples per pixel"), "{}", stderr(&o));
+    let img = image::open(&png).expect("a PNG").to_rgb8();
+    assert_eq!(img.dimensions(), (96, 80));
+    // The sky-blue background and a green plant: some pixels are clearly greener than
+    // the background corner.
+    let bg = *img.get_pixel(0, 0);
+    assert!(bg[2] > bg[1] && bg[2] > 150, "background {bg:?}");
+    let green = img
+        .pixels()
+        .filter(|p| p[1] as i32 > p[0] as i32 + 30 && p[1] as i32 > p[2] as i32 + 10)
+        .count();
+    assert!(green > 50, "{green} green pixels");
+    let linear = exr::prelude::read_first_rgba_layer_from_file(
+        &exr,
+        |size, _| (size.width(), size.height(), Vec::new()),
+        |(_, _, px): &mut (usize, usize, Vec<f32>), _, (r, g, b, _a): (f32, f32, f32, f32)| {
+            px.extend([r, g, b])
+        },
+    )
+    .expect("an EXR");
+    let (w, h, px) = &linear.layer_data.channel_data.pixels;
+    assert_eq!((*w, *h), (96, 80));
+    assert!(px.iter().all(|c| c.is_finite() && *c >= 0.0));
+    // Linear radiance: the background's blue is brighter than its red.
+    assert!(px[2] > px[0]);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_image_on_one_or_two_threads() {
+    let d = scratch("render-threads");
+    let mut images = Vec::new();
+    for threads in ["1", "2"] {
+        let out = d.join(format!("t{threads}.png"));
+        let o = sprig(&[
+            "render",
+            "examples/flowering-stem",
+            "-o",
+            path(&out),
+            "--size",
+            "48x48",
+            "--spp",
+            "4",
+            "--seed",
+            "9",
+            "--threads",
+            threads,
+            "-q",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        images.push(image::open(&out).expect("a PNG").to_rgb8().into_raw());
+    }
+    assert_eq!(images[0], images[1]);
+}
+
+#[test]
+fn a_time_limit_still_writes_the_image_and_says_how_many_samples_it_holds() {
+    let d = scratch("render-time-limit");
+    let out = d.join("partial.png");
+    let o = sprig(&[
+        "render",
+        "examples/flowering-stem",
+        "-o",
+        path(&out),
+        "--size",
+        "32x32",
+        "--spp",
+        "1000000",
+        "--time-limit",
+        "0.5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("(time limit)"), "{}", stderr(&o));
+    assert!(out.exists());
+}
+
+#[test]
+fn bad_render_options_are_clear_errors() {
+    for (args, says) in [
+        (vec!["--sky", "1,2"], "three numbers"),
+        (vec!["--spp", "0"], "--spp"),
+        (
+            vec!["--direct", "--ambient", "0.1,0.1,0.1"],
+            "exclude each other",
+        ),
+        (vec!["--accel", "optix"], "backend"),
+    ] {
+        let mut a = vec!["render", "examples/flowering-stem", "-o", "/dev/null"];
+        a.extend(args);
+        let o = sprig(&a);
+        assert!(!o.status.success(), "{a:?}");
+        let e = stderr(&o);
+        assert!(e.contains(says), "{a:?}: {e}");
+        assert!(!e.contains("panicked"), "{e}");
+    }
+}
+
+#[test]
+fn export_writes_a_mitsuba_scene_with_ply_meshes() {
+    let d = scratch("export-mitsuba");
+    let xml = d.join("scene.xml");
+    let o = sprig(&[
+        "export",
+        "examples/flowering-stem",
+        "-o",
+        path(&xml),
+        "--sky",
+        "uniform:0.2,0.24,0.32",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&xml).expect("the XML");
+    assert!(text.starts_with("<scene version=\"3.0.0\">"));
+    assert!(text.contains("<integrator type=\"path\">"));
+    assert!(text.contains("type=\"ply\""));
+    assert!(text.contains("<emitter type=\"constant\">"), "{text}");
+    // Every mesh the XML names exists, and their faces add up to the scene's triangles.
+    let mut faces = 0;
+    for name in text.split("filename\" value=\"").skip(1) {
+        let file = &name[..name.find('"').expect("a closing quote")];
+        if !file.ends_with(".ply") {
+            continue;
+        }
+        let bytes = std::fs::read(d.join(file)).expect("the PLY file");
+        let head = String::from_utf8_lossy(&bytes[..bytes.len().min(400)]).into_owned();
+        assert!(head.starts_with("ply\nformat binary_little_endian"));
+        let n: usize = head
+            .split("element face ")
+            .nth(1)
+            .and_then(|s| s.split_whitespace().next())
+            .and_then(|s| s.parse().ok())
+            .expect("a face count");
+        faces += n;
+    }
+    assert_eq!(faces, 3952);
+}
