@@ -4,7 +4,7 @@
 //! asks both and keeps the nearer hit, so primitive ids and answers are those of the
 //! built-in backend.
 
-use super::{Accelerator, Bvh, Geometry, Hit};
+use super::{Accelerator, Bvh, Geometry, Hit, Query};
 use crate::math::Vec3;
 use embree3::{BufferUsage, Device, Format, GeometryKind, IntersectContext, Ray, RayHit, Scene};
 use std::time::{Duration, Instant};
@@ -87,9 +87,74 @@ impl EmbreeAccel {
     }
 }
 
+fn valid(origin: Vec3, dir: Vec3, tmax: f32) -> bool {
+    origin.is_finite() && dir.is_finite() && dir != Vec3::ZERO && tmax > 0.0
+}
+
+/// The query as a ray of a stream; an invalid one gets tnear > tfar, which Embree skips.
+fn stream_ray(q: &Query) -> Ray {
+    let (tnear, tfar) = if valid(q.origin, q.dir, q.tmax) {
+        (0.0, q.tmax)
+    } else {
+        (1.0, 0.0)
+    };
+    Ray::segment(q.origin.to_array(), q.dir.to_array(), tnear, tfar)
+}
+
 impl Accelerator for EmbreeAccel {
+    /// One `rtcIntersect1M` stream for the whole batch.
+    fn intersect_batch(&self, queries: &mut [Query]) {
+        if self.rest.is_some() {
+            for q in queries {
+                q.hit = self.intersect(q.origin, q.dir, q.tmax);
+            }
+            return;
+        }
+        let mut rays: Vec<RayHit> = queries
+            .iter()
+            .map(|q| RayHit::from(stream_ray(q)))
+            .collect();
+        let mut ctx = IntersectContext::incoherent();
+        self.scene.intersect_stream_aos(&mut ctx, &mut rays);
+        for (q, rh) in queries.iter_mut().zip(&rays) {
+            q.hit = rh.hit.is_valid().then_some(Hit {
+                primitive: rh.hit.primID,
+                t: rh.ray.tfar,
+                u: rh.hit.u,
+                v: rh.hit.v,
+            });
+        }
+    }
+
+    /// One `rtcOccluded1M` stream for the whole batch.
+    fn occluded_batch(&self, queries: &mut [Query]) {
+        if self.rest.is_some() {
+            for q in queries {
+                q.hit = self.occluded(q.origin, q.dir, q.tmax).then_some(Hit {
+                    primitive: 0,
+                    t: q.tmax,
+                    u: 0.0,
+                    v: 0.0,
+                });
+            }
+            return;
+        }
+        let mut rays: Vec<Ray> = queries.iter().map(stream_ray).collect();
+        let mut ctx = IntersectContext::incoherent();
+        self.scene.occluded_stream_aos(&mut ctx, &mut rays);
+        for (q, r) in queries.iter_mut().zip(&rays) {
+            // Embree marks a blocked ray with tfar = −∞.
+            q.hit = (r.tfar == f32::NEG_INFINITY).then_some(Hit {
+                primitive: 0,
+                t: q.tmax,
+                u: 0.0,
+                v: 0.0,
+            });
+        }
+    }
+
     fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
-        if !(origin.is_finite() && dir.is_finite() && dir != Vec3::ZERO && tmax > 0.0) {
+        if !valid(origin, dir, tmax) {
             return None;
         }
         let tri = self.triangle_hit(origin, dir, 0.0, tmax);
@@ -98,7 +163,7 @@ impl Accelerator for EmbreeAccel {
     }
 
     fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32) -> bool {
-        if !(origin.is_finite() && dir.is_finite() && dir != Vec3::ZERO && tmax > 0.0) {
+        if !valid(origin, dir, tmax) {
             return false;
         }
         let mut ctx = IntersectContext::incoherent();
@@ -113,7 +178,7 @@ impl Accelerator for EmbreeAccel {
     /// Triangles: one closest-hit query after another, each starting just past the last
     /// hit (so two triangles at exactly the same distance count once).
     fn all_hits(&self, origin: Vec3, dir: Vec3, tmax: f32, visit: &mut dyn FnMut(&Hit) -> bool) {
-        if !(origin.is_finite() && dir.is_finite() && dir != Vec3::ZERO && tmax > 0.0) {
+        if !valid(origin, dir, tmax) {
             return;
         }
         let mut tnear = 0.0f32;

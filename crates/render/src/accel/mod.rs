@@ -590,5 +590,32 @@ mod embree_tests {
             assert_eq!(all(bvh.as_ref()), all(emb.as_ref()), "ray {i}");
         }
         assert!(hits > 500, "{hits}");
+        // Batches (Embree's ray streams, with triangles only), invalid rays among them.
+        g.spheres.clear();
+        g.curves.clear();
+        let (bvh, emb) = (
+            build(&g, Backend::Bvh).unwrap(),
+            build(&g, Backend::Embree).unwrap(),
+        );
+        let mut qs: Vec<Query> = (0..1000)
+            .map(|i| {
+                let o = Vec3::new(r(i, 3), r(i, 4), r(i, 5)) * 10.0;
+                let d = Vec3::new(r(i, 6), r(i, 7), r(i, 8)) * 2.0 - Vec3::ONE;
+                let d = if i == 7 { Vec3::ZERO } else { d };
+                Query::new(o, d, if i % 3 == 0 { 2.0 } else { f32::INFINITY })
+            })
+            .collect();
+        let mut shadows = qs.clone();
+        emb.intersect_batch(&mut qs);
+        emb.occluded_batch(&mut shadows);
+        let mut hits = 0;
+        for (q, s) in qs.iter().zip(&shadows) {
+            let want = bvh.intersect(q.origin, q.dir, q.tmax);
+            assert_eq!(q.hit.map(|h| h.primitive), want.map(|h| h.primitive));
+            assert_eq!(s.hit.is_some(), want.is_some());
+            hits += want.is_some() as u32;
+        }
+        assert!(hits > 200, "{hits}");
+        assert!(qs[7].hit.is_none() && shadows[7].hit.is_none());
     }
 }
