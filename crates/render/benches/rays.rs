@@ -1,6 +1,8 @@
-//! Ray traversal speed on a plant of over a million triangles (the canopy example):
-//! incoherent rays (diffuse bounces: from surface points in cosine-distributed
-//! directions), closest hit and shadow (any hit), one core. The BVH build is timed too.
+//! Ray traversal speed on a plant of over a million triangles (the canopy example),
+//! closest hit and shadow (any hit), one core, on two sets of incoherent rays (diffuse
+//! bounces, cosine-distributed about the surface normal): from random points of all
+//! leaves (most of them deep inside the canopy), and from the points the camera sees
+//! (the first bounce of a render). The BVH build is timed too.
 //! Issue 4's target: at least 2 M incoherent rays per second per core. Both backends
 //! when built with `--features embree`.
 
@@ -10,22 +12,52 @@ use sprig_render::math::{Frame, Vec2, Vec3, cosine_hemisphere};
 use std::path::Path;
 use std::time::Duration;
 
-fn canopy() -> Geometry {
+fn canopy() -> (Geometry, sprig_render::camera::RayCamera) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/canopy");
     let model = sprig_model::Model::open(&dir, None).expect("the canopy example loads");
     let built = model
         .scene(model.derive_options())
         .expect("the canopy builds");
     let settings = sprig_render::RenderSettings {
-        width: 64,
-        height: 64,
+        width: 256,
+        height: 256,
         ..Default::default()
     };
     let p = sprig_render::prepare(&built.scene, &settings).expect("prepares");
-    Geometry {
+    let g = Geometry {
         triangles: p.scene.tris.iter().map(|t| t.p).collect(),
         ..Geometry::default()
+    };
+    (g, p.camera)
+}
+
+/// Diffuse bounces from what the camera sees: one jittered camera ray per pixel of a
+/// 256² image; from each hit, a cosine-distributed direction on the side it was hit from.
+fn first_bounce_rays(
+    g: &Geometry,
+    camera: &sprig_render::camera::RayCamera,
+    accel: &dyn sprig_render::accel::Accelerator,
+) -> Vec<(Vec3, Vec3)> {
+    let mut out = Vec::new();
+    for i in 0..256 * 256u32 {
+        let [a, b, c, d] = sobol_burley::sample_4d(i, 1, 91);
+        let (x, y) = ((i % 256) as f32 + a, (i / 256) as f32 + b);
+        let (o, dir) = camera.ray(x, y);
+        let Some(h) = accel.intersect(o, dir, f32::INFINITY) else {
+            continue;
+        };
+        let t = g.triangles[h.primitive as usize];
+        let mut nrm = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or(Vec3::Y);
+        if nrm.dot(dir) > 0.0 {
+            nrm = -nrm;
+        }
+        let p = o + dir * h.t + nrm * 1e-4;
+        out.push((
+            p,
+            Frame::new(nrm).to_world(cosine_hemisphere(Vec2::new(c, d))),
+        ));
     }
+    out
 }
 
 /// Rays leaving surface points in cosine-weighted directions about the surface normal.
@@ -52,7 +84,7 @@ fn incoherent_rays(g: &Geometry, n: usize) -> Vec<(Vec3, Vec3)> {
 }
 
 fn bench(c: &mut Criterion) {
-    let g = canopy();
+    let (g, camera) = canopy();
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -103,6 +135,26 @@ fn bench(c: &mut Criterion) {
         group.bench_function("incoherent shadow rays, batched", |b| {
             b.iter(|| {
                 let mut q = queries.clone();
+                accel.occluded_batch(&mut q);
+                q.iter().filter(|q| q.hit.is_some()).count()
+            })
+        });
+        let bounce = first_bounce_rays(&g, &camera, accel.as_ref());
+        let bounce_queries: Vec<Query> = bounce
+            .iter()
+            .map(|(o, d)| Query::new(*o, *d, f32::INFINITY))
+            .collect();
+        group.throughput(Throughput::Elements(bounce.len() as u64));
+        group.bench_function("first-bounce closest hit, batched", |b| {
+            b.iter(|| {
+                let mut q = bounce_queries.clone();
+                accel.intersect_batch(&mut q);
+                q.iter().filter(|q| q.hit.is_some()).count()
+            })
+        });
+        group.bench_function("first-bounce shadow rays, batched", |b| {
+            b.iter(|| {
+                let mut q = bounce_queries.clone();
                 accel.occluded_batch(&mut q);
                 q.iter().filter(|q| q.hit.is_some()).count()
             })

@@ -366,15 +366,11 @@ impl Query {
 impl Accelerator for Bvh {
     /// Traversed interleaved (`traverse.rs`) so that the rays' memory accesses overlap.
     fn intersect_batch(&self, queries: &mut [Query]) {
-        for chunk in queries.chunks_mut(traverse::LANES) {
-            traverse::run(self, chunk, false);
-        }
+        traverse::run(self, queries, false);
     }
 
     fn occluded_batch(&self, queries: &mut [Query]) {
-        for chunk in queries.chunks_mut(traverse::LANES) {
-            traverse::run(self, chunk, true);
-        }
+        traverse::run(self, queries, true);
     }
 
     fn build_time(&self) -> Duration {

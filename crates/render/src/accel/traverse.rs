@@ -41,6 +41,7 @@ fn first_bit_high(x: u32) -> u32 {
     31 - x.leading_zeros()
 }
 
+/// Prefetches the two cache lines from `p` on.
 #[inline(always)]
 pub(crate) fn prefetch<T>(p: *const T) {
     #[cfg(target_arch = "x86_64")]
@@ -108,23 +109,27 @@ impl Lane {
         }
     }
 
-    /// One step: a primitive test, or a node visit (then, with nothing left in the
+    /// One step: the primitive tests of a group, or a node visit (then, with nothing left in the
     /// current groups, a group from the stack). Clears `active` when done.
     #[inline]
     fn step(&mut self, bvh: &Bvh, shadow: bool) {
         if self.prim_group.y != 0 {
-            let k = first_bit_high(self.prim_group.y);
-            self.prim_group.y &= !(1 << k);
-            let i = self.prim_group.x + k;
-            let (t, u, v) = bvh.prims[i as usize].intersect(&self.ray);
-            if t < self.ray.tmax {
-                self.ray.tmax = t;
-                self.best = i;
-                self.u = u;
-                self.v = v;
-                if shadow {
-                    self.active = false;
-                    return;
+            // The group's primitives lie side by side (the first one was prefetched):
+            // all of them in one step.
+            while self.prim_group.y != 0 {
+                let k = first_bit_high(self.prim_group.y);
+                self.prim_group.y &= !(1 << k);
+                let i = self.prim_group.x + k;
+                let (t, u, v) = bvh.prims[i as usize].intersect(&self.ray);
+                if t < self.ray.tmax {
+                    self.ray.tmax = t;
+                    self.best = i;
+                    self.u = u;
+                    self.v = v;
+                    if shadow {
+                        self.active = false;
+                        return;
+                    }
                 }
             }
         } else if self.node_group.y & 0xff00_0000 != 0 {
@@ -162,41 +167,56 @@ impl Lane {
     }
 }
 
-/// Traverses up to [`LANES`] queries together and writes their answers.
+/// Starts the next query that has a ray to trace; answers the others (no hit) on the way.
+fn start(bvh: &Bvh, queries: &mut [Query], next: &mut usize) -> Option<(usize, Lane)> {
+    while *next < queries.len() {
+        let i = *next;
+        *next += 1;
+        let l = Lane::new(&queries[i]);
+        if l.active {
+            l.prefetch_next(bvh);
+            return Some((i, l));
+        }
+        queries[i].hit = None;
+    }
+    None
+}
+
+fn answer(bvh: &Bvh, l: &Lane) -> Option<Hit> {
+    (l.best != NO_HIT).then(|| Hit {
+        primitive: bvh.ids[l.best as usize],
+        t: l.ray.tmax,
+        u: l.u,
+        v: l.v,
+    })
+}
+
+/// Traverses the queries [`LANES`] at a time, in turn; a lane whose ray is done takes
+/// the next query at once, so that the lanes stay full until the batch runs out.
 pub fn run(bvh: &Bvh, queries: &mut [Query], shadow: bool) {
-    let n = queries.len().min(LANES);
     if bvh.prims.is_empty() || bvh.bvh.nodes.is_empty() {
         for q in queries.iter_mut() {
             q.hit = None;
         }
         return;
     }
-    let mut lanes: [Option<Lane>; LANES] = [None; LANES];
-    let mut active = 0;
-    for (slot, q) in lanes.iter_mut().zip(queries.iter()) {
-        let l = Lane::new(q);
-        if l.active {
-            l.prefetch_next(bvh);
-            active += 1;
-        }
-        *slot = Some(l);
+    let mut next = 0;
+    let mut lanes: [Option<(usize, Lane)>; LANES] = [None; LANES];
+    for slot in lanes.iter_mut() {
+        *slot = start(bvh, queries, &mut next);
     }
-    while active > 0 {
-        for l in lanes.iter_mut().take(n).flatten() {
-            if l.active {
-                l.step(bvh, shadow);
-                if !l.active {
-                    active -= 1;
+    let mut busy = lanes.iter().filter(|l| l.is_some()).count();
+    while busy > 0 {
+        for slot in lanes.iter_mut() {
+            let Some((i, l)) = slot else { continue };
+            l.step(bvh, shadow);
+            if !l.active {
+                queries[*i].hit = answer(bvh, l);
+                *slot = start(bvh, queries, &mut next);
+                if slot.is_none() {
+                    busy -= 1;
                 }
             }
         }
-    }
-    for (q, l) in queries.iter_mut().zip(lanes.iter()) {
-        q.hit = l.filter(|l| l.best != NO_HIT).map(|l| Hit {
-            primitive: bvh.ids[l.best as usize],
-            t: l.ray.tmax,
-            u: l.u,
-            v: l.v,
-        });
     }
 }
