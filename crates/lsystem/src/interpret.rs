@@ -37,12 +37,13 @@ impl Interpreter for NullInterpreter {
 }
 
 /// How many modules after `first` the turtle reads as part of the same command: one after
-/// `@` (two when it is one of `P T G m D b` without parameters: `@Gc`, `@Di`, `@Ts`), one
+/// `@` (two when it is one of `P T G m M D b` without parameters: `@Gc`, `@Di`, `@Ts`,
+/// the thesis's material modules `@Mt`, `@Ms`), one
 /// after `~` and after a query `?` (cpfg-derivation notes §6.3).
 pub fn consumed_after(first: Module<'_>, next: Option<Module<'_>>) -> usize {
     match first.symbol {
         b'@' => match next {
-            Some(n) if n.param_count() == 0 && b"PTGmDb".contains(&n.symbol) => 2,
+            Some(n) if n.param_count() == 0 && b"PTGmMDb".contains(&n.symbol) => 2,
             Some(_) => 1,
             None => 0,
         },

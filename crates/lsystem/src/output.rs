@@ -51,6 +51,8 @@ pub fn write_bytes(bytes: &[u8], out: &mut dyn Write) -> io::Result<()> {
 
 /// `%g` of one parameter; integers, the common case, skip the general formatter.
 fn write_param(p: f32, out: &mut Vec<u8>) {
+    // cpfg prints a string parameter as the index of its literal.
+    let p = crate::string::param_string(p).map_or(p, |i| i as f32);
     if p == p.trunc() && p.abs() < 1e6 && !(p == 0.0 && p.is_sign_negative()) {
         let mut v = p as i64;
         if v < 0 {

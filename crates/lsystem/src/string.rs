@@ -18,6 +18,55 @@ pub const MAX_PARAMS: usize = 127;
 
 const PARAM_FLAG: u8 = 0x80;
 
+/// String parameters (`@Mt("phong", …)`) are stored as quiet NaNs whose payload is the
+/// index of the literal in the file's string table, with a marker bit, so that a later
+/// reader (material modules) can tell `"%d"` from a number. cpfg prints them as the index,
+/// and so does sprig. The conversions between the evaluator's f64 and the string's f32
+/// are explicit, so the payload never depends on how a platform converts NaNs.
+const F64_STRING: u64 = 0x7FF8_0000_0000_0000 | 1 << 50;
+const F64_STRING_MASK: u64 = 0xFFFC_0000_0000_0000;
+const F32_STRING: u32 = 0x7FC0_0000 | 1 << 21;
+const F32_STRING_MASK: u32 = 0xFFE0_0000;
+const STRING_INDEX_BITS: u32 = 21;
+
+/// The evaluator's value of string literal `i`.
+pub fn string_value(i: u32) -> f64 {
+    f64::from_bits(F64_STRING | ((i as u64 & ((1 << STRING_INDEX_BITS) - 1)) << 29))
+}
+
+/// The string index an evaluator value holds, if it is a string.
+pub fn value_string(v: f64) -> Option<u32> {
+    let b = v.to_bits();
+    (b & F64_STRING_MASK == F64_STRING).then(|| ((b >> 29) & ((1 << STRING_INDEX_BITS) - 1)) as u32)
+}
+
+/// An evaluator value as a module parameter (strings keep their tag).
+pub fn to_param(v: f64) -> f32 {
+    match value_string(v) {
+        Some(i) => f32::from_bits(F32_STRING | i),
+        None => v as f32,
+    }
+}
+
+/// A module parameter as an evaluator value (strings keep their tag).
+pub fn from_param(p: f32) -> f64 {
+    match param_string(p) {
+        Some(i) => string_value(i),
+        None => p as f64,
+    }
+}
+
+/// A parameter with a string replaced by its index.
+fn plain(p: f32) -> f32 {
+    param_string(p).map_or(p, |i| i as f32)
+}
+
+/// The string index a module parameter holds, if it is a string.
+pub fn param_string(p: f32) -> Option<u32> {
+    let b = p.to_bits();
+    (b & F32_STRING_MASK == F32_STRING).then_some(b & ((1 << STRING_INDEX_BITS) - 1))
+}
+
 /// A string of modules.
 #[derive(Clone, Default, PartialEq, Eq)]
 pub struct ModuleString {
@@ -42,15 +91,22 @@ impl<'a> Module<'a> {
         self.raw.len() / 4
     }
 
+    /// Parameter `i` as cpfg sees it: a string parameter is the index of its literal.
     pub fn param(&self, i: usize) -> f32 {
         let b = &self.raw[4 * i..4 * i + 4];
-        f32::from_le_bytes([b[0], b[1], b[2], b[3]])
+        plain(f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     }
 
     pub fn params(&self) -> impl ExactSizeIterator<Item = f32> + 'a {
         self.raw
             .chunks_exact(4)
-            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .map(|b| plain(f32::from_le_bytes([b[0], b[1], b[2], b[3]])))
+    }
+
+    /// The index of the string literal parameter `i` holds, if it holds one.
+    pub fn string_param(&self, i: usize) -> Option<u32> {
+        let b = self.raw.get(4 * i..4 * i + 4)?;
+        param_string(f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     }
 
     /// The parameter bytes (n little-endian f32s).

@@ -171,7 +171,7 @@ impl Compiler {
                 Vec::new()
             }
             ExprKind::Str(i) => {
-                self.emit(Op::Num(*i as f64), e.at);
+                self.emit(Op::Num(crate::string::string_value(*i)), e.at);
                 Vec::new()
             }
             ExprKind::Var(name) => {

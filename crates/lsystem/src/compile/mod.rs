@@ -300,7 +300,7 @@ impl Compiler {
                 let values: Vec<f32> = params
                     .iter()
                     .map(|p| match p {
-                        Param::Code(r) => self.const_eval(*r) as f32,
+                        Param::Code(r) => string::to_param(self.const_eval(*r)),
                         Param::Var(_) => 0.0,
                     })
                     .collect();

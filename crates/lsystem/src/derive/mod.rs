@@ -379,7 +379,7 @@ impl<'a> Derivation<'a> {
                             crate::program::Param::Var(s) => self.vars[sys][s as usize],
                             crate::program::Param::Code(r) => self.eval(sys, r)?,
                         };
-                        out.extend_from_slice(&(v as f32).to_le_bytes());
+                        out.extend_from_slice(&crate::string::to_param(v).to_le_bytes());
                     }
                     crate::string::end_params(out, params.len());
                 }

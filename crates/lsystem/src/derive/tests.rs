@@ -473,6 +473,49 @@ fn string_literals_are_kept_as_indices_into_the_string_table() {
     let s = d.string();
     let mt: Vec<_> = s.iter().collect();
     assert_eq!(mt[2].symbol, b't');
-    assert_eq!(ls.program.string(mt[2].param(0) as usize), Some("phong"));
-    assert_eq!(ls.program.string(mt[4].param(0) as usize), Some("label"));
+    let phong = mt[2].string_param(0).expect("a string parameter");
+    assert_eq!(ls.program.string(phong as usize), Some("phong"));
+    // Numbers stay numbers, even equal to a string's index.
+    assert_eq!(mt[2].string_param(1), None);
+    assert_eq!(mt[2].param(1), 1.0);
+    let label = mt[4].string_param(0).expect("a string parameter");
+    assert_eq!(ls.program.string(label as usize), Some("label"));
+    // cpfg's text format prints a string parameter as its index.
+    assert!(s.to_text().contains(&format!("@Mt({phong},1,0.5,0)")), "{}", s.to_text());
+}
+
+#[test]
+fn string_parameters_pass_through_variables_and_productions() {
+    let ls = lsystem(
+        "Lsystem: 1\nderivation length: 2\nAxiom: A(\"%d\", 2)\nA(s, x) --> B(s, x * 2)\nB(s, x) --> @Mt(\"lambert\", s, x)\nendlsystem\n",
+    );
+    let mut d = ls.derive(DeriveOptions::default()).unwrap();
+    d.run().unwrap();
+    let s = d.string();
+    let mt: Vec<_> = s.iter().collect();
+    assert_eq!(mt[2].symbol, b't');
+    let tok = mt[2].string_param(1).expect("the token stays a string");
+    assert_eq!(ls.program.string(tok as usize), Some("%d"));
+    assert_eq!(mt[2].param(2), 4.0);
+}
+
+#[test]
+fn named_arguments_become_a_name_string_and_their_values() {
+    let ls = lsystem(
+        "Lsystem: 1\nderivation length: 1\nAxiom: A(0.5)\nA(g) --> @Mt(\"phong\", diffuse = (g, g * 2, 0), coefficient = 20, (g + 1) * 2)\nendlsystem\n",
+    );
+    let mut d = ls.derive(DeriveOptions::default()).unwrap();
+    d.run().unwrap();
+    let s = d.string();
+    let mt: Vec<_> = s.iter().collect();
+    let m = mt[2];
+    assert_eq!(m.symbol, b't');
+    assert_eq!(m.param_count(), 8);
+    let text = |i: usize| m.string_param(i).and_then(|k| ls.program.string(k as usize));
+    assert_eq!(text(0), Some("phong"));
+    assert_eq!(text(1), Some("diffuse="));
+    assert_eq!((m.param(2), m.param(3), m.param(4)), (0.5, 1.0, 0.0));
+    assert_eq!(text(5), Some("coefficient="));
+    assert_eq!(m.param(6), 20.0);
+    assert_eq!(m.param(7), 3.0);
 }

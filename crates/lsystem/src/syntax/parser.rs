@@ -717,7 +717,11 @@ impl Parser<'_> {
             let mut params = Vec::new();
             if self.lx.peek_sym() == SymTok::LParen {
                 self.lx.sym();
-                params = self.paren_list("a parameter", Self::expr)?;
+                params = self
+                    .paren_list("a parameter", Self::module_arg)?
+                    .into_iter()
+                    .flatten()
+                    .collect();
                 if params.len() > crate::string::MAX_PARAMS {
                     return self.error(
                         at,
@@ -731,6 +735,45 @@ impl Parser<'_> {
             }
             out.push(ActualModule { symbol, at, params });
         }
+    }
+
+    /// One argument of a module in a successor: an expression, or sprig's named argument
+    /// `name = value` / `name = (v1, v2, v3)` (for material modules). A named argument is
+    /// lowered to the string parameter `"name="` followed by its values, so the module
+    /// string stays cpfg's.
+    fn module_arg(&mut self) -> PResult<Vec<Expr>> {
+        let mut ahead = self.lx.clone();
+        let named = match (ahead.expr(), ahead.expr()) {
+            (ExprTok::Ident(name), ExprTok::Op("=")) => Some(name),
+            _ => None,
+        };
+        let Some(name) = named else {
+            return Ok(vec![self.expr()?]);
+        };
+        self.lx.expr();
+        let at = self.lx.start;
+        self.lx.expr();
+        let len = self.lx.pos - at;
+        let idx = self.out.strings.len() as u32;
+        self.out.strings.push(format!("{name}="));
+        let mut out = vec![Expr {
+            at,
+            len,
+            kind: ExprKind::Str(idx),
+        }];
+        if self.lx.peek_expr() == ExprTok::Op("(") {
+            let back = self.lx.clone();
+            self.lx.expr();
+            let values = self.paren_list("a value", Self::expr)?;
+            if values.len() > 1 {
+                out.extend(values);
+                return Ok(out);
+            }
+            // `(a + b) * c`: one expression after all.
+            self.lx = back;
+        }
+        out.push(self.expr()?);
+        Ok(out)
     }
 
     /// The next module symbol, if the next token is one.
