@@ -34,6 +34,13 @@ pub struct ModelArgs {
     /// Do not print warnings.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Also print notes (material modules skipped for the target renderer).
+    #[arg(short, long)]
+    pub verbose: bool,
+    /// Whose shader descriptions material modules use (SPRIG, OPENGL, GLTF, USD,
+    /// MITSUBA, PBRT; DALI, RIB, RAYSHADE for thesis files); default: the backend run.
+    #[arg(long, value_name = "NAME")]
+    pub renderer: Option<sprig_material::Renderer>,
 }
 
 /// `--seed` of the commands that derive: the L-system's seed.
@@ -102,13 +109,21 @@ impl ModelArgs {
         Ok((model, opts))
     }
 
-    /// Loads, derives and interprets the model into a scene.
-    pub fn scene(&self) -> Result<(Model, Built), String> {
+    /// Loads, derives and interprets the model into a scene, its material modules bound
+    /// for `--renderer` or else `backend`.
+    pub fn scene(&self, backend: sprig_material::Renderer) -> Result<(Model, Built), String> {
         let (model, opts) = self.load()?;
-        let built = model.scene(opts).map_err(|e| e.render())?;
+        let built = model
+            .scene_for(opts, self.renderer.unwrap_or(backend))
+            .map_err(|e| e.render())?;
         if !self.quiet {
             for w in &built.warnings {
                 eprintln!("{w}");
+            }
+        }
+        if self.verbose {
+            for n in &built.notes {
+                eprintln!("{n}");
             }
         }
         Ok((model, built))

@@ -3,6 +3,7 @@
 mod common;
 mod derive;
 mod export;
+mod materials;
 mod mesh;
 mod preview;
 mod render;
@@ -30,6 +31,8 @@ enum Command {
     Render(Box<render::Args>),
     /// Write the scene the path tracer renders for another renderer (Mitsuba 3 `.xml`).
     Export(Box<export::Args>),
+    /// Print the materials the model's material modules create, as shade trees.
+    Materials(materials::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
         Command::Preview(args) => preview::run(args),
         Command::Render(args) => render::run(*args),
         Command::Export(args) => export::run(*args),
+        Command::Materials(args) => materials::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

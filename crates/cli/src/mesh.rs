@@ -23,7 +23,7 @@ pub struct Args {
 pub fn run(mut args: Args) -> Result<(), String> {
     args.model.seed = args.seed.seed;
     let t0 = Instant::now();
-    let (_, built) = args.model.scene()?;
+    let (_, built) = args.model.scene(sprig_material::Renderer::Sprig)?;
     let scene = &built.scene;
     let mtl = args.output.with_extension("mtl");
     let mtl_name = mtl

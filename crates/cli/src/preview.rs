@@ -41,7 +41,7 @@ fn parse_shading(s: &str) -> Result<Shading, String> {
 pub fn run(mut args: Args) -> Result<(), String> {
     args.model.seed = args.seed.seed;
     let t0 = Instant::now();
-    let (_, built) = args.model.scene()?;
+    let (_, built) = args.model.scene(sprig_material::Renderer::OpenGl)?;
     let opts = Options {
         width: args.size.0,
         height: args.size.1,

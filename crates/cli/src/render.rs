@@ -205,7 +205,7 @@ pub fn prepared(
     pool: &rayon::ThreadPool,
 ) -> Result<sprig_render::Prepared, String> {
     model.seed = render.lsystem_seed;
-    let (_, built) = model.scene()?;
+    let (_, built) = model.scene(sprig_material::Renderer::Sprig)?;
     let prepared = pool.install(|| prepare(&built.scene, settings))?;
     if !model.quiet {
         for w in &prepared.warnings {

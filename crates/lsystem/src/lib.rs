@@ -136,6 +136,13 @@ impl LSystem {
         self.preprocessed.origin(offset)
     }
 
+    /// Where string literal `i` stands in its file (material modules report errors at
+    /// their shader name's literal).
+    pub fn string_origin(&self, i: u32) -> Option<Origin> {
+        let at = *self.program.code.string_sites.get(i as usize)?;
+        Some(self.origin(at as usize))
+    }
+
     /// The preprocessed text (what the parser read).
     pub fn preprocessed_text(&self) -> &str {
         &self.preprocessed.text

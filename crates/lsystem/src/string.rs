@@ -37,7 +37,8 @@ pub fn string_value(i: u32) -> f64 {
 /// The string index an evaluator value holds, if it is a string.
 pub fn value_string(v: f64) -> Option<u32> {
     let b = v.to_bits();
-    (b & F64_STRING_MASK == F64_STRING).then(|| ((b >> 29) & ((1 << STRING_INDEX_BITS) - 1)) as u32)
+    (b & F64_STRING_MASK == F64_STRING)
+        .then_some(((b >> 29) & ((1 << STRING_INDEX_BITS) - 1)) as u32)
 }
 
 /// An evaluator value as a module parameter (strings keep their tag).

@@ -4,11 +4,13 @@
 
 use crate::Model;
 use sprig_companion::{read_colormap, read_contour, read_materials, read_surface};
-use sprig_lsystem::{DeriveOptions, Error};
+use sprig_lsystem::{DeriveOptions, Diagnostic, Error};
+use sprig_material::{Binder, Renderer, ShaderFile};
 use sprig_scene::{
     Appearance, Bounds, Camera, Color, ColorTable, Disc, Light, LightKind, Line, MaterialColor,
     Mesh, MeshKind, Scene, Side, Sphere,
 };
+use sprig_turtle::builder::material::{MaterialIssue, MaterialModules};
 use sprig_turtle::{GeometrySettings, SceneBuilder, SurfaceDef, TextureV, Turtle};
 use sprig_view::background::{BackgroundItem, BackgroundScene, read_background};
 use sprig_view::settings::{self, ViewSettings};
@@ -396,14 +398,62 @@ pub struct Built {
     pub scene: Scene,
     /// Warnings of building the scene.
     pub warnings: Vec<String>,
+    /// Material modules skipped for the target renderer (shown with `-v`).
+    pub notes: Vec<String>,
     pub modules: usize,
     pub steps: u32,
 }
 
 impl Model {
+    /// The shader descriptions: sprig's bundled ones, then the view file's `shader:` file
+    /// (relative to the model folder), whose descriptions take precedence.
+    pub fn shaders(&self) -> Result<ShaderFile, Error> {
+        let mut shaders = ShaderFile::defaults();
+        if let Some(file) = &self.settings.shader {
+            let path = self.files.dir.join(file);
+            let own = ShaderFile::read(&path).map_err(|e| Error::plain(e.join("\n")))?;
+            shaders.extend(own);
+        }
+        Ok(shaders)
+    }
+
+    /// Material-module errors at their modules' places in the L-system file; the notes
+    /// (skipped modules) as text.
+    fn material_issues(&self, issues: &[MaterialIssue]) -> Result<Vec<String>, Error> {
+        let mut errors = Vec::new();
+        let mut notes = Vec::new();
+        for i in issues {
+            let origin = i.string.and_then(|s| self.lsystem.string_origin(s));
+            if i.error {
+                if errors.len() < 50 {
+                    errors.push(Diagnostic::error(origin, i.message.clone()));
+                }
+            } else {
+                let at = origin.and_then(|o| {
+                    let f = self.lsystem.sources.get(o.file)?;
+                    let (line, col) = f.line_col(o.offset);
+                    Some(format!("{}:{line}:{col}: ", f.path.display()))
+                });
+                notes.push(format!("note: {}{}", at.unwrap_or_default(), i.message));
+            }
+        }
+        notes.dedup();
+        if errors.is_empty() {
+            Ok(notes)
+        } else {
+            Err(Error::new(errors, self.lsystem.sources.clone()))
+        }
+    }
+
     /// Derives the model and interprets the final string into a scene (the homomorphism
     /// applies; the scene pass is the final interpretation pass).
     pub fn scene(&self, options: DeriveOptions) -> Result<Built, Error> {
+        self.scene_for(options, Renderer::Sprig)
+    }
+
+    /// As [`Model::scene`], with material modules bound for `renderer` (thesis §4.4: only
+    /// the shader descriptions for the target renderer apply).
+    pub fn scene_for(&self, options: DeriveOptions, renderer: Renderer) -> Result<Built, Error> {
         let mut d = self.derivation(DeriveOptions {
             final_pass: false,
             ..options
@@ -411,7 +461,14 @@ impl Model {
         d.run()?;
         let mut builder =
             SceneBuilder::new(Turtle::new(self.turtle.clone()), self.geometry.clone());
+        builder.set_colors(self.colors.clone());
+        if self.settings.material_modules {
+            let binder = Binder::new(self.shaders()?, renderer);
+            let strings = self.lsystem.program.code.strings.clone();
+            builder.set_material_modules(MaterialModules::new(binder, strings));
+        }
         d.interpret(&mut builder)?;
+        let notes = self.material_issues(builder.material_issues())?;
         let warnings = builder
             .warnings()
             .into_iter()
@@ -438,6 +495,7 @@ impl Model {
         Ok(Built {
             scene,
             warnings,
+            notes,
             modules: d.module_count(),
             steps: d.step_count(),
         })

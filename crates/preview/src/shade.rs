@@ -83,6 +83,16 @@ impl<'s> Shader<'s> {
         surface: bool,
         view: &View,
     ) -> Color {
+        if let Some(m) = look
+            .material
+            .and_then(|root| gl_material(&self.scene.materials, root))
+        {
+            if self.shading == Shading::Unlit {
+                return m.diffuse;
+            }
+            let n = self.normal(frag);
+            return self.material_lit(&m, frag, n, view);
+        }
         let index = Self::index(look, side, frag.front_facing);
         let colors = &self.scene.colors;
         if self.shading == Shading::Unlit {
@@ -157,4 +167,47 @@ impl<'s> Shader<'s> {
         }
         c.map(|x| x.clamp(0.0, 1.0))
     }
+}
+
+/// The OpenGL material of a material-module tree (thesis §4.7: "glMaterial" calls): the
+/// `GL` shader's ambient, diffuse, specular and coefficient, or the same parameters of
+/// `phong` / `lambert`, found through `material` (its surface) and `bumpmap` (its shader).
+fn gl_material(lib: &sprig_material::MaterialLibrary, root: u32) -> Option<MaterialColor> {
+    use sprig_material::{NodeId, Value};
+    let mut id = NodeId(root);
+    for _ in 0..16 {
+        let node = lib.node(id);
+        let next = match node.shader.as_str() {
+            "material" => node.get("surface"),
+            "bumpmap" => node.get("shader"),
+            "GL" | "phong" | "lambert" => {
+                let c = |name: &str, d: [f32; 3]| match node.get(name) {
+                    Some(Value::Color(c)) => *c,
+                    _ => d,
+                };
+                let coefficient = match node.get("coefficient") {
+                    Some(Value::Float(x)) => *x,
+                    Some(Value::Int(i)) => *i as f32,
+                    _ => 0.0,
+                };
+                let scale = match node.get("specular_scale") {
+                    Some(Value::Float(x)) => *x,
+                    _ => 1.0,
+                };
+                return Some(MaterialColor {
+                    ambient: c("ambient", [0.2; 3]),
+                    diffuse: c("diffuse", [0.8; 3]),
+                    specular: c("specular", [0.0; 3]).map(|x| x * scale),
+                    shininess: coefficient,
+                    ..MaterialColor::default()
+                });
+            }
+            _ => None,
+        };
+        match next {
+            Some(Value::Node(n)) => id = *n,
+            _ => return None,
+        }
+    }
+    None
 }

@@ -20,6 +20,9 @@ pub struct Material {
     pub transparency: f32,
     /// A texture modulating the diffuse colour.
     pub texture: Option<u32>,
+    /// Shadow rays pass the surface scaled by this (thesis §5.3.1, `shadow_scale`); `None`:
+    /// it blocks them.
+    pub shadow: Option<Vec3>,
 }
 
 impl Material {
@@ -32,6 +35,7 @@ impl Material {
             emission: Vec3::ZERO,
             transparency: 0.0,
             texture: None,
+            shadow: None,
         }
     }
 

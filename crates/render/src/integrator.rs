@@ -161,7 +161,13 @@ impl Integrator<'_> {
                     _ => return true,
                 }
             };
-            tr *= self.scene.materials[m as usize].transparency;
+            let mat = &self.scene.materials[m as usize];
+            // Shadow rays pass a `shadow_scale` surface scaled by it (the mean over the
+            // colour channels: transmittance here is one number), else by transparency.
+            tr *= match mat.shadow {
+                Some(s) => s.element_sum() / 3.0,
+                None => mat.transparency,
+            };
             tr > 0.0
         });
         tr

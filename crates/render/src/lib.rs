@@ -19,6 +19,7 @@ pub mod math;
 pub mod prepare;
 pub mod progressive;
 pub mod sampler;
+pub mod shade;
 pub mod texture;
 
 pub use film::Film;

@@ -79,6 +79,9 @@ struct Builder<'s> {
     materials: Vec<Material>,
     keys: HashMap<(u16, Option<u16>), u32>,
     looks: HashMap<AppearanceId, (u32, u32)>,
+    /// Render materials of material-module trees, by root node.
+    trees: HashMap<u32, u32>,
+    warnings: Vec<String>,
 }
 
 impl Builder<'_> {
@@ -94,6 +97,22 @@ impl Builder<'_> {
         id
     }
 
+    /// The material a material module created (both sides).
+    fn tree_material(&mut self, root: u32) -> u32 {
+        if let Some(&m) = self.trees.get(&root) {
+            return m;
+        }
+        let m = crate::shade::material_of_tree(
+            &self.scene.materials,
+            sprig_material::NodeId(root),
+            &mut self.warnings,
+        );
+        self.materials.push(m);
+        let id = self.materials.len() as u32 - 1;
+        self.trees.insert(root, id);
+        id
+    }
+
     /// Front and back materials of an appearance.
     fn look(&mut self, a: AppearanceId) -> (u32, u32) {
         if let Some(&l) = self.looks.get(&a) {
@@ -105,10 +124,16 @@ impl Builder<'_> {
             .get(a as usize)
             .copied()
             .unwrap_or_default();
-        let l = (
-            self.material(ap.color, ap.texture),
-            self.material(ap.back_color, ap.texture),
-        );
+        let l = match ap.material {
+            Some(root) => {
+                let m = self.tree_material(root);
+                (m, m)
+            }
+            None => (
+                self.material(ap.color, ap.texture),
+                self.material(ap.back_color, ap.texture),
+            ),
+        };
         self.looks.insert(a, l);
         l
     }
@@ -157,6 +182,8 @@ pub fn prepare(
         materials: Vec::new(),
         keys: HashMap::new(),
         looks: HashMap::new(),
+        trees: HashMap::new(),
+        warnings: Vec::new(),
     };
     for mesh in scene.world_meshes() {
         for (i, t) in mesh.triangles.iter().enumerate() {
@@ -237,7 +264,10 @@ pub fn prepare(
         b.triangle([q0, q2, q1], up, [Vec2::ZERO; 3], (m, m));
         b.triangle([q0, q3, q2], up, [Vec2::ZERO; 3], (m, m));
     }
-    let mut warnings = Vec::new();
+    let mut warnings: Vec<String> = std::mem::take(&mut b.warnings)
+        .into_iter()
+        .map(|w| format!("warning: {w}"))
+        .collect();
     let textures = scene
         .textures
         .iter()
@@ -254,7 +284,10 @@ pub fn prepare(
             })
         })
         .collect();
-    let any_transparent = b.materials.iter().any(|m| m.transparency > 0.0);
+    let any_transparent = b
+        .materials
+        .iter()
+        .any(|m| m.transparency > 0.0 || m.shadow.is_some());
     let accel = accel::build(&b.geometry, backend)?;
     Ok(RenderScene {
         accel,

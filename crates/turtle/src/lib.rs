@@ -56,6 +56,9 @@ pub struct Drawing {
     pub scale_radius_tangents: bool,
     /// Texture coordinate v along lines and cylinders (cpfg's `tex_t`).
     pub tex_v: f64,
+    /// The material of the last material module (`@Mt`): a root node of the scene's
+    /// material library. Saved by `[` like the colour.
+    pub material: Option<u32>,
 }
 
 /// The turtle.
@@ -115,6 +118,7 @@ impl Turtle {
                 radius_tangents: ([0.0; 2], [0.0; 2]),
                 scale_radius_tangents: false,
                 tex_v: 0.0,
+                material: None,
             },
         }
     }

@@ -26,6 +26,7 @@ pub fn compile(file: &ParsedFile) -> (Program, Vec<SyntaxIssue>) {
         issues: Vec::new(),
     };
     c.prog.code.strings = file.strings.clone();
+    c.prog.code.string_sites = file.string_sites.clone();
     let mut globals = false;
     for (i, ls) in file.lsystems.iter().enumerate() {
         let sys = c.system(ls, i == 0, &mut globals);

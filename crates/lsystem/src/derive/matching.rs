@@ -17,7 +17,8 @@ pub struct ContextRules<'a> {
 fn bind(p: &Pattern, raw: &[u8], vars: &mut [f64]) {
     for (k, &slot) in p.slots.iter().enumerate() {
         let b = &raw[4 * k..4 * k + 4];
-        vars[slot as usize] = crate::string::from_param(f32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+        vars[slot as usize] =
+            crate::string::from_param(f32::from_le_bytes([b[0], b[1], b[2], b[3]]));
     }
 }
 

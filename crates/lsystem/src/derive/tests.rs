@@ -481,7 +481,11 @@ fn string_literals_are_kept_as_indices_into_the_string_table() {
     let label = mt[4].string_param(0).expect("a string parameter");
     assert_eq!(ls.program.string(label as usize), Some("label"));
     // cpfg's text format prints a string parameter as its index.
-    assert!(s.to_text().contains(&format!("@Mt({phong},1,0.5,0)")), "{}", s.to_text());
+    assert!(
+        s.to_text().contains(&format!("@Mt({phong},1,0.5,0)")),
+        "{}",
+        s.to_text()
+    );
 }
 
 #[test]
@@ -511,7 +515,10 @@ fn named_arguments_become_a_name_string_and_their_values() {
     let m = mt[2];
     assert_eq!(m.symbol, b't');
     assert_eq!(m.param_count(), 8);
-    let text = |i: usize| m.string_param(i).and_then(|k| ls.program.string(k as usize));
+    let text = |i: usize| {
+        m.string_param(i)
+            .and_then(|k| ls.program.string(k as usize))
+    };
     assert_eq!(text(0), Some("phong"));
     assert_eq!(text(1), Some("diffuse="));
     assert_eq!((m.param(2), m.param(3), m.param(4)), (0.5, 1.0, 0.0));

@@ -20,6 +20,8 @@ pub struct ParsedFile {
     pub lsystems: Vec<LSystemAst>,
     /// Every string literal in order of appearance; a literal's value is its index.
     pub strings: Vec<String>,
+    /// Where each string literal starts (offset in the preprocessed text).
+    pub string_sites: Vec<u32>,
     pub issues: Vec<SyntaxIssue>,
 }
 
@@ -756,6 +758,7 @@ impl Parser<'_> {
         let len = self.lx.pos - at;
         let idx = self.out.strings.len() as u32;
         self.out.strings.push(format!("{name}="));
+        self.out.string_sites.push(at as u32);
         let mut out = vec![Expr {
             at,
             len,
@@ -1116,6 +1119,7 @@ impl Parser<'_> {
             ExprTok::Str(text) => {
                 let idx = self.out.strings.len() as u32;
                 self.out.strings.push(text);
+                self.out.string_sites.push(s as u32);
                 Ok(Expr {
                     at: s,
                     len: p - s,

@@ -17,6 +17,8 @@ pub struct Code {
     /// Byte offset (in the preprocessed text) of the expression each op came from.
     pub positions: Vec<u32>,
     pub strings: Vec<String>,
+    /// Where each string literal starts (offset in the preprocessed text).
+    pub string_sites: Vec<u32>,
     pub scan_targets: Vec<Vec<ScanTarget>>,
 }
 

@@ -5,6 +5,7 @@
 //! cpfg's view volume for framing.
 
 mod gencyl;
+pub mod material;
 mod polygon;
 mod surface;
 mod volume;
@@ -109,6 +110,8 @@ pub struct SceneBuilder {
     ring_scratch: gencyl::RingScratch,
     /// Problems met while building, each once.
     notes: std::collections::BTreeSet<String>,
+    /// Material modules, when the view file turns them on.
+    materials: Option<material::MaterialModules>,
 }
 
 /// Most sides and strips a cylinder segment gets (beyond, the model asks for more
@@ -144,7 +147,13 @@ impl SceneBuilder {
             prototypes,
             ring_scratch: Default::default(),
             notes: Default::default(),
+            materials: None,
         }
+    }
+
+    /// The colour table (material-module tokens `%a %d %s %h` read it while building).
+    pub fn set_colors(&mut self, colors: sprig_scene::ColorTable) {
+        self.scene.colors = colors;
     }
 
     /// Warnings of the last pass (each once).
@@ -172,7 +181,7 @@ impl SceneBuilder {
             color: d.color,
             back_color: d.back_color,
             texture: (d.texture > 0).then_some(d.texture),
-            material: None,
+            material: d.material,
         })
     }
 
@@ -406,12 +415,18 @@ impl Interpreter for SceneBuilder {
         self.texture_v.clear();
         self.prototypes.iter_mut().for_each(|p| *p = None);
         self.notes.clear();
+        if let Some(m) = &mut self.materials {
+            m.begin();
+        }
     }
 
     fn command(&mut self, modules: &[Module<'_>], origin: u32) {
         let Some(m) = modules.first() else {
             return;
         };
+        if self.material_command(modules, origin) {
+            return;
+        }
         match m.symbol {
             b'F' | b'f' | b'G' | b'g' => self.forward(modules, origin),
             b'[' => {
@@ -449,6 +464,7 @@ impl Interpreter for SceneBuilder {
     fn end(&mut self) {
         self.end_line();
         self.volume.add(self.turtle.state.position);
+        self.material_interrupt();
         self.finish();
     }
 }

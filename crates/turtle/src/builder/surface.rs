@@ -35,7 +35,7 @@ impl SceneBuilder {
             color: st.drawing.color,
             back_color: st.drawing.back_color,
             texture,
-            material: None,
+            material: st.drawing.material,
         };
         let appearance = self.scene.appearance(base);
         let mut part_appearances = Vec::new();

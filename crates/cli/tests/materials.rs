@@ -1,0 +1,164 @@
+//! End-to-end: material modules (thesis Ch. 4) through `sprig materials`, `render` and
+//! `preview`, and their errors at the module's place in the L-system file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn sprig(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sprig"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("sprig runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch folder");
+    d
+}
+
+#[test]
+fn algorithm_1_makes_a_material_per_step_for_each_renderer() {
+    let o = sprig(&["materials", "examples/gradient-cylinder"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    assert!(
+        out.starts_with("# 101 materials for SPRIG from 101 material modules"),
+        "{out}"
+    );
+    // The first step is green, the last red; the GL modules are skipped for SPRIG.
+    assert!(out.contains("\"diffuse\" 0 1 0\n"), "{out}");
+    assert!(out.contains("\"diffuse\" 1 0 0\n"), "{out}");
+    assert!(!out.contains("\"coefficient\" 0\n"));
+    assert!(text(&o.stderr).contains("skipped for SPRIG"));
+    let gl = sprig(&[
+        "materials",
+        "examples/gradient-cylinder",
+        "--renderer",
+        "OPENGL",
+        "-v",
+    ]);
+    assert!(gl.status.success());
+    assert!(text(&gl.stdout).starts_with("# 202 materials for OPENGL"));
+}
+
+fn mean_rgb(img: &image::RgbImage, y0: u32, y1: u32) -> [f64; 3] {
+    let mut s = [0.0f64; 3];
+    let mut n = 0.0f64;
+    for y in y0..y1 {
+        for x in 0..img.width() {
+            let p = img.get_pixel(x, y);
+            if p[0] as u32 + p[1] as u32 > 40 {
+                for k in 0..3 {
+                    s[k] += p[k] as f64;
+                }
+                n += 1.0;
+            }
+        }
+    }
+    s.map(|v| v / n.max(1.0))
+}
+
+#[test]
+fn the_gradient_cylinder_goes_from_green_to_red_in_both_renderers() {
+    let d = scratch("materials-gradient");
+    for (cmd, file) in [("render", "sprig.png"), ("preview", "gl.png")] {
+        let out = d.join(file);
+        let mut args = vec![
+            cmd,
+            "examples/gradient-cylinder",
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "120x120",
+        ];
+        if cmd == "render" {
+            args.extend(["--spp", "8"]);
+        }
+        let o = sprig(&args);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let img = image::open(&out).unwrap().to_rgb8();
+        // The cylinder stands upright: its lower part green, its upper part red.
+        let (low, high) = (mean_rgb(&img, 70, 85), mean_rgb(&img, 35, 50));
+        assert!(low[1] > low[0] * 1.5, "{cmd}: low {low:?}");
+        assert!(
+            high[0] - high[1] > low[0] - low[1] + 60.0,
+            "{cmd}: high {high:?}, low {low:?}"
+        );
+    }
+}
+
+fn model(d: &Path, production: &str) {
+    std::fs::write(
+        d.join("m.l"),
+        format!("Lsystem: 1\nderivation length: 1\nAxiom: A\nA --> {production} F\nendlsystem\n"),
+    )
+    .unwrap();
+    std::fs::write(d.join("m.v"), "material modules: on\n").unwrap();
+}
+
+#[test]
+fn material_module_errors_name_the_module_in_the_file() {
+    let d = scratch("materials-errors");
+    for (production, says) in [
+        ("@Mt(\"marble\", 1)", "unknown shader `marble`"),
+        (
+            "@Mt(\"lambert\", 1, 0, 0, 5)",
+            "too many values for `lambert`",
+        ),
+        (
+            "@Mt(\"phong\", 0,0,0, 1,1,1, 0,0,0, \"x\")",
+            "the string \"x\" is given where the float `coefficient`",
+        ),
+        (
+            "@Mt(\"material\", \"%m\", \"%m\") @Ms(\"lambert\")",
+            "without a sub-material module",
+        ),
+        ("@Mt(\"lambert\", \"%d\")", "material table"),
+        (
+            "@Mt(\"phong\", colour = (1, 0, 0))",
+            "no parameter `colour`",
+        ),
+    ] {
+        model(&d, production);
+        let o = sprig(&["materials", d.join("m.l").to_str().unwrap()]);
+        assert!(!o.status.success(), "{production}");
+        let e = text(&o.stderr);
+        assert!(e.contains(says), "{production}: {e}");
+        // At the shader name's literal: line 4, column 11 (after `A --> @Mt(`).
+        assert!(e.contains("m.l:4:11"), "{production}: {e}");
+        assert!(!e.contains("panicked"));
+    }
+}
+
+#[test]
+fn named_arguments_and_repeated_materials_are_stored_once() {
+    let d = scratch("materials-named");
+    std::fs::write(
+        d.join("m.l"),
+        "Lsystem: 1\nderivation length: 3\nAxiom: A\nA --> A A\nhomomorphism\nA --> @Mt(\"phong\", diffuse = (0.2, 0.6, 0.1), coefficient = 30) F\nendlsystem\n",
+    )
+    .unwrap();
+    std::fs::write(d.join("m.v"), "material modules: on\n").unwrap();
+    let o = sprig(&["materials", d.join("m.l").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    assert!(
+        out.starts_with("# 1 material for SPRIG from 8 material modules (1 nodes stored)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("\"diffuse\" 0.2 0.6 0.1") && out.contains("\"coefficient\" 30"),
+        "{out}"
+    );
+}

@@ -1,0 +1,93 @@
+//! Appearance parameter types and values (thesis §4.4: int, float, string, color, vector,
+//! shader).
+
+use crate::library::NodeId;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ParamType {
+    Int,
+    Float,
+    String,
+    Color,
+    Vector,
+    Shader,
+}
+
+impl ParamType {
+    pub fn from_name(s: &str) -> Option<ParamType> {
+        Some(match s {
+            "int" => ParamType::Int,
+            "float" => ParamType::Float,
+            "string" => ParamType::String,
+            "color" => ParamType::Color,
+            "vector" => ParamType::Vector,
+            "shader" => ParamType::Shader,
+            _ => return None,
+        })
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ParamType::Int => "int",
+            ParamType::Float => "float",
+            ParamType::String => "string",
+            ParamType::Color => "color",
+            ParamType::Vector => "vector",
+            ParamType::Shader => "shader",
+        }
+    }
+
+    /// How many L-system numbers a value of this type takes.
+    pub fn numbers(self) -> usize {
+        match self {
+            ParamType::Color | ParamType::Vector => 3,
+            ParamType::Int | ParamType::Float => 1,
+            ParamType::String | ParamType::Shader => 0,
+        }
+    }
+}
+
+/// A bound appearance parameter. `Node` is a sub-material (`%m`): for a `shader`
+/// parameter the sub-shader itself, for the others the value it returns.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Int(i32),
+    Float(f32),
+    String(String),
+    Color([f32; 3]),
+    Vector([f32; 3]),
+    Node(NodeId),
+}
+
+impl Value {
+    /// Bits that identify the value exactly (for the material library's hashing).
+    pub(crate) fn key(&self, out: &mut Vec<u32>) {
+        match self {
+            Value::Int(i) => out.extend([0, *i as u32]),
+            Value::Float(f) => out.extend([1, f.to_bits()]),
+            Value::String(s) => {
+                out.extend([2, s.len() as u32]);
+                out.extend(s.bytes().map(u32::from));
+            }
+            Value::Color(c) => out.extend([3, c[0].to_bits(), c[1].to_bits(), c[2].to_bits()]),
+            Value::Vector(c) => out.extend([4, c[0].to_bits(), c[1].to_bits(), c[2].to_bits()]),
+            Value::Node(n) => out.extend([5, n.0]),
+        }
+    }
+}
+
+impl std::fmt::Display for Value {
+    /// As the thesis's Fig. 4.8 writes values.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let g = |x: f32| format!("{}", (x as f64 * 1e6).round() / 1e6);
+        match self {
+            Value::Int(i) => write!(f, "{i}"),
+            Value::Float(x) => f.write_str(&g(*x)),
+            Value::String(s) => write!(f, "\"{s}\""),
+            Value::Color(c) | Value::Vector(c) => {
+                write!(f, "{} {} {}", g(c[0]), g(c[1]), g(c[2]))
+            }
+            Value::Node(n) => write!(f, "<node {}>", n.0),
+        }
+    }
+}
