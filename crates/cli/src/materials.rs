@@ -39,7 +39,13 @@ pub fn run(mut args: Args) -> Result<(), String> {
         );
         out.push_str(&lib.print(*root, &format!("material_{}", root.0)));
     }
-    print!("{out}");
+    // A closed pipe (`| head`) ends the output quietly.
+    match std::io::Write::write_all(&mut std::io::stdout().lock(), out.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            return Err(format!("error: cannot write the materials: {e}"));
+        }
+        _ => {}
+    }
     if !args.model.verbose && !built.notes.is_empty() {
         eprintln!(
             "note: {} material module{} skipped for {renderer} (see -v)",
