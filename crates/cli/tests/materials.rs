@@ -162,3 +162,31 @@ fn named_arguments_and_repeated_materials_are_stored_once() {
         "{out}"
     );
 }
+
+#[test]
+fn material_functions_read_the_material_table() {
+    let d = scratch("materials-functions");
+    // Record 1: opaque, ambient 25, diffuse 128, no emission, specular 255, shininess 20.
+    std::fs::write(
+        d.join("t.mat"),
+        [
+            1u8, 0, 25, 25, 25, 128, 128, 128, 0, 0, 0, 255, 255, 255, 20,
+        ],
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("a.l"),
+        "Lsystem: 1\nderivation length: 1\nStart: { printf(\"%g %g %g %g\\n\", ambR(1), difG(1), spcB(1), coef(1)); }\nAxiom: A\nendlsystem\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("specifications"),
+        "model:\n\tgenerate:\n\t\tcpfg -M t.mat a.l\n",
+    )
+    .unwrap();
+    let o = sprig(&["derive", d.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    // printf's text goes out with the string (stdout).
+    let all = text(&o.stdout) + &text(&o.stderr);
+    assert!(all.contains("0.0980392 0.501961 1 20"), "{all}");
+}

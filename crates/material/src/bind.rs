@@ -555,3 +555,112 @@ mod tests {
         assert!(matches!(gl, Outcome::Material(_)));
     }
 }
+
+/// The daylily leaf of the thesis's Fig. 6.10 builds the tree of Fig. 6.9 even before the
+/// path tracer has its outline, vein and leaf nodes. (The figure's text as extracted
+/// gives the outer `blend` two `%m` for three sub-materials; with blend's weight, a and b
+/// all from sub-shaders — the outline chooses between rim and blade — it takes three.)
+#[cfg(test)]
+mod daylily {
+    use super::*;
+
+    #[test]
+    fn figure_6_10_builds_the_shade_tree_of_figure_6_9() {
+        use Arg::{Number as N, Text as T};
+        let mut lib = MaterialLibrary::default();
+        let mut b = Binder::new(ShaderFile::defaults(), Renderer::Sprig);
+        let t = TableMaterial {
+            specular: [0.1, 0.1, 0.1],
+            ..Default::default()
+        };
+        let m = T("%m");
+        let modules: Vec<(bool, &str, Vec<Arg>)> = vec![
+            (false, "material", vec![m, m]),
+            (true, "blend", vec![m, m, m]),
+            (true, "outline", vec![N(0.05), T("leafWidth.func")]),
+            (true, "transmission", vec![N(0.6), N(0.94), N(0.1), N(0.5)]),
+            (
+                true,
+                "leaf_bdf",
+                vec![
+                    m,
+                    T("%s"),
+                    N(2.0),
+                    N(0.9),
+                    N(0.9),
+                    N(0.7),
+                    N(0.2),
+                    N(10.0),
+                    N(4.0),
+                ],
+            ),
+            (true, "blend", vec![m, m]),
+            (true, "blend", vec![m, m]),
+            (
+                true,
+                "parallel_veins",
+                vec![
+                    N(24.0),
+                    N(0.01),
+                    N(1.6),
+                    N(20.0),
+                    N(0.0),
+                    N(0.0),
+                    T("leafWidth.func"),
+                ],
+            ),
+            (true, "texture_rgb", vec![T("veins.png")]),
+            (true, "texture_rgb", vec![T("leafBlade.png")]),
+            (true, "shadow_scale", vec![N(0.5), N(0.5), N(0.5)]),
+        ];
+        let mut last = Outcome::Pending;
+        for (sub, shader, args) in &modules {
+            last = b.module(&mut lib, *sub, shader, args, Some(&t)).unwrap();
+        }
+        let Outcome::Material(root) = last else {
+            panic!("{last:?}")
+        };
+        // Node types and nesting.
+        let shape = |id: NodeId| -> String {
+            fn walk(lib: &MaterialLibrary, id: NodeId, out: &mut String) {
+                let n = lib.node(id);
+                out.push_str(&n.shader);
+                let kids: Vec<_> = n
+                    .params
+                    .iter()
+                    .filter_map(|(_, v)| match v {
+                        Value::Node(c) => Some(*c),
+                        _ => None,
+                    })
+                    .collect();
+                if !kids.is_empty() {
+                    out.push('(');
+                    for (i, k) in kids.iter().enumerate() {
+                        if i > 0 {
+                            out.push(' ');
+                        }
+                        walk(lib, *k, out);
+                    }
+                    out.push(')');
+                }
+            }
+            let mut s = String::new();
+            walk(&lib, id, &mut s);
+            s
+        };
+        assert_eq!(
+            shape(root),
+            "material(blend(outline transmission leaf_bdf(blend(blend(parallel_veins texture_rgb) texture_rgb))) shadow_scale)"
+        );
+        let bdf = lib.node(
+            lib.nodes()
+                .iter()
+                .position(|n| n.shader == "leaf_bdf")
+                .map(|i| NodeId(i as u32))
+                .unwrap(),
+        );
+        assert_eq!(bdf.get("cone_angle"), Some(&Value::Float(10.0)));
+        assert_eq!(bdf.get("samples"), Some(&Value::Int(4)));
+        assert_eq!(bdf.get("specular"), Some(&Value::Color([0.1, 0.1, 0.1])));
+    }
+}

@@ -158,6 +158,9 @@ fn sibling_view(lsystem: &Path) -> Option<PathBuf> {
 pub struct Companions {
     pub functions: Vec<Function>,
     pub curves: Vec<Curve>,
+    /// The material table's records as cpfg reads them (0–1 from the file's bytes), for
+    /// `ambR(i)` … `coef(i)`.
+    pub materials: Vec<sprig_lsystem::MaterialColors>,
 }
 
 impl Library for Companions {
@@ -174,6 +177,10 @@ impl Library for Companions {
     fn curve_length(&self, id: i32) -> Option<f64> {
         let i = usize::try_from(id).ok()?.checked_sub(1)?;
         self.curves.get(i).map(Curve::length)
+    }
+
+    fn material(&self, index: i32) -> Option<sprig_lsystem::MaterialColors> {
+        self.materials.get(usize::try_from(index).ok()?).copied()
     }
 }
 
@@ -262,6 +269,7 @@ impl Model {
             .map(|s| (s.id, s.surface.end_vector(s.size)))
             .collect();
         let (colors, background) = scene::colors(&files.dir, &files.args, &mut load_warnings)?;
+        companions.materials = scene::raw_materials(&files.dir, &files.args);
         let mut geometry = geometry;
         geometry.patch_colors = colors.colormap;
         let backgrounds = scene::backgrounds(&settings, &mut load_warnings)?;

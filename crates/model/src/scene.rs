@@ -167,6 +167,31 @@ fn grey() -> MaterialColor {
 
 /// The colour table from `-m`/`-mN` colormaps or the `-M` material table, by absolute
 /// index (256·set + index), and the background colour (cpfg-view notes §5.1).
+/// The material table's records as cpfg's `ambR(i)` … `coef(i)` read them (not
+/// linearized); empty without a table. Problems were reported by [`colors`].
+pub(crate) fn raw_materials(
+    model_dir: &Path,
+    args: &crate::CpfgArgs,
+) -> Vec<sprig_lsystem::MaterialColors> {
+    let Some(m) = &args.materials else {
+        return Vec::new();
+    };
+    let Some(path) = locate(&model_dir.join(m), &mut Vec::new()) else {
+        return Vec::new();
+    };
+    let Ok((mats, _)) = read_materials(&path) else {
+        return Vec::new();
+    };
+    mats.iter()
+        .map(|m| sprig_lsystem::MaterialColors {
+            ambient: m.ambient,
+            diffuse: m.diffuse,
+            specular: m.specular,
+            shininess: m.shininess,
+        })
+        .collect()
+}
+
 pub(crate) fn colors(
     model_dir: &Path,
     args: &crate::CpfgArgs,
@@ -476,6 +501,7 @@ impl Model {
             .collect();
         let mut scene = builder.into_scene();
         scene.colors = self.colors.clone();
+        scene.asset_dir = self.files.dir.clone();
         scene.textures = self
             .settings
             .textures

@@ -23,6 +23,8 @@ pub struct Material {
     /// Shadow rays pass the surface scaled by this (thesis §5.3.1, `shadow_scale`); `None`:
     /// it blocks them.
     pub shadow: Option<Vec3>,
+    /// A shade tree (`RenderScene::trees`) that gives the BSDF at each shading point.
+    pub tree: Option<u32>,
 }
 
 impl Material {
@@ -36,6 +38,7 @@ impl Material {
             transparency: 0.0,
             texture: None,
             shadow: None,
+            tree: None,
         }
     }
 

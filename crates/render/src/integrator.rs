@@ -175,6 +175,9 @@ impl Integrator<'_> {
 
     fn bsdf(&self, h: &Hit) -> Bsdf {
         let m = &h.material;
+        if let Some(t) = m.tree.and_then(|t| self.scene.trees.get(t as usize)) {
+            return t.eval(h.uv, &self.scene.textures);
+        }
         let mut diffuse = m.diffuse;
         if let Some(t) = m.texture.and_then(|t| self.scene.textures.get(t as usize)) {
             diffuse *= t.lookup(h.uv);

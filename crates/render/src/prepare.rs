@@ -40,6 +40,8 @@ pub struct Ground {
 
 pub struct RenderScene {
     pub accel: Box<dyn Accelerator>,
+    /// Shade trees of material-module materials (`Material::tree`).
+    pub trees: Vec<crate::shade::ShadeTree>,
     pub backend: Backend,
     pub tris: Vec<TriInfo>,
     pub spheres: Vec<SphereInfo>,
@@ -81,7 +83,8 @@ struct Builder<'s> {
     looks: HashMap<AppearanceId, (u32, u32)>,
     /// Render materials of material-module trees, by root node.
     trees: HashMap<u32, u32>,
-    warnings: Vec<String>,
+    shade: crate::shade::Compiler<'s>,
+    shade_trees: Vec<crate::shade::ShadeTree>,
 }
 
 impl Builder<'_> {
@@ -102,11 +105,9 @@ impl Builder<'_> {
         if let Some(&m) = self.trees.get(&root) {
             return m;
         }
-        let m = crate::shade::material_of_tree(
-            &self.scene.materials,
-            sprig_material::NodeId(root),
-            &mut self.warnings,
-        );
+        let (mut m, tree) = self.shade.material(sprig_material::NodeId(root));
+        m.tree = Some(self.shade_trees.len() as u32);
+        self.shade_trees.push(tree);
         self.materials.push(m);
         let id = self.materials.len() as u32 - 1;
         self.trees.insert(root, id);
@@ -183,7 +184,12 @@ pub fn prepare(
         keys: HashMap::new(),
         looks: HashMap::new(),
         trees: HashMap::new(),
-        warnings: Vec::new(),
+        shade: crate::shade::Compiler::new(
+            &scene.materials,
+            scene.asset_dir.clone(),
+            scene.textures.len() as u32,
+        ),
+        shade_trees: Vec::new(),
     };
     for mesh in scene.world_meshes() {
         for (i, t) in mesh.triangles.iter().enumerate() {
@@ -264,13 +270,14 @@ pub fn prepare(
         b.triangle([q0, q2, q1], up, [Vec2::ZERO; 3], (m, m));
         b.triangle([q0, q3, q2], up, [Vec2::ZERO; 3], (m, m));
     }
-    let mut warnings: Vec<String> = std::mem::take(&mut b.warnings)
+    let mut warnings: Vec<String> = std::mem::take(&mut b.shade.warnings)
         .into_iter()
         .map(|w| format!("warning: {w}"))
         .collect();
     let textures = scene
         .textures
         .iter()
+        .chain(&b.shade.textures)
         .map(|p| {
             Texture::open(p).unwrap_or_else(|e| {
                 warnings.push(format!(
@@ -291,6 +298,7 @@ pub fn prepare(
     let accel = accel::build(&b.geometry, backend)?;
     Ok(RenderScene {
         accel,
+        trees: b.shade_trees,
         backend,
         tris: b.tris,
         spheres,

@@ -1,34 +1,315 @@
-//! Shade trees made by material modules (thesis §4.6), turned into the path tracer's
-//! materials. Nodes whose values are constant fold into one material: `phong`,
-//! `lambert`, `material` (its surface; its `shadow_scale` shadow part), `blend` of two
-//! colours or materials by a constant weight, `bumpmap` (its shader; the bumps are not
-//! applied yet). Other node types are reported as not available for SPRIG yet, and the
-//! surface falls back to neutral grey.
+//! Shade trees made by material modules (thesis §4.6) for the path tracer. A tree is
+//! compiled once into an arena of [`Op`]s and evaluated at every shading point by
+//! recursion over the arena (no allocation): colour nodes (`texture_rgb`, `blend` of
+//! colours, constants) feed BSDF nodes (`lambert`, `phong`, `blend` of two BSDFs by a
+//! weight that may itself vary, `material`'s surface, `bumpmap`'s shader). The
+//! `material` conglomerate's `shadow_scale` becomes the material's shadow transmittance
+//! (§5.3.1). Node types the path tracer lacks are reported once and shade neutral grey.
 
-use crate::bsdf::Material;
-use crate::math::Vec3;
-use sprig_material::{MaterialLibrary, NodeId, Value};
+use crate::bsdf::{Bsdf, Material};
+use crate::math::{Vec2, Vec3};
+use crate::texture::Texture;
+use sprig_material::{MaterialLibrary, Node, NodeId, Value};
+use std::collections::HashMap;
+use std::path::PathBuf;
 
-/// What a node gives its parent: a colour, or a whole material.
-enum Folded {
+/// One node of a compiled tree; children are indices into the tree's arena.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Op {
     Color(Vec3),
-    Material(Material),
+    /// A texture of the render scene, looked up at the shading point's uv.
+    Texture(u32),
+    /// `a + (b − a) · w` (w: a colour node; its mean is the weight).
+    Mix {
+        w: u32,
+        a: u32,
+        b: u32,
+    },
+    Lambert {
+        diffuse: u32,
+    },
+    Phong {
+        diffuse: u32,
+        specular: u32,
+        exponent: f32,
+        scale: f32,
+    },
 }
 
-/// The render material of the tree rooted at `root`; problems go to `warnings` (each node
-/// type once).
-pub fn material_of_tree(
-    lib: &MaterialLibrary,
-    root: NodeId,
-    warnings: &mut Vec<String>,
-) -> Material {
-    match fold(lib, root, warnings, 0) {
-        Folded::Material(m) => m,
-        Folded::Color(c) => Material::lambert(c.clamp(Vec3::ZERO, Vec3::ONE)),
+/// A compiled shade tree: its arena and the root (a BSDF node).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ShadeTree {
+    pub ops: Vec<Op>,
+    pub root: u32,
+}
+
+impl ShadeTree {
+    /// The BSDF at texture coordinates `uv`.
+    pub fn eval(&self, uv: Vec2, textures: &[Texture]) -> Bsdf {
+        self.bsdf(self.root, uv, textures, 0)
+    }
+
+    fn color(&self, i: u32, uv: Vec2, tex: &[Texture], depth: u32) -> Vec3 {
+        if depth > 64 {
+            return Vec3::splat(0.5);
+        }
+        match self.ops.get(i as usize) {
+            Some(Op::Color(c)) => *c,
+            Some(Op::Texture(t)) => tex.get(*t as usize).map_or(Vec3::ONE, |t| t.lookup(uv)),
+            Some(Op::Mix { w, a, b }) => {
+                let w = self.color(*w, uv, tex, depth + 1).element_sum() / 3.0;
+                let a = self.color(*a, uv, tex, depth + 1);
+                a.lerp(self.color(*b, uv, tex, depth + 1), w)
+            }
+            Some(op @ (Op::Lambert { .. } | Op::Phong { .. })) => {
+                let _ = op;
+                self.bsdf(i, uv, tex, depth + 1).diffuse
+            }
+            None => Vec3::splat(0.5),
+        }
+    }
+
+    fn bsdf(&self, i: u32, uv: Vec2, tex: &[Texture], depth: u32) -> Bsdf {
+        let grey = Bsdf {
+            diffuse: Vec3::splat(0.5),
+            specular: Vec3::ZERO,
+            exponent: 1.0,
+        };
+        if depth > 64 {
+            return grey;
+        }
+        match self.ops.get(i as usize) {
+            Some(Op::Lambert { diffuse }) => Bsdf {
+                diffuse: self
+                    .color(*diffuse, uv, tex, depth + 1)
+                    .clamp(Vec3::ZERO, Vec3::ONE),
+                specular: Vec3::ZERO,
+                exponent: 1.0,
+            },
+            Some(Op::Phong {
+                diffuse,
+                specular,
+                exponent,
+                scale,
+            }) => {
+                let m = Material::phong(
+                    self.color(*diffuse, uv, tex, depth + 1).max(Vec3::ZERO),
+                    self.color(*specular, uv, tex, depth + 1).max(Vec3::ZERO),
+                    *exponent,
+                    *scale,
+                );
+                Bsdf {
+                    diffuse: m.diffuse,
+                    specular: m.specular,
+                    exponent: m.exponent,
+                }
+            }
+            Some(Op::Mix { w, a, b }) => {
+                let w = self.color(*w, uv, tex, depth + 1).element_sum() / 3.0;
+                let w = w.clamp(0.0, 1.0);
+                let (a, b) = (
+                    self.bsdf(*a, uv, tex, depth + 1),
+                    self.bsdf(*b, uv, tex, depth + 1),
+                );
+                Bsdf {
+                    diffuse: a.diffuse.lerp(b.diffuse, w),
+                    specular: a.specular.lerp(b.specular, w),
+                    exponent: a.exponent + (b.exponent - a.exponent) * w,
+                }
+            }
+            Some(Op::Color(_) | Op::Texture(_)) => Bsdf {
+                diffuse: self
+                    .color(i, uv, tex, depth + 1)
+                    .clamp(Vec3::ZERO, Vec3::ONE),
+                ..grey
+            },
+            None => grey,
+        }
     }
 }
 
-fn color(v: Option<&Value>, default: Vec3) -> Vec3 {
+/// Compiles trees, collecting the textures they name and what the path tracer lacks.
+pub struct Compiler<'a> {
+    pub lib: &'a MaterialLibrary,
+    /// Where texture files named by `texture_rgb` are found (the model folder).
+    pub asset_dir: PathBuf,
+    /// The index the first texture named by a tree gets.
+    pub texture_base: u32,
+    /// Texture files named by trees, in index order after `texture_base`.
+    pub textures: Vec<PathBuf>,
+    texture_index: HashMap<PathBuf, u32>,
+    pub warnings: Vec<String>,
+}
+
+impl<'a> Compiler<'a> {
+    pub fn new(lib: &'a MaterialLibrary, asset_dir: PathBuf, texture_base: u32) -> Self {
+        Compiler {
+            lib,
+            asset_dir,
+            texture_base,
+            textures: Vec::new(),
+            texture_index: HashMap::new(),
+            warnings: Vec::new(),
+        }
+    }
+
+    fn warn(&mut self, w: String) {
+        if !self.warnings.contains(&w) {
+            self.warnings.push(w);
+        }
+    }
+
+    /// The render material of the tree rooted at `root` (its constant parts evaluated at
+    /// the middle of texture space, for exporters) and its compiled tree.
+    pub fn material(&mut self, root: NodeId) -> (Material, ShadeTree) {
+        let mut tree = ShadeTree::default();
+        let mut shadow = None;
+        let mut node = self.lib.node(root);
+        // The conglomerate: its surface is the tree; its shadow part is static.
+        if node.shader == "material" {
+            if let Some(Value::Node(s)) = node.get("shadow") {
+                let s = self.lib.node(*s);
+                if s.shader == "shadow_scale" {
+                    shadow =
+                        Some(color_value(s.get("scale"), Vec3::ZERO).clamp(Vec3::ZERO, Vec3::ONE));
+                } else {
+                    self.warn(format!(
+                        "shadow shader `{}` is not available for SPRIG yet",
+                        s.shader
+                    ));
+                }
+            }
+            if node.get("displacement").is_some() {
+                self.warn("displacement shaders are not available for SPRIG yet".into());
+            }
+            match node.get("surface") {
+                Some(Value::Node(s)) => node = self.lib.node(*s),
+                _ => {
+                    let c = push(&mut tree, Op::Color(Vec3::splat(0.8)));
+                    tree.root = push(&mut tree, Op::Lambert { diffuse: c });
+                }
+            }
+        }
+        if tree.ops.is_empty() {
+            tree.root = self.bsdf(node, &mut tree, 0);
+        }
+        let b = tree.eval(Vec2::splat(0.5), &[]);
+        let mut m = Material::lambert(b.diffuse);
+        m.specular = b.specular;
+        m.exponent = b.exponent;
+        m.shadow = shadow;
+        (m, tree)
+    }
+
+    fn child(&self, node: &Node, name: &str) -> Option<&'a Node> {
+        match node.get(name) {
+            Some(Value::Node(c)) => Some(self.lib.node(*c)),
+            _ => None,
+        }
+    }
+
+    fn bsdf(&mut self, node: &Node, tree: &mut ShadeTree, depth: u32) -> u32 {
+        if depth > 32 {
+            return push(tree, Op::Color(Vec3::splat(0.5)));
+        }
+        match node.shader.as_str() {
+            "lambert" => {
+                let diffuse = self.color(node, "diffuse", Vec3::splat(0.8), tree, depth);
+                push(tree, Op::Lambert { diffuse })
+            }
+            "phong" | "GL" => {
+                let diffuse = self.color(node, "diffuse", Vec3::splat(0.8), tree, depth);
+                let specular = self.color(node, "specular", Vec3::ZERO, tree, depth);
+                push(
+                    tree,
+                    Op::Phong {
+                        diffuse,
+                        specular,
+                        exponent: number(node.get("coefficient"), 20.0),
+                        scale: number(node.get("specular_scale"), 1.0),
+                    },
+                )
+            }
+            "blend" => {
+                let w = self.color(node, "weight", Vec3::splat(0.5), tree, depth);
+                let side = |c: &mut Self, name: &str, d: Vec3, tree: &mut ShadeTree| match c
+                    .child(node, name)
+                {
+                    Some(n) => c.bsdf(n, tree, depth + 1),
+                    None => {
+                        let col = push(tree, Op::Color(color_value(node.get(name), d)));
+                        push(tree, Op::Lambert { diffuse: col })
+                    }
+                };
+                let a = side(self, "a", Vec3::ZERO, tree);
+                let b = side(self, "b", Vec3::ONE, tree);
+                push(tree, Op::Mix { w, a, b })
+            }
+            "bumpmap" => {
+                self.warn("bump mapping (`bumpmap`) is not applied by SPRIG yet; its shader is used without bumps".into());
+                match self.child(node, "shader") {
+                    Some(n) => self.bsdf(n, tree, depth + 1),
+                    None => push(tree, Op::Color(Vec3::splat(0.8))),
+                }
+            }
+            "texture_rgb" => self.colour_node(node, tree, depth),
+            other => {
+                self.warn(format!(
+                    "shader `{other}` is not available for SPRIG yet (neutral grey instead)"
+                ));
+                push(tree, Op::Color(Vec3::splat(0.5)))
+            }
+        }
+    }
+
+    /// A colour parameter: a constant, or a sub-shader's colour.
+    fn color(
+        &mut self,
+        node: &Node,
+        name: &str,
+        default: Vec3,
+        tree: &mut ShadeTree,
+        depth: u32,
+    ) -> u32 {
+        match self.child(node, name) {
+            Some(c) => self.colour_node(c, tree, depth + 1),
+            None => push(tree, Op::Color(color_value(node.get(name), default))),
+        }
+    }
+
+    fn colour_node(&mut self, node: &Node, tree: &mut ShadeTree, depth: u32) -> u32 {
+        match node.shader.as_str() {
+            "texture_rgb" => {
+                let Some(Value::String(file)) = node.get("texture") else {
+                    self.warn("`texture_rgb` without a texture file".into());
+                    return push(tree, Op::Color(Vec3::ONE));
+                };
+                let path = self.asset_dir.join(file);
+                let next = self.texture_base + self.textures.len() as u32;
+                let t = *self.texture_index.entry(path.clone()).or_insert(next);
+                if t == next {
+                    self.textures.push(path);
+                }
+                push(tree, Op::Texture(t))
+            }
+            "blend" => {
+                let w = self.color(node, "weight", Vec3::splat(0.5), tree, depth);
+                let a = self.color(node, "a", Vec3::ZERO, tree, depth);
+                let b = self.color(node, "b", Vec3::ONE, tree, depth);
+                push(tree, Op::Mix { w, a, b })
+            }
+            // A BSDF where a colour is wanted: its diffuse colour.
+            _ => self.bsdf(node, tree, depth + 1),
+        }
+    }
+}
+
+fn push(tree: &mut ShadeTree, op: Op) -> u32 {
+    tree.ops.push(op);
+    tree.ops.len() as u32 - 1
+}
+
+fn color_value(v: Option<&Value>, default: Vec3) -> Vec3 {
     match v {
         Some(Value::Color(c)) | Some(Value::Vector(c)) => Vec3::from(*c),
         Some(Value::Float(x)) => Vec3::splat(*x),
@@ -45,111 +326,101 @@ fn number(v: Option<&Value>, default: f32) -> f32 {
     }
 }
 
-fn warn_once(warnings: &mut Vec<String>, w: String) {
-    if !warnings.contains(&w) {
-        warnings.push(w);
-    }
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-fn fold(lib: &MaterialLibrary, id: NodeId, warnings: &mut Vec<String>, depth: u32) -> Folded {
-    let node = lib.node(id);
-    if depth > 64 {
-        return Folded::Color(Vec3::splat(0.5));
+    fn node(shader: &str, params: Vec<(&str, Value)>) -> Node {
+        Node {
+            shader: shader.into(),
+            params: params
+                .into_iter()
+                .map(|(n, v)| (n.to_string(), v))
+                .collect(),
+        }
     }
-    // A parameter that is a sub-material folds first.
-    let sub = |name: &str, warnings: &mut Vec<String>| match node.get(name) {
-        Some(Value::Node(c)) => Some(fold(lib, *c, warnings, depth + 1)),
-        _ => None,
-    };
-    let col = |name: &str, default: Vec3, warnings: &mut Vec<String>| match sub(name, warnings) {
-        Some(Folded::Color(c)) => c,
-        Some(Folded::Material(m)) => m.diffuse,
-        None => color(node.get(name), default),
-    };
-    match node.shader.as_str() {
-        "lambert" => Folded::Material(Material::lambert(
-            col("diffuse", Vec3::splat(0.8), warnings).clamp(Vec3::ZERO, Vec3::ONE),
-        )),
-        "phong" | "GL" => {
-            let mut m = Material::phong(
-                col("diffuse", Vec3::splat(0.8), warnings).max(Vec3::ZERO),
-                col("specular", Vec3::ZERO, warnings).max(Vec3::ZERO),
-                number(node.get("coefficient"), 20.0),
-                number(node.get("specular_scale"), 1.0),
-            );
-            m.ambient = col("ambient", Vec3::ZERO, warnings);
-            Folded::Material(m)
-        }
-        "material" => {
-            let mut m = match sub("surface", warnings) {
-                Some(Folded::Material(m)) => m,
-                Some(Folded::Color(c)) => Material::lambert(c.clamp(Vec3::ZERO, Vec3::ONE)),
-                None => Material::lambert(Vec3::splat(0.8)),
+
+    #[test]
+    fn a_blend_weighted_by_a_texture_varies_over_the_surface() {
+        let mut lib = MaterialLibrary::default();
+        let weight = lib.intern(node(
+            "texture_rgb",
+            vec![("texture", Value::String("w.png".into()))],
+        ));
+        let red = lib.intern(node(
+            "lambert",
+            vec![("diffuse", Value::Color([1.0, 0.0, 0.0]))],
+        ));
+        let green = lib.intern(node(
+            "phong",
+            vec![
+                ("diffuse", Value::Color([0.0, 1.0, 0.0])),
+                ("specular", Value::Color([0.2; 3])),
+                ("coefficient", Value::Float(30.0)),
+            ],
+        ));
+        let blend = lib.intern(node(
+            "blend",
+            vec![
+                ("weight", Value::Node(weight)),
+                ("a", Value::Node(red)),
+                ("b", Value::Node(green)),
+            ],
+        ));
+        let shadow = lib.intern(node(
+            "shadow_scale",
+            vec![("scale", Value::Color([0.2, 0.25, 0.2]))],
+        ));
+        let root = lib.intern(node(
+            "material",
+            vec![
+                ("surface", Value::Node(blend)),
+                ("shadow", Value::Node(shadow)),
+            ],
+        ));
+        let mut c = Compiler::new(&lib, PathBuf::from("/m"), 3);
+        let (m, tree) = c.material(root);
+        assert_eq!(c.textures, vec![PathBuf::from("/m/w.png")]);
+        assert_eq!(m.shadow, Some(Vec3::new(0.2, 0.25, 0.2)));
+        // A 2×1 weight texture (bilinear, wrapping): black at u = ¼, white at u = ¾.
+        let mut textures = vec![
+            Texture {
+                width: 0,
+                height: 0,
+                texels: Vec::new()
             };
-            if let Some(Value::Node(s)) = node.get("shadow") {
-                let shadow = lib.node(*s);
-                if shadow.shader == "shadow_scale" {
-                    m.shadow =
-                        Some(color(shadow.get("scale"), Vec3::ZERO).clamp(Vec3::ZERO, Vec3::ONE));
-                } else {
-                    warn_once(
-                        warnings,
-                        format!(
-                            "shadow shader `{}` is not available for SPRIG yet",
-                            shadow.shader
-                        ),
-                    );
-                }
-            }
-            if node.get("displacement").is_some() {
-                warn_once(
-                    warnings,
-                    "displacement shaders are not available for SPRIG yet".into(),
-                );
-            }
-            Folded::Material(m)
-        }
-        "blend" => {
-            let w = match sub("weight", warnings) {
-                Some(_) => {
-                    warn_once(warnings, "a blend weight from a sub-shader (varying over the surface) is not available for SPRIG yet; 0.5 is used".into());
-                    0.5
-                }
-                None => number(node.get("weight"), 0.5),
-            };
-            let side =
-                |name: &str, default: Vec3, warnings: &mut Vec<String>| match sub(name, warnings) {
-                    Some(Folded::Material(m)) => m,
-                    Some(Folded::Color(c)) => Material::lambert(c.clamp(Vec3::ZERO, Vec3::ONE)),
-                    None => Material::lambert(
-                        color(node.get(name), default).clamp(Vec3::ZERO, Vec3::ONE),
-                    ),
-                };
-            let (a, b) = (
-                side("a", Vec3::ZERO, warnings),
-                side("b", Vec3::ONE, warnings),
-            );
-            Folded::Material(Material {
-                diffuse: a.diffuse.lerp(b.diffuse, w),
-                specular: a.specular.lerp(b.specular, w),
-                exponent: a.exponent + (b.exponent - a.exponent) * w,
-                ambient: a.ambient.lerp(b.ambient, w),
-                ..a
-            })
-        }
-        "bumpmap" => {
-            warn_once(warnings, "bump mapping (`bumpmap`) is not applied by SPRIG yet; its shader is used without bumps".into());
-            match sub("shader", warnings) {
-                Some(f) => f,
-                None => Folded::Color(Vec3::splat(0.8)),
-            }
-        }
-        other => {
-            warn_once(
-                warnings,
-                format!("shader `{other}` is not available for SPRIG yet (neutral grey instead)"),
-            );
-            Folded::Color(Vec3::splat(0.5))
-        }
+            3
+        ];
+        textures.push(Texture {
+            width: 2,
+            height: 1,
+            texels: vec![Vec3::ZERO, Vec3::ONE],
+        });
+        let left = tree.eval(Vec2::new(0.25, 0.5), &textures);
+        let right = tree.eval(Vec2::new(0.75, 0.5), &textures);
+        assert!(
+            left.diffuse.x > 0.5 && left.diffuse.y < 0.3 && left.specular == Vec3::ZERO,
+            "{left:?}"
+        );
+        assert!(
+            right.diffuse.y > 0.5 && right.diffuse.x < 0.3 && right.specular.x > 0.1,
+            "{right:?}"
+        );
+        assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+    }
+
+    #[test]
+    fn nodes_the_path_tracer_lacks_are_reported() {
+        let mut lib = MaterialLibrary::default();
+        let outline = lib.intern(node("outline", vec![("width", Value::Float(0.1))]));
+        let root = lib.intern(node("material", vec![("surface", Value::Node(outline))]));
+        let mut c = Compiler::new(&lib, PathBuf::new(), 0);
+        let (m, _) = c.material(root);
+        assert_eq!(m.diffuse, Vec3::splat(0.5));
+        assert!(
+            c.warnings[0].contains("`outline` is not available for SPRIG yet"),
+            "{:?}",
+            c.warnings
+        );
     }
 }

@@ -131,6 +131,8 @@ pub struct Scene {
     /// `surface ambient:` and `surface diffuse:` of colormap lighting on bicubic surfaces.
     pub surface_ambient: f32,
     pub surface_diffuse: f32,
+    /// The model folder: files named by materials (textures) are found from it.
+    pub asset_dir: std::path::PathBuf,
     /// Materials made by material modules (`Appearance::material` is a root node here).
     pub materials: sprig_material::MaterialLibrary,
     /// cpfg's view volume: the points the turtle visited (moves, branches, control points,
