@@ -86,6 +86,9 @@ struct Hit {
     ng: Vec3,
     ns: Vec3,
     uv: Vec2,
+    /// ∂p/∂u, ∂p/∂v (zero where the surface has no texture space).
+    dpdu: Vec3,
+    dpdv: Vec3,
     material: Material,
     /// The sphere light hit, if any.
     light: Option<usize>,
@@ -114,6 +117,8 @@ impl Integrator<'_> {
                 ng,
                 ns,
                 uv,
+                dpdu: t.dpdu,
+                dpdv: t.dpdv,
                 material: m,
                 light: None,
             });
@@ -129,6 +134,8 @@ impl Integrator<'_> {
             ng: n,
             ns: n,
             uv: Vec2::ZERO,
+            dpdu: Vec3::ZERO,
+            dpdv: Vec3::ZERO,
             material: self.scene.materials[s.material as usize],
             light: s.light,
         })
@@ -187,6 +194,16 @@ impl Integrator<'_> {
             specular: m.specular,
             exponent: m.exponent,
         }
+    }
+
+    /// The shading normal, bumped where the material has a bump map (kept on the side
+    /// of the geometric normal).
+    fn bumped(&self, h: &Hit) -> Vec3 {
+        let Some(t) = h.material.tree.and_then(|t| self.scene.trees.get(t as usize)) else {
+            return h.ns;
+        };
+        let n = t.bump_normal(h.uv, h.ns, h.dpdu, h.dpdv, &self.scene.textures);
+        if n.dot(h.ng) > 0.0 { n } else { h.ns }
     }
 
     pub fn prepare_thread(&self) {
@@ -313,7 +330,8 @@ impl Integrator<'_> {
             return None;
         }
         let bsdf = self.bsdf(&h);
-        let mut frame = Frame::new(h.ns);
+        let ns = self.bumped(&h);
+        let mut frame = Frame::new(ns);
         let wo_world = -p.d;
         let mut wo = frame.to_local(wo_world);
         if wo.z <= 0.0 {

@@ -2,7 +2,8 @@
 //! compiled once into an arena of [`Op`]s and evaluated at every shading point by
 //! recursion over the arena (no allocation): colour nodes (`texture_rgb`, `blend` of
 //! colours, constants) feed BSDF nodes (`lambert`, `phong`, `blend` of two BSDFs by a
-//! weight that may itself vary, `material`'s surface, `bumpmap`'s shader). The
+//! weight that may itself vary, `material`'s surface, `bumpmap`'s shader with its
+//! `texture_bumpmap_normal` height texture perturbing the shading normal). The
 //! `material` conglomerate's `shadow_scale` becomes the material's shadow transmittance
 //! (§5.3.1). Node types the path tracer lacks are reported once and shade neutral grey.
 
@@ -41,9 +42,39 @@ pub enum Op {
 pub struct ShadeTree {
     pub ops: Vec<Op>,
     pub root: u32,
+    /// `bumpmap` with `texture_bumpmap_normal`: the height texture and its bump scale.
+    pub bump: Option<(u32, f32)>,
 }
 
 impl ShadeTree {
+    /// The shading normal `n` perturbed by the bump map: the surface is displaced along
+    /// `n` by `bump_scale` × height × 1 % of its texture-space extent (so the scale does
+    /// not depend on the model's units), and the normal of the displaced surface is
+    /// taken (Blinn 1978).
+    pub fn bump_normal(&self, uv: Vec2, n: Vec3, dpdu: Vec3, dpdv: Vec3, textures: &[Texture]) -> Vec3 {
+        let Some((t, scale)) = self.bump else {
+            return n;
+        };
+        let Some(tex) = textures.get(t as usize).filter(|t| t.width > 0 && t.height > 0) else {
+            return n;
+        };
+        if dpdu == Vec3::ZERO || dpdv == Vec3::ZERO {
+            return n;
+        }
+        let h = |u: f32, v: f32| tex.lookup(Vec2::new(u, v)).element_sum() / 3.0;
+        let (du, dv) = (1.0 / tex.width as f32, 1.0 / tex.height as f32);
+        let extent = 0.01 * (dpdu.length() + dpdv.length()) / 2.0;
+        let k = scale * extent;
+        let dhdu = (h(uv.x + du, uv.y) - h(uv.x - du, uv.y)) / (2.0 * du) * k;
+        let dhdv = (h(uv.x, uv.y + dv) - h(uv.x, uv.y - dv)) / (2.0 * dv) * k;
+        let (pu, pv) = (dpdu + n * dhdu, dpdv + n * dhdv);
+        let b = pu.cross(pv).normalize_or_zero();
+        if b == Vec3::ZERO {
+            return n;
+        }
+        if b.dot(n) < 0.0 { -b } else { b }
+    }
+
     /// The BSDF at texture coordinates `uv`.
     pub fn eval(&self, uv: Vec2, textures: &[Texture]) -> Bsdf {
         self.bsdf(self.root, uv, textures, 0)
@@ -246,7 +277,19 @@ impl<'a> Compiler<'a> {
                 push(tree, Op::Mix { w, a, b })
             }
             "bumpmap" => {
-                self.warn("bump mapping (`bumpmap`) is not applied by SPRIG yet; its shader is used without bumps".into());
+                match self.child(node, "bump") {
+                    Some(b) if b.shader == "texture_bumpmap_normal" => {
+                        if let Some(Value::String(file)) = b.get("texture") {
+                            let t = self.texture(file);
+                            if number(b.get("project"), 3.0) as i32 != 3 {
+                                self.warn("bump projections other than 3 (the surface's texture coordinates) are not available for SPRIG yet".into());
+                            }
+                            tree.bump.get_or_insert((t, number(b.get("bump_scale"), 1.0)));
+                        }
+                    }
+                    Some(b) => self.warn(format!("bump shader `{}` is not available for SPRIG yet", b.shader)),
+                    None => {}
+                }
                 match self.child(node, "shader") {
                     Some(n) => self.bsdf(n, tree, depth + 1),
                     None => push(tree, Op::Color(Vec3::splat(0.8))),
@@ -277,6 +320,17 @@ impl<'a> Compiler<'a> {
         }
     }
 
+    /// The index of a texture file named by a tree (each file loaded once).
+    fn texture(&mut self, file: &str) -> u32 {
+        let path = self.asset_dir.join(file);
+        let next = self.texture_base + self.textures.len() as u32;
+        let t = *self.texture_index.entry(path.clone()).or_insert(next);
+        if t == next {
+            self.textures.push(path);
+        }
+        t
+    }
+
     fn colour_node(&mut self, node: &Node, tree: &mut ShadeTree, depth: u32) -> u32 {
         match node.shader.as_str() {
             "texture_rgb" => {
@@ -284,12 +338,7 @@ impl<'a> Compiler<'a> {
                     self.warn("`texture_rgb` without a texture file".into());
                     return push(tree, Op::Color(Vec3::ONE));
                 };
-                let path = self.asset_dir.join(file);
-                let next = self.texture_base + self.textures.len() as u32;
-                let t = *self.texture_index.entry(path.clone()).or_insert(next);
-                if t == next {
-                    self.textures.push(path);
-                }
+                let t = self.texture(file);
                 push(tree, Op::Texture(t))
             }
             "blend" => {
@@ -407,6 +456,26 @@ mod tests {
             "{right:?}"
         );
         assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+    }
+
+    #[test]
+    fn a_bump_map_tilts_the_normal_down_its_slope() {
+        let mut lib = MaterialLibrary::default();
+        let bump = lib.intern(node("texture_bumpmap_normal", vec![("texture", Value::String("h.png".into())), ("project", Value::Int(3)), ("bump_scale", Value::Float(2.0))]));
+        let phong = lib.intern(node("phong", vec![("diffuse", Value::Color([0.5; 3]))]));
+        let root = lib.intern(node("bumpmap", vec![("bump", Value::Node(bump)), ("shader", Value::Node(phong))]));
+        let mut c = Compiler::new(&lib, PathBuf::new(), 0);
+        let (_, tree) = c.material(root);
+        assert_eq!(tree.bump, Some((0, 2.0)));
+        // Height rising with u: 0, ¼, ½, ¾ (wrapping at the ends, so look in the middle).
+        let tex = vec![Texture { width: 4, height: 1, texels: (0..4).map(|i| Vec3::splat(i as f32 / 4.0)).collect() }];
+        let n = Vec3::Z;
+        let (dpdu, dpdv) = (Vec3::X * 10.0, Vec3::Y * 10.0);
+        let b = tree.bump_normal(Vec2::new(0.5, 0.5), n, dpdu, dpdv, &tex);
+        // Slope 1 per unit of u, displaced by 2 × 1 % of the extent 10: tan tilt = 0.2 / 10.
+        assert!((b.x + 0.02).abs() < 1e-3 && b.y.abs() < 1e-4, "{b:?}");
+        // Without texture coordinates the normal stays.
+        assert_eq!(tree.bump_normal(Vec2::new(0.5, 0.5), n, Vec3::ZERO, Vec3::ZERO, &tex), n);
     }
 
     #[test]
