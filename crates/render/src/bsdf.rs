@@ -67,6 +67,9 @@ pub struct Bsdf {
     pub diffuse: Vec3,
     pub specular: Vec3,
     pub exponent: f32,
+    /// Lambertian transmission into the other hemisphere (the `transmission` node; the
+    /// leaf BDF's translucency builds on it).
+    pub transmission: Vec3,
 }
 
 /// A sampled direction: its BSDF value, pdf and whether it came from a delta lobe (none
@@ -83,15 +86,27 @@ fn reflect(w: Vec3) -> Vec3 {
 }
 
 impl Bsdf {
-    fn specular_weight(&self) -> f32 {
-        let (d, s) = (luminance(self.diffuse), luminance(self.specular));
-        if s <= 0.0 { 0.0 } else { s / (d + s) }
+    /// The lobes' sampling weights (diffuse, specular, transmission) by luminance.
+    fn weights(&self) -> (f32, f32, f32) {
+        let (d, s, t) = (
+            luminance(self.diffuse),
+            luminance(self.specular),
+            luminance(self.transmission),
+        );
+        let total = d + s + t;
+        if total <= 0.0 {
+            return (1.0, 0.0, 0.0);
+        }
+        (d / total, s / total, t / total)
     }
 
-    /// f(wo, wi); zero below the surface.
+    /// f(wo, wi): reflection above the surface (wi.z > 0), transmission below.
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
+        if wo.z <= 0.0 || wi.z == 0.0 {
             return Vec3::ZERO;
+        }
+        if wi.z < 0.0 {
+            return self.transmission * FRAC_1_PI;
         }
         let mut f = self.diffuse * FRAC_1_PI;
         if self.specular != Vec3::ZERO {
@@ -102,11 +117,14 @@ impl Bsdf {
     }
 
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
+        if wo.z <= 0.0 || wi.z == 0.0 {
             return 0.0;
         }
-        let ps = self.specular_weight();
-        let mut p = (1.0 - ps) * cosine_hemisphere_pdf(wi.z);
+        let (pd, ps, pt) = self.weights();
+        if wi.z < 0.0 {
+            return pt * cosine_hemisphere_pdf(-wi.z);
+        }
+        let mut p = pd * cosine_hemisphere_pdf(wi.z);
         if ps > 0.0 {
             let c = reflect(wo).dot(wi).max(0.0);
             p += ps * (self.exponent + 1.0) / TAU * c.powf(self.exponent);
@@ -115,24 +133,29 @@ impl Bsdf {
     }
 
     /// A direction by the lobes' weights: cosine for the diffuse part, cosine-power about
-    /// the mirror direction for the specular part. `lobe` and `u` are uniform numbers.
+    /// the mirror direction for the specular part, cosine below the surface for
+    /// transmission. `lobe` and `u` are uniform numbers.
     pub fn sample(&self, wo: Vec3, lobe: f32, u: Vec2) -> Option<Sample> {
         if wo.z <= 0.0 {
             return None;
         }
-        let ps = self.specular_weight();
-        let wi = if lobe < ps {
+        let (pd, ps, _) = self.weights();
+        let wi = if lobe < pd {
+            cosine_hemisphere(u)
+        } else if lobe < pd + ps {
             let cos_a = u.x.powf(1.0 / (self.exponent + 1.0));
             let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
             let phi = TAU * u.y;
             let local = Vec3::new(sin_a * phi.cos(), sin_a * phi.sin(), cos_a);
-            crate::math::Frame::new(reflect(wo)).to_world(local)
+            let wi = crate::math::Frame::new(reflect(wo)).to_world(local);
+            if wi.z <= 0.0 {
+                return None;
+            }
+            wi
         } else {
-            cosine_hemisphere(u)
+            let w = cosine_hemisphere(u);
+            Vec3::new(w.x, w.y, -w.z)
         };
-        if wi.z <= 0.0 {
-            return None;
-        }
         let pdf = self.pdf(wo, wi);
         (pdf > 0.0).then(|| Sample {
             wi,
@@ -148,7 +171,7 @@ impl Bsdf {
         for i in 0..n {
             let [a, b, c, _] = sobol_burley::sample_4d(i, 0, 11);
             if let Some(s) = self.sample(wo, a, Vec2::new(b, c)) {
-                sum += s.f * s.wi.z / s.pdf;
+                sum += s.f * s.wi.z.abs() / s.pdf;
             }
         }
         sum / n as f32
@@ -180,6 +203,7 @@ mod tests {
         ];
         m.iter()
             .map(|m| Bsdf {
+                transmission: Vec3::ZERO,
                 diffuse: m.diffuse,
                 specular: m.specular,
                 exponent: m.exponent,
@@ -198,6 +222,34 @@ mod tests {
         // A white Lambert reflects everything.
         let a = bsdfs()[0].albedo(Vec3::Z, 1 << 12);
         assert!((a - Vec3::ONE).abs().max_element() < 1e-3, "{a:?}");
+    }
+
+    #[test]
+    fn transmission_passes_its_share_to_the_other_side() {
+        let b = Bsdf {
+            diffuse: Vec3::splat(0.3),
+            specular: Vec3::ZERO,
+            exponent: 1.0,
+            transmission: Vec3::splat(0.5),
+        };
+        for wo in dirs() {
+            let a = b.albedo(wo, 1 << 14);
+            assert!((a - Vec3::splat(0.8)).abs().max_element() < 0.01, "{a:?}");
+            let (mut through, n) = (Vec3::ZERO, 1 << 14);
+            for i in 0..n {
+                let [l, u, v, _] = sobol_burley::sample_4d(i, 0, 5);
+                if let Some(s) = b.sample(wo, l, Vec2::new(u, v))
+                    && s.wi.z < 0.0
+                {
+                    through += s.f * s.wi.z.abs() / s.pdf;
+                }
+            }
+            let through = through / n as f32;
+            assert!(
+                (through - Vec3::splat(0.5)).abs().max_element() < 0.01,
+                "{through:?}"
+            );
+        }
     }
 
     #[test]

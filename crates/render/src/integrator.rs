@@ -193,13 +193,18 @@ impl Integrator<'_> {
             diffuse,
             specular: m.specular,
             exponent: m.exponent,
+            transmission: Vec3::ZERO,
         }
     }
 
     /// The shading normal, bumped where the material has a bump map (kept on the side
     /// of the geometric normal).
     fn bumped(&self, h: &Hit) -> Vec3 {
-        let Some(t) = h.material.tree.and_then(|t| self.scene.trees.get(t as usize)) else {
+        let Some(t) = h
+            .material
+            .tree
+            .and_then(|t| self.scene.trees.get(t as usize))
+        else {
             return h.ns;
         };
         let n = t.bump_normal(h.uv, h.ns, h.dpdu, h.dpdv, &self.scene.textures);
@@ -338,14 +343,22 @@ impl Integrator<'_> {
             frame = Frame::new(h.ng);
             wo = frame.to_local(wo_world);
         }
-        let origin = offset_origin(h.p, h.ng);
+        // Rays leave from the side of the surface they go to (transmission goes through).
+        let side = |wi: Vec3| if wi.dot(h.ng) > 0.0 { h.ng } else { -h.ng };
+        let translucent = bsdf.transmission != Vec3::ZERO;
         // Next-event estimation: the contribution if the shadow ray gets through.
         let mut shadow = None;
         if let Some(ls) = self.lights.sample(h.p, u_pick, Vec2::new(u_l1, u_l2))
-            && ls.wi.dot(h.ng) > 0.0
+            && (ls.wi.dot(h.ng) > 0.0 || translucent)
         {
             let wi = frame.to_local(ls.wi);
-            let f = bsdf.eval(wo, wi) * wi.z.abs();
+            // The shading frame must agree with the geometric side (terminator guard).
+            let agree = (wi.z > 0.0) == (ls.wi.dot(h.ng) > 0.0);
+            let f = if agree {
+                bsdf.eval(wo, wi) * wi.z.abs()
+            } else {
+                Vec3::ZERO
+            };
             if f.max_element() > 0.0 {
                 let w = if mis {
                     power_heuristic(ls.pdf, bsdf.pdf(wo, wi))
@@ -353,7 +366,7 @@ impl Integrator<'_> {
                     1.0
                 };
                 shadow = Some(Shadow {
-                    origin,
+                    origin: offset_origin(h.p, side(ls.wi)),
                     dir: ls.wi,
                     distance: ls.distance,
                     contribution: p.beta * f * ls.radiance * (w / ls.pdf),
@@ -375,15 +388,15 @@ impl Integrator<'_> {
         let next = bsdf
             .sample(wo, u_lobe, Vec2::new(u_b1, u_b2))
             .map(|bs| (bs, frame.to_world(bs.wi)))
-            .filter(|(_, wi)| wi.dot(h.ng) > 0.0);
+            .filter(|(bs, wi)| (bs.wi.z > 0.0) == (wi.dot(h.ng) > 0.0));
         let Some((bs, wi)) = next else {
             p.alive = false;
             return shadow;
         };
-        p.beta *= bs.f * (bs.wi.z / bs.pdf);
+        p.beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
         p.prev_pdf = bs.pdf;
         p.prev_p = h.p;
-        p.o = origin;
+        p.o = offset_origin(h.p, side(wi));
         p.d = wi;
         p.depth += 1;
         if p.depth >= RR_DEPTH {

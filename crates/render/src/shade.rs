@@ -4,7 +4,9 @@
 //! colours, constants) feed BSDF nodes (`lambert`, `phong`, `blend` of two BSDFs by a
 //! weight that may itself vary, `material`'s surface, `bumpmap`'s shader with its
 //! `texture_bumpmap_normal` height texture perturbing the shading normal). The
-//! `material` conglomerate's `shadow_scale` becomes the material's shadow transmittance
+//! `transmission` node transmits diffusely (a BSDF lobe: path tracing carries the light
+//! through; shadow rays pass only with a shadow shader, which would count that light
+//! twice). The `material` conglomerate's `shadow_scale` becomes the material's shadow transmittance
 //! (§5.3.1). Node types the path tracer lacks are reported once and shade neutral grey.
 
 use crate::bsdf::{Bsdf, Material};
@@ -35,6 +37,11 @@ pub enum Op {
         exponent: f32,
         scale: f32,
     },
+    /// Diffuse transmission of `color` × `strength` (nothing reflected).
+    Transmission {
+        color: u32,
+        strength: f32,
+    },
 }
 
 /// A compiled shade tree: its arena and the root (a BSDF node).
@@ -51,11 +58,21 @@ impl ShadeTree {
     /// `n` by `bump_scale` × height × 1 % of its texture-space extent (so the scale does
     /// not depend on the model's units), and the normal of the displaced surface is
     /// taken (Blinn 1978).
-    pub fn bump_normal(&self, uv: Vec2, n: Vec3, dpdu: Vec3, dpdv: Vec3, textures: &[Texture]) -> Vec3 {
+    pub fn bump_normal(
+        &self,
+        uv: Vec2,
+        n: Vec3,
+        dpdu: Vec3,
+        dpdv: Vec3,
+        textures: &[Texture],
+    ) -> Vec3 {
         let Some((t, scale)) = self.bump else {
             return n;
         };
-        let Some(tex) = textures.get(t as usize).filter(|t| t.width > 0 && t.height > 0) else {
+        let Some(tex) = textures
+            .get(t as usize)
+            .filter(|t| t.width > 0 && t.height > 0)
+        else {
             return n;
         };
         if dpdu == Vec3::ZERO || dpdv == Vec3::ZERO {
@@ -92,7 +109,7 @@ impl ShadeTree {
                 let a = self.color(*a, uv, tex, depth + 1);
                 a.lerp(self.color(*b, uv, tex, depth + 1), w)
             }
-            Some(op @ (Op::Lambert { .. } | Op::Phong { .. })) => {
+            Some(op @ (Op::Lambert { .. } | Op::Phong { .. } | Op::Transmission { .. })) => {
                 let _ = op;
                 self.bsdf(i, uv, tex, depth + 1).diffuse
             }
@@ -105,6 +122,7 @@ impl ShadeTree {
             diffuse: Vec3::splat(0.5),
             specular: Vec3::ZERO,
             exponent: 1.0,
+            transmission: Vec3::ZERO,
         };
         if depth > 64 {
             return grey;
@@ -114,8 +132,13 @@ impl ShadeTree {
                 diffuse: self
                     .color(*diffuse, uv, tex, depth + 1)
                     .clamp(Vec3::ZERO, Vec3::ONE),
-                specular: Vec3::ZERO,
-                exponent: 1.0,
+                ..grey
+            },
+            Some(Op::Transmission { color, strength }) => Bsdf {
+                diffuse: Vec3::ZERO,
+                transmission: (self.color(*color, uv, tex, depth + 1) * *strength)
+                    .clamp(Vec3::ZERO, Vec3::ONE),
+                ..grey
             },
             Some(Op::Phong {
                 diffuse,
@@ -133,6 +156,7 @@ impl ShadeTree {
                     diffuse: m.diffuse,
                     specular: m.specular,
                     exponent: m.exponent,
+                    transmission: Vec3::ZERO,
                 }
             }
             Some(Op::Mix { w, a, b }) => {
@@ -146,6 +170,7 @@ impl ShadeTree {
                     diffuse: a.diffuse.lerp(b.diffuse, w),
                     specular: a.specular.lerp(b.specular, w),
                     exponent: a.exponent + (b.exponent - a.exponent) * w,
+                    transmission: a.transmission.lerp(b.transmission, w),
                 }
             }
             Some(Op::Color(_) | Op::Texture(_)) => Bsdf {
@@ -284,16 +309,25 @@ impl<'a> Compiler<'a> {
                             if number(b.get("project"), 3.0) as i32 != 3 {
                                 self.warn("bump projections other than 3 (the surface's texture coordinates) are not available for SPRIG yet".into());
                             }
-                            tree.bump.get_or_insert((t, number(b.get("bump_scale"), 1.0)));
+                            tree.bump
+                                .get_or_insert((t, number(b.get("bump_scale"), 1.0)));
                         }
                     }
-                    Some(b) => self.warn(format!("bump shader `{}` is not available for SPRIG yet", b.shader)),
+                    Some(b) => self.warn(format!(
+                        "bump shader `{}` is not available for SPRIG yet",
+                        b.shader
+                    )),
                     None => {}
                 }
                 match self.child(node, "shader") {
                     Some(n) => self.bsdf(n, tree, depth + 1),
                     None => push(tree, Op::Color(Vec3::splat(0.8))),
                 }
+            }
+            "transmission" => {
+                let color = self.color(node, "color", Vec3::ONE, tree, depth);
+                let strength = number(node.get("strength"), 1.0);
+                push(tree, Op::Transmission { color, strength })
             }
             "texture_rgb" => self.colour_node(node, tree, depth),
             other => {
@@ -461,21 +495,57 @@ mod tests {
     #[test]
     fn a_bump_map_tilts_the_normal_down_its_slope() {
         let mut lib = MaterialLibrary::default();
-        let bump = lib.intern(node("texture_bumpmap_normal", vec![("texture", Value::String("h.png".into())), ("project", Value::Int(3)), ("bump_scale", Value::Float(2.0))]));
+        let bump = lib.intern(node(
+            "texture_bumpmap_normal",
+            vec![
+                ("texture", Value::String("h.png".into())),
+                ("project", Value::Int(3)),
+                ("bump_scale", Value::Float(2.0)),
+            ],
+        ));
         let phong = lib.intern(node("phong", vec![("diffuse", Value::Color([0.5; 3]))]));
-        let root = lib.intern(node("bumpmap", vec![("bump", Value::Node(bump)), ("shader", Value::Node(phong))]));
+        let root = lib.intern(node(
+            "bumpmap",
+            vec![("bump", Value::Node(bump)), ("shader", Value::Node(phong))],
+        ));
         let mut c = Compiler::new(&lib, PathBuf::new(), 0);
         let (_, tree) = c.material(root);
         assert_eq!(tree.bump, Some((0, 2.0)));
         // Height rising with u: 0, ¼, ½, ¾ (wrapping at the ends, so look in the middle).
-        let tex = vec![Texture { width: 4, height: 1, texels: (0..4).map(|i| Vec3::splat(i as f32 / 4.0)).collect() }];
+        let tex = vec![Texture {
+            width: 4,
+            height: 1,
+            texels: (0..4).map(|i| Vec3::splat(i as f32 / 4.0)).collect(),
+        }];
         let n = Vec3::Z;
         let (dpdu, dpdv) = (Vec3::X * 10.0, Vec3::Y * 10.0);
         let b = tree.bump_normal(Vec2::new(0.5, 0.5), n, dpdu, dpdv, &tex);
         // Slope 1 per unit of u, displaced by 2 × 1 % of the extent 10: tan tilt = 0.2 / 10.
         assert!((b.x + 0.02).abs() < 1e-3 && b.y.abs() < 1e-4, "{b:?}");
         // Without texture coordinates the normal stays.
-        assert_eq!(tree.bump_normal(Vec2::new(0.5, 0.5), n, Vec3::ZERO, Vec3::ZERO, &tex), n);
+        assert_eq!(
+            tree.bump_normal(Vec2::new(0.5, 0.5), n, Vec3::ZERO, Vec3::ZERO, &tex),
+            n
+        );
+    }
+
+    #[test]
+    fn transmission_is_a_lobe_not_a_shadow() {
+        let mut lib = MaterialLibrary::default();
+        let t = lib.intern(node(
+            "transmission",
+            vec![
+                ("color", Value::Color([0.6, 0.94, 0.1])),
+                ("strength", Value::Float(0.5)),
+            ],
+        ));
+        let root = lib.intern(node("material", vec![("surface", Value::Node(t))]));
+        let mut c = Compiler::new(&lib, PathBuf::new(), 0);
+        let (m, tree) = c.material(root);
+        let b = tree.eval(Vec2::splat(0.5), &[]);
+        assert_eq!(b.transmission, Vec3::new(0.3, 0.47, 0.05));
+        assert_eq!(b.diffuse, Vec3::ZERO);
+        assert_eq!(m.shadow, None);
     }
 
     #[test]
