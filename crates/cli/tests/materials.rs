@@ -190,3 +190,47 @@ fn material_functions_read_the_material_table() {
     let all = text(&o.stdout) + &text(&o.stderr);
     assert!(all.contains("0.0980392 0.501961 1 20"), "{all}");
 }
+
+#[test]
+fn the_lupine_leaf_production_prints_the_material_of_figure_4_8() {
+    let d = scratch("materials-lupine");
+    // Material 1: specular 0.18 0.27 0.15 (bytes 46 69 38), read by "%s".
+    std::fs::write(
+        d.join("l.mat"),
+        [1u8, 0, 0, 0, 0, 128, 128, 128, 0, 0, 0, 46, 69, 38, 20],
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("l.l"),
+        "Lsystem: 1\nderivation length: 1\nAxiom: ;(1) Leaf(0.056)\n\
+         Leaf(relativeDistance) : 0 <= relativeDistance && relativeDistance <= 1 {\n\
+         \tr = 0.663296; g = 0.708069; b = 0.079677;\n\
+         \tbumpiness = 2.3 - 2 * relativeDistance;\n\
+         \tcoefficient = 20 - relativeDistance * 18;\n\
+         \tspecular_scale = 0.2 + 0.8 * relativeDistance; } -->\n\
+         \t@Mt(\"material\", \"%m\", \"%m\")\n\
+         \t\t@Ms(\"bumpmap\", \"%m\", \"%m\")\n\
+         \t\t\t@Ms(\"texture_bumpmap_normal\", \"bumpy.png\", 3, bumpiness, 1)\n\
+         \t\t\t@Ms(\"phong\", 0,0,0, r,g,b, \"%s\", coefficient, specular_scale)\n\
+         \t\t@Ms(\"shadow_scale\", 0.2, 0.25, 0.2) F\nendlsystem\n",
+    )
+    .unwrap();
+    std::fs::write(d.join("l.v"), "material modules: on\n").unwrap();
+    std::fs::write(
+        d.join("specifications"),
+        "model:\n\tgenerate:\n\t\tcpfg -M l.mat l.l l.v\n",
+    )
+    .unwrap();
+    let o = sprig(&["materials", d.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    for want in [
+        "\"surface\" \"bumpmap\" {",
+        "\"bump_scale\" 2.188",
+        "\"coefficient\" 18.992",
+        "\"specular_scale\" 0.2448",
+        "\"scale\" 0.2 0.25 0.2",
+    ] {
+        assert!(out.contains(want), "{want} in\n{out}");
+    }
+}
