@@ -79,7 +79,8 @@ impl Value {
 impl std::fmt::Display for Value {
     /// As the thesis's Fig. 4.8 writes values.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let g = |x: f32| format!("{}", (x as f64 * 1e6).round() / 1e6);
+        // The shortest text that reads back as the same f32.
+        let g = |x: f32| format!("{x}");
         match self {
             Value::Int(i) => write!(f, "{i}"),
             Value::Float(x) => f.write_str(&g(*x)),
