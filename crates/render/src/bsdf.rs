@@ -87,11 +87,13 @@ fn reflect(w: Vec3) -> Vec3 {
 
 impl Bsdf {
     /// The lobes' sampling weights (diffuse, specular, transmission) by luminance.
+    #[inline]
     fn weights(&self) -> (f32, f32, f32) {
+        let lum = |c: Vec3| if c == Vec3::ZERO { 0.0 } else { luminance(c) };
         let (d, s, t) = (
             luminance(self.diffuse),
-            luminance(self.specular),
-            luminance(self.transmission),
+            lum(self.specular),
+            lum(self.transmission),
         );
         let total = d + s + t;
         if total <= 0.0 {
@@ -101,6 +103,7 @@ impl Bsdf {
     }
 
     /// f(wo, wi): reflection above the surface (wi.z > 0), transmission below.
+    #[inline]
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         if wo.z <= 0.0 || wi.z == 0.0 {
             return Vec3::ZERO;
@@ -116,6 +119,7 @@ impl Bsdf {
         f
     }
 
+    #[inline]
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
         if wo.z <= 0.0 || wi.z == 0.0 {
             return 0.0;

@@ -80,23 +80,22 @@ fn shadow_tmax(dist: f32) -> f32 {
 }
 
 /// A shading point.
-struct Hit {
+struct Hit<'a> {
     p: Vec3,
     /// Geometric normal on the side the ray came from.
     ng: Vec3,
     ns: Vec3,
     uv: Vec2,
-    /// ∂p/∂u, ∂p/∂v (zero where the surface has no texture space).
-    dpdu: Vec3,
-    dpdv: Vec3,
-    material: Material,
+    /// The triangle hit (for bump maps), if a triangle.
+    tri: Option<u32>,
+    material: &'a Material,
     /// The sphere light hit, if any.
     light: Option<usize>,
 }
 
 impl Integrator<'_> {
     /// The shading point of a ray's hit.
-    fn surface(&self, o: Vec3, d: Vec3, h: &crate::accel::Hit) -> Option<Hit> {
+    fn surface(&self, o: Vec3, d: Vec3, h: &crate::accel::Hit) -> Option<Hit<'_>> {
         let ntri = self.scene.tris.len() as u32;
         if h.primitive < ntri {
             let t = &self.scene.tris[h.primitive as usize];
@@ -111,14 +110,13 @@ impl Integrator<'_> {
                 ns = ng;
             }
             let uv = t.uv[0] * w + t.uv[1] * u + t.uv[2] * v;
-            let m = self.scene.materials[if front { t.front } else { t.back } as usize];
+            let m = &self.scene.materials[if front { t.front } else { t.back } as usize];
             return Some(Hit {
                 p,
                 ng,
                 ns,
                 uv,
-                dpdu: t.dpdu,
-                dpdv: t.dpdv,
+                tri: Some(h.primitive),
                 material: m,
                 light: None,
             });
@@ -134,9 +132,8 @@ impl Integrator<'_> {
             ng: n,
             ns: n,
             uv: Vec2::ZERO,
-            dpdu: Vec3::ZERO,
-            dpdv: Vec3::ZERO,
-            material: self.scene.materials[s.material as usize],
+            tri: None,
+            material: &self.scene.materials[s.material as usize],
             light: s.light,
         })
     }
@@ -207,7 +204,14 @@ impl Integrator<'_> {
         else {
             return h.ns;
         };
-        let n = t.bump_normal(h.uv, h.ns, h.dpdu, h.dpdv, &self.scene.textures);
+        if t.bump.is_none() {
+            return h.ns;
+        }
+        let Some(tri) = h.tri.and_then(|i| self.scene.tris.get(i as usize)) else {
+            return h.ns;
+        };
+        let (dpdu, dpdv) = crate::prepare::uv_derivatives(&tri.p, &tri.uv);
+        let n = t.bump_normal(h.uv, h.ns, dpdu, dpdv, &self.scene.textures);
         if n.dot(h.ng) > 0.0 { n } else { h.ns }
     }
 

@@ -19,15 +19,13 @@ pub struct TriInfo {
     pub uv: [Vec2; 3],
     /// Unit geometric normal of the front side.
     pub ng: Vec3,
-    /// ∂p/∂u and ∂p/∂v over the triangle (zero where its uv are degenerate), for bumps.
-    pub dpdu: Vec3,
-    pub dpdv: Vec3,
     pub front: u32,
     pub back: u32,
 }
 
-/// ∂p/∂u and ∂p/∂v of a triangle from its corners and texture coordinates.
-fn uv_derivatives(p: &[Vec3; 3], uv: &[Vec2; 3]) -> (Vec3, Vec3) {
+/// ∂p/∂u and ∂p/∂v of a triangle from its corners and texture coordinates (zero where
+/// its uv are degenerate), for bump maps.
+pub fn uv_derivatives(p: &[Vec3; 3], uv: &[Vec2; 3]) -> (Vec3, Vec3) {
     let (d1, d2) = (p[1] - p[0], p[2] - p[0]);
     let (t1, t2) = (uv[1] - uv[0], uv[2] - uv[0]);
     let det = t1.x * t2.y - t1.y * t2.x;
@@ -164,14 +162,11 @@ impl Builder<'_> {
             if x == Vec3::ZERO { ng } else { x }
         });
         self.geometry.triangles.push(p);
-        let (dpdu, dpdv) = uv_derivatives(&p, &uv);
         self.tris.push(TriInfo {
             p,
             n,
             uv,
             ng,
-            dpdu,
-            dpdv,
             front: look.0,
             back: look.1,
         });
