@@ -6,6 +6,7 @@
 use crate::Shading;
 use crate::camera::View;
 use crate::raster::Fragment;
+use sprig_material::CreateMaterial;
 use sprig_scene::{Appearance, Color, Light, LightKind, MaterialColor, Scene, Side};
 
 pub struct Shader<'s> {
@@ -83,10 +84,9 @@ impl<'s> Shader<'s> {
         surface: bool,
         view: &View,
     ) -> Color {
-        if let Some(m) = look
-            .material
-            .and_then(|root| gl_material(&self.scene.materials, root))
-        {
+        if let Some(m) = look.material.and_then(|root| {
+            GlMaterials(&self.scene.materials).create_material(sprig_material::NodeId(root))
+        }) {
             if self.shading == Shading::Unlit {
                 return m.diffuse;
             }
@@ -169,12 +169,30 @@ impl<'s> Shader<'s> {
     }
 }
 
-/// The OpenGL material of a material-module tree (thesis §4.7: "glMaterial" calls): the
+/// The preview renderer's "create material" (thesis §4.7: OpenGL's `glMaterial`): the
 /// `GL` shader's ambient, diffuse, specular and coefficient, or the same parameters of
-/// `phong` / `lambert`, found through `material` (its surface) and `bumpmap` (its shader).
-fn gl_material(lib: &sprig_material::MaterialLibrary, root: u32) -> Option<MaterialColor> {
+/// `phong` / `lambert`, found through `material` (its surface) and `bumpmap` (its shader);
+/// `None` (the colour table's colour instead) for trees without them.
+struct GlMaterials<'a>(&'a sprig_material::MaterialLibrary);
+
+impl CreateMaterial for GlMaterials<'_> {
+    type Material = Option<MaterialColor>;
+
+    fn renderer(&self) -> sprig_material::Renderer {
+        sprig_material::Renderer::OpenGl
+    }
+
+    fn create_material(&mut self, root: sprig_material::NodeId) -> Option<MaterialColor> {
+        gl_material(self.0, root)
+    }
+}
+
+fn gl_material(
+    lib: &sprig_material::MaterialLibrary,
+    root: sprig_material::NodeId,
+) -> Option<MaterialColor> {
     use sprig_material::{NodeId, Value};
-    let mut id = NodeId(root);
+    let mut id: NodeId = root;
     for _ in 0..16 {
         let node = lib.node(id);
         let next = match node.shader.as_str() {

@@ -12,7 +12,7 @@
 use crate::bsdf::{Bsdf, Material};
 use crate::math::{Vec2, Vec3};
 use crate::texture::Texture;
-use sprig_material::{MaterialLibrary, Node, NodeId, Value};
+use sprig_material::{CreateMaterial, MaterialLibrary, Node, NodeId, Value};
 use std::collections::HashMap;
 use std::path::PathBuf;
 
@@ -218,6 +218,18 @@ impl<'a> Compiler<'a> {
     /// The render material of the tree rooted at `root` (its constant parts evaluated at
     /// the middle of texture space, for exporters) and its compiled tree.
     pub fn material(&mut self, root: NodeId) -> (Material, ShadeTree) {
+        self.create_material(root)
+    }
+}
+
+impl sprig_material::CreateMaterial for Compiler<'_> {
+    type Material = (Material, ShadeTree);
+
+    fn renderer(&self) -> sprig_material::Renderer {
+        sprig_material::Renderer::Sprig
+    }
+
+    fn create_material(&mut self, root: NodeId) -> (Material, ShadeTree) {
         let mut tree = ShadeTree::default();
         let mut shadow = None;
         let mut node = self.lib.node(root);
@@ -256,7 +268,9 @@ impl<'a> Compiler<'a> {
         m.shadow = shadow;
         (m, tree)
     }
+}
 
+impl<'a> Compiler<'a> {
     fn child(&self, node: &Node, name: &str) -> Option<&'a Node> {
         match node.get(name) {
             Some(Value::Node(c)) => Some(self.lib.node(*c)),
