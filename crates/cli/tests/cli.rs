@@ -1,27 +1,8 @@
 //! End-to-end tests: the `sprig` binary on the bundled examples.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn sprig(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sprig"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("sprig runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{root, scratch, sprig, stderr, stdout};
 
 #[test]
 fn derives_the_bundled_tree() {
@@ -131,12 +112,6 @@ fn explosions_stop_at_the_limit() {
     let o = sprig(&["derive", f.to_str().unwrap(), "--max-modules", "100000"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("100000 modules"), "{}", stderr(&o));
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sprig-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 #[test]

@@ -1,30 +1,8 @@
 //! End-to-end: `sprig render` and `sprig export` on the bundled examples.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn sprig(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sprig"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("sprig runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch folder");
-    d
-}
+use common::{scratch, sprig, stderr};
 
 fn path(p: &std::path::Path) -> &str {
     p.to_str().expect("a UTF-8 path")
