@@ -20,8 +20,9 @@ use std::path::PathBuf;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Op {
     Color(Vec3),
-    /// A texture of the render scene, looked up at the shading point's uv.
-    Texture(u32),
+    /// A texture of the render scene, looked up at the shading point's uv (wrapping or
+    /// clamped to the edges).
+    Texture(u32, bool),
     /// `a + (b − a) · w` (w: a colour node; its mean is the weight).
     Mix {
         w: u32,
@@ -103,7 +104,9 @@ impl ShadeTree {
         }
         match self.ops.get(i as usize) {
             Some(Op::Color(c)) => *c,
-            Some(Op::Texture(t)) => tex.get(*t as usize).map_or(Vec3::ONE, |t| t.lookup(uv)),
+            Some(Op::Texture(t, wrap)) => tex
+                .get(*t as usize)
+                .map_or(Vec3::ONE, |t| t.sample(uv, *wrap)),
             Some(Op::Mix { w, a, b }) => {
                 let w = self.color(*w, uv, tex, depth + 1).element_sum() / 3.0;
                 let a = self.color(*a, uv, tex, depth + 1);
@@ -173,7 +176,7 @@ impl ShadeTree {
                     transmission: a.transmission.lerp(b.transmission, w),
                 }
             }
-            Some(Op::Color(_) | Op::Texture(_)) => Bsdf {
+            Some(Op::Color(_) | Op::Texture(..)) => Bsdf {
                 diffuse: self
                     .color(i, uv, tex, depth + 1)
                     .clamp(Vec3::ZERO, Vec3::ONE),
@@ -387,7 +390,8 @@ impl<'a> Compiler<'a> {
                     return push(tree, Op::Color(Vec3::ONE));
                 };
                 let t = self.texture(file);
-                push(tree, Op::Texture(t))
+                let wrap = number(node.get("wrap"), 1.0) != 0.0;
+                push(tree, Op::Texture(t, wrap))
             }
             "blend" => {
                 let w = self.color(node, "weight", Vec3::splat(0.5), tree, depth);

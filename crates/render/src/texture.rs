@@ -38,17 +38,31 @@ impl Texture {
 
     /// Bilinear lookup at (u, v), wrapping; v = 0 is the bottom of the image.
     pub fn lookup(&self, uv: Vec2) -> Vec3 {
+        self.sample(uv, true)
+    }
+
+    /// Bilinear lookup; without `wrap`, coordinates outside [0, 1] take the edge texels.
+    pub fn sample(&self, uv: Vec2, wrap: bool) -> Vec3 {
         if self.texels.is_empty() {
             return Vec3::ONE;
         }
-        let x = uv.x.rem_euclid(1.0) * self.width as f32 - 0.5;
-        let y = (1.0 - uv.y.rem_euclid(1.0)) * self.height as f32 - 0.5;
+        let (u, v) = if wrap {
+            (uv.x.rem_euclid(1.0), uv.y.rem_euclid(1.0))
+        } else {
+            (uv.x.clamp(0.0, 1.0), uv.y.clamp(0.0, 1.0))
+        };
+        let x = u * self.width as f32 - 0.5;
+        let y = (1.0 - v) * self.height as f32 - 0.5;
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
+        let (w, h) = (self.width as i64, self.height as i64);
         let at = |i: f32, j: f32| {
-            let i = (i as i64).rem_euclid(self.width as i64) as usize;
-            let j = (j as i64).rem_euclid(self.height as i64) as usize;
-            self.texels[j * self.width + i]
+            let (i, j) = if wrap {
+                ((i as i64).rem_euclid(w), (j as i64).rem_euclid(h))
+            } else {
+                ((i as i64).clamp(0, w - 1), (j as i64).clamp(0, h - 1))
+            };
+            self.texels[j as usize * self.width + i as usize]
         };
         let top = at(x0, y0).lerp(at(x0 + 1.0, y0), fx);
         let bottom = at(x0, y0 + 1.0).lerp(at(x0 + 1.0, y0 + 1.0), fx);
@@ -76,5 +90,8 @@ mod tests {
         );
         // u = 0 wraps between the last and the first texel.
         assert!((t.lookup(Vec2::new(0.0, 0.5)) - Vec3::splat(0.5)).length() < 1e-6);
+        // Without wrapping, the edges hold their texels.
+        assert_eq!(t.sample(Vec2::new(0.0, 0.5), false), Vec3::ZERO);
+        assert_eq!(t.sample(Vec2::new(1.7, 0.5), false), Vec3::ONE);
     }
 }
