@@ -217,3 +217,20 @@ fn the_lupine_leaf_production_prints_the_material_of_figure_4_8() {
         assert!(out.contains(want), "{want} in\n{out}");
     }
 }
+
+#[test]
+fn the_lupine_example_gives_each_leaf_its_own_shade_tree() {
+    let o = sprig(&["materials", "examples/lupine-leaves"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    assert!(
+        out.starts_with("# 10 materials for SPRIG from 10 material modules"),
+        "{out}"
+    );
+    // Bumpiness 2.3 − 2d from the lowest leaf (d = 0) to the highest (d = 1).
+    assert!(
+        out.contains("\"bump_scale\" 2.3\n") && out.contains("\"bump_scale\" 0.3"),
+        "{out}"
+    );
+    assert_eq!(out.matches("\"shadow\" \"shadow_scale\"").count(), 10);
+}
