@@ -226,6 +226,13 @@ impl<'a> Lexer<'a> {
         (tok, at.0, at.1)
     }
 
+    /// The (line, column) where the next token starts.
+    fn here(&mut self) -> (u32, u32) {
+        self.skip_space();
+        let col = self.text[self.line_start..self.pos].chars().count() as u32 + 1;
+        (self.line, col)
+    }
+
     fn peek(&mut self) -> Tok {
         let save = (self.pos, self.line, self.line_start);
         let (t, _, _) = self.next();
@@ -291,10 +298,10 @@ impl Parser<'_> {
     /// `RENDERER… name { params };`
     fn description(&mut self) -> Option<ShaderDescription> {
         let mut words: Vec<(Tok, u32, u32)> = Vec::new();
-        loop {
+        let brace = loop {
             let (t, line, col) = self.lx.next();
             match t {
-                Tok::Punct(b'{') => break,
+                Tok::Punct(b'{') => break (line, col),
                 Tok::Word(_) | Tok::Quoted(_) => words.push((t, line, col)),
                 other => {
                     self.error(
@@ -308,10 +315,13 @@ impl Parser<'_> {
                     return None;
                 }
             }
-        }
+        };
         let Some((name_tok, line, col)) = words.pop() else {
-            let (_, l, c) = (0, self.lx.line, 1);
-            self.error(l, c, "a shader description needs a name before `{`");
+            self.error(
+                brace.0,
+                brace.1,
+                "a shader description needs a name before `{`",
+            );
             return None;
         };
         let name = match name_tok {
@@ -456,7 +466,7 @@ impl Parser<'_> {
 
     fn default(&mut self, ty: ParamType, name: &str) -> Option<Value> {
         let mut numbers = Vec::new();
-        let (line, col) = (self.lx.line, 0);
+        let (line, col) = self.lx.here();
         loop {
             match self.lx.peek() {
                 Tok::Number(v) => {
@@ -479,10 +489,6 @@ impl Parser<'_> {
             _ => None,
         };
         if v.is_none() {
-            let (_, l, c) = {
-                let _ = col;
-                (0, line, 1)
-            };
             let want = match ty {
                 ParamType::Int | ParamType::Float => "one number",
                 ParamType::Color | ParamType::Vector => "three numbers",
@@ -490,8 +496,8 @@ impl Parser<'_> {
                 ParamType::Shader => "nothing (a shader parameter has no default)",
             };
             self.error(
-                l,
-                c,
+                line,
+                col,
                 format!("the default of {} `{name}` is {want}", ty.name()),
             );
         }
@@ -534,7 +540,7 @@ mod tests {
             e[0]
         );
         assert!(
-            e[1].contains("bad.shaders:5:") && e[1].contains("three numbers"),
+            e[1].starts_with("bad.shaders:5:19: the default of color `diffuse` is three numbers"),
             "{}",
             e[1]
         );

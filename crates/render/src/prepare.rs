@@ -118,7 +118,10 @@ impl Builder<'_> {
         if let Some(&m) = self.trees.get(&root) {
             return m;
         }
-        let (mut m, tree) = self.shade.material(sprig_material::NodeId(root));
+        let (mut m, tree) = sprig_material::CreateMaterial::create_material(
+            &mut self.shade,
+            sprig_material::NodeId(root),
+        );
         m.tree = Some(self.shade_trees.len() as u32);
         self.shade_trees.push(tree);
         self.materials.push(m);

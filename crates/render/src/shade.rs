@@ -112,8 +112,7 @@ impl ShadeTree {
                 let a = self.color(*a, uv, tex, depth + 1);
                 a.lerp(self.color(*b, uv, tex, depth + 1), w)
             }
-            Some(op @ (Op::Lambert { .. } | Op::Phong { .. } | Op::Transmission { .. })) => {
-                let _ = op;
+            Some(Op::Lambert { .. } | Op::Phong { .. } | Op::Transmission { .. }) => {
                 self.bsdf(i, uv, tex, depth + 1).diffuse
             }
             None => Vec3::splat(0.5),
@@ -217,21 +216,17 @@ impl<'a> Compiler<'a> {
             self.warnings.push(w);
         }
     }
-
-    /// The render material of the tree rooted at `root` (its constant parts evaluated at
-    /// the middle of texture space, for exporters) and its compiled tree.
-    pub fn material(&mut self, root: NodeId) -> (Material, ShadeTree) {
-        self.create_material(root)
-    }
 }
 
-impl sprig_material::CreateMaterial for Compiler<'_> {
+impl CreateMaterial for Compiler<'_> {
     type Material = (Material, ShadeTree);
 
     fn renderer(&self) -> sprig_material::Renderer {
         sprig_material::Renderer::Sprig
     }
 
+    /// The render material of the tree rooted at `root` (its constant parts evaluated at
+    /// the middle of texture space, for exporters) and its compiled tree.
     fn create_material(&mut self, root: NodeId) -> (Material, ShadeTree) {
         let mut tree = ShadeTree::default();
         let mut shadow = None;
@@ -480,7 +475,7 @@ mod tests {
             ],
         ));
         let mut c = Compiler::new(&lib, PathBuf::from("/m"), 3);
-        let (m, tree) = c.material(root);
+        let (m, tree) = c.create_material(root);
         assert_eq!(c.textures, vec![PathBuf::from("/m/w.png")]);
         assert_eq!(m.shadow, Some(Vec3::new(0.2, 0.25, 0.2)));
         // A 2×1 weight texture (bilinear, wrapping): black at u = ¼, white at u = ¾.
@@ -527,7 +522,7 @@ mod tests {
             vec![("bump", Value::Node(bump)), ("shader", Value::Node(phong))],
         ));
         let mut c = Compiler::new(&lib, PathBuf::new(), 0);
-        let (_, tree) = c.material(root);
+        let (_, tree) = c.create_material(root);
         assert_eq!(tree.bump, Some((0, 2.0)));
         // Height rising with u: 0, ¼, ½, ¾ (wrapping at the ends, so look in the middle).
         let tex = vec![Texture {
@@ -559,7 +554,7 @@ mod tests {
         ));
         let root = lib.intern(node("material", vec![("surface", Value::Node(t))]));
         let mut c = Compiler::new(&lib, PathBuf::new(), 0);
-        let (m, tree) = c.material(root);
+        let (m, tree) = c.create_material(root);
         let b = tree.eval(Vec2::splat(0.5), &[]);
         assert_eq!(b.transmission, Vec3::new(0.3, 0.47, 0.05));
         assert_eq!(b.diffuse, Vec3::ZERO);
@@ -572,7 +567,7 @@ mod tests {
         let outline = lib.intern(node("outline", vec![("width", Value::Float(0.1))]));
         let root = lib.intern(node("material", vec![("surface", Value::Node(outline))]));
         let mut c = Compiler::new(&lib, PathBuf::new(), 0);
-        let (m, _) = c.material(root);
+        let (m, _) = c.create_material(root);
         assert_eq!(m.diffuse, Vec3::splat(0.5));
         assert!(
             c.warnings[0].contains("`outline` is not available for SPRIG yet"),

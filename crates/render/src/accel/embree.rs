@@ -105,6 +105,7 @@ impl Accelerator for EmbreeAccel {
     /// One `rtcIntersect1M` stream for the whole batch.
     fn intersect_batch(&self, queries: &mut [Query]) {
         if self.rest.is_some() {
+            // Spheres and curves are in the BVH beside: one query at a time.
             for q in queries {
                 q.hit = self.intersect(q.origin, q.dir, q.tmax);
             }
@@ -130,12 +131,7 @@ impl Accelerator for EmbreeAccel {
     fn occluded_batch(&self, queries: &mut [Query]) {
         if self.rest.is_some() {
             for q in queries {
-                q.hit = self.occluded(q.origin, q.dir, q.tmax).then_some(Hit {
-                    primitive: 0,
-                    t: q.tmax,
-                    u: 0.0,
-                    v: 0.0,
-                });
+                q.hit = self.occluded(q.origin, q.dir, q.tmax).then(|| q.blocked());
             }
             return;
         }
@@ -144,12 +140,7 @@ impl Accelerator for EmbreeAccel {
         self.scene.occluded_stream_aos(&mut ctx, &mut rays);
         for (q, r) in queries.iter_mut().zip(&rays) {
             // Embree marks a blocked ray with tfar = −∞.
-            q.hit = (r.tfar == f32::NEG_INFINITY).then_some(Hit {
-                primitive: 0,
-                t: q.tmax,
-                u: 0.0,
-                v: 0.0,
-            });
+            q.hit = (r.tfar == f32::NEG_INFINITY).then(|| q.blocked());
         }
     }
 

@@ -64,12 +64,7 @@ pub trait Accelerator: Send + Sync {
     /// Shadow queries of a batch: `hit` is `Some` when the ray is blocked.
     fn occluded_batch(&self, queries: &mut [Query]) {
         for q in queries {
-            q.hit = self.occluded(q.origin, q.dir, q.tmax).then_some(Hit {
-                primitive: 0,
-                t: q.tmax,
-                u: 0.0,
-                v: 0.0,
-            });
+            q.hit = self.occluded(q.origin, q.dir, q.tmax).then(|| q.blocked());
         }
     }
     /// Sets up the calling thread for queries (once per tile; cheap).
@@ -353,6 +348,16 @@ pub struct Query {
 }
 
 impl Query {
+    /// The answer of a shadow query whose ray is blocked (only `is_some` matters).
+    pub fn blocked(&self) -> Hit {
+        Hit {
+            primitive: 0,
+            t: self.tmax,
+            u: 0.0,
+            v: 0.0,
+        }
+    }
+
     pub fn new(origin: Vec3, dir: Vec3, tmax: f32) -> Query {
         Query {
             origin,

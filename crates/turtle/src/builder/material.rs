@@ -59,7 +59,7 @@ impl SceneBuilder {
 
     /// Handles `@Mt` / `@Ms`; any other command ends a shade tree still waiting for
     /// sub-materials. Returns whether the command was a material module.
-    pub(super) fn material_command(&mut self, modules: &[Module<'_>], _origin: u32) -> bool {
+    pub(super) fn material_command(&mut self, modules: &[Module<'_>]) -> bool {
         let is_module = modules.len() == 3
             && modules[0].symbol == b'@'
             && modules[1].symbol == b'M'
@@ -70,6 +70,10 @@ impl SceneBuilder {
                 self.material_interrupt();
             }
             return false;
+        }
+        if self.materials.is_none() {
+            // Material modules off: ignored, as cpfg does.
+            return true;
         }
         let color = self.turtle.state.drawing.color;
         let table =
@@ -83,7 +87,6 @@ impl SceneBuilder {
                 }
             });
         let Some(mm) = self.materials.as_mut() else {
-            // Material modules off: ignored, as cpfg does.
             return true;
         };
         let module = modules[2];

@@ -424,7 +424,7 @@ impl Interpreter for SceneBuilder {
         let Some(m) = modules.first() else {
             return;
         };
-        if self.material_command(modules, origin) {
+        if self.material_command(modules) {
             return;
         }
         match m.symbol {
