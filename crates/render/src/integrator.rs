@@ -59,6 +59,14 @@ pub struct Path {
     depth: u32,
     sampler: PixelSampler,
     pub alive: bool,
+    /// The path has scattered at a surface: it no longer splits.
+    scattered: bool,
+    /// A branch of a path split at its first scattering (the leaf BDF's `samples`): its
+    /// next hit is that surface, whose emission, transparency and straight passage the
+    /// parent has already taken; it only scatters there.
+    resume: bool,
+    /// The path a branch adds its radiance to (`u32::MAX`: none).
+    parent: u32,
 }
 
 /// A shadow ray of next-event estimation and what it brings if it gets through.
@@ -86,6 +94,8 @@ struct Hit<'a> {
     ng: Vec3,
     ns: Vec3,
     uv: Vec2,
+    /// The ray arrived at the face's front side.
+    front: bool,
     /// The triangle hit (for bump maps), if a triangle.
     tri: Option<u32>,
     material: &'a Material,
@@ -116,6 +126,7 @@ impl Integrator<'_> {
                 ng,
                 ns,
                 uv,
+                front,
                 tri: Some(h.primitive),
                 material: m,
                 light: None,
@@ -132,47 +143,41 @@ impl Integrator<'_> {
             ng: n,
             ns: n,
             uv: Vec2::ZERO,
+            front: true,
             tri: None,
             material: &self.scene.materials[s.material as usize],
             light: s.light,
         })
     }
 
-    /// The fraction of light that reaches along a shadow ray: 0 or 1, or the product of
-    /// the transparencies of what it crosses when the scene has transparent materials.
-    fn transmittance(&self, o: Vec3, d: Vec3, dist: f32, rays: &mut u64) -> f32 {
+    /// The fraction of light that reaches along a shadow ray: 0 or 1, or, when the scene
+    /// has surfaces that let shadow rays pass, the product of what each surface crossed
+    /// lets through (thesis §5.3.1; colours tint the shadow).
+    fn transmittance(&self, o: Vec3, d: Vec3, dist: f32, rays: &mut u64) -> Vec3 {
         *rays += 1;
-        let tmax = if dist.is_finite() {
-            dist * (1.0 - 1e-4)
-        } else {
-            f32::INFINITY
-        };
+        let tmax = shadow_tmax(dist);
         if !self.scene.any_transparent {
             return if self.scene.accel.occluded(o, d, tmax) {
-                0.0
+                Vec3::ZERO
             } else {
-                1.0
+                Vec3::ONE
             };
         }
-        let mut tr = 1.0f32;
+        let mut tr = Vec3::ONE;
         let ntri = self.scene.tris.len() as u32;
+        let path = self.mode == Mode::Path;
         self.scene.accel.all_hits(o, d, tmax, &mut |h| {
             let m = if h.primitive < ntri {
-                self.scene.tris[h.primitive as usize].front
+                let t = &self.scene.tris[h.primitive as usize];
+                if d.dot(t.ng) < 0.0 { t.front } else { t.back }
             } else {
                 match self.scene.spheres.get((h.primitive - ntri) as usize) {
                     Some(s) if s.light.is_none() => s.material,
                     _ => return true,
                 }
             };
-            let mat = &self.scene.materials[m as usize];
-            // Shadow rays pass a `shadow_scale` surface scaled by it (the mean over the
-            // colour channels: transmittance here is one number), else by transparency.
-            tr *= match mat.shadow {
-                Some(s) => s.element_sum() / 3.0,
-                None => mat.transparency,
-            };
-            tr > 0.0
+            tr *= self.scene.materials[m as usize].shadow_pass(path);
+            tr.max_element() > 0.0
         });
         tr
     }
@@ -180,7 +185,7 @@ impl Integrator<'_> {
     fn bsdf(&self, h: &Hit) -> Bsdf {
         let m = &h.material;
         if let Some(t) = m.tree.and_then(|t| self.scene.trees.get(t as usize)) {
-            return t.eval(h.uv, &self.scene.textures);
+            return t.eval(h.uv, !h.front, &self.scene.textures);
         }
         let mut diffuse = m.diffuse;
         if let Some(t) = m.texture.and_then(|t| self.scene.textures.get(t as usize)) {
@@ -190,7 +195,7 @@ impl Integrator<'_> {
             diffuse,
             specular: m.specular,
             exponent: m.exponent,
-            transmission: Vec3::ZERO,
+            ..Bsdf::default()
         }
     }
 
@@ -231,31 +236,49 @@ impl Integrator<'_> {
             depth: 0,
             sampler,
             alive: true,
+            scattered: false,
+            resume: false,
+            parent: u32::MAX,
         }
     }
 
     /// Radiance arriving at the camera along the ray, one path at a time.
     pub fn radiance(&self, o: Vec3, d: Vec3, s: &mut PixelSampler, rays: &mut u64) -> Vec3 {
-        let mut p = self.start(o, d, *s);
-        while p.alive {
-            *rays += 1;
-            let hit = self.scene.accel.intersect(p.o, p.d, f32::INFINITY);
-            if let Some(sh) = self.advance(&mut p, hit) {
-                let tr = self.transmittance(sh.origin, sh.dir, sh.distance, rays);
-                p.l += sh.contribution * tr;
+        let mut paths = vec![self.start(o, d, *s)];
+        let mut l = Vec3::ZERO;
+        // Branches are traced after the path they split from (the same sums as in
+        // `radiance_batch`, in the same order).
+        let mut k = 0;
+        while k < paths.len() {
+            let mut p = paths[k];
+            while p.alive {
+                *rays += 1;
+                let hit = self.scene.accel.intersect(p.o, p.d, f32::INFINITY);
+                if let Some(sh) = self.advance(&mut p, hit, &mut paths) {
+                    let tr = self.transmittance(sh.origin, sh.dir, sh.distance, rays);
+                    p.l += sh.contribution * tr;
+                }
             }
+            if k == 0 {
+                *s = p.sampler;
+            }
+            l += p.l;
+            k += 1;
         }
-        *s = p.sampler;
-        p.l
+        l
     }
 
     /// Advances many paths together: their rays are traced in interleaved batches (see
-    /// `accel::traverse`), then each path is shaded. Gives exactly what [`Self::radiance`]
-    /// gives for each path.
-    pub fn radiance_batch(&self, paths: &mut [Path], rays: &mut u64) {
+    /// `accel::traverse`), then each path is shaded. Gives what [`Self::radiance`] gives
+    /// for each path. Paths that split (the leaf BDF's `samples`) append their branches
+    /// to `paths` while they run; the branches' radiance is added to their paths at the
+    /// end and `paths` gets its length back.
+    pub fn radiance_batch(&self, paths: &mut Vec<Path>, rays: &mut u64) {
+        let n = paths.len();
         let mut queries = Vec::with_capacity(paths.len());
         let mut owners = Vec::with_capacity(paths.len());
         let mut shadows: Vec<(usize, Shadow)> = Vec::with_capacity(paths.len());
+        let mut branches = Vec::new();
         loop {
             queries.clear();
             owners.clear();
@@ -279,8 +302,13 @@ impl Integrator<'_> {
             }
             shadows.clear();
             for (q, &i) in queries.iter().zip(&owners) {
-                if let Some(sh) = self.advance(&mut paths[i], q.hit) {
+                branches.clear();
+                if let Some(sh) = self.advance(&mut paths[i], q.hit, &mut branches) {
                     shadows.push((i, sh));
+                }
+                for mut b in branches.drain(..) {
+                    b.parent = i as u32;
+                    paths.push(b);
                 }
             }
             if self.scene.any_transparent {
@@ -304,11 +332,27 @@ impl Integrator<'_> {
                 }
             }
         }
+        // Branches only come from paths that have not scattered, so every parent is
+        // one of the first `n`.
+        for k in n..paths.len() {
+            let (parent, l) = (paths[k].parent as usize, paths[k].l);
+            if let Some(p) = paths.get_mut(parent) {
+                p.l += l;
+            }
+        }
+        paths.truncate(n);
     }
 
     /// One step of a path, given what its ray hit: emission and the sky where it arrives,
-    /// next-event estimation (returned as a shadow ray to test), the next direction.
-    fn advance(&self, p: &mut Path, hit: Option<crate::accel::Hit>) -> Option<Shadow> {
+    /// next-event estimation (returned as a shadow ray to test), the next direction. A
+    /// path that scatters for the first time at a surface with `branches` > 1 splits:
+    /// the branches are pushed on `spawn`.
+    fn advance(
+        &self,
+        p: &mut Path,
+        hit: Option<crate::accel::Hit>,
+        spawn: &mut Vec<Path>,
+    ) -> Option<Shadow> {
         let mis = self.mode == Mode::Path;
         let [u_tr, u_pick, u_l1, u_l2] = p.sampler.next4();
         let [u_lobe, u_b1, u_b2, u_rr] = p.sampler.next4();
@@ -317,14 +361,12 @@ impl Integrator<'_> {
             p.alive = false;
             return None;
         };
-        if h.material.transparency > 0.0 && u_tr < h.material.transparency {
-            // Passes straight through (stochastic transparency).
-            p.o = offset_origin(h.p, -h.ng);
-            p.depth += 1;
-            p.alive = p.depth <= self.max_depth + 8;
-            return None;
+        let resume = std::mem::take(&mut p.resume);
+        let t = h.material.transparency;
+        if !resume && t > 0.0 && u_tr < t {
+            return self.pass_through(p, &h);
         }
-        if h.material.emission != Vec3::ZERO {
+        if !resume && h.material.emission != Vec3::ZERO {
             let w = match h.light {
                 Some(k) if p.prev_pdf > 0.0 && mis => {
                     power_heuristic(p.prev_pdf, self.lights.sphere_pdf(k, p.prev_p))
@@ -339,6 +381,34 @@ impl Integrator<'_> {
             return None;
         }
         let bsdf = self.bsdf(&h);
+        if !resume && bsdf.straight > 0.0 && mis {
+            // Light a leaf lets straight through (cone angle 0): stochastic, with the
+            // remaining number of `u_tr`; the scattering lobes make up for the rest.
+            let u = if t > 0.0 {
+                (u_tr - t) / (1.0 - t)
+            } else {
+                u_tr
+            };
+            if u < bsdf.straight {
+                return self.pass_through(p, &h);
+            }
+            p.beta /= 1.0 - bsdf.straight;
+        }
+        if !p.scattered {
+            p.scattered = true;
+            if bsdf.branches > 1 && mis {
+                // Splits into `branches` paths that each scatter here once.
+                let k = bsdf.branches;
+                p.beta /= k as f32;
+                for b in 1..k {
+                    let mut c = *p;
+                    c.l = Vec3::ZERO;
+                    c.resume = true;
+                    c.sampler = p.sampler.branch(b);
+                    spawn.push(c);
+                }
+            }
+        }
         let ns = self.bumped(&h);
         let mut frame = Frame::new(ns);
         let wo_world = -p.d;
@@ -349,7 +419,7 @@ impl Integrator<'_> {
         }
         // Rays leave from the side of the surface they go to (transmission goes through).
         let side = |wi: Vec3| if wi.dot(h.ng) > 0.0 { h.ng } else { -h.ng };
-        let translucent = bsdf.transmission != Vec3::ZERO;
+        let translucent = bsdf.transmission != Vec3::ZERO || bsdf.fuzzy != Vec3::ZERO;
         // Next-event estimation: the contribution if the shadow ray gets through.
         let mut shadow = None;
         if let Some(ls) = self.lights.sample(h.p, u_pick, Vec2::new(u_l1, u_l2))
@@ -412,6 +482,15 @@ impl Integrator<'_> {
             p.beta /= q;
         }
         shadow
+    }
+
+    /// The path goes on straight through the surface, as if it were not there (its
+    /// last scattering vertex and pdf stay, for MIS).
+    fn pass_through(&self, p: &mut Path, h: &Hit) -> Option<Shadow> {
+        p.o = offset_origin(h.p, -h.ng);
+        p.depth += 1;
+        p.alive = p.depth <= self.max_depth + 8;
+        None
     }
 
     /// A ray that leaves the scene: the background for camera rays, else the sky and sun

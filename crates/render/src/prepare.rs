@@ -310,7 +310,7 @@ pub fn prepare(
     let any_transparent = b
         .materials
         .iter()
-        .any(|m| m.transparency > 0.0 || m.shadow.is_some());
+        .any(|m| m.transparency > 0.0 || m.shadow.is_some() || m.translucent != Vec3::ZERO);
     let accel = accel::build(&b.geometry, backend)?;
     Ok(RenderScene {
         accel,

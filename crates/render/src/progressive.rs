@@ -107,8 +107,13 @@ pub fn render(
                         }
                     }
                 }
+                // A batch grows while it runs where paths split (leaf `samples`).
+                let mut batch = Vec::with_capacity(BATCH);
                 for chunk in paths.chunks_mut(BATCH) {
-                    integrator.radiance_batch(chunk, &mut tile_rays);
+                    batch.clear();
+                    batch.extend_from_slice(chunk);
+                    integrator.radiance_batch(&mut batch, &mut tile_rays);
+                    chunk.copy_from_slice(&batch);
                 }
                 // Summed per pixel in sample order, whatever the batching.
                 let sums = paths

@@ -35,6 +35,15 @@ impl PixelSampler {
         }
     }
 
+    /// The numbers of branch `k` of a path split at a surface: the same sample, with
+    /// its own scramble from here on.
+    pub fn branch(&self, k: u32) -> PixelSampler {
+        PixelSampler {
+            seed: hash(self.seed ^ hash(k.wrapping_mul(0x85eb_ca6b))),
+            ..*self
+        }
+    }
+
     /// The next four dimensions.
     pub fn next4(&mut self) -> [f32; 4] {
         let v = sobol_burley::sample_4d(

@@ -9,7 +9,7 @@
 //! twice). The `material` conglomerate's `shadow_scale` becomes the material's shadow transmittance
 //! (§5.3.1). Node types the path tracer lacks are reported once and shade neutral grey.
 
-use crate::bsdf::{Bsdf, Material};
+use crate::bsdf::{Bsdf, Leaf, Material};
 use crate::math::{Vec2, Vec3};
 use crate::texture::Texture;
 use sprig_material::{CreateMaterial, MaterialLibrary, Node, NodeId, Value};
@@ -42,6 +42,15 @@ pub enum Op {
     Transmission {
         color: u32,
         strength: f32,
+    },
+    /// The leaf and petal BDF (thesis Algorithm 3); `back`: the back side's diffuse
+    /// colour node, if it differs.
+    Leaf {
+        diffuse: u32,
+        back: Option<u32>,
+        specular: u32,
+        /// The constant parameters (the diffuse and specular colours come from nodes).
+        params: Leaf,
     },
 }
 
@@ -93,54 +102,59 @@ impl ShadeTree {
         if b.dot(n) < 0.0 { -b } else { b }
     }
 
-    /// The BSDF at texture coordinates `uv`.
-    pub fn eval(&self, uv: Vec2, textures: &[Texture]) -> Bsdf {
-        self.bsdf(self.root, uv, textures, 0)
+    /// The BSDF at texture coordinates `uv`, seen from the surface's front or back.
+    pub fn eval(&self, uv: Vec2, back: bool, textures: &[Texture]) -> Bsdf {
+        let at = At { uv, back, textures };
+        self.bsdf(self.root, &at, 0)
     }
 
-    fn color(&self, i: u32, uv: Vec2, tex: &[Texture], depth: u32) -> Vec3 {
+    fn color(&self, i: u32, at: &At, depth: u32) -> Vec3 {
         if depth > 64 {
             return Vec3::splat(0.5);
         }
         match self.ops.get(i as usize) {
             Some(Op::Color(c)) => *c,
-            Some(Op::Texture(t, wrap)) => tex
+            Some(Op::Texture(t, wrap)) => at
+                .textures
                 .get(*t as usize)
-                .map_or(Vec3::ONE, |t| t.sample(uv, *wrap)),
+                .map_or(Vec3::ONE, |t| t.sample(at.uv, *wrap)),
             Some(Op::Mix { w, a, b }) => {
-                let w = self.color(*w, uv, tex, depth + 1).element_sum() / 3.0;
-                let a = self.color(*a, uv, tex, depth + 1);
-                a.lerp(self.color(*b, uv, tex, depth + 1), w)
+                let w = self.color(*w, at, depth + 1).element_sum() / 3.0;
+                let a = self.color(*a, at, depth + 1);
+                a.lerp(self.color(*b, at, depth + 1), w)
             }
             Some(Op::Lambert { .. } | Op::Phong { .. } | Op::Transmission { .. }) => {
-                self.bsdf(i, uv, tex, depth + 1).diffuse
+                self.bsdf(i, at, depth + 1).diffuse
+            }
+            Some(Op::Leaf { diffuse, back, .. }) => {
+                let d = if at.back {
+                    back.unwrap_or(*diffuse)
+                } else {
+                    *diffuse
+                };
+                self.color(d, at, depth + 1)
             }
             None => Vec3::splat(0.5),
         }
     }
 
-    fn bsdf(&self, i: u32, uv: Vec2, tex: &[Texture], depth: u32) -> Bsdf {
+    fn bsdf(&self, i: u32, at: &At, depth: u32) -> Bsdf {
         let grey = Bsdf {
             diffuse: Vec3::splat(0.5),
-            specular: Vec3::ZERO,
-            exponent: 1.0,
-            transmission: Vec3::ZERO,
+            ..Bsdf::default()
         };
         if depth > 64 {
             return grey;
         }
+        let unit = |c: Vec3| c.clamp(Vec3::ZERO, Vec3::ONE);
         match self.ops.get(i as usize) {
             Some(Op::Lambert { diffuse }) => Bsdf {
-                diffuse: self
-                    .color(*diffuse, uv, tex, depth + 1)
-                    .clamp(Vec3::ZERO, Vec3::ONE),
-                ..grey
+                diffuse: unit(self.color(*diffuse, at, depth + 1)),
+                ..Bsdf::default()
             },
             Some(Op::Transmission { color, strength }) => Bsdf {
-                diffuse: Vec3::ZERO,
-                transmission: (self.color(*color, uv, tex, depth + 1) * *strength)
-                    .clamp(Vec3::ZERO, Vec3::ONE),
-                ..grey
+                transmission: unit(self.color(*color, at, depth + 1) * *strength),
+                ..Bsdf::default()
             },
             Some(Op::Phong {
                 diffuse,
@@ -149,8 +163,8 @@ impl ShadeTree {
                 scale,
             }) => {
                 let m = Material::phong(
-                    self.color(*diffuse, uv, tex, depth + 1).max(Vec3::ZERO),
-                    self.color(*specular, uv, tex, depth + 1).max(Vec3::ZERO),
+                    self.color(*diffuse, at, depth + 1).max(Vec3::ZERO),
+                    self.color(*specular, at, depth + 1).max(Vec3::ZERO),
                     *exponent,
                     *scale,
                 );
@@ -158,32 +172,45 @@ impl ShadeTree {
                     diffuse: m.diffuse,
                     specular: m.specular,
                     exponent: m.exponent,
-                    transmission: Vec3::ZERO,
+                    ..Bsdf::default()
                 }
+            }
+            Some(Op::Leaf {
+                diffuse,
+                back,
+                specular,
+                params,
+            }) => {
+                let d = if at.back {
+                    back.unwrap_or(*diffuse)
+                } else {
+                    *diffuse
+                };
+                Bsdf::leaf(&Leaf {
+                    diffuse: self.color(d, at, depth + 1),
+                    specular: self.color(*specular, at, depth + 1),
+                    ..*params
+                })
             }
             Some(Op::Mix { w, a, b }) => {
-                let w = self.color(*w, uv, tex, depth + 1).element_sum() / 3.0;
-                let w = w.clamp(0.0, 1.0);
-                let (a, b) = (
-                    self.bsdf(*a, uv, tex, depth + 1),
-                    self.bsdf(*b, uv, tex, depth + 1),
-                );
-                Bsdf {
-                    diffuse: a.diffuse.lerp(b.diffuse, w),
-                    specular: a.specular.lerp(b.specular, w),
-                    exponent: a.exponent + (b.exponent - a.exponent) * w,
-                    transmission: a.transmission.lerp(b.transmission, w),
-                }
+                let w = self.color(*w, at, depth + 1).element_sum() / 3.0;
+                let (a, b) = (self.bsdf(*a, at, depth + 1), self.bsdf(*b, at, depth + 1));
+                a.lerp(&b, w.clamp(0.0, 1.0))
             }
             Some(Op::Color(_) | Op::Texture(..)) => Bsdf {
-                diffuse: self
-                    .color(i, uv, tex, depth + 1)
-                    .clamp(Vec3::ZERO, Vec3::ONE),
-                ..grey
+                diffuse: unit(self.color(i, at, depth + 1)),
+                ..Bsdf::default()
             },
             None => grey,
         }
     }
+}
+
+/// Where a tree is evaluated: texture coordinates, the side seen, the scene's textures.
+struct At<'t> {
+    uv: Vec2,
+    back: bool,
+    textures: &'t [Texture],
 }
 
 /// Compiles trees, collecting the textures they name and what the path tracer lacks.
@@ -259,11 +286,13 @@ impl CreateMaterial for Compiler<'_> {
         if tree.ops.is_empty() {
             tree.root = self.bsdf(node, &mut tree, 0);
         }
-        let b = tree.eval(Vec2::splat(0.5), &[]);
+        let b = tree.eval(Vec2::splat(0.5), false, &[]);
         let mut m = Material::lambert(b.diffuse);
         m.specular = b.specular;
         m.exponent = b.exponent;
         m.shadow = shadow;
+        m.straight = b.straight;
+        m.translucent = b.transmission + b.fuzzy + Vec3::splat(b.straight);
         (m, tree)
     }
 }
@@ -336,6 +365,7 @@ impl<'a> Compiler<'a> {
                     None => push(tree, Op::Color(Vec3::splat(0.8))),
                 }
             }
+            "leaf_bdf" => self.leaf(node, tree, depth),
             "transmission" => {
                 let color = self.color(node, "color", Vec3::ONE, tree, depth);
                 let strength = number(node.get("strength"), 1.0);
@@ -349,6 +379,59 @@ impl<'a> Compiler<'a> {
                 push(tree, Op::Color(Vec3::splat(0.5)))
             }
         }
+    }
+
+    /// `leaf_bdf` (thesis Fig. 5.11, Algorithm 3), warning where its reflectance plus
+    /// transmittance exceeds 1 (then the path tracer scales its lobes down).
+    fn leaf(&mut self, node: &Node, tree: &mut ShadeTree, depth: u32) -> u32 {
+        let d = LEAF_DEFAULTS;
+        let diffuse = self.color(node, "diffuse", d.diffuse, tree, depth);
+        let back = node
+            .get("back_diffuse")
+            .map(|_| self.color(node, "back_diffuse", d.diffuse, tree, depth));
+        let specular = self.color(node, "specular", d.specular, tree, depth);
+        let params = Leaf {
+            specular_power: number(node.get("specular_power"), d.specular_power),
+            value: number(node.get("value"), d.value),
+            saturation: number(node.get("saturation"), d.saturation),
+            translucency: number(node.get("translucency"), d.translucency),
+            transparency: number(node.get("transparency"), d.transparency),
+            cone_angle: number(node.get("cone_angle"), d.cone_angle),
+            samples: number(node.get("samples"), 1.0).max(1.0) as u32,
+            ..d
+        };
+        for (name, side) in [("diffuse", Some(diffuse)), ("back_diffuse", back)] {
+            let constant = |i: Option<u32>| match i.and_then(|i| tree.ops.get(i as usize)) {
+                Some(Op::Color(c)) => Some(*c),
+                _ => None,
+            };
+            if let (Some(c), Some(spec)) = (constant(side), constant(Some(specular))) {
+                let total = Leaf {
+                    diffuse: c,
+                    specular: spec,
+                    ..params
+                }
+                .total();
+                if total.max_element() > 1.0 + 1e-4 {
+                    self.warn(format!(
+                        "`leaf_bdf` with {name} {:.3} {:.3} {:.3}: reflectance plus transmittance is {:.3} (more than 1: the surface would give back more light than it receives); sprig scales it down to 1",
+                        c.x,
+                        c.y,
+                        c.z,
+                        total.max_element()
+                    ));
+                }
+            }
+        }
+        push(
+            tree,
+            Op::Leaf {
+                diffuse,
+                back,
+                specular,
+                params,
+            },
+        )
     }
 
     /// A colour parameter: a constant, or a sub-shader's colour.
@@ -399,6 +482,23 @@ impl<'a> Compiler<'a> {
         }
     }
 }
+
+/// The leaf BDF's defaults (also in `default.shaders`): a green leaf with the optics
+/// measured for green light (PROSPECT; Jacquemoud & Baret 1990): reflectance
+/// adjust(diffuse) × (1 − transparency), green 0.18 (measured 0.10–0.23), and
+/// transmittance diffuse × translucency × (1 − transparency), green 0.24 (measured
+/// 0.06–0.33), so that a leaf is brighter lit from behind, as real leaves are.
+pub const LEAF_DEFAULTS: Leaf = Leaf {
+    diffuse: Vec3::new(0.12, 0.30, 0.05),
+    specular: Vec3::new(0.04, 0.04, 0.04),
+    specular_power: 20.0,
+    value: 0.6,
+    saturation: 0.8,
+    translucency: 0.8,
+    transparency: 0.0,
+    cone_angle: 15.0,
+    samples: 1,
+};
 
 fn push(tree: &mut ShadeTree, op: Op) -> u32 {
     tree.ops.push(op);
@@ -492,8 +592,8 @@ mod tests {
             height: 1,
             texels: vec![Vec3::ZERO, Vec3::ONE],
         });
-        let left = tree.eval(Vec2::new(0.25, 0.5), &textures);
-        let right = tree.eval(Vec2::new(0.75, 0.5), &textures);
+        let left = tree.eval(Vec2::new(0.25, 0.5), false, &textures);
+        let right = tree.eval(Vec2::new(0.75, 0.5), false, &textures);
         assert!(
             left.diffuse.x > 0.5 && left.diffuse.y < 0.3 && left.specular == Vec3::ZERO,
             "{left:?}"
@@ -555,7 +655,7 @@ mod tests {
         let root = lib.intern(node("material", vec![("surface", Value::Node(t))]));
         let mut c = Compiler::new(&lib, PathBuf::new(), 0);
         let (m, tree) = c.create_material(root);
-        let b = tree.eval(Vec2::splat(0.5), &[]);
+        let b = tree.eval(Vec2::splat(0.5), false, &[]);
         assert_eq!(b.transmission, Vec3::new(0.3, 0.47, 0.05));
         assert_eq!(b.diffuse, Vec3::ZERO);
         assert_eq!(m.shadow, None);

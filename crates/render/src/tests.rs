@@ -346,3 +346,5 @@ fn batched_paths_equal_single_paths() {
     }
     assert!(single.iter().any(|l| l.max_element() > 0.0));
 }
+
+mod leaf;
