@@ -41,6 +41,10 @@ pub struct ModelArgs {
     /// MITSUBA, PBRT; DALI, RIB, RAYSHADE for thesis files); default: the backend run.
     #[arg(long, value_name = "NAME")]
     pub renderer: Option<sprig_material::Renderer>,
+    /// A value every material node of a shader takes, whatever its module gave, e.g.
+    /// `--set leaf_bdf.cone_angle=0` (repeatable; colours as R,G,B).
+    #[arg(long = "set", value_name = "SHADER.PARAM=VALUE")]
+    pub set: Vec<String>,
 }
 
 /// `--seed` of the commands that derive: the L-system's seed.
@@ -101,6 +105,8 @@ impl ModelArgs {
                 }
             }
         }
+        let mut model = model;
+        model.overrides = self.set.clone();
         let mut opts = model.derive_options();
         opts.steps = self.steps;
         opts.seed = self.seed;

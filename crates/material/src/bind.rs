@@ -51,6 +51,8 @@ struct Partial {
 pub struct Binder {
     pub shaders: ShaderFile,
     pub renderer: Renderer,
+    /// `--set` values that nodes of their shader take, whatever the module gave.
+    pub overrides: Vec<crate::Override>,
     stack: Vec<Partial>,
     /// Sub-material modules still to skip (of a skipped material).
     skip: usize,
@@ -61,6 +63,7 @@ impl Binder {
         Binder {
             shaders,
             renderer,
+            overrides: Vec::new(),
             stack: Vec::new(),
             skip: 0,
         }
@@ -122,7 +125,10 @@ impl Binder {
                 "unknown shader `{shader}`: no shader file describes it"
             ));
         };
-        let (node, waiting) = bind(&desc.name, &desc.params, args, table)?;
+        let (mut node, waiting) = bind(&desc.name, &desc.params, args, table)?;
+        for o in &self.overrides {
+            o.apply(&mut node);
+        }
         let partial = Partial {
             node,
             waiting: waiting.into(),

@@ -6,12 +6,14 @@
 
 pub mod bind;
 pub mod library;
+pub mod overrides;
 pub mod renderer;
 pub mod shader_file;
 pub mod value;
 
 pub use bind::{Arg, Binder, Outcome, TableMaterial};
 pub use library::{MaterialLibrary, Node, NodeId};
+pub use overrides::Override;
 pub use renderer::Renderer;
 pub use shader_file::{DEFAULT_SHADERS, ParamDecl, ShaderDescription, ShaderFile};
 pub use value::{ParamType, Value};

@@ -202,6 +202,8 @@ pub struct Model {
     pub background: Color,
     /// The view file's background scenes.
     pub backgrounds: Vec<sprig_view::background::BackgroundScene>,
+    /// `SHADER.PARAM=VALUE` values every material node of that shader takes (`--set`).
+    pub overrides: Vec<String>,
     turtle_warnings: Vec<sprig_lsystem::Diagnostic>,
     load_warnings: Vec<String>,
 }
@@ -268,7 +270,10 @@ impl Model {
             .iter()
             .map(|s| (s.id, s.surface.end_vector(s.size)))
             .collect();
-        let (colors, background) = scene::colors(&files.dir, &files.args, &mut load_warnings)?;
+        let (colors, mut background) = scene::colors(&files.dir, &files.args, &mut load_warnings)?;
+        if let Some(c) = settings.background_color {
+            background = c.map(|x| x as f32);
+        }
         companions.materials = scene::raw_materials(&files.dir, &files.args);
         let mut geometry = geometry;
         geometry.patch_colors = colors.colormap;
@@ -284,6 +289,7 @@ impl Model {
             colors,
             background,
             backgrounds,
+            overrides: Vec::new(),
             turtle_warnings,
             load_warnings,
         })

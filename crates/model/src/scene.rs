@@ -488,17 +488,30 @@ impl Model {
             SceneBuilder::new(Turtle::new(self.turtle.clone()), self.geometry.clone());
         builder.set_colors(self.colors.clone());
         if self.settings.material_modules {
-            let binder = Binder::new(self.shaders()?, renderer);
+            let shaders = self.shaders()?;
+            let overrides = self
+                .overrides
+                .iter()
+                .map(|o| sprig_material::Override::parse(o, &shaders))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(Error::plain)?;
+            let mut binder = Binder::new(shaders, renderer);
+            binder.overrides = overrides;
             let strings = self.lsystem.program.code.strings.clone();
             builder.set_material_modules(MaterialModules::new(binder, strings));
         }
         d.interpret(&mut builder)?;
         let notes = self.material_issues(builder.material_issues())?;
-        let warnings = builder
+        let mut warnings: Vec<String> = builder
             .warnings()
             .into_iter()
             .map(|w| format!("warning: {w}"))
             .collect();
+        if !self.overrides.is_empty() && !self.settings.material_modules {
+            warnings.push(
+                "warning: --set has no effect: the view file does not turn material modules on (`material modules: on`)".into(),
+            );
+        }
         let mut scene = builder.into_scene();
         scene.colors = self.colors.clone();
         scene.asset_dir = self.files.dir.clone();

@@ -134,6 +134,9 @@ pub struct ViewSettings {
     /// `material modules:` and `shader:` (thesis App. B).
     pub material_modules: bool,
     pub shader: Option<PathBuf>,
+    /// `background color: r g b` (cpfg's older command; 0–1, or 0–255 when a value
+    /// exceeds 1): overrides the colour table's background.
+    pub background_color: Option<[f64; 3]>,
     /// `hair:` template files with placement probabilities.
     pub hairs: Vec<(PathBuf, Option<f64>)>,
 }
@@ -175,6 +178,7 @@ impl Default for ViewSettings {
             background_scenes: Vec::new(),
             material_modules: false,
             shader: None,
+            background_color: None,
             hairs: Vec::new(),
         }
     }
@@ -402,6 +406,15 @@ impl ViewSettings {
                     .collect();
             }
             "material modules" => self.material_modules = on(&c.args),
+            "background color" => {
+                let c = triple()?;
+                let k = if c.iter().any(|&x| x > 1.0) {
+                    255.0
+                } else {
+                    1.0
+                };
+                self.background_color = Some(c.map(|x| (x / k).clamp(0.0, 1.0)));
+            }
             "shader" => self.shader = Some(dir.join(word)),
             "hair" => {
                 self.hairs = c
