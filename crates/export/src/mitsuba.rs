@@ -20,6 +20,10 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
 
+/// The plugin name of Lambert reflection plus Lambert transmission (Mitsuba 3 has no
+/// diffuse transmitter; scripts/mitsuba_sprig.py registers one).
+pub const TRANSLUCENT: &str = "sprig_translucent";
+
 fn v3(v: Vec3) -> String {
     format!("{}, {}, {}", v.x, v.y, v.z)
 }
@@ -151,14 +155,41 @@ fn write_materials_and_meshes(
         warnings.push("textures are not exported to Mitsuba".into());
     }
     let diffuse = |m: u32| rs.materials[m as usize].diffuse;
+    if rs
+        .materials
+        .iter()
+        .any(|m| m.straight > 0.0 || m.translucent != m.transmission)
+    {
+        warnings.push(
+            "leaf transparency (fuzzy translucency) is not exported to Mitsuba: only reflection and diffuse transmission".into(),
+        );
+    }
+    if rs.materials.iter().any(|m| m.transmission != Vec3::ZERO) {
+        warnings.push(format!(
+            "translucent materials use the `{TRANSLUCENT}` BSDF, a Python plugin: run `import mitsuba_sprig` (scripts/mitsuba_sprig.py) after choosing a variant"
+        ));
+    }
     for (k, ((front, back), corners)) in groups.iter().enumerate() {
         let name = format!("{mesh_dir}/m{k}.ply");
         write_ply(&dir.join(&name), corners)?;
+        let m = &rs.materials[*front as usize];
+        let bsdf = if m.transmission != Vec3::ZERO {
+            // Lambert reflection and transmission on both sides (the front's values).
+            format!(
+                "    <bsdf type=\"{TRANSLUCENT}\">\n      <rgb name=\"reflectance\" value=\"{}\"/>\n      <rgb name=\"transmittance\" value=\"{}\"/>\n    </bsdf>",
+                v3(m.diffuse),
+                v3(m.transmission)
+            )
+        } else {
+            format!(
+                "    <bsdf type=\"twosided\">\n      <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>\n      <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>\n    </bsdf>",
+                v3(diffuse(*front)),
+                v3(diffuse(*back))
+            )
+        };
         let _ = writeln!(
             out,
-            "  <shape type=\"ply\">\n    <string name=\"filename\" value=\"{name}\"/>\n    <boolean name=\"face_normals\" value=\"false\"/>\n    <bsdf type=\"twosided\">\n      <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>\n      <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>\n    </bsdf>\n  </shape>",
-            v3(diffuse(*front)),
-            v3(diffuse(*back))
+            "  <shape type=\"ply\">\n    <string name=\"filename\" value=\"{name}\"/>\n    <boolean name=\"face_normals\" value=\"false\"/>\n{bsdf}\n  </shape>"
         );
     }
     for s in rs.spheres.iter().filter(|s| s.light.is_none()) {

@@ -30,6 +30,9 @@ pub struct Material {
     /// The share of light a leaf lets straight through (transparency × translucency at
     /// cone angle 0): shadow rays pass it in path tracing.
     pub straight: f32,
+    /// Diffuse (Lambertian) transmission, for exporters (the `transmission` node, a
+    /// leaf's translucency × (1 − transparency)).
+    pub transmission: Vec3,
     /// A leaf's whole transmittance (diffuse, fuzzy, straight): shadow rays pass it
     /// where no path tracing carries light through leaves (`--direct`, `--ambient`).
     pub translucent: Vec3,
@@ -64,6 +67,7 @@ impl Material {
             shadow: None,
             tree: None,
             straight: 0.0,
+            transmission: Vec3::ZERO,
             translucent: Vec3::ZERO,
         }
     }

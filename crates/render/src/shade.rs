@@ -292,6 +292,7 @@ impl CreateMaterial for Compiler<'_> {
         m.exponent = b.exponent;
         m.shadow = shadow;
         m.straight = b.straight;
+        m.transmission = b.transmission;
         m.translucent = b.transmission + b.fuzzy + Vec3::splat(b.straight);
         (m, tree)
     }
