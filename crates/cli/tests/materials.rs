@@ -234,3 +234,58 @@ fn the_lupine_example_gives_each_leaf_its_own_shade_tree() {
     );
     assert_eq!(out.matches("\"shadow\" \"shadow_scale\"").count(), 10);
 }
+
+#[test]
+fn set_overrides_a_shader_parameter_and_bad_ones_are_clear_errors() {
+    let o = sprig(&[
+        "materials",
+        "examples/poppy",
+        "--set",
+        "leaf_bdf.cone_angle=0",
+        "--set",
+        "leaf_bdf.translucency=0.5",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    assert!(out.contains("\"cone_angle\" 0\n"), "{out}");
+    assert!(out.contains("\"translucency\" 0.5\n"), "{out}");
+    assert!(!out.contains("\"cone_angle\" 8\n"), "{out}");
+    let bad = sprig(&["materials", "examples/poppy", "--set", "leaf_bdf.fuzz=1"]);
+    assert!(!bad.status.success());
+    let e = text(&bad.stderr);
+    assert!(e.contains("`leaf_bdf` has no parameter `fuzz`"), "{e}");
+}
+
+#[test]
+fn the_translucency_examples_render() {
+    let d = scratch("translucency-examples");
+    for (model, extra) in [
+        ("examples/poppy", "--sun=0.25,0.5,-1"),
+        ("examples/backlit-leaf", "--no-sky"),
+    ] {
+        let out = d.join("x.png");
+        let o = sprig(&[
+            "render",
+            model,
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "48x48",
+            "--spp",
+            "2",
+            extra,
+        ]);
+        assert!(o.status.success(), "{model}: {}", text(&o.stderr));
+        // No warnings: the examples' leaf BDFs give back at most what they receive.
+        assert!(
+            !text(&o.stderr).contains("warning"),
+            "{model}: {}",
+            text(&o.stderr)
+        );
+        let img = image::open(&out).unwrap().to_rgb8();
+        assert!(
+            img.pixels().any(|p| p[0] > 40 || p[1] > 40),
+            "{model}: black image"
+        );
+    }
+}
