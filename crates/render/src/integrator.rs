@@ -156,7 +156,7 @@ impl Integrator<'_> {
     fn transmittance(&self, o: Vec3, d: Vec3, dist: f32, rays: &mut u64) -> Vec3 {
         *rays += 1;
         let tmax = shadow_tmax(dist);
-        if !self.scene.any_transparent {
+        if !self.shadows_pass() {
             return if self.scene.accel.occluded(o, d, tmax) {
                 Vec3::ZERO
             } else {
@@ -180,6 +180,12 @@ impl Integrator<'_> {
             tr.max_element() > 0.0
         });
         tr
+    }
+
+    /// Whether shadow rays may pass surfaces in this mode (else they are plain occlusion
+    /// tests, traced in batches).
+    fn shadows_pass(&self) -> bool {
+        self.scene.any_transparent || (self.mode != Mode::Path && self.scene.any_translucent)
     }
 
     fn bsdf(&self, h: &Hit) -> Bsdf {
@@ -311,7 +317,7 @@ impl Integrator<'_> {
                     paths.push(b);
                 }
             }
-            if self.scene.any_transparent {
+            if self.shadows_pass() {
                 for (i, sh) in &shadows {
                     let tr = self.transmittance(sh.origin, sh.dir, sh.distance, rays);
                     paths[*i].l += sh.contribution * tr;

@@ -61,6 +61,9 @@ pub struct RenderScene {
     pub materials: Vec<Material>,
     pub textures: Vec<Texture>,
     pub any_transparent: bool,
+    /// Some material lets shadow rays through when no path tracing carries light through
+    /// it (a leaf's transmittance under `--direct` and `--ambient`).
+    pub any_translucent: bool,
     pub bounds: (Vec3, Vec3),
     /// Problems met (textures that could not be read …).
     pub warnings: Vec<String>,
@@ -310,7 +313,8 @@ pub fn prepare(
     let any_transparent = b
         .materials
         .iter()
-        .any(|m| m.transparency > 0.0 || m.shadow.is_some() || m.translucent != Vec3::ZERO);
+        .any(|m| m.transparency > 0.0 || m.shadow.is_some() || m.straight > 0.0);
+    let any_translucent = b.materials.iter().any(|m| m.translucent != Vec3::ZERO);
     let accel = accel::build(&b.geometry, backend)?;
     Ok(RenderScene {
         accel,
@@ -321,6 +325,7 @@ pub fn prepare(
         materials: b.materials,
         textures,
         any_transparent,
+        any_translucent,
         bounds: (lo, hi),
         warnings,
     })
