@@ -248,8 +248,15 @@ fn parse_cver(r: &mut Reader, minor: u32) -> Result<Contour, ParseError> {
         .map(str::trim)
         .unwrap_or("");
     let closed = match (minor, ty) {
-        (1, t) if t.starts_with("open") => false,
-        (1, _) => true,
+        // Version 1.1 says `open` or `closed`; anything else is a mistake, not "closed".
+        (1, "open") => false,
+        (1, "closed") => true,
+        (1, _) => {
+            return Err(r.error(format!(
+                "expected `type: open` or `type: closed` (contour version 1.1), found `{}`",
+                type_line.trim()
+            )));
+        }
         (_, t)
             if t.len() == 2
                 && matches!(t.as_bytes()[0], b'o' | b'c')
@@ -382,6 +389,14 @@ mod tests {
         ))
         .unwrap_err();
         assert_eq!(e.line, 7);
+        // Version 1.1 spells the type out; sprig's old examples wrote `o r`, which was
+        // silently read as closed.
+        let one_one = |ty: &str| format!("cver 1 1\nname: x\npoints: 2 4\ntype: {ty}\n0 0 0 2\n1 1 0 2\n");
+        let c = read_contour(&write("d.con", &one_one("open"))).unwrap();
+        assert!(!c.closed);
+        let e = read_contour(&write("e.con", &one_one("o r"))).unwrap_err();
+        assert_eq!(e.line, 4);
+        assert!(e.to_string().contains("expected `type: open` or `type: closed`"), "{e}");
     }
 
     #[test]
