@@ -13,7 +13,7 @@ derivation length: 1
 Axiom: Stem Flower
 
 homomorphism
-maximum depth: 3
+maximum depth: 64
 
 Stem --> @Mt("lambert", diffuse = (0.16, 0.32, 0.08)) !(0.16) @Gs
 	f(1.5) @Gc(3) +(4) f(1.5) @Gc(3) -(7) f(1.5) @Gc(3) +(3) f(1.0) @Ge(3)
@@ -31,6 +31,6 @@ Flower --> [ @Mt("phong", diffuse = (0.32, 0.42, 0.2), specular = (0.08, 0.08, 0
 	[ &(78) ~p(2.3) ] /(180) [ &(78) ~p(2.3) ]
 	/(90) f(0.05) [ &(66) ~p(1.8) ] /(180) [ &(66) ~p(1.8) ]
 
-Stamens(n) : n > 0 --> /(137.5) [ &(22 + 12 * (n % 3)) !(0.018) @Gs f(0.15) @Gc(2)
-	f(0.75 + 0.06 * (n % 4)) @Ge(2) @O(0.05) ] Stamens(n - 1)
+Stamens(n) : n > 0 --> /(137.5) [ &(30 + 12 * (n % 3)) !(0.035) @Gs f(0.15) @Gc(2)
+	f(1.0 + 0.08 * (n % 4)) @Ge(2) @O(0.08) ] Stamens(n - 1)
 endlsystem

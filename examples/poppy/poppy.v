@@ -6,8 +6,8 @@ initial line width: 0.16 cylinders
 line style: cylinder
 contour sides: 12
 surface: p petal.s 1
-viewpoint: 0,9.6,6.2
-view reference point: 0,5.9,0
+viewpoint: 0,7.2,7.5
+view reference point: 0,6.0,0
 projection: perspective
 viewing angle: 38
 render mode: shaded

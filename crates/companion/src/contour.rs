@@ -391,12 +391,17 @@ mod tests {
         assert_eq!(e.line, 7);
         // Version 1.1 spells the type out; sprig's old examples wrote `o r`, which was
         // silently read as closed.
-        let one_one = |ty: &str| format!("cver 1 1\nname: x\npoints: 2 4\ntype: {ty}\n0 0 0 2\n1 1 0 2\n");
+        let one_one =
+            |ty: &str| format!("cver 1 1\nname: x\npoints: 2 4\ntype: {ty}\n0 0 0 2\n1 1 0 2\n");
         let c = read_contour(&write("d.con", &one_one("open"))).unwrap();
         assert!(!c.closed);
         let e = read_contour(&write("e.con", &one_one("o r"))).unwrap_err();
         assert_eq!(e.line, 4);
-        assert!(e.to_string().contains("expected `type: open` or `type: closed`"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("expected `type: open` or `type: closed`"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -171,7 +171,8 @@ impl<'s> Shader<'s> {
 
 /// The preview renderer's "create material" (thesis §4.7: OpenGL's `glMaterial`): the
 /// `GL` shader's ambient, diffuse, specular and coefficient, or the same parameters of
-/// `phong` / `lambert`, found through `material` (its surface) and `bumpmap` (its shader);
+/// `phong` / `lambert` / `leaf_bdf`, found through `material` (its surface) and `bumpmap`
+/// (its shader);
 /// `None` (the colour table's colour instead) for trees without them.
 struct GlMaterials<'a>(&'a sprig_material::MaterialLibrary);
 
@@ -217,6 +218,27 @@ fn gl_material(
                     diffuse: c("diffuse", [0.8; 3]),
                     specular: c("specular", [0.0; 3]).map(|x| x * scale),
                     shininess: coefficient,
+                    ..MaterialColor::default()
+                });
+            }
+            // The leaf BDF as OpenGL can draw it: its diffuse and specular colours (no
+            // translucency), the diffuse colour also as ambient.
+            "leaf_bdf" => {
+                let c = |name: &str, d: [f32; 3]| match node.get(name) {
+                    Some(Value::Color(c)) => *c,
+                    _ => d,
+                };
+                let diffuse = c("diffuse", [0.12, 0.3, 0.05]);
+                let shininess = match node.get("specular_power") {
+                    Some(Value::Float(x)) => *x,
+                    Some(Value::Int(i)) => *i as f32,
+                    _ => 20.0,
+                };
+                return Some(MaterialColor {
+                    ambient: diffuse,
+                    diffuse,
+                    specular: c("specular", [0.04; 3]),
+                    shininess,
                     ..MaterialColor::default()
                 });
             }
