@@ -1,16 +1,18 @@
 //! Material modules' cost in the path tracer (issue 5): 1000 leaves, each with its own
 //! phong material, against the same leaves sharing one. Rendering (160², 8 spp, one
-//! core) should be at most 10 % slower with unique materials.
+//! core) should be at most 10 % slower with unique materials. The same leaves with the
+//! leaf BDF (thesis Algorithm 3: translucent; translucent and fuzzy) show what its lobes
+//! cost against phong.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
-fn model(dir: &std::path::Path, diffuse_green: &str) -> sprig_render::Prepared {
+fn model(dir: &std::path::Path, material: &str) -> sprig_render::Prepared {
     std::fs::create_dir_all(dir).expect("a scratch folder");
     let l = format!(
         "Lsystem: 1\nderivation length: 1001\nAxiom: B(0)\n\
-         B(i) : i < 1000 --> [ /(i * 137.5) &(60) @Mt(\"phong\", 0,0,0, 0.1, {diffuse_green}, 0.1, 0.2,0.2,0.2, 20) \
+         B(i) : i < 1000 --> [ /(i * 137.5) &(60) {material} \
          {{ .f(1) +(40) f(1) .-(80) f(1) . }} ] f(0.01) B(i + 1)\nendlsystem\n"
     );
     std::fs::write(dir.join("leaves.l"), l).expect("writes the L-system");
@@ -32,8 +34,14 @@ fn settings() -> sprig_render::RenderSettings {
 
 fn bench(c: &mut Criterion) {
     let tmp = std::env::temp_dir().join(format!("sprig-bench-materials-{}", std::process::id()));
-    let unique = model(&tmp.join("unique"), "0.3 + i * 0.0004");
-    let shared = model(&tmp.join("shared"), "0.5");
+    let phong = |green: &str| format!("@Mt(\"phong\", 0,0,0, 0.1, {green}, 0.1, 0.2,0.2,0.2, 20)");
+    let unique = model(&tmp.join("unique"), &phong("0.3 + i * 0.0004"));
+    let shared = model(&tmp.join("shared"), &phong("0.5"));
+    let leaf = model(&tmp.join("leaf"), "@Mt(\"leaf_bdf\", transparency = 0)");
+    let fuzzy = model(
+        &tmp.join("fuzzy"),
+        "@Mt(\"leaf_bdf\", transparency = 0.25, cone_angle = 15)",
+    );
     eprintln!(
         "materials: {} unique, {} shared",
         unique.scene.materials.len(),
@@ -49,6 +57,8 @@ fn bench(c: &mut Criterion) {
     for (name, p) in [
         ("1000 leaves, unique materials", &unique),
         ("1000 leaves, one shared material", &shared),
+        ("1000 leaves, leaf_bdf", &leaf),
+        ("1000 leaves, leaf_bdf with fuzzy translucency", &fuzzy),
     ] {
         g.bench_function(name, |b| {
             b.iter(|| {
