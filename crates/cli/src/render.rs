@@ -58,6 +58,10 @@ pub struct RenderArgs {
     /// Longest path, in bounces.
     #[arg(long, default_value_t = 8)]
     max_depth: u32,
+    /// Limits the luminance any one sample brings after a bounce: removes fireflies
+    /// (e.g. the sun seen through two fuzzy petals) at the price of some bias.
+    #[arg(long, value_name = "L")]
+    clamp_indirect: Option<f32>,
     /// Direct light only (classic ray tracing, thesis Fig. 5.10a).
     #[arg(long)]
     direct: bool,
@@ -171,6 +175,12 @@ impl RenderArgs {
         if self.no_sky {
             lights.sky = SkySetting::Off;
         }
+        if self
+            .clamp_indirect
+            .is_some_and(|c| !(c > 0.0 && c.is_finite()))
+        {
+            return Err("error: --clamp-indirect is a positive luminance".into());
+        }
         if self.spp == 0 || self.spp > 1 << 20 {
             return Err("error: --spp is 1 to 1048576".into());
         }
@@ -193,6 +203,7 @@ impl RenderArgs {
             lights,
             time_limit: time_limit.map(|s| Duration::from_secs_f64(s.max(0.0))),
             accel: self.accel.unwrap_or_default(),
+            clamp_indirect: self.clamp_indirect,
         })
     }
 }

@@ -240,7 +240,7 @@ fn preview_options_and_errors() {
     .unwrap();
     std::fs::write(
         model.join("bad.con"),
-        "cver 1 1\nname: x\npoints: 3 3\ntype: o r\n0 0 0 1\nnot a number\n",
+        "cver 1 1\nname: x\npoints: 3 3\ntype: open\n0 0 0 1\nnot a number\n",
     )
     .unwrap();
     let o = sprig(&[

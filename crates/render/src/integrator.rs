@@ -41,6 +41,9 @@ pub struct Integrator<'a> {
     pub max_depth: u32,
     pub mode: Mode,
     pub background: Background,
+    /// The most luminance one contribution after the first bounce may bring
+    /// (`--clamp-indirect`; infinite: off). Biased, but it removes fireflies.
+    pub clamp: f32,
 }
 
 /// Bounces after which Russian roulette may end a path (pbrt-v4's choice).
@@ -363,7 +366,10 @@ impl Integrator<'_> {
         let [u_tr, u_pick, u_l1, u_l2] = p.sampler.next4();
         let [u_lobe, u_b1, u_b2, u_rr] = p.sampler.next4();
         let Some(h) = hit.and_then(|h| self.surface(p.o, p.d, &h)) else {
-            p.l += p.beta * self.escaped(p.d, p.prev_pdf, p.depth, mis);
+            p.l += self.clamped(
+                p.beta * self.escaped(p.d, p.prev_pdf, p.depth, mis),
+                p.depth,
+            );
             p.alive = false;
             return None;
         };
@@ -380,7 +386,7 @@ impl Integrator<'_> {
                 Some(_) if p.depth > 0 && !mis => 0.0,
                 _ => 1.0,
             };
-            p.l += p.beta * h.material.emission * w;
+            p.l += self.clamped(p.beta * h.material.emission * w, p.depth);
         }
         if h.light.is_some() || p.depth >= self.max_depth {
             p.alive = false;
@@ -449,7 +455,8 @@ impl Integrator<'_> {
                     origin: offset_origin(h.p, side(ls.wi)),
                     dir: ls.wi,
                     distance: ls.distance,
-                    contribution: p.beta * f * ls.radiance * (w / ls.pdf),
+                    contribution: self
+                        .clamped(p.beta * f * ls.radiance * (w / ls.pdf), p.depth + 1),
                 });
             }
         }
@@ -488,6 +495,20 @@ impl Integrator<'_> {
             p.beta /= q;
         }
         shadow
+    }
+
+    /// `c` with its luminance limited to the clamp where it comes after a bounce
+    /// (`depth` ≥ 2: light reaching the camera over at least two segments).
+    fn clamped(&self, c: Vec3, depth: u32) -> Vec3 {
+        if depth < 2 || !self.clamp.is_finite() {
+            return c;
+        }
+        let l = crate::math::luminance(c);
+        if l > self.clamp {
+            c * (self.clamp / l)
+        } else {
+            c
+        }
     }
 
     /// The path goes on straight through the surface, as if it were not there (its

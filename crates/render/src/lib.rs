@@ -109,6 +109,8 @@ pub struct RenderSettings {
     pub time_limit: Option<Duration>,
     /// The ray-tracing backend.
     pub accel: accel::Backend,
+    /// Limits the luminance of light arriving after a bounce (`--clamp-indirect`).
+    pub clamp_indirect: Option<f32>,
 }
 
 impl Default for RenderSettings {
@@ -124,6 +126,7 @@ impl Default for RenderSettings {
             lights: LightSettings::default(),
             time_limit: None,
             accel: accel::Backend::best(),
+            clamp_indirect: None,
         }
     }
 }
@@ -262,6 +265,7 @@ pub fn render(
         max_depth: s.max_depth,
         mode: s.mode,
         background: p.background,
+        clamp: s.clamp_indirect.unwrap_or(f32::INFINITY),
     };
     let mut film = Film::new(s.width, s.height);
     let schedule = progressive::Schedule {

@@ -329,6 +329,7 @@ fn batched_paths_equal_single_paths() {
         max_depth: 8,
         mode: Mode::Path,
         background: p.background,
+        clamp: f32::INFINITY,
     };
     let mut paths = Vec::new();
     let mut single = Vec::new();
@@ -345,6 +346,36 @@ fn batched_paths_equal_single_paths() {
         assert_eq!(a.l, *b);
     }
     assert!(single.iter().any(|l| l.max_element() > 0.0));
+}
+
+/// `--clamp-indirect` limits light after a bounce only: direct light is unchanged, and a
+/// tiny clamp leaves little more than the direct light.
+#[test]
+fn clamping_touches_only_indirect_light() {
+    let s = leaves();
+    let free = run(&s, &settings(16));
+    let clamped = run(
+        &s,
+        &RenderSettings {
+            clamp_indirect: Some(1e-4),
+            ..settings(16)
+        },
+    );
+    let direct = run(
+        &s,
+        &RenderSettings {
+            mode: Mode::Direct,
+            ..settings(16)
+        },
+    );
+    let (f, c, d) = (mean(&free), mean(&clamped), mean(&direct));
+    assert!(
+        c.x < f.x && c.x < d.x * 1.2 + 1e-3,
+        "free {f:?}, clamped {c:?}, direct {d:?}"
+    );
+    // Camera rays and direct light are never clamped: above the direct-only image's
+    // mean minus noise (sky light by BSDF sampling at the first hit counts as direct).
+    assert!(c.x > 0.8 * d.x, "clamped {c:?}, direct {d:?}");
 }
 
 mod leaf;
