@@ -320,3 +320,25 @@ fn splitting_at_the_first_hit_keeps_the_mean_and_lowers_the_noise() {
     };
     assert!(spread(&eight, m8) < 0.5 * spread(&one, m1));
 }
+
+/// §5.2: the side seen picks the diffuse colour: `diffuse` on the front (the face's
+/// front side, by its geometric normal), `back_diffuse` behind.
+#[test]
+fn the_back_of_a_leaf_shows_its_back_colour() {
+    let mut s = leaf_scene(&[
+        ("diffuse", rgb(0.1, 0.4, 0.05)),
+        ("back_diffuse", rgb(0.5, 0.1, 0.05)),
+        ("translucency", Value::Float(0.0)),
+    ]);
+    let front = mean(&run(
+        &s,
+        &settings(Some(Vec3::new(0.8, 0.3, 1.0)), SkySetting::Off, 8, 8),
+    ));
+    s.camera = camera([0.0, 0.0, -4.0], [0.0, 0.0, 0.0], 20.0);
+    let back = mean(&run(
+        &s,
+        &settings(Some(Vec3::new(0.8, 0.3, -1.0)), SkySetting::Off, 8, 8),
+    ));
+    assert!(front.y > 2.0 * front.x, "front {front:?}");
+    assert!(back.x > 2.0 * back.y, "back {back:?}");
+}
