@@ -289,3 +289,32 @@ fn the_translucency_examples_render() {
         );
     }
 }
+
+#[test]
+fn a_leaf_giving_back_more_than_it_receives_is_warned_about() {
+    let d = scratch("materials-leaf-energy");
+    let render = |production: &str| {
+        model(&d, production);
+        let out = d.join("m.png");
+        let o = sprig(&[
+            "render",
+            d.join("m.l").to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "16x16",
+            "--spp",
+            "1",
+        ]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        text(&o.stderr)
+    };
+    let e = render("@Mt(\"leaf_bdf\", diffuse = (0.9, 0.9, 0.9), translucency = 1)");
+    assert!(
+        e.contains("reflectance plus transmittance is") && e.contains("scales it down to 1"),
+        "{e}"
+    );
+    // The defaults (measured green-leaf optics) are fine.
+    let e = render("@Mt(\"leaf_bdf\")");
+    assert!(!e.contains("reflectance plus transmittance"), "{e}");
+}
