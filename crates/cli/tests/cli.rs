@@ -266,3 +266,32 @@ fn preview_options_and_errors() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("missing.s"), "{}", stderr(&o));
 }
+
+/// The leaf BDF end to end: the backlit leaf against its golden render (64², 64 spp,
+/// built-in BVH). Two seeds differ by about 48 dB; a change to the leaf's optics, lighting
+/// or shadows falls far below 40.
+#[test]
+fn the_backlit_leaf_matches_its_golden_render() {
+    let dir = scratch("backlit-leaf");
+    let png = dir.join("leaf.png");
+    let o = sprig(&[
+        "render",
+        "examples/backlit-leaf",
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "64x64",
+        "--spp",
+        "64",
+        "--accel",
+        "bvh",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let got = image::open(&png).unwrap().to_rgb8();
+    let golden = image::open(root().join("crates/cli/tests/golden/backlit-leaf.png"))
+        .unwrap()
+        .to_rgb8();
+    let p = psnr(&got, &golden);
+    assert!(p > 40.0, "PSNR against the golden render: {p:.1} dB");
+}
