@@ -1,5 +1,5 @@
 /* A lilac-like inflorescence for the thesis's lighting study (Fuhrer 2005, §5.4, Fig.
-   5.10, Table 5.1): a conical panicle of some 1000 four-petalled florets on branched
+   5.10, Table 5.1): a conical panicle of 477 four-petalled florets on branched
    stalks above two leaves. Petals and leaves are `leaf_bdf` materials (translucency 0.8,
    transparency 0.25, cone angle 15, as Table 5.1's last row), so light passes through the
    panicle. The lighting columns of the table are command-line switches; see

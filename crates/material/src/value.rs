@@ -60,6 +60,23 @@ pub enum Value {
 }
 
 impl Value {
+    /// The value as a number (floats and ints), if it is one.
+    pub fn number(&self) -> Option<f32> {
+        match self {
+            Value::Float(x) => Some(*x),
+            Value::Int(i) => Some(*i as f32),
+            _ => None,
+        }
+    }
+
+    /// The value as a colour: a colour or vector, or a number for all three channels.
+    pub fn color(&self) -> Option<[f32; 3]> {
+        match self {
+            Value::Color(c) | Value::Vector(c) => Some(*c),
+            _ => self.number().map(|x| [x; 3]),
+        }
+    }
+
     /// Bits that identify the value exactly (for the material library's hashing).
     pub(crate) fn key(&self, out: &mut Vec<u32>) {
         match self {

@@ -196,49 +196,31 @@ fn gl_material(
     let mut id: NodeId = root;
     for _ in 0..16 {
         let node = lib.node(id);
+        let color = |name: &str, d: [f32; 3]| node.get(name).and_then(Value::color).unwrap_or(d);
+        let number = |name: &str, d: f32| node.get(name).and_then(Value::number).unwrap_or(d);
         let next = match node.shader.as_str() {
             "material" => node.get("surface"),
             "bumpmap" => node.get("shader"),
             "GL" | "phong" | "lambert" => {
-                let c = |name: &str, d: [f32; 3]| match node.get(name) {
-                    Some(Value::Color(c)) => *c,
-                    _ => d,
-                };
-                let coefficient = match node.get("coefficient") {
-                    Some(Value::Float(x)) => *x,
-                    Some(Value::Int(i)) => *i as f32,
-                    _ => 0.0,
-                };
-                let scale = match node.get("specular_scale") {
-                    Some(Value::Float(x)) => *x,
-                    _ => 1.0,
-                };
+                let scale = number("specular_scale", 1.0);
                 return Some(MaterialColor {
-                    ambient: c("ambient", [0.2; 3]),
-                    diffuse: c("diffuse", [0.8; 3]),
-                    specular: c("specular", [0.0; 3]).map(|x| x * scale),
-                    shininess: coefficient,
+                    ambient: color("ambient", [0.2; 3]),
+                    diffuse: color("diffuse", [0.8; 3]),
+                    specular: color("specular", [0.0; 3]).map(|x| x * scale),
+                    shininess: number("coefficient", 0.0),
                     ..MaterialColor::default()
                 });
             }
             // The leaf BDF as OpenGL can draw it: its diffuse and specular colours (no
-            // translucency), the diffuse colour also as ambient.
+            // translucency), the diffuse colour also as ambient. (Its shader description
+            // gives every parameter a default; these fallbacks are for other files.)
             "leaf_bdf" => {
-                let c = |name: &str, d: [f32; 3]| match node.get(name) {
-                    Some(Value::Color(c)) => *c,
-                    _ => d,
-                };
-                let diffuse = c("diffuse", [0.12, 0.3, 0.05]);
-                let shininess = match node.get("specular_power") {
-                    Some(Value::Float(x)) => *x,
-                    Some(Value::Int(i)) => *i as f32,
-                    _ => 20.0,
-                };
+                let diffuse = color("diffuse", [0.12, 0.3, 0.05]);
                 return Some(MaterialColor {
                     ambient: diffuse,
                     diffuse,
-                    specular: c("specular", [0.04; 3]),
-                    shininess,
+                    specular: color("specular", [0.04; 3]),
+                    shininess: number("specular_power", 20.0),
                     ..MaterialColor::default()
                 });
             }

@@ -170,15 +170,32 @@ pub fn adjust(c: Vec3, saturation: f32, value: f32) -> Vec3 {
     (Vec3::ONE - (Vec3::ONE - h) * s2) * v2
 }
 
+/// A leaf's reflection, specular, transmission and see-through shares.
+struct Lobes {
+    reflect: Vec3,
+    specular: Vec3,
+    transmit: Vec3,
+    through: f32,
+}
+
 impl Leaf {
     /// Reflectance plus transmittance, per channel, before any rescaling (the most a
     /// surface can give back is 1).
     pub fn total(&self) -> Vec3 {
+        let l = self.lobes();
+        l.reflect + l.specular + l.transmit + Vec3::splat(l.through)
+    }
+
+    /// The lobes' shares before any rescaling.
+    fn lobes(&self) -> Lobes {
         let (tl, tp) = self.shares();
-        adjust(self.diffuse, self.saturation, self.value) * (1.0 - tp)
-            + self.specular.max(Vec3::ZERO)
-            + self.diffuse.clamp(Vec3::ZERO, Vec3::ONE) * (tl * (1.0 - tp))
-            + Vec3::splat(tl * tp)
+        let diffuse = self.diffuse.clamp(Vec3::ZERO, Vec3::ONE);
+        Lobes {
+            reflect: adjust(diffuse, self.saturation, self.value) * (1.0 - tp),
+            specular: self.specular.max(Vec3::ZERO),
+            transmit: diffuse * (tl * (1.0 - tp)),
+            through: tl * tp,
+        }
     }
 
     fn shares(&self) -> (f32, f32) {
@@ -212,17 +229,17 @@ impl Bsdf {
     /// the angle is 0). Where the lobes would give back more than 1 they are scaled
     /// down together.
     pub fn leaf(l: &Leaf) -> Bsdf {
-        let (tl, tp) = l.shares();
-        let diffuse = l.diffuse.clamp(Vec3::ZERO, Vec3::ONE);
-        let k = 1.0 / l.total().max_element().max(1.0);
-        let through = tl * tp * k;
+        let s = l.lobes();
+        let total = s.reflect + s.specular + s.transmit + Vec3::splat(s.through);
+        let k = 1.0 / total.max_element().max(1.0);
+        let through = s.through * k;
         let cone = l.cone_angle.clamp(0.0, 90.0).to_radians();
         let fuzzy = cone > 1e-4;
         Bsdf {
-            diffuse: adjust(diffuse, l.saturation, l.value) * ((1.0 - tp) * k),
-            specular: l.specular.max(Vec3::ZERO) * k,
+            diffuse: s.reflect * k,
+            specular: s.specular * k,
             exponent: l.specular_power.max(0.0),
-            transmission: diffuse * (tl * (1.0 - tp) * k),
+            transmission: s.transmit * k,
             fuzzy: if fuzzy {
                 Vec3::splat(through)
             } else {

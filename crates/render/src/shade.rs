@@ -3,7 +3,8 @@
 //! recursion over the arena (no allocation): colour nodes (`texture_rgb`, `blend` of
 //! colours, constants) feed BSDF nodes (`lambert`, `phong`, `blend` of two BSDFs by a
 //! weight that may itself vary, `material`'s surface, `bumpmap`'s shader with its
-//! `texture_bumpmap_normal` height texture perturbing the shading normal). The
+//! `texture_bumpmap_normal` height texture perturbing the shading normal, `leaf_bdf` with
+//! its diffuse colours from nodes for either side). The
 //! `transmission` node transmits diffusely (a BSDF lobe: path tracing carries the light
 //! through; shadow rays pass only with a shadow shader, which would count that light
 //! twice). The `material` conglomerate's `shadow_scale` becomes the material's shadow transmittance
@@ -507,20 +508,11 @@ fn push(tree: &mut ShadeTree, op: Op) -> u32 {
 }
 
 fn color_value(v: Option<&Value>, default: Vec3) -> Vec3 {
-    match v {
-        Some(Value::Color(c)) | Some(Value::Vector(c)) => Vec3::from(*c),
-        Some(Value::Float(x)) => Vec3::splat(*x),
-        Some(Value::Int(i)) => Vec3::splat(*i as f32),
-        _ => default,
-    }
+    v.and_then(Value::color).map_or(default, Vec3::from)
 }
 
 fn number(v: Option<&Value>, default: f32) -> f32 {
-    match v {
-        Some(Value::Float(x)) => *x,
-        Some(Value::Int(i)) => *i as f32,
-        _ => default,
-    }
+    v.and_then(Value::number).unwrap_or(default)
 }
 
 #[cfg(test)]
