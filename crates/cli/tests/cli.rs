@@ -141,11 +141,13 @@ fn mesh_writes_obj_and_mtl_with_the_material_tables_colours() {
         }
     }
     // stem.mat's leaf (material 2): diffuse (50, 140, 40)/255, as linear RGB.
-    let lin = |c: f64| ((c / 255.0 + 0.055) / 1.055f64).powf(2.4) as f32;
-    assert!(
-        mtl.contains(&format!("Kd {} {} {}", lin(50.0), lin(140.0), lin(40.0))),
-        "{mtl}"
-    );
+    let lin = |c: f64| ((c / 255.0 + 0.055) / 1.055f64).powf(2.4);
+    let want = [lin(50.0), lin(140.0), lin(40.0)];
+    let kd = mtl.lines().filter_map(|l| l.strip_prefix("Kd ")).any(|l| {
+        let got: Vec<f64> = l.split(' ').filter_map(|x| x.parse().ok()).collect();
+        got.len() == 3 && got.iter().zip(want).all(|(g, w)| (g - w).abs() < 1e-6)
+    });
+    assert!(kd, "{mtl}");
     assert!(stderr(&o).contains("triangles"), "{}", stderr(&o));
 }
 

@@ -3,37 +3,11 @@
 //! colour index in the L-system or view file is relative to set 1 (absolute = 256 + index).
 
 use crate::ParseError;
+use sprig_material::{ColorSpace, MaterialColor};
 use std::path::Path;
 
-/// One material record (colours 0..1).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Material {
-    pub ambient: [f64; 3],
-    pub diffuse: [f64; 3],
-    pub emission: [f64; 3],
-    pub specular: [f64; 3],
-    /// The specular exponent, 0..128 as written.
-    pub shininess: f64,
-    /// 0 opaque … 1 fully transparent.
-    pub transparency: f64,
-}
-
-impl Default for Material {
-    /// cpfg's default for an id the file does not define: white diffuse, nothing else.
-    fn default() -> Self {
-        Material {
-            ambient: [0.0; 3],
-            diffuse: [1.0; 3],
-            emission: [0.0; 3],
-            specular: [0.0; 3],
-            shininess: 0.0,
-            transparency: 0.0,
-        }
-    }
-}
-
-/// Reads a colormap: exactly 768 bytes, entry i at bytes 3i..3i+3.
-pub fn read_colormap(path: &Path) -> Result<Vec<[f64; 3]>, ParseError> {
+/// Reads a colormap: exactly 768 bytes, entry i at bytes 3i..3i+3 (sRGB, 0..1).
+pub fn read_colormap(path: &Path) -> Result<Vec<[f32; 3]>, ParseError> {
     let bytes = std::fs::read(path).map_err(|e| ParseError {
         path: path.to_path_buf(),
         line: 0,
@@ -51,19 +25,25 @@ pub fn read_colormap(path: &Path) -> Result<Vec<[f64; 3]>, ParseError> {
     }
     Ok(bytes
         .chunks_exact(3)
-        .map(|c| [c[0], c[1], c[2]].map(|x| x as f64 / 255.0))
+        .map(|c| [c[0], c[1], c[2]].map(unit))
         .collect())
 }
 
-/// Reads a material table: 256 entries, the records' ids filling them (others default).
+/// A byte as a colour channel, 0..1.
+fn unit(b: u8) -> f32 {
+    b as f32 / 255.0
+}
+
+/// Reads a material table: 256 entries (sRGB colours as the bytes give them), the
+/// records' ids filling them (others cpfg's white of [`MaterialColor::undefined`]).
 /// Returns the entries and warnings (a trailing partial record, repeated ids).
-pub fn read_materials(path: &Path) -> Result<(Vec<Material>, Vec<String>), ParseError> {
+pub fn read_materials(path: &Path) -> Result<(Vec<MaterialColor>, Vec<String>), ParseError> {
     let bytes = std::fs::read(path).map_err(|e| ParseError {
         path: path.to_path_buf(),
         line: 0,
         message: format!("cannot read: {e}"),
     })?;
-    let mut entries = vec![Material::default(); 256];
+    let mut entries = vec![MaterialColor::undefined(); 256];
     let mut seen = [false; 256];
     let mut warnings = Vec::new();
     if bytes.len() % 15 != 0 {
@@ -78,14 +58,15 @@ pub fn read_materials(path: &Path) -> Result<(Vec<Material>, Vec<String>), Parse
             ));
         }
         seen[id] = true;
-        let c = |i: usize| [r[i], r[i + 1], r[i + 2]].map(|x| x as f64 / 255.0);
-        entries[id] = Material {
-            transparency: r[1] as f64 / 255.0,
+        let c = |i: usize| [r[i], r[i + 1], r[i + 2]].map(unit);
+        entries[id] = MaterialColor {
+            transparency: unit(r[1]),
             ambient: c(2),
             diffuse: c(5),
             emission: c(8),
             specular: c(11),
-            shininess: r[14] as f64,
+            shininess: r[14] as f32,
+            space: ColorSpace::Srgb,
         };
     }
     Ok((entries, warnings))
@@ -114,6 +95,7 @@ mod tests {
         let (ms, w) = read_materials(&mat).unwrap();
         assert!(w.is_empty());
         assert!((ms[1].diffuse[0] - 0.709_8).abs() < 1e-3 && ms[1].shininess == 65.0);
-        assert_eq!(ms[2], Material::default());
+        assert_eq!(ms[2], MaterialColor::undefined());
+        assert_eq!(ms[1].space, ColorSpace::Srgb);
     }
 }

@@ -10,7 +10,7 @@ pub mod curve;
 pub mod function;
 pub mod surface;
 
-pub use colors::{Material, read_colormap, read_materials};
+pub use colors::{read_colormap, read_materials};
 pub use contour::{Contour, CrossSection, read_contour, read_contour_set};
 pub use curve::{Curve, read_curve};
 pub use function::{Function, read_function, read_function_set};

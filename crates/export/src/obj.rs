@@ -216,12 +216,12 @@ mod tests {
             back_color: 258,
             ..Appearance::default()
         });
-        s.colors = ColorTable {
-            colormap: false,
-            entries: (0..300)
+        s.colors = ColorTable::new(
+            false,
+            (0..300)
                 .map(|i| MaterialColor::flat([i as f32 / 300.0, 0.5, 0.25]))
                 .collect(),
-        };
+        );
         let mut m = Mesh::new(MeshKind::GeneralizedCylinder { open: true });
         for p in [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
             m.vertex(p, [0.0, 0.0, 1.0], [p[0], p[1]], [1.0, 0.0, 0.0, 1.0]);

@@ -5,6 +5,7 @@
 //! (`name = v`, written by the parser as the string `"name="` and the values);
 //! parameters left out take their defaults, or are left out without one.
 
+use crate::color::MaterialColor;
 use crate::library::{MaterialLibrary, Node, NodeId};
 use crate::renderer::Renderer;
 use crate::shader_file::{ParamDecl, ShaderFile};
@@ -15,15 +16,6 @@ use crate::value::{ParamType, Value};
 pub enum Arg<'a> {
     Number(f32),
     Text(&'a str),
-}
-
-/// The material-table entry selected by `;(i)`, read by the tokens `%a %d %s %h`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct TableMaterial {
-    pub ambient: [f32; 3],
-    pub diffuse: [f32; 3],
-    pub specular: [f32; 3],
-    pub shininess: f32,
 }
 
 /// What a material module did.
@@ -98,7 +90,7 @@ impl Binder {
         sub: bool,
         shader: &str,
         args: &[Arg],
-        table: Option<&TableMaterial>,
+        table: Option<&MaterialColor>,
     ) -> Result<Outcome, String> {
         if !sub {
             self.interrupt()?;
@@ -168,7 +160,7 @@ fn bind(
     shader: &str,
     decls: &[ParamDecl],
     args: &[Arg],
-    table: Option<&TableMaterial>,
+    table: Option<&MaterialColor>,
 ) -> Result<(Node, Vec<usize>), String> {
     let mut values: Vec<Option<Value>> = vec![None; decls.len()];
     let mut waiting_decl: Vec<usize> = Vec::new();
@@ -264,7 +256,7 @@ fn value(
     shader: &str,
     decl: &ParamDecl,
     args: &[Arg],
-    table: Option<&TableMaterial>,
+    table: Option<&MaterialColor>,
 ) -> Result<(Option<Value>, usize), String> {
     let what = format!("{} `{}` of `{shader}`", decl.ty.name(), decl.name);
     if let Arg::Text(t) = args[0] {
@@ -278,9 +270,10 @@ fn value(
                 ));
             };
             let v = match (tok, decl.ty) {
-                ("a", ParamType::Color | ParamType::Vector) => Value::Color(m.ambient),
-                ("d", ParamType::Color | ParamType::Vector) => Value::Color(m.diffuse),
-                ("s", ParamType::Color | ParamType::Vector) => Value::Color(m.specular),
+                // The table's values as it holds them, with their colour space (§4.5).
+                ("a", ParamType::Color | ParamType::Vector) => Value::Color(m.ambient()),
+                ("d", ParamType::Color | ParamType::Vector) => Value::Color(m.diffuse()),
+                ("s", ParamType::Color | ParamType::Vector) => Value::Color(m.specular()),
                 ("h", ParamType::Float) => Value::Float(m.shininess),
                 ("h", ParamType::Int) => Value::Int(m.shininess as i32),
                 ("a" | "d" | "s" | "h", _) => {
@@ -326,7 +319,7 @@ fn value(
     let v = match decl.ty {
         ParamType::Int => Value::Int(nums[0] as i32),
         ParamType::Float => Value::Float(nums[0]),
-        ParamType::Color => Value::Color([nums[0], nums[1], nums[2]]),
+        ParamType::Color => Value::linear([nums[0], nums[1], nums[2]]),
         _ => Value::Vector([nums[0], nums[1], nums[2]]),
     };
     Ok((Some(v), n))
@@ -334,7 +327,7 @@ fn value(
 
 fn cast(v: Value, ty: ParamType) -> Value {
     match (v, ty) {
-        (Value::Color(c), ParamType::Vector) => Value::Vector(c),
+        (Value::Color(c), ParamType::Vector) => Value::Vector(c.rgb),
         (v, _) => v,
     }
 }
@@ -348,12 +341,15 @@ mod tests {
         Binder::new(ShaderFile::defaults(), Renderer::Sprig)
     }
 
-    fn table() -> TableMaterial {
-        TableMaterial {
+    /// Algorithm 2's table entry: specular 46 69 38 of 255.
+    fn table() -> MaterialColor {
+        MaterialColor {
             ambient: [0.1, 0.1, 0.1],
             diffuse: [0.2, 0.6, 0.1],
-            specular: [0.18, 0.27, 0.15],
+            specular: [46.0 / 255.0, 69.0 / 255.0, 38.0 / 255.0],
             shininess: 30.0,
+            space: crate::ColorSpace::Srgb,
+            ..MaterialColor::default()
         }
     }
 
@@ -425,7 +421,7 @@ mod tests {
             "\"wrap\" 1",
             "\"shader\" \"phong\" {",
             "\"diffuse\" 0.663296 0.708069 0.079677",
-            "\"specular\" 0.18 0.27 0.15",
+            "\"specular\" 0.18039216 0.27058825 0.14901961 /* sRGB */",
             "\"coefficient\" 18.992",
             "\"specular_scale\" 0.2448",
             "\"shadow\" \"shadow_scale\" {",
@@ -462,8 +458,8 @@ mod tests {
             .unwrap();
         let Outcome::Material(id) = out else { panic!() };
         let n = lib.node(id);
-        assert_eq!(n.get("ambient"), Some(&Value::Color([0.1, 0.2, 0.3])));
-        assert_eq!(n.get("diffuse"), Some(&Value::Color([1.0, 0.0, 0.0])));
+        assert_eq!(n.get("ambient"), Some(&Value::linear([0.1, 0.2, 0.3])));
+        assert_eq!(n.get("diffuse"), Some(&Value::linear([1.0, 0.0, 0.0])));
         assert_eq!(n.get("coefficient"), Some(&Value::Float(7.9)));
         assert_eq!(n.get("specular_scale"), Some(&Value::Float(1.0)));
         // An int parameter truncates; a parameter without default is left out.
@@ -479,7 +475,7 @@ mod tests {
     fn errors() {
         let mut lib = MaterialLibrary::default();
         use Arg::{Number as N, Text as T};
-        let e = |shader: &str, args: &[Arg], table: Option<&TableMaterial>| {
+        let e = |shader: &str, args: &[Arg], table: Option<&MaterialColor>| {
             binder()
                 .module(&mut MaterialLibrary::default(), false, shader, args, table)
                 .unwrap_err()
@@ -575,7 +571,7 @@ mod daylily {
         use Arg::{Number as N, Text as T};
         let mut lib = MaterialLibrary::default();
         let mut b = Binder::new(ShaderFile::defaults(), Renderer::Sprig);
-        let t = TableMaterial {
+        let t = MaterialColor {
             specular: [0.1, 0.1, 0.1],
             ..Default::default()
         };
@@ -667,6 +663,6 @@ mod daylily {
         );
         assert_eq!(bdf.get("cone_angle"), Some(&Value::Float(10.0)));
         assert_eq!(bdf.get("samples"), Some(&Value::Int(4)));
-        assert_eq!(bdf.get("specular"), Some(&Value::Color([0.1, 0.1, 0.1])));
+        assert_eq!(bdf.get("specular"), Some(&Value::linear([0.1, 0.1, 0.1])));
     }
 }

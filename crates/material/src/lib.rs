@@ -5,16 +5,20 @@
 //! cannot draw.
 
 pub mod bind;
+pub mod color;
 pub mod library;
 pub mod overrides;
 pub mod renderer;
+pub mod shade_node;
 pub mod shader_file;
 pub mod value;
 
-pub use bind::{Arg, Binder, Outcome, TableMaterial};
+pub use bind::{Arg, Binder, Outcome};
+pub use color::{ColorSpace, MaterialColor, Rgb};
 pub use library::{MaterialLibrary, Node, NodeId};
 pub use overrides::Override;
 pub use renderer::Renderer;
+pub use shade_node::{Input, NodeError, ShadeNode};
 pub use shader_file::{DEFAULT_SHADERS, ParamDecl, ShaderDescription, ShaderFile};
 pub use value::{ParamType, Value};
 

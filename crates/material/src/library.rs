@@ -128,7 +128,7 @@ mod tests {
         let mut lib = MaterialLibrary::default();
         let leaf = |g: f32| Node {
             shader: "lambert".into(),
-            params: vec![("diffuse".into(), Value::Color([0.0, g, 0.0]))],
+            params: vec![("diffuse".into(), Value::linear([0.0, g, 0.0]))],
         };
         let a = lib.intern(leaf(0.5));
         let b = lib.intern(leaf(0.5));

@@ -79,7 +79,7 @@ fn parse_value(s: &str, ty: ParamType) -> Result<Value, String> {
                 _ => return Err(format!("`{s}` is not R,G,B or one number")),
             };
             Ok(if ty == ParamType::Color {
-                Value::Color(c)
+                Value::linear(c)
             } else {
                 Value::Vector(c)
             })
@@ -102,7 +102,7 @@ mod tests {
         let o = Override::parse("leaf_bdf.samples=4.7", &s).unwrap();
         assert_eq!(o.value, Value::Int(4));
         let o = Override::parse("phong.diffuse=0.1,0.5,0.2", &s).unwrap();
-        assert_eq!(o.value, Value::Color([0.1, 0.5, 0.2]));
+        assert_eq!(o.value, Value::linear([0.1, 0.5, 0.2]));
         let e = Override::parse("leaf_bdf.fuzz=1", &s).unwrap_err();
         assert!(
             e.contains("`leaf_bdf` has no parameter `fuzz` (it has diffuse,"),

@@ -483,9 +483,9 @@ impl Parser<'_> {
         let v = match (ty, numbers.as_slice()) {
             (ParamType::Int, [x]) => Some(Value::Int(*x as i32)),
             (ParamType::Float, [x]) => Some(Value::Float(*x)),
-            (ParamType::Color, [r, g, b]) => Some(Value::Color([*r, *g, *b])),
+            (ParamType::Color, [r, g, b]) => Some(Value::linear([*r, *g, *b])),
             (ParamType::Vector, [x, y, z]) => Some(Value::Vector([*x, *y, *z])),
-            (ParamType::Color, [x]) => Some(Value::Color([*x; 3])),
+            (ParamType::Color, [x]) => Some(Value::linear([*x; 3])),
             _ => None,
         };
         if v.is_none() {
@@ -516,7 +516,10 @@ mod tests {
         assert_eq!(f.descriptions.len(), 4);
         let matte = f.find("matte", Renderer::Rib).unwrap();
         assert_eq!(matte.params[2].name, "color");
-        assert_eq!(matte.params[2].default, Some(Value::Color([0.6, 0.4, 0.0])));
+        assert_eq!(
+            matte.params[2].default,
+            Some(Value::linear([0.6, 0.4, 0.0]))
+        );
         assert!(f.find("matte", Renderer::Dali).is_none());
         let phong = f.find("phong", Renderer::Rayshade).unwrap();
         assert_eq!(phong.renderers, vec![Renderer::Rayshade, Renderer::Dali]);

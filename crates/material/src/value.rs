@@ -1,6 +1,7 @@
 //! Appearance parameter types and values (thesis §4.4: int, float, string, color, vector,
 //! shader).
 
+use crate::color::{ColorSpace, Rgb};
 use crate::library::NodeId;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -54,7 +55,8 @@ pub enum Value {
     Int(i32),
     Float(f32),
     String(String),
-    Color([f32; 3]),
+    /// A colour as written, with its colour space (material-table tokens give sRGB).
+    Color(Rgb),
     Vector([f32; 3]),
     Node(NodeId),
 }
@@ -69,12 +71,19 @@ impl Value {
         }
     }
 
-    /// The value as a colour: a colour or vector, or a number for all three channels.
-    pub fn color(&self) -> Option<[f32; 3]> {
+    /// The value as a colour: a colour, a vector or a number for all three channels (both
+    /// linear).
+    pub fn color(&self) -> Option<Rgb> {
         match self {
-            Value::Color(c) | Value::Vector(c) => Some(*c),
-            _ => self.number().map(|x| [x; 3]),
+            Value::Color(c) => Some(*c),
+            Value::Vector(c) => Some(Rgb::linear(*c)),
+            _ => self.number().map(|x| Rgb::linear([x; 3])),
         }
+    }
+
+    /// A linear colour value.
+    pub fn linear(rgb: [f32; 3]) -> Value {
+        Value::Color(Rgb::linear(rgb))
     }
 
     /// Bits that identify the value exactly (for the material library's hashing).
@@ -86,7 +95,13 @@ impl Value {
                 out.extend([2, s.len() as u32]);
                 out.extend(s.bytes().map(u32::from));
             }
-            Value::Color(c) => out.extend([3, c[0].to_bits(), c[1].to_bits(), c[2].to_bits()]),
+            Value::Color(Rgb { rgb: c, space }) => {
+                let space = match space {
+                    ColorSpace::Linear => 3,
+                    ColorSpace::Srgb => 6,
+                };
+                out.extend([space, c[0].to_bits(), c[1].to_bits(), c[2].to_bits()])
+            }
             Value::Vector(c) => out.extend([4, c[0].to_bits(), c[1].to_bits(), c[2].to_bits()]),
             Value::Node(n) => out.extend([5, n.0]),
         }
@@ -94,7 +109,8 @@ impl Value {
 }
 
 impl std::fmt::Display for Value {
-    /// As the thesis's Fig. 4.8 writes values.
+    /// As the thesis's Fig. 4.8 writes values; an sRGB colour (from a material table) with
+    /// a comment saying so.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         // The shortest text that reads back as the same f32.
         let g = |x: f32| format!("{x}");
@@ -102,9 +118,14 @@ impl std::fmt::Display for Value {
             Value::Int(i) => write!(f, "{i}"),
             Value::Float(x) => f.write_str(&g(*x)),
             Value::String(s) => write!(f, "\"{s}\""),
-            Value::Color(c) | Value::Vector(c) => {
-                write!(f, "{} {} {}", g(c[0]), g(c[1]), g(c[2]))
+            Value::Color(Rgb { rgb: c, space }) => {
+                write!(f, "{} {} {}", g(c[0]), g(c[1]), g(c[2]))?;
+                match space {
+                    ColorSpace::Linear => Ok(()),
+                    ColorSpace::Srgb => f.write_str(" /* sRGB */"),
+                }
             }
+            Value::Vector(c) => write!(f, "{} {} {}", g(c[0]), g(c[1]), g(c[2])),
             Value::Node(n) => write!(f, "<node {}>", n.0),
         }
     }

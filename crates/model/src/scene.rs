@@ -8,7 +8,7 @@ use sprig_lsystem::{DeriveOptions, Diagnostic, Error};
 use sprig_material::{Binder, Renderer, ShaderFile};
 use sprig_scene::{
     Appearance, Bounds, Camera, Color, ColorTable, Disc, Light, LightKind, Line, MaterialColor,
-    Mesh, MeshKind, Scene, Side, Sphere,
+    Mesh, MeshKind, Rgb, Scene, Side, Sphere,
 };
 use sprig_turtle::builder::material::{MaterialIssue, MaterialModules};
 use sprig_turtle::{GeometrySettings, SceneBuilder, SurfaceDef, TextureV, Turtle};
@@ -148,21 +148,9 @@ pub(crate) fn backgrounds(
     Ok(out)
 }
 
-/// cpfg's colours are display values; scenes hold linear ones.
-fn linear(c: [f64; 3]) -> Color {
-    c.map(|x| {
-        let x = x.clamp(0.0, 1.0);
-        (if x <= 0.04045 {
-            x / 12.92
-        } else {
-            ((x + 0.055) / 1.055).powf(2.4)
-        }) as f32
-    })
-}
-
 /// cpfg's grey for indices no loaded colormap covers (200, 200, 200).
 fn grey() -> MaterialColor {
-    MaterialColor::flat(linear([200.0 / 255.0; 3]))
+    MaterialColor::flat(Rgb::srgb([200.0 / 255.0; 3]))
 }
 
 /// The colour table from `-m`/`-mN` colormaps or the `-M` material table, by absolute
@@ -184,10 +172,10 @@ pub(crate) fn raw_materials(
     };
     mats.iter()
         .map(|m| sprig_lsystem::MaterialColors {
-            ambient: m.ambient,
-            diffuse: m.diffuse,
-            specular: m.specular,
-            shininess: m.shininess,
+            ambient: m.ambient.map(f64::from),
+            diffuse: m.diffuse.map(f64::from),
+            specular: m.specular.map(f64::from),
+            shininess: f64::from(m.shininess),
         })
         .collect()
 }
@@ -208,22 +196,10 @@ pub(crate) fn colors(
                 .map(|w| format!("warning: {}: {w}", path.display())),
         );
         let mut entries = vec![grey(); 256];
-        entries.extend(mats.iter().map(|m| MaterialColor {
-            ambient: linear(m.ambient),
-            diffuse: linear(m.diffuse),
-            specular: linear(m.specular),
-            emission: linear(m.emission),
-            shininess: m.shininess as f32,
-            transparency: m.transparency as f32,
-        }));
-        let background = entries.get(256).map_or([0.0; 3], |m| m.emission);
-        return Ok((
-            ColorTable {
-                colormap: false,
-                entries,
-            },
-            background,
-        ));
+        entries.extend(mats);
+        let table = ColorTable::new(false, entries);
+        let background = table.get(256).emission;
+        return Ok((table, background));
     }
     let mut entries: Vec<MaterialColor> = Vec::new();
     for (set, file) in &args.colormaps {
@@ -237,20 +213,15 @@ pub(crate) fn colors(
             entries.resize(base + 256, grey());
         }
         for (i, c) in map.iter().enumerate() {
-            entries[base + i] = MaterialColor::flat(linear(*c));
+            entries[base + i] = MaterialColor::flat(Rgb::srgb(*c));
         }
     }
     if entries.is_empty() {
         return Ok((ColorTable::default(), [1.0; 3]));
     }
-    let background = entries.get(256).map_or(grey().diffuse, |m| m.diffuse);
-    Ok((
-        ColorTable {
-            colormap: true,
-            entries,
-        },
-        background,
-    ))
+    let table = ColorTable::new(true, entries);
+    let background = table.get(256).diffuse;
+    Ok((table, background))
 }
 
 fn f32x3(v: [f64; 3]) -> [f32; 3] {
@@ -319,25 +290,18 @@ pub(crate) fn lights(s: &ViewSettings) -> Vec<Light> {
 /// Adds a background scene: its triangles as one mesh, cones and spheres as primitives,
 /// its materials as further colour-table entries (colour 0 of the model where it has none).
 fn add_background(scene: &mut Scene, bg: &BackgroundScene) {
-    let first = scene.colors.entries.len().max(257) as u16;
-    if !bg.materials.is_empty() && scene.colors.entries.len() < first as usize {
-        let fill = scene.colors.get(256);
-        scene.colors.entries.resize(first as usize, fill);
+    let first = scene.colors.len().max(257) as u16;
+    if !bg.materials.is_empty() && scene.colors.len() < first as usize {
+        // An empty table's entries are the grey that `ColorTable::get` gives.
+        let fill = scene.colors.written(256).unwrap_or(scene.colors.get(256));
+        scene.colors.resize(first as usize, fill);
     }
     let colormap = scene.colors.colormap;
     for m in &bg.materials {
-        let rgb = |c: [f64; 4]| linear([c[0], c[1], c[2]]);
-        scene.colors.entries.push(if colormap {
-            MaterialColor::flat(rgb(m.diffuse))
+        scene.colors.push(if colormap {
+            MaterialColor::flat(m.diffuse())
         } else {
-            MaterialColor {
-                ambient: rgb(m.ambient),
-                diffuse: rgb(m.diffuse),
-                specular: rgb(m.specular),
-                emission: rgb(m.emission),
-                shininess: m.shininess as f32,
-                transparency: (1.0 - m.diffuse[3]).clamp(0.0, 1.0) as f32,
-            }
+            *m
         });
     }
     let look = |scene: &mut Scene, material: Option<usize>| {
@@ -619,7 +583,7 @@ mod tests {
         let built = model.scene(model.derive_options()).unwrap();
         let s = &built.scene;
         assert!(s.colors.colormap);
-        assert_eq!(s.colors.entries.len(), 3 * 256);
+        assert_eq!(s.colors.len(), 3 * 256);
         assert_eq!(s.background, [1.0, 1.0, 1.0]);
         // The background scene: one triangle in colour 0 of the model (absolute 256).
         let bg: Vec<_> = s

@@ -54,7 +54,7 @@ pub fn shading_for(scene: &Scene) -> Shading {
     match scene.render_mode {
         RenderMode::Flat => Shading::Flat,
         RenderMode::Shaded | RenderMode::Shadows => Shading::Smooth,
-        _ if scene.colors.entries.is_empty() => Shading::Smooth,
+        _ if scene.colors.is_empty() => Shading::Smooth,
         _ => Shading::Unlit,
     }
 }

@@ -192,44 +192,72 @@ fn gl_material(
     lib: &sprig_material::MaterialLibrary,
     root: sprig_material::NodeId,
 ) -> Option<MaterialColor> {
-    use sprig_material::{NodeId, Value};
+    use sprig_material::shade_node::{LeafBdf, Phong};
+    use sprig_material::{Input, NodeId, Rgb, ShadeNode};
+    // A colour from a sub-material is drawn with the shader's default colour (OpenGL's
+    // fixed-function material has no textures).
+    let constant = |c: Input<Rgb>, d: Input<Rgb>| match (c, d) {
+        (Input::Value(c), _) | (Input::Node(_), Input::Value(c)) => c.to_linear(),
+        (Input::Node(_), Input::Node(_)) => [0.5; 3],
+    };
+    let phong = Phong::default();
     let mut id: NodeId = root;
     for _ in 0..16 {
-        let node = lib.node(id);
-        let color = |name: &str, d: [f32; 3]| node.get(name).and_then(Value::color).unwrap_or(d);
-        let number = |name: &str, d: f32| node.get(name).and_then(Value::number).unwrap_or(d);
-        let next = match node.shader.as_str() {
-            "material" => node.get("surface"),
-            "bumpmap" => node.get("shader"),
-            "GL" | "phong" | "lambert" => {
-                let scale = number("specular_scale", 1.0);
+        let next = match ShadeNode::from_node(lib.node(id)).ok()? {
+            ShadeNode::Material(m) => m.surface,
+            ShadeNode::Bumpmap(b) => b.shader,
+            ShadeNode::Gl(g) => {
                 return Some(MaterialColor {
-                    ambient: color("ambient", [0.2; 3]),
-                    diffuse: color("diffuse", [0.8; 3]),
-                    specular: color("specular", [0.0; 3]).map(|x| x * scale),
-                    shininess: number("coefficient", 0.0),
+                    ambient: constant(g.ambient, phong.ambient),
+                    diffuse: constant(g.diffuse, phong.diffuse),
+                    specular: constant(g.specular, phong.specular),
+                    shininess: g.coefficient,
+                    ..MaterialColor::default()
+                });
+            }
+            ShadeNode::Phong(p) => {
+                let specular = constant(p.specular, phong.specular);
+                return Some(MaterialColor {
+                    ambient: constant(p.ambient, phong.ambient),
+                    diffuse: constant(p.diffuse, phong.diffuse),
+                    specular: specular.map(|x| x * p.specular_scale),
+                    shininess: p.coefficient,
+                    ..MaterialColor::default()
+                });
+            }
+            // OpenGL's default ambient reflectance (0.2) for a material without one.
+            ShadeNode::Lambert(l) => {
+                return Some(MaterialColor {
+                    ambient: [0.2; 3],
+                    diffuse: constant(l.diffuse, phong.diffuse),
                     ..MaterialColor::default()
                 });
             }
             // The leaf BDF as OpenGL can draw it: its diffuse and specular colours (no
-            // translucency), the diffuse colour also as ambient. (Its shader description
-            // gives every parameter a default; these fallbacks are for other files.)
-            "leaf_bdf" => {
-                let diffuse = color("diffuse", [0.12, 0.3, 0.05]);
+            // translucency), the diffuse colour also as ambient.
+            ShadeNode::LeafBdf(l) => {
+                let d = LeafBdf::default();
+                let diffuse = constant(l.diffuse, d.diffuse);
                 return Some(MaterialColor {
                     ambient: diffuse,
                     diffuse,
-                    specular: color("specular", [0.04; 3]),
-                    shininess: number("specular_power", 20.0),
+                    specular: constant(l.specular, d.specular),
+                    shininess: l.specular_power,
                     ..MaterialColor::default()
                 });
             }
-            _ => None,
+            ShadeNode::Blend(_)
+            | ShadeNode::TextureRgb(_)
+            | ShadeNode::TextureBumpmapNormal(_)
+            | ShadeNode::ShadowScale(_)
+            | ShadeNode::Transmission(_)
+            | ShadeNode::Outline(_)
+            | ShadeNode::ParallelVeins(_)
+            | ShadeNode::Venation(_)
+            | ShadeNode::Hair(_)
+            | ShadeNode::User(_) => None,
         };
-        match next {
-            Some(Value::Node(n)) => id = *n,
-            _ => return None,
-        }
+        id = next?;
     }
     None
 }

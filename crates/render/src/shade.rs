@@ -13,7 +13,8 @@
 use crate::bsdf::{Bsdf, Leaf, Material};
 use crate::math::{Vec2, Vec3};
 use crate::texture::Texture;
-use sprig_material::{CreateMaterial, MaterialLibrary, Node, NodeId, Value};
+use sprig_material::shade_node::LeafBdf;
+use sprig_material::{CreateMaterial, Input, MaterialLibrary, NodeId, Rgb, ShadeNode};
 use std::collections::HashMap;
 use std::path::PathBuf;
 
@@ -258,34 +259,22 @@ impl CreateMaterial for Compiler<'_> {
     fn create_material(&mut self, root: NodeId) -> (Material, ShadeTree) {
         let mut tree = ShadeTree::default();
         let mut shadow = None;
-        let mut node = self.lib.node(root);
-        // The conglomerate: its surface is the tree; its shadow part is static.
-        if node.shader == "material" {
-            if let Some(Value::Node(s)) = node.get("shadow") {
-                let s = self.lib.node(*s);
-                if s.shader == "shadow_scale" {
-                    shadow =
-                        Some(color_value(s.get("scale"), Vec3::ZERO).clamp(Vec3::ZERO, Vec3::ONE));
-                } else {
-                    self.warn(format!(
-                        "shadow shader `{}` is not available for SPRIG yet",
-                        s.shader
-                    ));
+        match self.typed(root) {
+            // The conglomerate: its surface is the tree; its shadow part is static.
+            Some(ShadeNode::Material(m)) => {
+                shadow = m.shadow.and_then(|s| self.shadow(s));
+                if m.displacement.is_some() {
+                    self.warn("displacement shaders are not available for SPRIG yet".into());
                 }
+                tree.root = match m.surface {
+                    Some(s) => self.bsdf(s, &mut tree, 0),
+                    None => {
+                        let c = push(&mut tree, Op::Color(Vec3::splat(0.8)));
+                        push(&mut tree, Op::Lambert { diffuse: c })
+                    }
+                };
             }
-            if node.get("displacement").is_some() {
-                self.warn("displacement shaders are not available for SPRIG yet".into());
-            }
-            match node.get("surface") {
-                Some(Value::Node(s)) => node = self.lib.node(*s),
-                _ => {
-                    let c = push(&mut tree, Op::Color(Vec3::splat(0.8)));
-                    tree.root = push(&mut tree, Op::Lambert { diffuse: c });
-                }
-            }
-        }
-        if tree.ops.is_empty() {
-            tree.root = self.bsdf(node, &mut tree, 0);
+            _ => tree.root = self.bsdf(root, &mut tree, 0),
         }
         let b = tree.eval(Vec2::splat(0.5), false, &[]);
         let mut m = Material::lambert(b.diffuse);
@@ -299,108 +288,172 @@ impl CreateMaterial for Compiler<'_> {
     }
 }
 
-impl<'a> Compiler<'a> {
-    fn child(&self, node: &Node, name: &str) -> Option<&'a Node> {
-        match node.get(name) {
-            Some(Value::Node(c)) => Some(self.lib.node(*c)),
-            _ => None,
+impl Compiler<'_> {
+    /// The node's typed form; one that does not fit its shader is reported.
+    fn typed(&mut self, id: NodeId) -> Option<ShadeNode> {
+        match ShadeNode::from_node(self.lib.node(id)) {
+            Ok(n) => Some(n),
+            Err(e) => {
+                self.warn(format!("{e} (neutral grey instead)"));
+                None
+            }
         }
     }
 
-    fn bsdf(&mut self, node: &Node, tree: &mut ShadeTree, depth: u32) -> u32 {
-        if depth > 32 {
-            return push(tree, Op::Color(Vec3::splat(0.5)));
+    /// A shadow shader's transmittance (§5.3.1).
+    fn shadow(&mut self, id: NodeId) -> Option<Vec3> {
+        match self.typed(id)? {
+            ShadeNode::ShadowScale(s) => match s.scale {
+                Input::Value(c) => Some(linear(c).clamp(Vec3::ZERO, Vec3::ONE)),
+                Input::Node(_) => {
+                    self.warn("a shadow scale from a sub-material is not available for SPRIG yet (no light passes)".into());
+                    Some(Vec3::ZERO)
+                }
+            },
+            other => {
+                self.warn(format!(
+                    "shadow shader `{}` is not available for SPRIG yet",
+                    other.shader()
+                ));
+                None
+            }
         }
-        match node.shader.as_str() {
-            "lambert" => {
-                let diffuse = self.color(node, "diffuse", Vec3::splat(0.8), tree, depth);
+    }
+
+    fn grey(tree: &mut ShadeTree) -> u32 {
+        push(tree, Op::Color(Vec3::splat(0.5)))
+    }
+
+    fn bsdf(&mut self, id: NodeId, tree: &mut ShadeTree, depth: u32) -> u32 {
+        if depth > 32 {
+            return Self::grey(tree);
+        }
+        let Some(node) = self.typed(id) else {
+            return Self::grey(tree);
+        };
+        match node {
+            ShadeNode::Lambert(l) => {
+                let diffuse = self.input(l.diffuse, tree, depth);
                 push(tree, Op::Lambert { diffuse })
             }
-            "phong" | "GL" => {
-                let diffuse = self.color(node, "diffuse", Vec3::splat(0.8), tree, depth);
-                let specular = self.color(node, "specular", Vec3::ZERO, tree, depth);
-                push(
-                    tree,
-                    Op::Phong {
-                        diffuse,
-                        specular,
-                        exponent: number(node.get("coefficient"), 20.0),
-                        scale: number(node.get("specular_scale"), 1.0),
-                    },
-                )
-            }
-            "blend" => {
-                let w = self.color(node, "weight", Vec3::splat(0.5), tree, depth);
-                let side = |c: &mut Self, name: &str, d: Vec3, tree: &mut ShadeTree| match c
-                    .child(node, name)
-                {
-                    Some(n) => c.bsdf(n, tree, depth + 1),
-                    None => {
-                        let col = push(tree, Op::Color(color_value(node.get(name), d)));
+            ShadeNode::Phong(p) => self.phong(
+                p.diffuse,
+                p.specular,
+                p.coefficient,
+                p.specular_scale,
+                tree,
+                depth,
+            ),
+            ShadeNode::Gl(g) => self.phong(g.diffuse, g.specular, g.coefficient, 1.0, tree, depth),
+            ShadeNode::Blend(b) => {
+                let w = self.weight(b.weight, tree, depth);
+                let mut side = |c: Input<Rgb>, tree: &mut ShadeTree| match c {
+                    Input::Node(n) => self.bsdf(n, tree, depth + 1),
+                    Input::Value(c) => {
+                        let col = push(tree, Op::Color(linear(c)));
                         push(tree, Op::Lambert { diffuse: col })
                     }
                 };
-                let a = side(self, "a", Vec3::ZERO, tree);
-                let b = side(self, "b", Vec3::ONE, tree);
+                let a = side(b.a, tree);
+                let b = side(b.b, tree);
                 push(tree, Op::Mix { w, a, b })
             }
-            "bumpmap" => {
-                match self.child(node, "bump") {
-                    Some(b) if b.shader == "texture_bumpmap_normal" => {
-                        if let Some(Value::String(file)) = b.get("texture") {
-                            let t = self.texture(file);
-                            if number(b.get("project"), 3.0) as i32 != 3 {
-                                self.warn("bump projections other than 3 (the surface's texture coordinates) are not available for SPRIG yet".into());
-                            }
-                            tree.bump
-                                .get_or_insert((t, number(b.get("bump_scale"), 1.0)));
-                        }
-                    }
-                    Some(b) => self.warn(format!(
-                        "bump shader `{}` is not available for SPRIG yet",
-                        b.shader
-                    )),
-                    None => {}
+            ShadeNode::Bumpmap(b) => {
+                if let Some(bump) = b.bump {
+                    self.bump(bump, tree);
                 }
-                match self.child(node, "shader") {
+                match b.shader {
                     Some(n) => self.bsdf(n, tree, depth + 1),
                     None => push(tree, Op::Color(Vec3::splat(0.8))),
                 }
             }
-            "leaf_bdf" => self.leaf(node, tree, depth),
-            "transmission" => {
-                let color = self.color(node, "color", Vec3::ONE, tree, depth);
-                let strength = number(node.get("strength"), 1.0);
-                push(tree, Op::Transmission { color, strength })
+            ShadeNode::LeafBdf(l) => self.leaf(&l, tree, depth),
+            ShadeNode::Transmission(t) => {
+                let color = self.input(t.color, tree, depth);
+                push(
+                    tree,
+                    Op::Transmission {
+                        color,
+                        strength: t.strength,
+                    },
+                )
             }
-            "texture_rgb" => self.colour_node(node, tree, depth),
-            other => {
+            ShadeNode::TextureRgb(_) => self.colour_node(id, tree, depth),
+            ShadeNode::Material(_)
+            | ShadeNode::TextureBumpmapNormal(_)
+            | ShadeNode::ShadowScale(_)
+            | ShadeNode::Outline(_)
+            | ShadeNode::ParallelVeins(_)
+            | ShadeNode::Venation(_)
+            | ShadeNode::Hair(_)
+            | ShadeNode::User(_) => {
                 self.warn(format!(
-                    "shader `{other}` is not available for SPRIG yet (neutral grey instead)"
+                    "shader `{}` is not available for SPRIG yet (neutral grey instead)",
+                    node.shader()
                 ));
-                push(tree, Op::Color(Vec3::splat(0.5)))
+                Self::grey(tree)
             }
+        }
+    }
+
+    fn phong(
+        &mut self,
+        diffuse: Input<Rgb>,
+        specular: Input<Rgb>,
+        exponent: f32,
+        scale: f32,
+        tree: &mut ShadeTree,
+        depth: u32,
+    ) -> u32 {
+        let diffuse = self.input(diffuse, tree, depth);
+        let specular = self.input(specular, tree, depth);
+        push(
+            tree,
+            Op::Phong {
+                diffuse,
+                specular,
+                exponent,
+                scale,
+            },
+        )
+    }
+
+    /// `bumpmap`'s height texture (`texture_bumpmap_normal`).
+    fn bump(&mut self, id: NodeId, tree: &mut ShadeTree) {
+        match self.typed(id) {
+            Some(ShadeNode::TextureBumpmapNormal(b)) => {
+                if let Some(file) = &b.texture {
+                    let t = self.texture(file);
+                    if b.project != 3 {
+                        self.warn("bump projections other than 3 (the surface's texture coordinates) are not available for SPRIG yet".into());
+                    }
+                    tree.bump.get_or_insert((t, b.bump_scale));
+                }
+            }
+            Some(other) => self.warn(format!(
+                "bump shader `{}` is not available for SPRIG yet",
+                other.shader()
+            )),
+            None => {}
         }
     }
 
     /// `leaf_bdf` (thesis Fig. 5.11, Algorithm 3), warning where its reflectance plus
     /// transmittance exceeds 1 (then the path tracer scales its lobes down).
-    fn leaf(&mut self, node: &Node, tree: &mut ShadeTree, depth: u32) -> u32 {
-        let d = LEAF_DEFAULTS;
-        let diffuse = self.color(node, "diffuse", d.diffuse, tree, depth);
-        let back = node
-            .get("back_diffuse")
-            .map(|_| self.color(node, "back_diffuse", d.diffuse, tree, depth));
-        let specular = self.color(node, "specular", d.specular, tree, depth);
+    fn leaf(&mut self, l: &LeafBdf, tree: &mut ShadeTree, depth: u32) -> u32 {
+        let diffuse = self.input(l.diffuse, tree, depth);
+        let back = l.back_diffuse.map(|b| self.input(b, tree, depth));
+        let specular = self.input(l.specular, tree, depth);
         let params = Leaf {
-            specular_power: number(node.get("specular_power"), d.specular_power),
-            value: number(node.get("value"), d.value),
-            saturation: number(node.get("saturation"), d.saturation),
-            translucency: number(node.get("translucency"), d.translucency),
-            transparency: number(node.get("transparency"), d.transparency),
-            cone_angle: number(node.get("cone_angle"), d.cone_angle),
-            samples: number(node.get("samples"), 1.0).max(1.0) as u32,
-            ..d
+            diffuse: Vec3::ZERO,
+            specular: Vec3::ZERO,
+            specular_power: l.specular_power,
+            value: l.value,
+            saturation: l.saturation,
+            translucency: l.translucency,
+            transparency: l.transparency,
+            cone_angle: l.cone_angle,
+            samples: l.samples.max(1) as u32,
         };
         for (name, side) in [("diffuse", Some(diffuse)), ("back_diffuse", back)] {
             let constant = |i: Option<u32>| match i.and_then(|i| tree.ops.get(i as usize)) {
@@ -436,18 +489,19 @@ impl<'a> Compiler<'a> {
         )
     }
 
-    /// A colour parameter: a constant, or a sub-shader's colour.
-    fn color(
-        &mut self,
-        node: &Node,
-        name: &str,
-        default: Vec3,
-        tree: &mut ShadeTree,
-        depth: u32,
-    ) -> u32 {
-        match self.child(node, name) {
-            Some(c) => self.colour_node(c, tree, depth + 1),
-            None => push(tree, Op::Color(color_value(node.get(name), default))),
+    /// A colour parameter: a constant (converted to linear RGB), or a sub-shader's colour.
+    fn input(&mut self, c: Input<Rgb>, tree: &mut ShadeTree, depth: u32) -> u32 {
+        match c {
+            Input::Node(n) => self.colour_node(n, tree, depth + 1),
+            Input::Value(c) => push(tree, Op::Color(linear(c))),
+        }
+    }
+
+    /// A weight: a constant, or a sub-shader's colour (its mean is the weight).
+    fn weight(&mut self, w: Input<f32>, tree: &mut ShadeTree, depth: u32) -> u32 {
+        match w {
+            Input::Node(n) => self.colour_node(n, tree, depth + 1),
+            Input::Value(x) => push(tree, Op::Color(Vec3::splat(x))),
         }
     }
 
@@ -462,62 +516,43 @@ impl<'a> Compiler<'a> {
         t
     }
 
-    fn colour_node(&mut self, node: &Node, tree: &mut ShadeTree, depth: u32) -> u32 {
-        match node.shader.as_str() {
-            "texture_rgb" => {
-                let Some(Value::String(file)) = node.get("texture") else {
+    fn colour_node(&mut self, id: NodeId, tree: &mut ShadeTree, depth: u32) -> u32 {
+        match self.typed(id) {
+            Some(ShadeNode::TextureRgb(t)) => {
+                let Some(file) = &t.texture else {
                     self.warn("`texture_rgb` without a texture file".into());
                     return push(tree, Op::Color(Vec3::ONE));
                 };
-                let t = self.texture(file);
-                let wrap = number(node.get("wrap"), 1.0) != 0.0;
-                push(tree, Op::Texture(t, wrap))
+                let i = self.texture(file);
+                push(tree, Op::Texture(i, t.wrap != 0))
             }
-            "blend" => {
-                let w = self.color(node, "weight", Vec3::splat(0.5), tree, depth);
-                let a = self.color(node, "a", Vec3::ZERO, tree, depth);
-                let b = self.color(node, "b", Vec3::ONE, tree, depth);
+            Some(ShadeNode::Blend(b)) => {
+                let w = self.weight(b.weight, tree, depth);
+                let a = self.input(b.a, tree, depth);
+                let b = self.input(b.b, tree, depth);
                 push(tree, Op::Mix { w, a, b })
             }
             // A BSDF where a colour is wanted: its diffuse colour.
-            _ => self.bsdf(node, tree, depth + 1),
+            Some(_) => self.bsdf(id, tree, depth + 1),
+            None => Self::grey(tree),
         }
     }
 }
 
-/// The leaf BDF's defaults (also in `default.shaders`): a green leaf with the optics
-/// measured for green light (PROSPECT; Jacquemoud & Baret 1990): reflectance
-/// adjust(diffuse) × (1 − transparency), green 0.18 (measured 0.10–0.23), and
-/// transmittance diffuse × translucency × (1 − transparency), green 0.24 (measured
-/// 0.06–0.33), so that a leaf is brighter lit from behind, as real leaves are.
-pub const LEAF_DEFAULTS: Leaf = Leaf {
-    diffuse: Vec3::new(0.12, 0.30, 0.05),
-    specular: Vec3::new(0.04, 0.04, 0.04),
-    specular_power: 20.0,
-    value: 0.6,
-    saturation: 0.8,
-    translucency: 0.8,
-    transparency: 0.0,
-    cone_angle: 15.0,
-    samples: 1,
-};
+fn linear(c: Rgb) -> Vec3 {
+    Vec3::from(c.to_linear())
+}
 
 fn push(tree: &mut ShadeTree, op: Op) -> u32 {
     tree.ops.push(op);
     tree.ops.len() as u32 - 1
 }
 
-fn color_value(v: Option<&Value>, default: Vec3) -> Vec3 {
-    v.and_then(Value::color).map_or(default, Vec3::from)
-}
-
-fn number(v: Option<&Value>, default: f32) -> f32 {
-    v.and_then(Value::number).unwrap_or(default)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    use sprig_material::{Node, Value};
 
     fn node(shader: &str, params: Vec<(&str, Value)>) -> Node {
         Node {
@@ -538,13 +573,13 @@ mod tests {
         ));
         let red = lib.intern(node(
             "lambert",
-            vec![("diffuse", Value::Color([1.0, 0.0, 0.0]))],
+            vec![("diffuse", Value::linear([1.0, 0.0, 0.0]))],
         ));
         let green = lib.intern(node(
             "phong",
             vec![
-                ("diffuse", Value::Color([0.0, 1.0, 0.0])),
-                ("specular", Value::Color([0.2; 3])),
+                ("diffuse", Value::linear([0.0, 1.0, 0.0])),
+                ("specular", Value::linear([0.2; 3])),
                 ("coefficient", Value::Float(30.0)),
             ],
         ));
@@ -558,7 +593,7 @@ mod tests {
         ));
         let shadow = lib.intern(node(
             "shadow_scale",
-            vec![("scale", Value::Color([0.2, 0.25, 0.2]))],
+            vec![("scale", Value::linear([0.2, 0.25, 0.2]))],
         ));
         let root = lib.intern(node(
             "material",
@@ -609,7 +644,7 @@ mod tests {
                 ("bump_scale", Value::Float(2.0)),
             ],
         ));
-        let phong = lib.intern(node("phong", vec![("diffuse", Value::Color([0.5; 3]))]));
+        let phong = lib.intern(node("phong", vec![("diffuse", Value::linear([0.5; 3]))]));
         let root = lib.intern(node(
             "bumpmap",
             vec![("bump", Value::Node(bump)), ("shader", Value::Node(phong))],
@@ -641,7 +676,7 @@ mod tests {
         let t = lib.intern(node(
             "transmission",
             vec![
-                ("color", Value::Color([0.6, 0.94, 0.1])),
+                ("color", Value::linear([0.6, 0.94, 0.1])),
                 ("strength", Value::Float(0.5)),
             ],
         ));

@@ -11,10 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// A scene with a colour table whose entry 257 is `albedo` (grey).
 fn base(albedo: f32) -> Scene {
     let mut s = Scene {
-        colors: ColorTable {
-            colormap: false,
-            entries: vec![MaterialColor::flat([albedo; 3]); 300],
-        },
+        colors: ColorTable::new(false, vec![MaterialColor::flat([albedo; 3]); 300]),
         ..Scene::default()
     };
     s.appearances.push(Appearance {

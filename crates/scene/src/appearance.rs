@@ -1,6 +1,8 @@
 //! How faces look: colour or material indices (cpfg's `;`, `,`, `@;`, `@,`), textures, and
 //! — with the material issue — material modules. Geometry refers to appearances by index.
 
+pub use sprig_material::{ColorSpace, MaterialColor, Rgb};
+
 /// Linear RGB, 0..1.
 pub type Color = [f32; 3];
 
@@ -20,42 +22,67 @@ pub struct Appearance {
     pub material: Option<u32>,
 }
 
-/// One entry of a colour table: a colormap colour, or a material record (cpfg `.mat`).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct MaterialColor {
-    pub ambient: Color,
-    pub diffuse: Color,
-    pub specular: Color,
-    pub emission: Color,
-    pub shininess: f32,
-    pub transparency: f32,
-}
-
-impl MaterialColor {
-    /// A colormap entry: the colour as diffuse, nothing else.
-    pub fn flat(c: Color) -> Self {
-        MaterialColor {
-            diffuse: c,
-            ..MaterialColor::default()
-        }
-    }
-}
-
-/// Where colour indices point: cpfg's colormaps (`-m`) or material table (`-M`).
+/// Where colour indices point: cpfg's colormaps (`-m`) or material table (`-M`). Entries
+/// keep the values they were written with (sRGB for tables and colormaps); renderers read
+/// them in linear RGB through [`ColorTable::get`], the material-table tokens as written
+/// through [`ColorTable::written`].
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ColorTable {
     /// Colormap mode (true) or material mode.
     pub colormap: bool,
-    pub entries: Vec<MaterialColor>,
+    entries: Vec<MaterialColor>,
+    /// The entries in linear RGB (converted once, not at every pixel).
+    linear: Vec<MaterialColor>,
 }
 
 impl ColorTable {
-    /// The entry for index `i`; indices past the table repeat it, as a 256-entry table
-    /// wraps in cpfg. An empty table gives a neutral grey.
-    pub fn get(&self, i: u16) -> MaterialColor {
-        if self.entries.is_empty() {
-            return MaterialColor::flat([0.7, 0.7, 0.7]);
+    pub fn new(colormap: bool, entries: Vec<MaterialColor>) -> ColorTable {
+        let linear = entries.iter().map(MaterialColor::to_linear).collect();
+        ColorTable {
+            colormap,
+            entries,
+            linear,
         }
-        self.entries[i as usize % self.entries.len()]
+    }
+
+    /// The entry for index `i` in linear RGB; indices past the table repeat it, as a
+    /// 256-entry table wraps in cpfg. An empty table gives a neutral grey.
+    pub fn get(&self, i: u16) -> MaterialColor {
+        if self.linear.is_empty() {
+            return MaterialColor::flat(Rgb::linear([0.7, 0.7, 0.7]));
+        }
+        self.linear[i as usize % self.linear.len()]
+    }
+
+    /// The entry for index `i` as the table holds it (`None` for an empty table).
+    pub fn written(&self, i: u16) -> Option<MaterialColor> {
+        (!self.entries.is_empty()).then(|| self.entries[i as usize % self.entries.len()])
+    }
+
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    pub fn push(&mut self, entry: MaterialColor) {
+        self.linear.push(entry.to_linear());
+        self.entries.push(entry);
+    }
+
+    /// Grows (or shrinks) the table to `n` entries, new ones `fill`.
+    pub fn resize(&mut self, n: usize, fill: MaterialColor) {
+        self.entries.resize(n, fill);
+        self.linear.resize(n, fill.to_linear());
+    }
+
+    /// Replaces entry `i` (nothing where the table has none).
+    pub fn set(&mut self, i: usize, entry: MaterialColor) {
+        if i < self.entries.len() {
+            self.entries[i] = entry;
+            self.linear[i] = entry.to_linear();
+        }
     }
 }

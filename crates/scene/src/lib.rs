@@ -18,7 +18,7 @@ pub mod mesh;
 pub mod tessellate;
 pub mod view;
 
-pub use appearance::{Appearance, AppearanceId, Color, ColorTable, MaterialColor};
+pub use appearance::{Appearance, AppearanceId, Color, ColorSpace, ColorTable, MaterialColor, Rgb};
 pub use bounds::Bounds;
 pub use mesh::{EdgeCurve, Mesh, MeshKind, Segment, Side};
 pub use view::{Camera, Light, LightKind, Projection, RenderMode};

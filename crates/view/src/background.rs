@@ -7,20 +7,10 @@
 use sprig_lsystem::diag::{Diagnostic, Error};
 use sprig_lsystem::preprocess::{self, DiskLoader};
 use sprig_lsystem::source::SourceSet;
+use sprig_material::{ColorSpace, MaterialColor};
 use std::path::Path;
 
 type V3 = [f64; 3];
-
-/// A `material` statement: ambient, diffuse, specular, emission (RGBA) and shininess; the
-/// groups it leaves out keep the values before it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BackgroundMaterial {
-    pub ambient: [f64; 4],
-    pub diffuse: [f64; 4],
-    pub specular: [f64; 4],
-    pub emission: [f64; 4],
-    pub shininess: f64,
-}
 
 /// One primitive, in world coordinates; `material` is the index of the material in effect
 /// (`None`: the model's colour 0).
@@ -50,7 +40,23 @@ pub enum BackgroundItem {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct BackgroundScene {
     pub items: Vec<BackgroundItem>,
-    pub materials: Vec<BackgroundMaterial>,
+    /// The `material` statements (OpenGL colours: sRGB; the diffuse alpha gives the
+    /// transparency).
+    pub materials: Vec<MaterialColor>,
+}
+
+/// The record of a `material` statement's RGBA groups.
+fn material_color(groups: &[[f64; 4]; 4], shininess: f64) -> MaterialColor {
+    let rgb = |g: [f64; 4]| [g[0] as f32, g[1] as f32, g[2] as f32];
+    MaterialColor {
+        ambient: rgb(groups[0]),
+        diffuse: rgb(groups[1]),
+        specular: rgb(groups[2]),
+        emission: rgb(groups[3]),
+        shininess: shininess as f32,
+        transparency: (1.0 - groups[1][3]).clamp(0.0, 1.0) as f32,
+        space: ColorSpace::Srgb,
+    }
 }
 
 /// Column-major 4×4 matrices, as OpenGL's `multmatrix` takes them.
@@ -208,13 +214,16 @@ pub fn read_background(path: &Path) -> Result<(BackgroundScene, Vec<String>), Er
         material: None,
         scene: BackgroundScene::default(),
     };
-    let mut current = BackgroundMaterial {
-        ambient: [0.2, 0.2, 0.2, 1.0],
-        diffuse: [0.8, 0.8, 0.8, 1.0],
-        specular: [0.0, 0.0, 0.0, 1.0],
-        emission: [0.0, 0.0, 0.0, 1.0],
-        shininess: 0.0,
-    };
+    // A `material` statement gives ambient, diffuse, specular and emission as RGBA and the
+    // shininess; the groups it leaves out keep the values before it (OpenGL's defaults
+    // at first). Of the alphas only the diffuse one means something (1 − transparency).
+    let mut current: [[f64; 4]; 4] = [
+        [0.2, 0.2, 0.2, 1.0],
+        [0.8, 0.8, 0.8, 1.0],
+        [0.0, 0.0, 0.0, 1.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ];
+    let mut shininess = 0.0;
     while r.at < r.words.len() {
         let w = &r.words[r.at];
         let (keyword, at) = (w.text.to_ascii_lowercase(), pp.origin(w.offset));
@@ -312,21 +321,15 @@ pub fn read_background(path: &Path) -> Result<(BackgroundScene, Vec<String>), Er
                 });
             }
             "material" => {
-                let groups: [&mut [f64; 4]; 4] = [
-                    &mut current.ambient,
-                    &mut current.diffuse,
-                    &mut current.specular,
-                    &mut current.emission,
-                ];
-                for (g, chunk) in groups.into_iter().zip(v.chunks(4)) {
+                for (g, chunk) in current.iter_mut().zip(v.chunks(4)) {
                     for (k, x) in chunk.iter().enumerate() {
                         g[k] = *x;
                     }
                 }
                 if let Some(s) = v.get(16) {
-                    current.shininess = *s;
+                    shininess = *s;
                 }
-                b.scene.materials.push(current);
+                b.scene.materials.push(material_color(&current, shininess));
                 b.material = Some(b.scene.materials.len() - 1);
             }
             "pushmatrix" => b.stack.push(b.m),
@@ -421,7 +424,8 @@ mod tests {
         assert!(w.is_empty(), "{w:?}");
         assert_eq!(triangles(&s), 2 + 12 + 4);
         assert_eq!(s.materials.len(), 1);
-        assert_eq!(s.materials[0].diffuse, [0.0, 0.5, 0.0, 1.0]);
+        assert_eq!(s.materials[0].diffuse, [0.0, 0.5, 0.0]);
+        assert_eq!(s.materials[0].transparency, 0.0);
         let BackgroundItem::Sphere {
             center,
             radius,

@@ -16,7 +16,7 @@ fn node(shader: &str, params: &[(&str, Value)]) -> Node {
 }
 
 fn rgb(r: f32, g: f32, b: f32) -> Value {
-    Value::Color([r, g, b])
+    Value::linear([r, g, b])
 }
 
 /// Appearance `k` of `s` gets the material tree `root` (interned in `s.materials`).
@@ -135,11 +135,14 @@ fn gradient_energy(cone: f32, d: f32) -> f64 {
         ("cone_angle", Value::Float(cone)),
         ("samples", Value::Int(4)),
     ]);
-    s.colors.entries[258] = MaterialColor {
-        emission: [1.0; 3],
-        ..MaterialColor::flat([0.0; 3])
-    };
-    s.colors.entries[259] = MaterialColor::flat([0.0; 3]);
+    s.colors.set(
+        258,
+        MaterialColor {
+            emission: [1.0; 3],
+            ..MaterialColor::flat([0.0; 3])
+        },
+    );
+    s.colors.set(259, MaterialColor::flat([0.0; 3]));
     for c in [258, 259] {
         s.appearances.push(Appearance {
             color: c,

@@ -5,7 +5,7 @@
 
 use super::SceneBuilder;
 use sprig_lsystem::Module;
-use sprig_material::{Arg, Binder, Outcome, TableMaterial};
+use sprig_material::{Arg, Binder, Outcome};
 
 /// What the builder needs for material modules.
 #[derive(Debug)]
@@ -76,16 +76,9 @@ impl SceneBuilder {
             return true;
         }
         let color = self.turtle.state.drawing.color;
-        let table =
-            (!self.scene.colors.colormap && !self.scene.colors.entries.is_empty()).then(|| {
-                let m = self.scene.colors.get(color);
-                TableMaterial {
-                    ambient: m.ambient,
-                    diffuse: m.diffuse,
-                    specular: m.specular,
-                    shininess: m.shininess,
-                }
-            });
+        // The tokens read the material table as it holds it (thesis §4.5).
+        let colors = &self.scene.colors;
+        let table = (!colors.colormap).then(|| colors.written(color)).flatten();
         let Some(mm) = self.materials.as_mut() else {
             return true;
         };

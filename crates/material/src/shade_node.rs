@@ -1,0 +1,469 @@
+//! Typed shade-tree nodes (thesis §4.6): a bound [`Node`] of a built-in shader read into
+//! a struct of its parameters, one variant of [`ShadeNode`] per shader that sprig
+//! describes in `default.shaders`, and [`ShadeNode::User`] for a shader of a model's own
+//! shader file. Backends match on it exhaustively, so a new node makes the compiler name
+//! every backend that must learn it.
+//!
+//! `default.shaders` is the one source of defaults: a parameter the node does not carry
+//! (a model's shader file may describe a built-in shader with fewer parameters) takes the
+//! bundled description's default, and each struct's `Default` is its description's
+//! defaults (tested by `every_description_default_is_the_typed_default`).
+
+use crate::color::Rgb;
+use crate::library::{Node, NodeId};
+use crate::shader_file::ShaderFile;
+use crate::value::Value;
+use std::sync::OnceLock;
+
+/// A parameter given by a constant or by a sub-material (`%m`, §4.6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Input<T> {
+    Value(T),
+    Node(NodeId),
+}
+
+/// A node whose values do not fit its shader's parameters.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NodeError {
+    #[error("`{param}` of `{shader}` is {value}, which does not fit the parameter")]
+    Type {
+        shader: &'static str,
+        param: &'static str,
+        value: Value,
+    },
+    #[error("`{param}` of `{shader}` has no value and no default")]
+    Missing {
+        shader: &'static str,
+        param: &'static str,
+    },
+}
+
+/// A parameter type of the typed nodes: how it is read from a bound value and written
+/// back.
+pub trait Param: Sized {
+    fn from_value(v: &Value) -> Option<Self>;
+    fn to_value(&self) -> Option<Value>;
+    /// The value of a parameter the node does not carry, where that is not the built-in
+    /// default (an optional parameter is absent).
+    fn absent() -> Option<Self> {
+        None
+    }
+}
+
+impl Param for f32 {
+    fn from_value(v: &Value) -> Option<f32> {
+        v.number()
+    }
+    fn to_value(&self) -> Option<Value> {
+        Some(Value::Float(*self))
+    }
+}
+
+impl Param for i32 {
+    fn from_value(v: &Value) -> Option<i32> {
+        match v {
+            Value::Int(i) => Some(*i),
+            Value::Float(x) => Some(*x as i32),
+            _ => None,
+        }
+    }
+    fn to_value(&self) -> Option<Value> {
+        Some(Value::Int(*self))
+    }
+}
+
+impl Param for String {
+    fn from_value(v: &Value) -> Option<String> {
+        match v {
+            Value::String(s) => Some(s.clone()),
+            _ => None,
+        }
+    }
+    fn to_value(&self) -> Option<Value> {
+        Some(Value::String(self.clone()))
+    }
+}
+
+impl Param for NodeId {
+    fn from_value(v: &Value) -> Option<NodeId> {
+        match v {
+            Value::Node(n) => Some(*n),
+            _ => None,
+        }
+    }
+    fn to_value(&self) -> Option<Value> {
+        Some(Value::Node(*self))
+    }
+}
+
+impl Param for Input<Rgb> {
+    fn from_value(v: &Value) -> Option<Self> {
+        match v {
+            Value::Node(n) => Some(Input::Node(*n)),
+            v => v.color().map(Input::Value),
+        }
+    }
+    fn to_value(&self) -> Option<Value> {
+        Some(match self {
+            Input::Value(c) => Value::Color(*c),
+            Input::Node(n) => Value::Node(*n),
+        })
+    }
+}
+
+impl Param for Input<f32> {
+    fn from_value(v: &Value) -> Option<Self> {
+        match v {
+            Value::Node(n) => Some(Input::Node(*n)),
+            v => v.number().map(Input::Value),
+        }
+    }
+    fn to_value(&self) -> Option<Value> {
+        Some(match self {
+            Input::Value(x) => Value::Float(*x),
+            Input::Node(n) => Value::Node(*n),
+        })
+    }
+}
+
+impl<T: Param> Param for Option<T> {
+    fn from_value(v: &Value) -> Option<Self> {
+        T::from_value(v).map(Some)
+    }
+    fn to_value(&self) -> Option<Value> {
+        self.as_ref().and_then(T::to_value)
+    }
+    fn absent() -> Option<Self> {
+        Some(None)
+    }
+}
+
+/// The bundled shader descriptions, parsed once.
+fn built_in() -> &'static ShaderFile {
+    static FILE: OnceLock<ShaderFile> = OnceLock::new();
+    FILE.get_or_init(ShaderFile::defaults)
+}
+
+/// The bundled description's default of a parameter.
+fn built_in_default(shader: &str, param: &str) -> Option<&'static Value> {
+    let d = built_in()
+        .descriptions
+        .iter()
+        .rev()
+        .find(|d| d.name == shader)?;
+    d.param(param).and_then(|(_, p)| p.default.as_ref())
+}
+
+fn read<T: Param>(node: &Node, shader: &'static str, param: &'static str) -> Result<T, NodeError> {
+    match node.get(param) {
+        Some(v) => T::from_value(v).ok_or_else(|| NodeError::Type {
+            shader,
+            param,
+            value: v.clone(),
+        }),
+        None => T::absent()
+            .or_else(|| built_in_default(shader, param).and_then(T::from_value))
+            .ok_or(NodeError::Missing { shader, param }),
+    }
+}
+
+macro_rules! shade_nodes {
+    ($(
+        $(#[$doc:meta])*
+        $variant:ident($ty:ident) = $name:literal {
+            $( $(#[$fdoc:meta])* $field:ident: $fty:ty, )*
+        }
+    )*) => {
+        $(
+            $(#[$doc])*
+            #[derive(Debug, Clone, PartialEq)]
+            pub struct $ty {
+                $( $(#[$fdoc])* pub $field: $fty, )*
+            }
+
+            impl $ty {
+                /// The shader's name in shader files.
+                pub const SHADER: &'static str = $name;
+                /// Its parameters, in the description's order.
+                pub const PARAMS: &'static [&'static str] = &[$(stringify!($field)),*];
+
+                fn read(node: &Node) -> Result<$ty, NodeError> {
+                    Ok($ty { $( $field: read(node, $name, stringify!($field))?, )* })
+                }
+
+                /// The parameters as a bound node carries them (absent ones left out).
+                pub fn params(&self) -> Vec<(String, Value)> {
+                    let mut out = Vec::new();
+                    $( if let Some(v) = Param::to_value(&self.$field) {
+                        out.push((stringify!($field).to_string(), v));
+                    } )*
+                    out
+                }
+            }
+
+            impl Default for $ty {
+                /// The bundled description's defaults.
+                fn default() -> $ty {
+                    // Every parameter that is not optional has a default in
+                    // default.shaders (`every_description_default_is_the_typed_default`).
+                    $ty::read(&Node { shader: $name.into(), params: Vec::new() })
+                        .expect("default.shaders gives every required parameter a default")
+                }
+            }
+        )*
+
+        /// A shade-tree node read into its shader's typed parameters.
+        #[derive(Debug, Clone, PartialEq)]
+        pub enum ShadeNode {
+            $( $variant($ty), )*
+            /// A shader of the model's own shader file, which no backend knows.
+            User(String),
+        }
+
+        impl ShadeNode {
+            /// The names of the built-in shaders.
+            pub const BUILT_IN: &'static [&'static str] = &[$($name),*];
+
+            /// The typed form of a bound node.
+            pub fn from_node(node: &Node) -> Result<ShadeNode, NodeError> {
+                Ok(match node.shader.as_str() {
+                    $( $name => ShadeNode::$variant($ty::read(node)?), )*
+                    other => ShadeNode::User(other.to_string()),
+                })
+            }
+
+            /// The parameters of a built-in shader's typed node, in order.
+            pub fn param_names(shader: &str) -> Option<&'static [&'static str]> {
+                match shader {
+                    $( $name => Some($ty::PARAMS), )*
+                    _ => None,
+                }
+            }
+
+            /// The shader's name.
+            pub fn shader(&self) -> &str {
+                match self {
+                    $( ShadeNode::$variant(_) => $name, )*
+                    ShadeNode::User(name) => name,
+                }
+            }
+
+            /// The parameters as a bound node carries them (none for a user's shader).
+            pub fn params(&self) -> Vec<(String, Value)> {
+                match self {
+                    $( ShadeNode::$variant(n) => n.params(), )*
+                    ShadeNode::User(_) => Vec::new(),
+                }
+            }
+        }
+    };
+}
+
+shade_nodes! {
+    /// The conglomerate (§4.6): surface, shadow (§5.3.1) and displacement shaders.
+    Material(Conglomerate) = "material" {
+        surface: Option<NodeId>,
+        shadow: Option<NodeId>,
+        displacement: Option<NodeId>,
+    }
+    /// Two shaders or colours blended by a weight (0: a, 1: b).
+    Blend(Blend) = "blend" {
+        weight: Input<f32>,
+        a: Input<Rgb>,
+        b: Input<Rgb>,
+    }
+    Lambert(Lambert) = "lambert" {
+        diffuse: Input<Rgb>,
+    }
+    /// Phong as the thesis's Fig. 4.8 gives it.
+    Phong(Phong) = "phong" {
+        ambient: Input<Rgb>,
+        diffuse: Input<Rgb>,
+        specular: Input<Rgb>,
+        /// The specular exponent.
+        coefficient: f32,
+        specular_scale: f32,
+    }
+    /// An image's colour at the texture coordinates.
+    TextureRgb(TextureRgb) = "texture_rgb" {
+        texture: Option<String>,
+        /// 0: the edges clamp.
+        wrap: i32,
+    }
+    /// A shader whose normal a height texture perturbs.
+    Bumpmap(Bumpmap) = "bumpmap" {
+        bump: Option<NodeId>,
+        shader: Option<NodeId>,
+    }
+    TextureBumpmapNormal(TextureBumpmapNormal) = "texture_bumpmap_normal" {
+        texture: Option<String>,
+        /// 3: the surface's own texture coordinates.
+        project: i32,
+        bump_scale: f32,
+        wrap: i32,
+    }
+    /// The light passing the surface on shadow rays (§5.3.1).
+    ShadowScale(ShadowScale) = "shadow_scale" {
+        scale: Input<Rgb>,
+    }
+    /// Diffuse transmission.
+    Transmission(Transmission) = "transmission" {
+        color: Input<Rgb>,
+        strength: f32,
+    }
+    /// The preview's OpenGL material (Fig. 4.3).
+    Gl(Gl) = "GL" {
+        ambient: Input<Rgb>,
+        diffuse: Input<Rgb>,
+        specular: Input<Rgb>,
+        coefficient: f32,
+    }
+    /// The leaf and petal BDF (§5.5, Algorithm 3; Fig. 6.10's order).
+    LeafBdf(LeafBdf) = "leaf_bdf" {
+        diffuse: Input<Rgb>,
+        specular: Input<Rgb>,
+        specular_power: f32,
+        value: f32,
+        saturation: f32,
+        translucency: f32,
+        transparency: f32,
+        /// Degrees.
+        cone_angle: f32,
+        samples: i32,
+        /// The back side's diffuse colour, where it differs (§5.2).
+        back_diffuse: Option<Input<Rgb>>,
+    }
+    /// The translucent rim of a blade (§6.2.1).
+    Outline(Outline) = "outline" {
+        width: f32,
+        width_function: Option<String>,
+    }
+    /// Parallel veins (§6.2.3).
+    ParallelVeins(ParallelVeins) = "parallel_veins" {
+        veins: i32,
+        vein_width: f32,
+        width_decay: f32,
+        control_points: i32,
+        jitter: f32,
+        branching: f32,
+        width_function: Option<String>,
+    }
+    /// A venation pattern grown with the leaf (§6.2.4); provisional parameters.
+    Venation(Venation) = "venation" {
+        seed: i32,
+        closed: i32,
+        kill_distance: f32,
+        birth_distance: f32,
+        growth_step: f32,
+        pipe_exponent: f32,
+        width_function: Option<String>,
+    }
+    /// Hair shading (§7.4: Kajiya–Kay with backscattering); provisional parameters.
+    Hair(Hair) = "hair" {
+        diffuse: Input<Rgb>,
+        specular: Input<Rgb>,
+        specular_power: f32,
+        backscatter: f32,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Renderer;
+
+    /// The node a material module with no values binds to: the description's defaults.
+    fn default_node(d: &crate::ShaderDescription) -> Node {
+        Node {
+            shader: d.name.clone(),
+            params: d
+                .params
+                .iter()
+                .filter_map(|p| p.default.clone().map(|v| (p.name.clone(), v)))
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn every_description_default_is_the_typed_default() {
+        let file = ShaderFile::defaults();
+        let mut seen = Vec::new();
+        for d in &file.descriptions {
+            let node = default_node(d);
+            let typed = ShadeNode::from_node(&node).unwrap();
+            assert!(
+                !matches!(typed, ShadeNode::User(_)),
+                "`{}` has no typed variant",
+                d.name
+            );
+            // The typed node gives back the description's defaults, in its order.
+            assert_eq!(typed.params(), node.params, "{}", d.name);
+            seen.push(d.name.clone());
+        }
+        // And every variant has a description.
+        for name in ShadeNode::BUILT_IN {
+            assert!(seen.iter().any(|s| s == name), "`{name}` is not described");
+        }
+        // The structs' own defaults are the same values.
+        assert_eq!(
+            ShadeNode::LeafBdf(LeafBdf::default()).params(),
+            default_node(file.find("leaf_bdf", Renderer::Sprig).unwrap()).params
+        );
+    }
+
+    #[test]
+    fn every_parameter_of_a_description_is_a_field() {
+        let file = ShaderFile::defaults();
+        for d in &file.descriptions {
+            let names: Vec<&str> = d.params.iter().map(|p| p.name.as_str()).collect();
+            assert_eq!(
+                Some(names.as_slice()),
+                ShadeNode::param_names(&d.name),
+                "{}",
+                d.name
+            );
+        }
+    }
+
+    #[test]
+    fn a_node_missing_parameters_takes_the_bundled_defaults() {
+        // A model's file may describe `phong` with only a diffuse colour.
+        let node = Node {
+            shader: "phong".into(),
+            params: vec![("diffuse".into(), Value::linear([1.0, 0.0, 0.0]))],
+        };
+        let ShadeNode::Phong(p) = ShadeNode::from_node(&node).unwrap() else {
+            panic!()
+        };
+        assert_eq!(p.diffuse, Input::Value(Rgb::linear([1.0, 0.0, 0.0])));
+        assert_eq!(p.coefficient, 20.0);
+        assert_eq!(p.specular_scale, 1.0);
+    }
+
+    #[test]
+    fn sub_materials_unknown_shaders_and_bad_values() {
+        let node = Node {
+            shader: "blend".into(),
+            params: vec![("weight".into(), Value::Node(NodeId(4)))],
+        };
+        let ShadeNode::Blend(b) = ShadeNode::from_node(&node).unwrap() else {
+            panic!()
+        };
+        assert_eq!(b.weight, Input::Node(NodeId(4)));
+        assert_eq!(b.b, Input::Value(Rgb::linear([1.0; 3])));
+        let user = Node {
+            shader: "marble".into(),
+            params: Vec::new(),
+        };
+        assert_eq!(
+            ShadeNode::from_node(&user).unwrap(),
+            ShadeNode::User("marble".into())
+        );
+        let bad = Node {
+            shader: "phong".into(),
+            params: vec![("coefficient".into(), Value::String("x".into()))],
+        };
+        let e = ShadeNode::from_node(&bad).unwrap_err().to_string();
+        assert!(e.contains("`coefficient` of `phong`"), "{e}");
+    }
+}
