@@ -23,7 +23,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
     let p = prepared(&mut args.model, &args.render, &settings, &pool)?;
     match args.output.extension().and_then(|e| e.to_str()) {
         Some("xml") => {
-            let warnings = sprig_export::mitsuba::write_mitsuba(&p, &settings, &args.output)
+            let warnings = sprig_render::mitsuba::write_mitsuba(&p, &settings, &args.output)
                 .map_err(|e| format!("error: {e}"))?;
             if !args.model.quiet {
                 for w in warnings {

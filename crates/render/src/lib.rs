@@ -3,7 +3,9 @@
 //!
 //! [`prepare`] turns a [`Scene`] into what is traced (triangles, spheres, materials,
 //! textures, lights, camera, the accelerator); [`render`] runs passes of samples into a
-//! [`Film`] until the sample count, a time limit or a cancel flag stops it.
+//! [`Film`] until the sample count, a time limit or a cancel flag stops it. [`mitsuba`]
+//! writes the same prepared scene as a Mitsuba 3 scene, so that both renderers can be
+//! compared on the same triangles and lights.
 //!
 //! Radiometric units: the default sun gives an irradiance of 2.4 on a surface facing it and
 //! the default sky a radiance of about 0.24, so a white Lambert surface lit by both reads
@@ -16,6 +18,7 @@ pub mod film;
 pub mod integrator;
 pub mod light;
 pub mod math;
+pub mod mitsuba;
 pub mod prepare;
 pub mod progressive;
 pub mod sampler;

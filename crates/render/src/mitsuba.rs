@@ -1,5 +1,5 @@
 //! Mitsuba 3 scenes: the exact triangles, spheres, materials, camera and lights the built-in
-//! path tracer renders ([`sprig_render::Prepared`]), as a `scene.xml` with binary PLY meshes
+//! path tracer renders ([`crate::Prepared`]), as a `scene.xml` with binary PLY meshes
 //! beside it, so that both renderers can be compared sample for sample.
 //!
 //! * Meshes: one PLY per material (positions, normals, uv); materials as `twosided`
@@ -12,9 +12,9 @@
 //! * Camera: `perspective` (vertical field of view) or `orthographic`, `tent` filter, the
 //!   `path` integrator with the same depth.
 
-use sprig_render::light::Sky;
-use sprig_render::math::Vec3;
-use sprig_render::{Background, Mode, Prepared, RenderSettings};
+use crate::light::Sky;
+use crate::math::Vec3;
+use crate::{Background, Mode, Prepared, RenderSettings};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::Write;
@@ -54,7 +54,7 @@ pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Vec
         out,
         "  <integrator type=\"path\">\n    <integer name=\"max_depth\" value=\"{}\"/>\n    <integer name=\"rr_depth\" value=\"{}\"/>\n  </integrator>",
         s.max_depth + 1,
-        sprig_render::integrator::RR_DEPTH + 1
+        crate::integrator::RR_DEPTH + 1
     );
     write_sensor(&mut out, p, s);
     write_materials_and_meshes(&mut out, p, dir, &mesh_dir, &mut warnings)?;
