@@ -216,6 +216,23 @@ fn the_lupine_leaf_production_prints_the_material_of_figure_4_8() {
     ] {
         assert!(out.contains(want), "{want} in\n{out}");
     }
+    // "%s" gives what the table holds (46 69 38 of 255: 0.18 0.27 0.149 to the digits
+    // the bytes carry), marked as the display-referred colour it is; not linearized.
+    let line = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("\"specular\""))
+        .unwrap_or_default();
+    let v: Vec<f64> = line
+        .split_whitespace()
+        .skip(1)
+        .take(3)
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    assert_eq!(v.len(), 3, "{line}");
+    for (got, want) in v.iter().zip([0.18, 0.27, 0.149]) {
+        assert!((got - want).abs() < 0.001, "{line}");
+    }
+    assert!(line.ends_with("/* sRGB */"), "{line}");
 }
 
 #[test]

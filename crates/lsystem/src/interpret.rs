@@ -37,18 +37,37 @@ impl Interpreter for NullInterpreter {
 }
 
 /// How many modules after `first` the turtle reads as part of the same command: one after
-/// `@` (two when it is one of `P T G m M D b` without parameters: `@Gc`, `@Di`, `@Ts`,
-/// the thesis's material modules `@Mt`, `@Ms`), one
+/// `@` (two when it is one of `P T G m M D b H` without parameters: `@Gc`, `@Di`, `@Ts`,
+/// the thesis's material modules `@Mt`, `@Ms` and hair modules `@Hf`, `@Hd`, …, App. B),
+/// one
 /// after `~` and after a query `?` (cpfg-derivation notes §6.3).
 pub fn consumed_after(first: Module<'_>, next: Option<Module<'_>>) -> usize {
     match first.symbol {
         b'@' => match next {
-            Some(n) if n.param_count() == 0 && b"PTGmMDb".contains(&n.symbol) => 2,
+            Some(n) if n.param_count() == 0 && b"PTGmMDbH".contains(&n.symbol) => 2,
             Some(_) => 1,
             None => 0,
         },
         b'~' => usize::from(next.is_some()),
         b'?' if first.param_count() == 0 => usize::from(next.is_some()),
         _ => 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::string::ModuleString;
+
+    #[test]
+    fn two_letter_at_modules_take_the_module_after_them() {
+        let s = ModuleString::parse_text("@Hf(1) @Gc(3) @Mt @O(1) F").unwrap();
+        let m: Vec<Module> = s.iter().collect();
+        let after = |i: usize| consumed_after(m[i], m.get(i + 1).copied());
+        // The hair module `@Hf(1)` is one command: the `f(1)` does not move the turtle.
+        assert_eq!((m[1].symbol, m[2].symbol, after(0)), (b'H', b'f', 2));
+        assert_eq!(after(3), 2);
+        assert_eq!(after(6), 2);
+        assert_eq!(after(9), 1);
     }
 }

@@ -690,6 +690,16 @@ mod tests {
     }
 
     #[test]
+    fn table_colours_are_linearized_when_the_tree_is_compiled() {
+        let mut lib = MaterialLibrary::default();
+        let srgb = Value::Color(Rgb::srgb([0.5, 1.0, 0.0]));
+        let root = lib.intern(node("lambert", vec![("diffuse", srgb)]));
+        let (m, _) = Compiler::new(&lib, PathBuf::new(), 0).create_material(root);
+        assert!((m.diffuse.x - 0.214_041).abs() < 1e-6, "{:?}", m.diffuse);
+        assert_eq!((m.diffuse.y, m.diffuse.z), (1.0, 0.0));
+    }
+
+    #[test]
     fn nodes_the_path_tracer_lacks_are_reported() {
         let mut lib = MaterialLibrary::default();
         let outline = lib.intern(node("outline", vec![("width", Value::Float(0.1))]));
