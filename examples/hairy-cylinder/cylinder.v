@@ -5,3 +5,4 @@ function: density.func
 hair: straight.hair:0.5 curly.hair:0.5
 line style: cylinder
 contour sides: 16
+scale factor: 0.9
