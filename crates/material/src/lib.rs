@@ -13,7 +13,7 @@ pub mod value;
 
 pub use bind::{Arg, Binder, Outcome, TableMaterial};
 pub use library::{MaterialLibrary, Node, NodeId};
-pub use overrides::Override;
+pub use overrides::{Override, OverrideError};
 pub use renderer::Renderer;
 pub use shader_file::{DEFAULT_SHADERS, ParamDecl, ShaderDescription, ShaderFile};
 pub use value::{ParamType, Value};

@@ -6,7 +6,13 @@
 use crate::library::Node;
 use crate::shader_file::ShaderFile;
 use crate::value::{ParamType, Value};
+use std::fmt;
+use std::str::FromStr;
 
+/// One parameter of one shader, set to one value.
+///
+/// `"SHADER.PARAM=VALUE".parse()` reads the form and keeps the value as text
+/// ([`Value::String`]); [`Override::check`] then types it against the shader descriptions.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Override {
     pub shader: String,
@@ -14,36 +20,95 @@ pub struct Override {
     pub value: Value,
 }
 
+/// An override that is not `SHADER.PARAM=VALUE`, or does not suit the shader descriptions.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OverrideError {
+    #[error("write SHADER.PARAM=VALUE, e.g. leaf_bdf.translucency=0.8")]
+    Syntax,
+    #[error("no shader file describes a shader `{0}`")]
+    NoShader(String),
+    #[error("`{shader}` has no parameter `{param}` (it has {})", .known.join(", "))]
+    NoParam {
+        shader: String,
+        param: String,
+        /// The parameters the shader has.
+        known: Vec<String>,
+    },
+    #[error("`{0}` is not a number")]
+    NotANumber(String),
+    #[error("`{0}` is not R,G,B or one number")]
+    NotATriple(String),
+    #[error("a shader parameter takes a sub-material module, not a value")]
+    ShaderParam,
+}
+
+/// `SHADER.PARAM=VALUE`; the value stays text until [`Override::check`].
+impl FromStr for Override {
+    type Err = OverrideError;
+    fn from_str(text: &str) -> Result<Override, OverrideError> {
+        let (target, value) = text.split_once('=').ok_or(OverrideError::Syntax)?;
+        let (shader, param) = target
+            .trim()
+            .split_once('.')
+            .filter(|(s, p)| !s.is_empty() && !p.is_empty())
+            .ok_or(OverrideError::Syntax)?;
+        Ok(Override {
+            shader: shader.to_string(),
+            param: param.to_string(),
+            value: Value::String(value.trim().to_string()),
+        })
+    }
+}
+
+/// `SHADER.PARAM=VALUE` as it is written on a command line.
+impl fmt::Display for Override {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}.{}=", self.shader, self.param)?;
+        match value_text(&self.value) {
+            Some(v) => f.write_str(&v),
+            None => write!(f, "{}", self.value),
+        }
+    }
+}
+
+/// A value as override text (`R,G,B` for colours and vectors).
+fn value_text(v: &Value) -> Option<String> {
+    Some(match v {
+        Value::Int(i) => i.to_string(),
+        Value::Float(x) => x.to_string(),
+        Value::String(s) => s.clone(),
+        Value::Color(c) | Value::Vector(c) => format!("{},{},{}", c[0], c[1], c[2]),
+        Value::Node(_) => return None,
+    })
+}
+
 impl Override {
-    /// Reads `SHADER.PARAM=VALUE` against the shader descriptions: the shader and its
-    /// parameter must exist, the value must suit the parameter's type (a number; a colour
-    /// or vector as `R,G,B` or one number; a string as it is).
-    pub fn parse(text: &str, shaders: &ShaderFile) -> Result<Override, String> {
-        let bad = |why: String| format!("error: `--set {text}`: {why}");
-        let (target, value) = text.split_once('=').ok_or_else(|| {
-            bad("write SHADER.PARAM=VALUE, e.g. leaf_bdf.translucency=0.8".into())
-        })?;
-        let (shader, param) = target.trim().split_once('.').ok_or_else(|| {
-            bad("write SHADER.PARAM=VALUE, e.g. leaf_bdf.translucency=0.8".into())
-        })?;
+    /// Reads `SHADER.PARAM=VALUE` against the shader descriptions (see [`Override::check`]).
+    pub fn parse(text: &str, shaders: &ShaderFile) -> Result<Override, OverrideError> {
+        text.parse::<Override>()?.check(shaders)
+    }
+
+    /// The override typed against the shader descriptions: the shader and its parameter
+    /// must exist, the value must suit the parameter's type (a number; a colour or vector
+    /// as `R,G,B` or one number; a string as it is). A checked override checks again.
+    pub fn check(&self, shaders: &ShaderFile) -> Result<Override, OverrideError> {
         let desc = shaders
             .descriptions
             .iter()
             .rev()
-            .find(|d| d.name == shader)
-            .ok_or_else(|| bad(format!("no shader file describes a shader `{shader}`")))?;
-        let Some((_, decl)) = desc.param(param) else {
-            let names: Vec<&str> = desc.params.iter().map(|p| p.name.as_str()).collect();
-            return Err(bad(format!(
-                "`{shader}` has no parameter `{param}` (it has {})",
-                names.join(", ")
-            )));
+            .find(|d| d.name == self.shader)
+            .ok_or_else(|| OverrideError::NoShader(self.shader.clone()))?;
+        let Some((_, decl)) = desc.param(&self.param) else {
+            return Err(OverrideError::NoParam {
+                shader: self.shader.clone(),
+                param: self.param.clone(),
+                known: desc.params.iter().map(|p| p.name.clone()).collect(),
+            });
         };
-        let value = parse_value(value.trim(), decl.ty).map_err(bad)?;
+        let text = value_text(&self.value).ok_or(OverrideError::ShaderParam)?;
         Ok(Override {
-            shader: shader.to_string(),
-            param: param.to_string(),
-            value,
+            value: parse_value(text.trim(), decl.ty)?,
+            ..self.clone()
         })
     }
 
@@ -59,13 +124,13 @@ impl Override {
     }
 }
 
-fn parse_value(s: &str, ty: ParamType) -> Result<Value, String> {
+fn parse_value(s: &str, ty: ParamType) -> Result<Value, OverrideError> {
     let number = |s: &str| {
         s.trim()
             .parse::<f32>()
             .ok()
             .filter(|x| x.is_finite())
-            .ok_or_else(|| format!("`{s}` is not a number"))
+            .ok_or_else(|| OverrideError::NotANumber(s.to_string()))
     };
     match ty {
         ParamType::Int => Ok(Value::Int(number(s)? as i32)),
@@ -76,7 +141,7 @@ fn parse_value(s: &str, ty: ParamType) -> Result<Value, String> {
             let c = match v.as_slice() {
                 [x] => [*x; 3],
                 [r, g, b] => [*r, *g, *b],
-                _ => return Err(format!("`{s}` is not R,G,B or one number")),
+                _ => return Err(OverrideError::NotATriple(s.to_string())),
             };
             Ok(if ty == ParamType::Color {
                 Value::Color(c)
@@ -84,9 +149,7 @@ fn parse_value(s: &str, ty: ParamType) -> Result<Value, String> {
                 Value::Vector(c)
             })
         }
-        ParamType::Shader => {
-            Err("a shader parameter takes a sub-material module, not a value".into())
-        }
+        ParamType::Shader => Err(OverrideError::ShaderParam),
     }
 }
 
@@ -103,30 +166,24 @@ mod tests {
         assert_eq!(o.value, Value::Int(4));
         let o = Override::parse("phong.diffuse=0.1,0.5,0.2", &s).unwrap();
         assert_eq!(o.value, Value::Color([0.1, 0.5, 0.2]));
-        let e = Override::parse("leaf_bdf.fuzz=1", &s).unwrap_err();
+        let e = Override::parse("leaf_bdf.fuzz=1", &s)
+            .unwrap_err()
+            .to_string();
         assert!(
-            e.contains("`leaf_bdf` has no parameter `fuzz` (it has diffuse,"),
+            e.starts_with("`leaf_bdf` has no parameter `fuzz` (it has diffuse,"),
             "{e}"
         );
-        assert!(
-            Override::parse("leef_bdf.value=1", &s)
-                .unwrap_err()
-                .contains("no shader file describes")
+        let err = |t: &str| Override::parse(t, &s).unwrap_err().to_string();
+        assert_eq!(
+            err("leef_bdf.value=1"),
+            "no shader file describes a shader `leef_bdf`"
         );
-        assert!(
-            Override::parse("leaf_bdf.value", &s)
-                .unwrap_err()
-                .contains("SHADER.PARAM=VALUE")
-        );
-        assert!(
-            Override::parse("leaf_bdf.value=high", &s)
-                .unwrap_err()
-                .contains("not a number")
-        );
-        assert!(
-            Override::parse("bumpmap.bump=1", &s)
-                .unwrap_err()
-                .contains("sub-material")
+        assert_eq!(err("leaf_bdf.value=high"), "`high` is not a number");
+        assert_eq!(err("phong.diffuse=1,2"), "`1,2` is not R,G,B or one number");
+        assert_eq!(err("phong.diffuse=1,x,2"), "`x` is not a number");
+        assert_eq!(
+            err("bumpmap.bump=1"),
+            "a shader parameter takes a sub-material module, not a value"
         );
         let mut n = Node {
             shader: "leaf_bdf".into(),
@@ -148,5 +205,36 @@ mod tests {
                 ("transparency".into(), Value::Float(0.25))
             ]
         );
+    }
+
+    #[test]
+    fn overrides_parse_from_text() {
+        let o: Override = " leaf_bdf.cone_angle = 0.5 ".parse().unwrap();
+        assert_eq!(o.shader, "leaf_bdf");
+        assert_eq!(o.param, "cone_angle");
+        assert_eq!(o.value, Value::String("0.5".into()));
+        assert_eq!(o.to_string(), "leaf_bdf.cone_angle=0.5");
+        let syntax = "write SHADER.PARAM=VALUE, e.g. leaf_bdf.translucency=0.8";
+        for bad in [
+            "leaf_bdf.value",
+            "leaf_bdf=1",
+            ".value=1",
+            "leaf_bdf.=1",
+            "",
+            "=1",
+        ] {
+            let e = bad.parse::<Override>().unwrap_err();
+            assert_eq!(e, OverrideError::Syntax, "{bad}");
+            assert_eq!(e.to_string(), syntax);
+        }
+        // Checking types the value; a checked override checks again to the same.
+        let s = ShaderFile::defaults();
+        let c = o.check(&s).unwrap();
+        assert_eq!(c.value, Value::Float(0.5));
+        assert_eq!(c.check(&s), Ok(c.clone()));
+        let d = Override::parse("phong.diffuse=0.5", &s).unwrap();
+        assert_eq!(d.value, Value::Color([0.5; 3]));
+        assert_eq!(d.to_string(), "phong.diffuse=0.5,0.5,0.5");
+        assert_eq!(d.check(&s), Ok(d.clone()));
     }
 }
