@@ -24,6 +24,24 @@ pub enum Shading {
     Smooth,
 }
 
+/// A shading name that is not `unlit`, `flat` or `smooth`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{0}`: use unlit, flat or smooth")]
+pub struct UnknownShading(pub String);
+
+/// `unlit`, `flat` or `smooth`.
+impl std::str::FromStr for Shading {
+    type Err = UnknownShading;
+    fn from_str(s: &str) -> Result<Shading, UnknownShading> {
+        match s {
+            "unlit" => Ok(Shading::Unlit),
+            "flat" => Ok(Shading::Flat),
+            "smooth" => Ok(Shading::Smooth),
+            _ => Err(UnknownShading(s.into())),
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Options {
     pub width: u32,
@@ -249,5 +267,19 @@ fn linear_to_srgb(c: f32) -> f32 {
         12.92 * c
     } else {
         1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shadings_parse_by_name() {
+        assert_eq!("unlit".parse(), Ok(Shading::Unlit));
+        assert_eq!("flat".parse(), Ok(Shading::Flat));
+        assert_eq!("smooth".parse(), Ok(Shading::Smooth));
+        let e = "Smooth".parse::<Shading>().unwrap_err();
+        assert_eq!(e.to_string(), "`Smooth`: use unlit, flat or smooth");
     }
 }
