@@ -19,12 +19,14 @@ pub mod math;
 pub mod prepare;
 pub mod progressive;
 pub mod sampler;
+pub mod settings;
 pub mod shade;
 pub mod texture;
 
 pub use film::Film;
 pub use integrator::{Background, Mode};
 pub use progressive::Progress;
+pub use settings::{ParseError, SettingsError};
 
 use camera::RayCamera;
 use integrator::Integrator;
@@ -137,6 +139,7 @@ pub struct Prepared {
     pub lights: Lights,
     pub camera: RayCamera,
     pub background: Background,
+    /// Problems that do not stop the render, as plain messages (no `warning:` prefix).
     pub warnings: Vec<String>,
 }
 
@@ -156,8 +159,10 @@ fn default_sun(camera: &RayCamera) -> Vec3 {
 }
 
 /// Builds everything a render needs: the render scene and its accelerator, the camera,
-/// the lights from the view file and the settings.
+/// the lights from the view file and the settings (which must pass
+/// [`RenderSettings::validate`]).
 pub fn prepare(scene: &Scene, s: &RenderSettings) -> Result<Prepared, String> {
+    s.validate().map_err(|e| e.to_string())?;
     let bounds = scene.bounds();
     let camera = RayCamera::new(
         &scene.camera,
@@ -240,7 +245,7 @@ pub fn prepare(scene: &Scene, s: &RenderSettings) -> Result<Prepared, String> {
         .unwrap_or(Background::Color(Vec3::from(scene.background)));
     let mut warnings = std::mem::take(&mut rs.warnings);
     if lights.is_empty() && s.mode != Mode::Ambient(Vec3::ZERO) {
-        warnings.push("warning: the scene has no lights (no sun, no sky); it renders black".into());
+        warnings.push("the scene has no lights (no sun, no sky); it renders black".into());
     }
     Ok(Prepared {
         scene: rs,

@@ -289,19 +289,14 @@ pub fn prepare(
         b.triangle([q0, q2, q1], up, [Vec2::ZERO; 3], (m, m));
         b.triangle([q0, q3, q2], up, [Vec2::ZERO; 3], (m, m));
     }
-    let mut warnings: Vec<String> = std::mem::take(&mut b.shade.warnings)
-        .into_iter()
-        .map(|w| format!("warning: {w}"))
-        .collect();
+    let mut warnings: Vec<String> = std::mem::take(&mut b.shade.warnings);
     let textures = scene
         .textures
         .iter()
         .chain(&b.shade.textures)
         .map(|p| {
             Texture::open(p).unwrap_or_else(|e| {
-                warnings.push(format!(
-                    "warning: {e}; the surfaces using it are untextured"
-                ));
+                warnings.push(format!("{e}; the surfaces using it are untextured"));
                 Texture {
                     width: 0,
                     height: 0,
