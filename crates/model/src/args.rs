@@ -1,7 +1,8 @@
 //! The cpfg command line of a `specifications` file (cpfg manual §1.2): options, then the
 //! L-system, view and animation files.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
 
 /// What a cpfg command line says about the model.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -15,6 +16,75 @@ pub struct CpfgArgs {
     pub materials: Option<PathBuf>,
     /// `-e FILE`: the environment program's settings.
     pub environment: Option<PathBuf>,
+}
+
+/// The highest colormap number cpfg reads (`-m1` … `-m11`).
+pub const MAX_COLORMAP: u32 = 11;
+
+/// A colormap given instead of the model's (as cpfg's `-m FILE` or `-mN FILE`), written
+/// `FILE` (map 1) or `N=FILE`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Colormap {
+    /// 1 to [`MAX_COLORMAP`].
+    pub number: u32,
+    pub file: PathBuf,
+}
+
+/// A colormap argument that is not `FILE` or `N=FILE`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ColormapError {
+    #[error("`{0}`: the map number is 1 to {MAX_COLORMAP}")]
+    Number(String),
+    #[error("`{0}`: the colormap's file is missing")]
+    NoFile(String),
+}
+
+impl FromStr for Colormap {
+    type Err = ColormapError;
+    fn from_str(s: &str) -> Result<Colormap, ColormapError> {
+        let (number, file) = match s.split_once('=') {
+            Some((n, f)) => (
+                n.trim()
+                    .parse::<u32>()
+                    .ok()
+                    .filter(|n| (1..=MAX_COLORMAP).contains(n))
+                    .ok_or_else(|| ColormapError::Number(s.into()))?,
+                f,
+            ),
+            None => (1, s),
+        };
+        if file.is_empty() {
+            return Err(ColormapError::NoFile(s.into()));
+        }
+        Ok(Colormap {
+            number,
+            file: PathBuf::from(file),
+        })
+    }
+}
+
+impl CpfgArgs {
+    /// Replaces the model's colours as cpfg's `-m` and `-M` options would: colormaps, if
+    /// any, replace its colormaps and material table; a material table replaces both.
+    /// Relative files are taken from `base` (e.g. the working directory).
+    pub fn replace_colors(
+        &mut self,
+        colormaps: &[Colormap],
+        materials: Option<&Path>,
+        base: &Path,
+    ) {
+        if !colormaps.is_empty() {
+            self.colormaps = colormaps
+                .iter()
+                .map(|m| (m.number, base.join(&m.file)))
+                .collect();
+            self.materials = None;
+        }
+        if let Some(m) = materials {
+            self.colormaps.clear();
+            self.materials = Some(base.join(m));
+        }
+    }
 }
 
 /// Options of cpfg that take arguments, with how many.
@@ -157,5 +227,50 @@ mod tests {
         assert_eq!(a.colormaps.len(), 2);
         assert_eq!(a.materials, Some(PathBuf::from("b.mat")));
         assert!(parse_cpfg_command("EDIT plant.l").is_none());
+    }
+
+    #[test]
+    fn colormap_arguments() {
+        let m = |number, file: &str| Colormap {
+            number,
+            file: file.into(),
+        };
+        assert_eq!("a.map".parse(), Ok(m(1, "a.map")));
+        assert_eq!("2=b.map".parse(), Ok(m(2, "b.map")));
+        assert_eq!("11=/x/c.map".parse(), Ok(m(11, "/x/c.map")));
+        let err = |s: &str| s.parse::<Colormap>().unwrap_err().to_string();
+        assert_eq!(err("12=b.map"), "`12=b.map`: the map number is 1 to 11");
+        assert_eq!(err("0=b.map"), "`0=b.map`: the map number is 1 to 11");
+        assert_eq!(err("two=b.map"), "`two=b.map`: the map number is 1 to 11");
+        assert_eq!(err("2="), "`2=`: the colormap's file is missing");
+        assert_eq!(err(""), "``: the colormap's file is missing");
+    }
+
+    #[test]
+    fn command_line_colours_replace_the_models() {
+        let model = CpfgArgs {
+            colormaps: vec![(1, "m.map".into())],
+            materials: Some("m.mat".into()),
+            ..CpfgArgs::default()
+        };
+        let base = Path::new("/cwd");
+        let mut a = model.clone();
+        a.replace_colors(&[], None, base);
+        assert_eq!(a, model);
+        let maps = ["x.map".parse().unwrap(), "3=/abs/y.map".parse().unwrap()];
+        let mut a = model.clone();
+        a.replace_colors(&maps, None, base);
+        assert_eq!(
+            a.colormaps,
+            [
+                (1, PathBuf::from("/cwd/x.map")),
+                (3, PathBuf::from("/abs/y.map"))
+            ]
+        );
+        assert_eq!(a.materials, None);
+        let mut a = model.clone();
+        a.replace_colors(&maps, Some(Path::new("t.mat")), base);
+        assert!(a.colormaps.is_empty());
+        assert_eq!(a.materials, Some("/cwd/t.mat".into()));
     }
 }

@@ -6,12 +6,13 @@
 mod args;
 mod scene;
 
-pub use args::{CpfgArgs, parse_cpfg_command};
+pub use args::{Colormap, ColormapError, CpfgArgs, MAX_COLORMAP, parse_cpfg_command};
 pub use scene::Built;
 pub use sprig_turtle::{GeometrySettings, SurfaceDef};
 
 use sprig_companion::{Curve, Function};
 use sprig_lsystem::{Derivation, DeriveOptions, Error, LSystem, Library, LoadOptions};
+use sprig_material::{Override, OverrideError};
 use sprig_scene::{Color, ColorTable};
 use sprig_turtle::{Settings, Turtle};
 use sprig_view::settings::ViewSettings;
@@ -202,10 +203,47 @@ pub struct Model {
     pub background: Color,
     /// The view file's background scenes.
     pub backgrounds: Vec<sprig_view::background::BackgroundScene>,
-    /// `SHADER.PARAM=VALUE` values every material node of that shader takes (`--set`).
-    pub overrides: Vec<String>,
+    /// Values every material node of a shader takes (see [`Model::set_overrides`]).
+    overrides: Vec<Override>,
     turtle_warnings: Vec<sprig_lsystem::Diagnostic>,
-    load_warnings: Vec<String>,
+    load_warnings: Vec<Warning>,
+}
+
+/// A problem of loading a model that does not stop it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Warning {
+    /// A diagnostic of the view file, the L-system or a background scene, rendered with
+    /// its place, severity, source line and caret.
+    Diagnostic(String),
+    /// A plain message (a companion file missing or unreadable), with no severity: front
+    /// ends add theirs (`warning: `).
+    Message(String),
+}
+
+impl Warning {
+    /// The text: the rendered diagnostic, or the message.
+    pub fn text(&self) -> &str {
+        match self {
+            Warning::Diagnostic(t) | Warning::Message(t) => t,
+        }
+    }
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.text())
+    }
+}
+
+/// Overrides that [`Model::set_overrides`] refused.
+#[derive(Debug, thiserror::Error)]
+pub enum SetOverridesError {
+    /// The shader descriptions could not be read.
+    #[error(transparent)]
+    Shaders(Error),
+    /// An override does not suit the shader descriptions.
+    #[error("`{0}`: {1}")]
+    Invalid(Override, #[source] OverrideError),
 }
 
 impl Model {
@@ -263,20 +301,21 @@ impl Model {
             .map(ViewSettings::from_view)
             .unwrap_or_default();
         turtle_warnings.extend(w);
-        let mut load_warnings = Vec::new();
-        let geometry = scene::geometry(&settings, &mut load_warnings)?;
+        let mut plain = Vec::new();
+        let geometry = scene::geometry(&settings, &mut plain)?;
         turtle.surface_ends = geometry
             .surfaces
             .iter()
             .map(|s| (s.id, s.surface.end_vector(s.size)))
             .collect();
-        let (colors, mut background) = scene::colors(&files.dir, &files.args, &mut load_warnings)?;
+        let (colors, mut background) = scene::colors(&files.dir, &files.args, &mut plain)?;
         if let Some(c) = settings.background_color {
             background = c.map(|x| x as f32);
         }
         companions.materials = scene::raw_materials(&files.dir, &files.args);
         let mut geometry = geometry;
         geometry.patch_colors = colors.colormap;
+        let mut load_warnings: Vec<Warning> = plain.into_iter().map(Warning::Message).collect();
         let backgrounds = scene::backgrounds(&settings, &mut load_warnings)?;
         Ok(Model {
             files,
@@ -323,21 +362,54 @@ impl Model {
         )
     }
 
-    /// All warnings of loading: view file and L-system.
-    pub fn warnings(&self) -> Vec<String> {
+    /// All warnings of loading: view file, companion files and L-system.
+    pub fn warnings(&self) -> Vec<Warning> {
         let mut out = Vec::new();
         if let Some(v) = &self.view {
-            out.extend(v.warnings.iter().map(|d| d.render(&v.sources)));
-            out.extend(self.turtle_warnings.iter().map(|d| d.render(&v.sources)));
+            out.extend(
+                v.warnings
+                    .iter()
+                    .map(|d| Warning::Diagnostic(d.render(&v.sources))),
+            );
+            out.extend(
+                self.turtle_warnings
+                    .iter()
+                    .map(|d| Warning::Diagnostic(d.render(&v.sources))),
+            );
         }
         out.extend(self.load_warnings.iter().cloned());
         out.extend(
             self.lsystem
                 .warnings
                 .iter()
-                .map(|d| d.render(&self.lsystem.sources)),
+                .map(|d| Warning::Diagnostic(d.render(&self.lsystem.sources))),
         );
         out
+    }
+
+    /// Values every material node of a shader takes, whatever its module gave, for the
+    /// scenes built after (e.g. `leaf_bdf.cone_angle=0` from text). They apply only where
+    /// the view file turns material modules on; then they are checked against the
+    /// model's shader descriptions here.
+    pub fn set_overrides(&mut self, overrides: Vec<Override>) -> Result<(), SetOverridesError> {
+        self.overrides = if self.settings.material_modules && !overrides.is_empty() {
+            let shaders = self.shaders().map_err(SetOverridesError::Shaders)?;
+            overrides
+                .into_iter()
+                .map(|o| {
+                    o.check(&shaders)
+                        .map_err(|e| SetOverridesError::Invalid(o, e))
+                })
+                .collect::<Result<_, _>>()?
+        } else {
+            overrides
+        };
+        Ok(())
+    }
+
+    /// The overrides [`Model::set_overrides`] set.
+    pub fn overrides(&self) -> &[Override] {
+        &self.overrides
     }
 }
 

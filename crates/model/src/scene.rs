@@ -2,7 +2,7 @@
 //! scene builder (contours, surfaces, textures), the colour table of cpfg's `-m`/`-M`
 //! options, the camera and the lights.
 
-use crate::Model;
+use crate::{Model, Warning};
 use sprig_companion::{read_colormap, read_contour, read_materials, read_surface};
 use sprig_lsystem::{DeriveOptions, Diagnostic, Error};
 use sprig_material::{Binder, Renderer, ShaderFile};
@@ -40,7 +40,7 @@ pub(crate) fn locate(path: &Path, warnings: &mut Vec<String>) -> Option<PathBuf>
     match found.as_slice() {
         [one] => {
             warnings.push(format!(
-                "warning: `{}` does not exist; using `{}` (same name, other case)",
+                "`{}` does not exist; using `{}` (same name, other case)",
                 path.display(),
                 one.display()
             ));
@@ -51,10 +51,7 @@ pub(crate) fn locate(path: &Path, warnings: &mut Vec<String>) -> Option<PathBuf>
 }
 
 fn missing(path: &Path, what: &str) -> String {
-    format!(
-        "warning: {what} `{}` does not exist; ignored",
-        path.display()
-    )
+    format!("{what} `{}` does not exist; ignored", path.display())
 }
 
 /// Loads what the view file's geometry commands name. Missing files are warnings (cpfg
@@ -103,7 +100,7 @@ pub(crate) fn geometry(
                 Ok(_) => 1.0,
                 Err(e) => {
                     warnings.push(format!(
-                        "warning: texture `{}` cannot be read ({e}); its aspect is taken as 1",
+                        "texture `{}` cannot be read ({e}); its aspect is taken as 1",
                         p.display()
                     ));
                     1.0
@@ -133,16 +130,19 @@ pub(crate) fn geometry(
 /// The view file's background scenes; a missing file is a warning.
 pub(crate) fn backgrounds(
     s: &ViewSettings,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<Vec<BackgroundScene>, Error> {
     let mut out = Vec::new();
     for p in &s.background_scenes {
-        let Some(path) = locate(p, warnings) else {
-            warnings.push(missing(p, "background scene"));
+        let mut plain = Vec::new();
+        let found = locate(p, &mut plain);
+        warnings.extend(plain.into_iter().map(Warning::Message));
+        let Some(path) = found else {
+            warnings.push(Warning::Message(missing(p, "background scene")));
             continue;
         };
         let (bg, w) = read_background(&path)?;
-        warnings.extend(w);
+        warnings.extend(w.into_iter().map(Warning::Diagnostic));
         out.push(bg);
     }
     Ok(out)
@@ -203,10 +203,7 @@ pub(crate) fn colors(
             return Ok((ColorTable::default(), [0.0; 3]));
         };
         let (mats, w) = read_materials(&path).map_err(|e| Error::plain(e.to_string()))?;
-        warnings.extend(
-            w.into_iter()
-                .map(|w| format!("warning: {}: {w}", path.display())),
-        );
+        warnings.extend(w.into_iter().map(|w| format!("{}: {w}", path.display())));
         let mut entries = vec![grey(); 256];
         entries.extend(mats.iter().map(|m| MaterialColor {
             ambient: linear(m.ambient),
@@ -421,9 +418,10 @@ fn add_background(scene: &mut Scene, bg: &BackgroundScene) {
 #[derive(Debug)]
 pub struct Built {
     pub scene: Scene,
-    /// Warnings of building the scene.
+    /// Warnings of building the scene, as plain messages (no `warning:` prefix).
     pub warnings: Vec<String>,
-    /// Material modules skipped for the target renderer (shown with `-v`).
+    /// Material modules skipped for the target renderer, each `FILE:LINE:COL: MESSAGE`
+    /// (no `note:` prefix).
     pub notes: Vec<String>,
     pub modules: usize,
     pub steps: u32,
@@ -459,7 +457,7 @@ impl Model {
                     let (line, col) = f.line_col(o.offset);
                     Some(format!("{}:{line}:{col}: ", f.path.display()))
                 });
-                notes.push(format!("note: {}{}", at.unwrap_or_default(), i.message));
+                notes.push(format!("{}{}", at.unwrap_or_default(), i.message));
             }
         }
         notes.dedup();
@@ -490,9 +488,9 @@ impl Model {
         if self.settings.material_modules {
             let shaders = self.shaders()?;
             let overrides = self
-                .overrides
+                .overrides()
                 .iter()
-                .map(|o| sprig_material::Override::parse(o, &shaders))
+                .map(|o| o.check(&shaders).map_err(|e| format!("`{o}`: {e}")))
                 .collect::<Result<Vec<_>, _>>()
                 .map_err(Error::plain)?;
             let mut binder = Binder::new(shaders, renderer);
@@ -502,16 +500,7 @@ impl Model {
         }
         d.interpret(&mut builder)?;
         let notes = self.material_issues(builder.material_issues())?;
-        let mut warnings: Vec<String> = builder
-            .warnings()
-            .into_iter()
-            .map(|w| format!("warning: {w}"))
-            .collect();
-        if !self.overrides.is_empty() && !self.settings.material_modules {
-            warnings.push(
-                "warning: --set has no effect: the view file does not turn material modules on (`material modules: on`)".into(),
-            );
-        }
+        let warnings = builder.warnings();
         let mut scene = builder.into_scene();
         scene.colors = self.colors.clone();
         scene.asset_dir = self.files.dir.clone();
@@ -584,7 +573,11 @@ mod tests {
         // The contour's name has the wrong case: found anyway, with a warning.
         assert_eq!(model.geometry.contours.len(), 1);
         assert!(
-            model.warnings().iter().any(|w| w.contains("other case")),
+            model
+                .warnings()
+                .iter()
+                .any(|w| matches!(w, Warning::Message(m) if m.starts_with('`')
+                    && m.ends_with("leaf.con` (same name, other case)"))),
             "{:?}",
             model.warnings()
         );
@@ -615,7 +608,7 @@ mod tests {
         assert_eq!(files.args.colormaps, vec![(1, PathBuf::from("a.map"))]);
         files.args.colormaps.push((2, PathBuf::from("a.map")));
         let model = Model::load(files, None).unwrap();
-        assert!(model.warnings().iter().any(|w| w.contains("gone.s")));
+        assert!(model.warnings().iter().any(|w| w.text().contains("gone.s")));
         let built = model.scene(model.derive_options()).unwrap();
         let s = &built.scene;
         assert!(s.colors.colormap);
