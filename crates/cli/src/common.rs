@@ -2,7 +2,8 @@
 //! options, limits, warnings.
 
 use sprig_lsystem::DeriveOptions;
-use sprig_model::{Built, Model};
+use sprig_material::Override;
+use sprig_model::{Built, Colormap, Model, SetOverridesError, Warning};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -15,7 +16,7 @@ pub struct ModelArgs {
     /// A colormap (cpfg's `-m`): colour indices select its 256 colours. Repeat as
     /// `-m 2=FILE` for further maps.
     #[arg(short = 'm', long = "colormap", value_name = "[N=]FILE")]
-    pub colormaps: Vec<String>,
+    pub colormaps: Vec<Colormap>,
     /// A material table (cpfg's `-M`): colour indices select materials.
     #[arg(short = 'M', long = "materials", value_name = "FILE")]
     pub materials: Option<PathBuf>,
@@ -44,7 +45,7 @@ pub struct ModelArgs {
     /// A value every material node of a shader takes, whatever its module gave, e.g.
     /// `--set leaf_bdf.cone_angle=0` (repeatable; colours as R,G,B).
     #[arg(long = "set", value_name = "SHADER.PARAM=VALUE")]
-    pub set: Vec<String>,
+    pub set: Vec<Override>,
 }
 
 /// `--seed` of the commands that derive: the L-system's seed.
@@ -75,38 +76,27 @@ impl ModelArgs {
     pub fn load(&self) -> Result<(Model, DeriveOptions), String> {
         let mut files = sprig_model::find(&self.path).map_err(|e| e.render())?;
         let cwd = std::env::current_dir().unwrap_or_default();
-        if !self.colormaps.is_empty() {
-            files.args.colormaps.clear();
-            files.args.materials = None;
-            for m in &self.colormaps {
-                let (n, f) = match m.split_once('=') {
-                    Some((n, f)) => (
-                        n.parse::<u32>()
-                            .ok()
-                            .filter(|n| (1..=11).contains(n))
-                            .ok_or_else(|| format!("error: `-m {m}`: the map number is 1 to 11"))?,
-                        f,
-                    ),
-                    None => (1, m.as_str()),
-                };
-                files.args.colormaps.push((n, cwd.join(f)));
-            }
-        }
-        if let Some(m) = &self.materials {
-            files.args.colormaps.clear();
-            files.args.materials = Some(cwd.join(m));
-        }
-        let model = Model::load(files, self.view.as_deref()).map_err(|e| e.render())?;
+        files
+            .args
+            .replace_colors(&self.colormaps, self.materials.as_deref(), &cwd);
+        let mut model = Model::load(files, self.view.as_deref()).map_err(|e| e.render())?;
         if !self.quiet {
             for w in model.warnings() {
-                eprint!("{w}");
-                if !w.ends_with('\n') {
-                    eprintln!();
+                match w {
+                    Warning::Diagnostic(d) => {
+                        eprint!("{d}");
+                        if !d.ends_with('\n') {
+                            eprintln!();
+                        }
+                    }
+                    Warning::Message(m) => eprintln!("warning: {m}"),
                 }
             }
         }
-        let mut model = model;
-        model.overrides = self.set.clone();
+        model.set_overrides(self.set.clone()).map_err(|e| match e {
+            SetOverridesError::Shaders(e) => e.render(),
+            SetOverridesError::Invalid(o, e) => format!("error: `--set {o}`: {e}"),
+        })?;
         let mut opts = model.derive_options();
         opts.steps = self.steps;
         opts.seed = self.seed;
@@ -124,28 +114,19 @@ impl ModelArgs {
             .map_err(|e| e.render())?;
         if !self.quiet {
             for w in &built.warnings {
-                eprintln!("{w}");
+                eprintln!("warning: {w}");
+            }
+            if !self.set.is_empty() && !model.settings.material_modules {
+                eprintln!(
+                    "warning: --set has no effect: the view file does not turn material modules on (`material modules: on`)"
+                );
             }
         }
         if self.verbose {
             for n in &built.notes {
-                eprintln!("{n}");
+                eprintln!("note: {n}");
             }
         }
         Ok((model, built))
     }
-}
-
-/// `WxH`, e.g. `800x600`.
-pub fn parse_image_size(s: &str) -> Result<(u32, u32), String> {
-    let bad = || format!("`{s}` is not an image size (use WxH, e.g. 800x600)");
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let (w, h): (u32, u32) = (
-        w.trim().parse().map_err(|_| bad())?,
-        h.trim().parse().map_err(|_| bad())?,
-    );
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        return Err(format!("`{s}`: width and height must be 1 to 16384 pixels"));
-    }
-    Ok((w, h))
 }

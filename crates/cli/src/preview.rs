@@ -1,7 +1,8 @@
 //! `sprig preview`: a quick picture from the software rasterizer (cpfg's OpenGL window).
 
-use crate::common::{ModelArgs, SeedArg, parse_image_size};
+use crate::common::{ModelArgs, SeedArg};
 use sprig_preview::{Options, Shading};
+use sprig_render::settings::ImageSize;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -15,27 +16,18 @@ pub struct Args {
     #[arg(short, long)]
     output: PathBuf,
     /// Image size in pixels.
-    #[arg(long, default_value = "800x800", value_parser = parse_image_size)]
-    size: (u32, u32),
+    #[arg(long, default_value = "800x800")]
+    size: ImageSize,
     /// Draw triangle edges only.
     #[arg(long)]
     wireframe: bool,
     /// Lighting: `unlit` (flat colours), `flat` (one normal a triangle) or `smooth`
     /// (interpolated normals); by default as the view file's `render mode:` says.
-    #[arg(long, value_parser = parse_shading)]
+    #[arg(long)]
     shading: Option<Shading>,
     /// Samples per pixel along each axis (antialiasing; 1 to 4).
     #[arg(long, default_value_t = 2)]
     supersample: u32,
-}
-
-fn parse_shading(s: &str) -> Result<Shading, String> {
-    match s {
-        "unlit" => Ok(Shading::Unlit),
-        "flat" => Ok(Shading::Flat),
-        "smooth" => Ok(Shading::Smooth),
-        _ => Err(format!("`{s}`: use unlit, flat or smooth")),
-    }
 }
 
 pub fn run(mut args: Args) -> Result<(), String> {
@@ -43,8 +35,8 @@ pub fn run(mut args: Args) -> Result<(), String> {
     let t0 = Instant::now();
     let (_, built) = args.model.scene(sprig_material::Renderer::OpenGl)?;
     let opts = Options {
-        width: args.size.0,
-        height: args.size.1,
+        width: args.size.width,
+        height: args.size.height,
         shading: args.shading,
         wireframe: args.wireframe,
         supersample: args.supersample.clamp(1, 4),
@@ -57,8 +49,8 @@ pub fn run(mut args: Args) -> Result<(), String> {
         eprintln!(
             "{}: {}x{}, {} triangles, {} lines ({} modules, {:.2} s)",
             args.output.display(),
-            args.size.0,
-            args.size.1,
+            args.size.width,
+            args.size.height,
             built.scene.triangle_count(),
             built.scene.lines.len(),
             built.modules,

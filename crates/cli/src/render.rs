@@ -1,16 +1,17 @@
 //! `sprig render`: the path tracer, with a progress bar; Ctrl-C or the time limit writes
 //! the image computed so far.
 
-use crate::common::{ModelArgs, parse_image_size};
+use crate::common::ModelArgs;
 use indicatif::{ProgressBar, ProgressStyle};
-use sprig_render::math::Vec3;
+use sprig_render::settings::{Exposure, ImageSize, Rgb, Seconds, SkyPhoto};
 use sprig_render::{
-    Background, LightSettings, Mode, RenderSettings, SkySetting, SunSetting, prepare, render,
+    Background, LightSettings, Mode, RenderSettings, SettingsError, SkySetting, SunSetting,
+    prepare, render,
 };
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -29,10 +30,10 @@ pub struct Args {
     threads: Option<usize>,
     /// Stop after this many seconds and write what was computed.
     #[arg(long, value_name = "S")]
-    time_limit: Option<f64>,
+    time_limit: Option<Seconds>,
     /// Multiplies the radiance before it is written to the PNG.
-    #[arg(long, default_value_t = 1.0)]
-    exposure: f32,
+    #[arg(long, default_value = "1")]
+    exposure: Exposure,
 }
 
 /// What a render is: size, samples, light transport and lights. `sprig render` and
@@ -40,8 +41,8 @@ pub struct Args {
 #[derive(clap::Args)]
 pub struct RenderArgs {
     /// Image size in pixels.
-    #[arg(long, default_value = "800x800", value_parser = parse_image_size)]
-    size: (u32, u32),
+    #[arg(long, default_value = "800x800")]
+    size: ImageSize,
     /// Samples per pixel.
     #[arg(long, default_value_t = 64)]
     spp: u32,
@@ -66,98 +67,68 @@ pub struct RenderArgs {
     #[arg(long)]
     direct: bool,
     /// Direct light plus this constant ambient light instead of indirect light (Fig. 5.10b).
-    #[arg(long, value_name = "R,G,B", value_parser = parse_rgb)]
-    ambient: Option<Vec3>,
+    #[arg(long, value_name = "R,G,B")]
+    ambient: Option<Rgb>,
     /// Direction towards the sun (instead of the view file's lights).
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_rgb)]
-    sun: Option<Vec3>,
+    #[arg(long, value_name = "X,Y,Z")]
+    sun: Option<SunSetting>,
     /// The sun's angular diameter in degrees.
     #[arg(long, value_name = "DEG", default_value_t = sprig_render::SUN_SIZE)]
     sun_size: f32,
     /// The sun's radiance (default: what gives an irradiance of 2.4 on a surface facing it).
-    #[arg(long, value_name = "R,G,B", value_parser = parse_rgb)]
-    sun_radiance: Option<Vec3>,
+    #[arg(long, value_name = "R,G,B")]
+    sun_radiance: Option<Rgb>,
     /// No sun.
     #[arg(long)]
     no_sun: bool,
     /// The sky: `R,G,B` (constant), `R,G,B:R,G,B` (zenith to horizon), `preetham` or
     /// `preetham:T` (Preetham daylight of turbidity T, default 3), `uniform:R,G,B` (also
     /// below the horizon).
-    #[arg(long, value_parser = parse_sky)]
+    #[arg(long)]
     sky: Option<SkySetting>,
     /// The sky from a photograph: an equirectangular panorama (PNG/JPEG), `FILE[:SCALE]`.
     #[arg(long, value_name = "FILE[:SCALE]")]
-    sky_photo: Option<String>,
+    sky_photo: Option<SkyPhoto>,
     /// No sky.
     #[arg(long)]
     no_sky: bool,
     /// A ground plane of this albedo under the plant.
-    #[arg(long, value_name = "R,G,B", value_parser = parse_rgb)]
-    ground: Option<Vec3>,
+    #[arg(long, value_name = "R,G,B")]
+    ground: Option<Rgb>,
     /// What is seen where rays miss: `sky`, or a colour `R,G,B` (default: the model's
     /// background colour).
-    #[arg(long, value_parser = parse_background)]
+    #[arg(long)]
     background: Option<Background>,
 }
 
-fn parse_rgb(s: &str) -> Result<Vec3, String> {
-    let v: Vec<f32> = s
-        .split(',')
-        .map(|x| x.trim().parse::<f32>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| format!("`{s}` is not three numbers R,G,B"))?;
-    match v.as_slice() {
-        [r, g, b] if v.iter().all(|x| x.is_finite()) => Ok(Vec3::new(*r, *g, *b)),
-        [x] if x.is_finite() => Ok(Vec3::splat(*x)),
-        _ => Err(format!("`{s}` is not three numbers R,G,B")),
-    }
-}
-
-fn parse_sky(s: &str) -> Result<SkySetting, String> {
-    if let Some(t) = s.strip_prefix("preetham") {
-        let turbidity = match t.strip_prefix(':') {
-            Some(t) => t
-                .parse()
-                .map_err(|_| format!("`{s}`: turbidity is a number"))?,
-            None if t.is_empty() => 3.0,
-            None => return Err(format!("`{s}`: write preetham or preetham:T")),
-        };
-        return Ok(SkySetting::Preetham {
-            turbidity,
-            zenith: 0.3,
-        });
-    }
-    if let Some(c) = s.strip_prefix("uniform:") {
-        return Ok(SkySetting::Uniform(parse_rgb(c)?));
-    }
-    match s.split_once(':') {
-        Some((z, h)) => Ok(SkySetting::Gradient {
-            zenith: parse_rgb(z)?,
-            horizon: parse_rgb(h)?,
-        }),
-        None => Ok(SkySetting::Constant(parse_rgb(s)?)),
-    }
-}
-
-fn parse_background(s: &str) -> Result<Background, String> {
-    if s == "sky" {
-        Ok(Background::Sky)
-    } else {
-        Ok(Background::Color(parse_rgb(s)?))
+/// The option a setting out of range comes from.
+fn option(e: &SettingsError) -> &'static str {
+    match e {
+        SettingsError::Size { .. } => "--size",
+        SettingsError::Spp(_) => "--spp",
+        SettingsError::ClampIndirect(_) => "--clamp-indirect",
+        SettingsError::Ambient(_) => "--ambient",
+        SettingsError::SunSize(_) => "--sun-size",
+        SettingsError::SunDirection(_) => "--sun",
+        SettingsError::SunRadiance(_) => "--sun-radiance",
+        SettingsError::SkyColor | SettingsError::Turbidity(_) => "--sky",
+        SettingsError::PhotoScale(_) => "--sky-photo",
+        SettingsError::Ground(_) => "--ground",
+        SettingsError::Background(_) => "--background",
     }
 }
 
 impl RenderArgs {
-    /// The render settings; `time_limit` from the caller.
-    pub fn settings(&self, time_limit: Option<f64>) -> Result<RenderSettings, String> {
+    /// The render settings, checked; `time_limit` from the caller.
+    pub fn settings(&self, time_limit: Option<Seconds>) -> Result<RenderSettings, String> {
         let mut lights = LightSettings {
             sun_size: self.sun_size,
-            sun_radiance: self.sun_radiance,
-            ground: self.ground,
+            sun_radiance: self.sun_radiance.map(Into::into),
+            ground: self.ground.map(Into::into),
             ..LightSettings::default()
         };
-        if let Some(d) = self.sun {
-            lights.sun = SunSetting::Direction(d);
+        if let Some(sun) = &self.sun {
+            lights.sun = sun.clone();
         }
         if self.no_sun {
             lights.sun = SunSetting::Off;
@@ -166,45 +137,36 @@ impl RenderArgs {
             lights.sky = s.clone();
         }
         if let Some(p) = &self.sky_photo {
-            let (file, scale) = match p.rsplit_once(':') {
-                Some((f, k)) if k.parse::<f32>().is_ok() => (f, k.parse().unwrap_or(1.0)),
-                _ => (p.as_str(), 1.0),
-            };
-            lights.sky = SkySetting::Photo(PathBuf::from(file), scale);
+            lights.sky = p.clone().into();
         }
         if self.no_sky {
             lights.sky = SkySetting::Off;
-        }
-        if self
-            .clamp_indirect
-            .is_some_and(|c| !(c > 0.0 && c.is_finite()))
-        {
-            return Err("error: --clamp-indirect is a positive luminance".into());
-        }
-        if self.spp == 0 || self.spp > 1 << 20 {
-            return Err("error: --spp is 1 to 1048576".into());
         }
         let mode = match (self.direct, self.ambient) {
             (true, Some(_)) => {
                 return Err("error: --direct and --ambient exclude each other".into());
             }
             (true, None) => Mode::Direct,
-            (false, Some(a)) => Mode::Ambient(a),
+            (false, Some(a)) => Mode::Ambient(a.into()),
             (false, None) => Mode::Path,
         };
-        Ok(RenderSettings {
-            width: self.size.0,
-            height: self.size.1,
+        let settings = RenderSettings {
+            width: self.size.width,
+            height: self.size.height,
             spp: self.spp,
             seed: self.seed,
             max_depth: self.max_depth.clamp(1, 64),
             mode,
             background: self.background,
             lights,
-            time_limit: time_limit.map(|s| Duration::from_secs_f64(s.max(0.0))),
+            time_limit: time_limit.map(|s| s.0),
             accel: self.accel.unwrap_or_default(),
             clamp_indirect: self.clamp_indirect,
-        })
+        };
+        settings
+            .validate()
+            .map_err(|e| format!("error: {}: {e}", option(&e)))?;
+        Ok(settings)
     }
 }
 
@@ -217,10 +179,12 @@ pub fn prepared(
 ) -> Result<sprig_render::Prepared, String> {
     model.seed = render.lsystem_seed;
     let (_, built) = model.scene(sprig_material::Renderer::Sprig)?;
-    let prepared = pool.install(|| prepare(&built.scene, settings))?;
+    let prepared = pool
+        .install(|| prepare(&built.scene, settings))
+        .map_err(|e| format!("error: {e}"))?;
     if !model.quiet {
         for w in &prepared.warnings {
-            eprintln!("{w}");
+            eprintln!("warning: {w}");
         }
         eprintln!(
             "{} triangles, {} built in {:.2} s",
@@ -268,7 +232,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
     });
     bar.finish_and_clear();
     let render_secs = t_render.elapsed().as_secs_f64();
-    let image = film.to_rgb8(args.exposure);
+    let image = film.to_rgb8(args.exposure.0);
     image
         .save(&args.output)
         .map_err(|e| format!("error: cannot write `{}`: {e}", args.output.display()))?;
