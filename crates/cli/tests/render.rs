@@ -112,6 +112,22 @@ fn bad_render_options_are_clear_errors() {
             "exclude each other",
         ),
         (vec!["--accel", "optix"], "backend"),
+        (vec!["--sun", "0,0,0"], "the direction is zero"),
+        (
+            vec!["--sun-size", "0"],
+            "--sun-size: the sun's angular diameter",
+        ),
+        (
+            vec!["--clamp-indirect=-1"],
+            "--clamp-indirect: the indirect clamp",
+        ),
+        (vec!["--ground", "1,-1,1"], "no negative components"),
+        (vec!["--sky-photo", "sky.png:-1"], "scale is a number"),
+        (vec!["--time-limit", "inf"], "number of seconds"),
+        (vec!["--exposure", "nan"], "the exposure is a number"),
+        (vec!["--size", "0x10"], "1 to 16384 pixels"),
+        (vec!["-m", "12=x.map"], "the map number is 1 to 11"),
+        (vec!["--set", "leaf_bdf"], "SHADER.PARAM=VALUE"),
     ] {
         let mut a = vec!["render", "examples/flowering-stem", "-o", "/dev/null"];
         a.extend(args);

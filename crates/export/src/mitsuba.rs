@@ -46,7 +46,8 @@ pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Vec
     let _ = writeln!(out, "<scene version=\"3.0.0\">");
     if s.mode != Mode::Path {
         warnings.push(
-            "the Mitsuba scene uses global illumination (`path`), not --direct or --ambient".into(),
+            "the Mitsuba scene uses global illumination (`path`), not direct or ambient light"
+                .into(),
         );
     }
     // sprig counts bounces after the camera segment; Mitsuba counts segments.
@@ -63,7 +64,7 @@ pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Vec
         && c != Vec3::ZERO
     {
         warnings.push(
-            "Mitsuba shows the sky where rays miss; render sprig with --background sky to compare"
+            "Mitsuba shows the sky where rays miss; render sprig with the sky as background to compare"
                 .into(),
         );
     }

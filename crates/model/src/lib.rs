@@ -243,7 +243,7 @@ pub enum SetOverridesError {
     Shaders(Error),
     /// An override does not suit the shader descriptions.
     #[error("`{0}`: {1}")]
-    Invalid(Override, #[source] OverrideError),
+    Invalid(Box<Override>, #[source] OverrideError),
 }
 
 impl Model {
@@ -398,7 +398,7 @@ impl Model {
                 .into_iter()
                 .map(|o| {
                     o.check(&shaders)
-                        .map_err(|e| SetOverridesError::Invalid(o, e))
+                        .map_err(|e| SetOverridesError::Invalid(Box::new(o), e))
                 })
                 .collect::<Result<_, _>>()?
         } else {
