@@ -16,7 +16,7 @@ pub mod value;
 pub use bind::{Arg, Binder, Outcome};
 pub use color::{ColorSpace, MaterialColor, Rgb};
 pub use library::{MaterialLibrary, Node, NodeId};
-pub use overrides::Override;
+pub use overrides::{Override, OverrideError};
 pub use renderer::Renderer;
 pub use shade_node::{Input, NodeError, ShadeNode};
 pub use shader_file::{DEFAULT_SHADERS, ParamDecl, ShaderDescription, ShaderFile};
