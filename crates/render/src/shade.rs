@@ -13,7 +13,7 @@
 use crate::bsdf::{Bsdf, Leaf, Material};
 use crate::math::{Vec2, Vec3};
 use crate::texture::Texture;
-use sprig_material::shade_node::LeafBdf;
+use sprig_material::shade_node::{LeafBdf, TextureRgb};
 use sprig_material::{CreateMaterial, Input, MaterialLibrary, NodeId, Rgb, ShadeNode};
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -469,7 +469,8 @@ impl Compiler<'_> {
                 .total();
                 if total.max_element() > 1.0 + 1e-4 {
                     self.warn(format!(
-                        "`leaf_bdf` with {name} {:.3} {:.3} {:.3}: reflectance plus transmittance is {:.3} (more than 1: the surface would give back more light than it receives); sprig scales it down to 1",
+                        "`{}` with {name} {:.3} {:.3} {:.3}: reflectance plus transmittance is {:.3} (more than 1: the surface would give back more light than it receives); sprig scales it down to 1",
+                        LeafBdf::SHADER,
                         c.x,
                         c.y,
                         c.z,
@@ -520,7 +521,7 @@ impl Compiler<'_> {
         match self.typed(id) {
             Some(ShadeNode::TextureRgb(t)) => {
                 let Some(file) = &t.texture else {
-                    self.warn("`texture_rgb` without a texture file".into());
+                    self.warn(format!("`{}` without a texture file", TextureRgb::SHADER));
                     return push(tree, Op::Color(Vec3::ONE));
                 };
                 let i = self.texture(file);
