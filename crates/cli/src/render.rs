@@ -3,7 +3,7 @@
 
 use crate::common::ModelArgs;
 use indicatif::{ProgressBar, ProgressStyle};
-use sprig_render::settings::{Exposure, ImageSize, Rgb, Seconds, SkyPhoto};
+use sprig_render::settings::{Exposure, ImageSize, LinearRgb, Seconds, SkyPhoto};
 use sprig_render::{
     Background, LightSettings, Mode, RenderSettings, SettingsError, SkySetting, SunSetting,
     prepare, render,
@@ -68,7 +68,7 @@ pub struct RenderArgs {
     direct: bool,
     /// Direct light plus this constant ambient light instead of indirect light (Fig. 5.10b).
     #[arg(long, value_name = "R,G,B")]
-    ambient: Option<Rgb>,
+    ambient: Option<LinearRgb>,
     /// Direction towards the sun (instead of the view file's lights).
     #[arg(long, value_name = "X,Y,Z")]
     sun: Option<SunSetting>,
@@ -77,7 +77,7 @@ pub struct RenderArgs {
     sun_size: f32,
     /// The sun's radiance (default: what gives an irradiance of 2.4 on a surface facing it).
     #[arg(long, value_name = "R,G,B")]
-    sun_radiance: Option<Rgb>,
+    sun_radiance: Option<LinearRgb>,
     /// No sun.
     #[arg(long)]
     no_sun: bool,
@@ -94,7 +94,7 @@ pub struct RenderArgs {
     no_sky: bool,
     /// A ground plane of this albedo under the plant.
     #[arg(long, value_name = "R,G,B")]
-    ground: Option<Rgb>,
+    ground: Option<LinearRgb>,
     /// What is seen where rays miss: `sky`, or a colour `R,G,B` (default: the model's
     /// background colour).
     #[arg(long)]

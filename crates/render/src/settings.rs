@@ -52,10 +52,10 @@ pub enum ParseError {
 
 /// A colour or radiance, `R,G,B` or one number for all three; finite, not negative.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Rgb(pub Vec3);
+pub struct LinearRgb(pub Vec3);
 
-impl From<Rgb> for Vec3 {
-    fn from(c: Rgb) -> Vec3 {
+impl From<LinearRgb> for Vec3 {
+    fn from(c: LinearRgb) -> Vec3 {
         c.0
     }
 }
@@ -73,14 +73,14 @@ fn triple(s: &str) -> Option<Vec3> {
     }
 }
 
-impl FromStr for Rgb {
+impl FromStr for LinearRgb {
     type Err = ParseError;
-    fn from_str(s: &str) -> Result<Rgb, ParseError> {
+    fn from_str(s: &str) -> Result<LinearRgb, ParseError> {
         let c = triple(s).ok_or_else(|| ParseError::NotRgb(s.into()))?;
         if c.min_element() < 0.0 {
             return Err(ParseError::NegativeColor(s.into()));
         }
-        Ok(Rgb(c))
+        Ok(LinearRgb(c))
     }
 }
 
@@ -119,14 +119,14 @@ impl FromStr for SkySetting {
             });
         }
         if let Some(c) = s.strip_prefix("uniform:") {
-            return Ok(SkySetting::Uniform(c.parse::<Rgb>()?.0));
+            return Ok(SkySetting::Uniform(c.parse::<LinearRgb>()?.0));
         }
         match s.split_once(':') {
             Some((z, h)) => Ok(SkySetting::Gradient {
-                zenith: z.parse::<Rgb>()?.0,
-                horizon: h.parse::<Rgb>()?.0,
+                zenith: z.parse::<LinearRgb>()?.0,
+                horizon: h.parse::<LinearRgb>()?.0,
             }),
-            None => Ok(SkySetting::Constant(s.parse::<Rgb>()?.0)),
+            None => Ok(SkySetting::Constant(s.parse::<LinearRgb>()?.0)),
         }
     }
 }
@@ -173,7 +173,7 @@ impl FromStr for Background {
         if s == "sky" {
             Ok(Background::Sky)
         } else {
-            Ok(Background::Color(s.parse::<Rgb>()?.0))
+            Ok(Background::Color(s.parse::<LinearRgb>()?.0))
         }
     }
 }
@@ -358,20 +358,23 @@ mod tests {
 
     #[test]
     fn colours() {
-        assert_eq!("0.1, 0.2,0.3".parse(), Ok(Rgb(Vec3::new(0.1, 0.2, 0.3))));
-        assert_eq!("2".parse(), Ok(Rgb(Vec3::splat(2.0))));
-        assert_eq!(err::<Rgb>("1,2"), "`1,2` is not three numbers R,G,B");
-        assert_eq!(err::<Rgb>("red"), "`red` is not three numbers R,G,B");
         assert_eq!(
-            err::<Rgb>("1,nan,1"),
+            "0.1, 0.2,0.3".parse(),
+            Ok(LinearRgb(Vec3::new(0.1, 0.2, 0.3)))
+        );
+        assert_eq!("2".parse(), Ok(LinearRgb(Vec3::splat(2.0))));
+        assert_eq!(err::<LinearRgb>("1,2"), "`1,2` is not three numbers R,G,B");
+        assert_eq!(err::<LinearRgb>("red"), "`red` is not three numbers R,G,B");
+        assert_eq!(
+            err::<LinearRgb>("1,nan,1"),
             "`1,nan,1` is not three numbers R,G,B"
         );
         assert_eq!(
-            err::<Rgb>("1,2,3,4"),
+            err::<LinearRgb>("1,2,3,4"),
             "`1,2,3,4` is not three numbers R,G,B"
         );
         assert_eq!(
-            err::<Rgb>("1,-1,1"),
+            err::<LinearRgb>("1,-1,1"),
             "`1,-1,1`: a colour has no negative components"
         );
     }
