@@ -4,13 +4,16 @@
 //!
 //! This crate reads every command and keeps it, interprets those that derivation needs
 //! (functions, curves, `box:`, `interpretation past %:`) and warns, with file and line,
-//! about commands it does not know. Geometry, camera and lights follow with the turtle.
+//! about commands it does not know; [`ViewSettings`] types the rest (turtle, geometry,
+//! camera, lights), and it is the only reader of command names: the turtle and the model
+//! take the typed values.
 
 pub mod background;
 pub mod settings;
 
 pub use settings::{
-    LightCommand, LineStyle, Projection, RenderMode, TextureCommand, TextureMapping, ViewSettings,
+    LightCommand, LineStyle, MAX_MOVEMENTS, Movement, OldTropism, Projection, RenderMode,
+    TextureCommand, TextureMapping, ViewSettings,
 };
 
 use sprig_lsystem::diag::{Diagnostic, Error};

@@ -2,6 +2,9 @@
 //! defaults and its reading quirks where they change results (cpfg-view notes §2): e.g.
 //! `initial line width:` without a style word selects flat ribbons, an unknown `render
 //! mode:` word changes nothing, `contour sides:` defaults to 8.
+//!
+//! This is the only place view-file commands are matched: the turtle builds its settings
+//! from these typed values, so each command is read, limited and warned about once.
 
 use crate::{Command, View};
 use sprig_lsystem::diag::Diagnostic;
@@ -90,17 +93,79 @@ pub struct TextureCommand {
     pub linear_minify: bool,
 }
 
+/// A `tropism:` or `torque:` line (cpfg manual §8.1.8).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Movement {
+    pub torque: bool,
+    /// The direction, of length 1 scaled by the intensity (clamped as cpfg does).
+    pub direction: [f64; 3],
+    /// cos and sin of the angle `A:` to the direction that segments try to reach.
+    pub cos_angle: f64,
+    pub sin_angle: f64,
+    /// The initial elasticity `E:`.
+    pub elasticity: f64,
+    /// The step of `@Ti` and `@Td` without a value (`S:`).
+    pub step: f64,
+}
+
+/// cpfg's old tropism (cpfg manual §8.1.10): `tropism direction:`, `initial elasticity:`,
+/// `elasticity increment:`. Single precision, as cpfg keeps them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OldTropism {
+    pub direction: [f64; 3],
+    pub elasticity: f32,
+    pub increment: f32,
+}
+
+impl Default for OldTropism {
+    fn default() -> Self {
+        OldTropism {
+            direction: [0.0, 1.0, 0.0],
+            elasticity: 0.0,
+            increment: 0.0,
+        }
+    }
+}
+
+/// Most `tropism:` and `torque:` lines cpfg takes (they are numbered together from 1 for
+/// `@Ts(id, e)`, cpfg manual §6.8).
+pub const MAX_MOVEMENTS: usize = 10;
+
+/// The largest `initial color:` and `color increment:` value. The manual (§8.1.1) says the
+/// index "should be" 0–255, but with `-m2 …` colormaps (§1.2.2: `-mN` holds the indices
+/// from 256·(N−1)) larger indices name colours of later sets, so they are not cut at 255.
+/// The turtle keeps the absolute index 256 + i in a `u16`; this bound (256 + 2815 = 3071,
+/// the last index of `-m11`) keeps that and its `;` `,` arithmetic from overflowing.
+pub const MAX_COLOR_INDEX: f64 = 2815.0;
+
 /// The settings of a view file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ViewSettings {
+    /// `angle increment: x` or `angle factor: y` (360/y), degrees (§8.1.1): the angle of
+    /// `+ - & ^ / \ |` without a parameter.
+    pub angle: f64,
+    /// `initial scale:` and `scale multiplier:` (§8.1.1); 0 stands for 1.
+    pub initial_scale: f64,
+    pub scale_multiplier: f64,
+    /// `tropism direction:`, `initial elasticity:`, `elasticity increment:` (§8.1.10).
+    pub old_tropism: OldTropism,
+    /// `tropism:` and `torque:` lines in file order, at most [`MAX_MOVEMENTS`] (§8.1.8).
+    pub movements: Vec<Movement>,
+    /// `initial color: i1 [i2]` (§8.1.1), relative to colour set 1; with a second number
+    /// surfaces are double-sided. Clamped to 0..=[`MAX_COLOR_INDEX`].
     pub initial_color: u16,
     pub initial_back_color: Option<u16>,
+    /// `color increment: i [i2]` (§8.1.1, §6.3): the step of `;` `,` and, with `i2`, of
+    /// `@;` `@,` (without it the back side steps by `i`). Clamped as `initial color:`.
     pub color_increment: u16,
     pub back_color_increment: u16,
+    /// `initial line width:` and `line width increment:` (§8.1.1), for `#` and `!`.
     pub initial_width: f64,
     pub width_increment: f64,
     pub line_style: LineStyle,
     pub tapered_lines: bool,
+    /// `contour sides: n` (§8.1.5; cpfg's default 8, at least 3) or the deprecated
+    /// `polygonization level: l` (§8.1.10), which cpfg turns into 2^(l+1) sides.
     pub contour_sides: u32,
     pub twist_of_cylinders: bool,
     pub contours: Vec<ContourCommand>,
@@ -144,6 +209,11 @@ pub struct ViewSettings {
 impl Default for ViewSettings {
     fn default() -> Self {
         ViewSettings {
+            angle: 45.0,
+            initial_scale: 1.0,
+            scale_multiplier: 1.0,
+            old_tropism: OldTropism::default(),
+            movements: Vec::new(),
             initial_color: 128,
             initial_back_color: None,
             color_increment: 1,
@@ -197,6 +267,12 @@ fn normalize(v: [f64; 3]) -> [f64; 3] {
     if l == 0.0 { v } else { v.map(|x| x / l) }
 }
 
+/// A colour index or increment of the view file, limited to 0..=[`MAX_COLOR_INDEX`]
+/// (`as` takes the integer part and NaN to 0).
+fn color_index(x: f64) -> u16 {
+    x.clamp(0.0, MAX_COLOR_INDEX) as u16
+}
+
 fn on(text: &str) -> bool {
     text.trim_start().starts_with("on")
 }
@@ -237,15 +313,32 @@ impl ViewSettings {
             Ok([v[0], v[1], v[2]])
         };
         match c.name.as_str() {
+            "angle increment" => {
+                need(1)?;
+                self.angle = v[0];
+            }
+            "angle factor" => {
+                need(1)?;
+                self.angle = 360.0 / v[0];
+            }
+            "initial scale" => {
+                need(1)?;
+                self.initial_scale = if v[0] == 0.0 { 1.0 } else { v[0] };
+            }
+            "scale multiplier" => {
+                need(1)?;
+                self.scale_multiplier = if v[0] == 0.0 { 1.0 } else { v[0] };
+            }
             "initial color" => {
                 need(1)?;
-                self.initial_color = v[0].clamp(0.0, u16::MAX as f64) as u16;
-                self.initial_back_color = v.get(1).map(|b| b.clamp(0.0, u16::MAX as f64) as u16);
+                self.initial_color = color_index(v[0]);
+                self.initial_back_color = v.get(1).map(|&b| color_index(b));
             }
             "color increment" => {
                 need(1)?;
-                self.color_increment = v[0] as u16;
-                self.back_color_increment = v.get(1).map_or(self.color_increment, |b| *b as u16);
+                self.color_increment = color_index(v[0]);
+                self.back_color_increment =
+                    v.get(1).map_or(self.color_increment, |&b| color_index(b));
             }
             "initial line width" => {
                 need(1)?;
@@ -281,6 +374,29 @@ impl ViewSettings {
                 self.contour_sides = (2f64.powf(v[0] + 1.0).round() as u32).max(3);
             }
             "twist of cylinders" => self.twist_of_cylinders = on(&c.args),
+            "tropism direction" => {
+                // Normalised in single precision, as cpfg does.
+                let d = triple()?.map(|x| x as f32);
+                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                self.old_tropism.direction = d.map(|x| (x / n) as f64);
+            }
+            "initial elasticity" => {
+                need(1)?;
+                self.old_tropism.elasticity = v[0] as f32;
+            }
+            "elasticity increment" => {
+                need(1)?;
+                self.old_tropism.increment = v[0] as f32;
+            }
+            "tropism" | "torque" => {
+                let m = parse_movement(&c.args, c.name == "torque")?;
+                if self.movements.len() >= MAX_MOVEMENTS {
+                    return Err(format!(
+                        "is past cpfg's {MAX_MOVEMENTS} tropisms and torques"
+                    ));
+                }
+                self.movements.push(m);
+            }
             "contour" => {
                 let mut w = c.args.split_whitespace();
                 let id = w
@@ -508,6 +624,56 @@ fn subcommands(args: &str) -> Vec<(char, Vec<f64>)> {
     out
 }
 
+/// `tropism:`/`torque:` (cpfg manual §8.1.8): `T: x y z  A: angle  I: intensity
+/// E: elasticity  S: step`. The direction is normalised, then scaled by the intensity and
+/// clamped to length 1 (cpfg's `k`); `I:` needs `T:` before it.
+fn parse_movement(args: &str, torque: bool) -> Result<Movement, String> {
+    let text = args.replace([':', ','], " ");
+    let mut tokens = text.split_whitespace().peekable();
+    let mut dir: Option<[f64; 3]> = None;
+    let mut k = 1.0f64;
+    let (mut angle, mut elasticity, mut step) = (0.0f64, 0.0f64, 0.0f64);
+    while let Some(t) = tokens.next() {
+        let mut num = || {
+            tokens
+                .next()
+                .and_then(|n| n.parse::<f64>().ok())
+                .ok_or_else(|| format!("`{t}` needs a number"))
+        };
+        match t.chars().next().map(|c| c.to_ascii_uppercase()) {
+            Some('T') => {
+                let d = [num()?, num()?, num()?];
+                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                if n == 0.0 {
+                    return Err("has a zero direction `T:`".into());
+                }
+                k = 1.0 / n;
+                dir = Some(d);
+            }
+            Some('I') => {
+                if dir.is_none() {
+                    return Err("gives `I:` before `T:`".into());
+                }
+                k = (k * num()?).clamp(-1.0, 1.0);
+            }
+            Some('A') => angle = num()?,
+            Some('E') => elasticity = num()?,
+            Some('S') => step = num()?,
+            _ => return Err(format!("has an unknown part `{t}`")),
+        }
+    }
+    let d = dir.ok_or("needs a direction `T: x y z`")?;
+    let a = (angle * std::f64::consts::PI) / 180.0;
+    Ok(Movement {
+        torque,
+        direction: [d[0] * k, d[1] * k, d[2] * k],
+        cos_angle: a.cos(),
+        sin_angle: a.sin(),
+        elasticity,
+        step,
+    })
+}
+
 fn parse_light(args: &str) -> Result<LightCommand, String> {
     let mut l = LightCommand::default();
     for (c, v) in subcommands(args) {
@@ -638,11 +804,11 @@ mod tests {
     use super::*;
 
     fn settings(text: &str) -> (ViewSettings, Vec<Diagnostic>) {
-        let dir = std::env::temp_dir().join(format!(
-            "sprig-viewset-{}-{}",
-            std::process::id(),
-            text.len()
-        ));
+        // A folder per call: tests run in parallel.
+        static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let dir =
+            std::env::temp_dir().join(format!("sprig-viewset-{}-{call}", std::process::id(),));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("v.v");
         std::fs::write(&p, text).unwrap();
@@ -670,6 +836,59 @@ mod tests {
                 && (up[2] - 0.161566).abs() < 1e-5,
             "{up:?}"
         );
+    }
+
+    #[test]
+    fn turtle_commands() {
+        let (s, w) = settings(
+            "angle factor: 8\ninitial scale: 0\nscale multiplier: 1.5\ninitial color: 3000 -4\ncolor increment: 2\npolygonization level: 2\ntropism direction: 0,0,2\ninitial elasticity: 0.25\ntropism: T: 0,2,0 A: 90 E: 0.2 S: 0.1\ntorque: T: 1 0 0 I: 0.5\n",
+        );
+        assert!(w.is_empty(), "{w:?}");
+        assert_eq!(
+            (s.angle, s.initial_scale, s.scale_multiplier),
+            (45.0, 1.0, 1.5)
+        );
+        assert_eq!((s.initial_color, s.initial_back_color), (2815, Some(0)));
+        assert_eq!((s.color_increment, s.back_color_increment), (2, 2));
+        assert_eq!(s.contour_sides, 8);
+        assert_eq!(s.old_tropism.direction, [0.0, 0.0, 1.0]);
+        assert_eq!(s.old_tropism.elasticity, 0.25);
+        assert_eq!(s.movements.len(), 2);
+        assert!(!s.movements[0].torque && s.movements[1].torque);
+        assert_eq!(s.movements[1].direction, [0.5, 0.0, 0.0]);
+        let (s, w) = settings(&"tropism: T: 0 1 0\n".repeat(MAX_MOVEMENTS + 1));
+        assert_eq!((s.movements.len(), w.len()), (MAX_MOVEMENTS, 1));
+    }
+
+    #[test]
+    fn movements() {
+        let m = parse_movement("T: 0,2,0 A: 90 E: 0.2 S: 0.1", false).unwrap();
+        assert_eq!(m.direction, [0.0, 1.0, 0.0]);
+        assert!(m.cos_angle.abs() < 1e-15 && (m.sin_angle - 1.0).abs() < 1e-15);
+        assert_eq!((m.elasticity, m.step), (0.2, 0.1));
+        let m = parse_movement("T: 0 1 0 I: 3", true).unwrap();
+        assert_eq!(m.direction, [0.0, 1.0, 0.0]);
+        assert!(parse_movement("E: 1", false).is_err());
+        assert!(parse_movement("T: 0 0 0", false).is_err());
+    }
+
+    /// Every turtle command with a bad value is warned about once, at its line, and
+    /// leaves the default.
+    #[test]
+    fn a_bad_turtle_line_is_warned_about_once() {
+        for line in [
+            "contour sides: many",
+            "initial color:",
+            "color increment: x",
+            "initial line width: thin",
+            "angle factor: ?",
+            "tropism direction: 0 1",
+            "tropism: E: 1",
+        ] {
+            let (s, w) = settings(&format!("{line}\n"));
+            assert_eq!(w.len(), 1, "{line}: {w:?}");
+            assert_eq!(s, ViewSettings::default(), "{line}");
+        }
     }
 
     #[test]
