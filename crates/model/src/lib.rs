@@ -191,7 +191,7 @@ pub struct Model {
     pub view: Option<View>,
     pub lsystem: LSystem,
     pub companions: Companions,
-    /// The turtle's settings from the view file (angle, scale, tropisms).
+    /// The turtle's settings, taken from `settings` (angle, scale, colours, tropisms).
     pub turtle: Settings,
     /// The view file's settings (camera, lights, rendering, geometry commands).
     pub settings: ViewSettings,
@@ -204,7 +204,8 @@ pub struct Model {
     pub backgrounds: Vec<sprig_view::background::BackgroundScene>,
     /// `SHADER.PARAM=VALUE` values every material node of that shader takes (`--set`).
     pub overrides: Vec<String>,
-    turtle_warnings: Vec<sprig_lsystem::Diagnostic>,
+    /// Warnings of typing the view file's settings (at their lines).
+    settings_warnings: Vec<sprig_lsystem::Diagnostic>,
     load_warnings: Vec<String>,
 }
 
@@ -256,13 +257,13 @@ impl Model {
                 ..LoadOptions::default()
             },
         )?;
-        let (mut turtle, mut turtle_warnings) =
-            view.as_ref().map(Settings::from_view).unwrap_or_default();
-        let (settings, w) = view
+        // The view file is typed once; the turtle takes its part of the typed settings, so
+        // each bad line is warned about once.
+        let (settings, settings_warnings) = view
             .as_ref()
             .map(ViewSettings::from_view)
             .unwrap_or_default();
-        turtle_warnings.extend(w);
+        let mut turtle = Settings::from(&settings);
         let mut load_warnings = Vec::new();
         let geometry = scene::geometry(&settings, &mut load_warnings)?;
         turtle.surface_ends = geometry
@@ -290,7 +291,7 @@ impl Model {
             background,
             backgrounds,
             overrides: Vec::new(),
-            turtle_warnings,
+            settings_warnings,
             load_warnings,
         })
     }
@@ -328,7 +329,7 @@ impl Model {
         let mut out = Vec::new();
         if let Some(v) = &self.view {
             out.extend(v.warnings.iter().map(|d| d.render(&v.sources)));
-            out.extend(self.turtle_warnings.iter().map(|d| d.render(&v.sources)));
+            out.extend(self.settings_warnings.iter().map(|d| d.render(&v.sources)));
         }
         out.extend(self.load_warnings.iter().cloned());
         out.extend(

@@ -632,6 +632,45 @@ mod tests {
         assert_eq!(s.lines.len(), 1);
     }
 
+    /// The view file is typed once (by `sprig-view`), so a bad turtle line is not warned
+    /// about again by the turtle.
+    #[test]
+    fn a_bad_view_line_is_warned_about_once() {
+        let d = folder(
+            "once",
+            &[
+                ("a.l", b"Lsystem: 1\nAxiom: F\nendlsystem\n"),
+                (
+                    "a.v",
+                    b"contour sides: many\ninitial color:\ntropism: E: 1\ncontour sides: 5\n",
+                ),
+            ],
+        );
+        let model = Model::open(&d, None).unwrap();
+        // The headlines of the view file's warnings (the snippets quote neighbouring lines).
+        let w: Vec<String> = model
+            .warnings()
+            .iter()
+            .filter_map(|w| w.lines().next())
+            .filter(|h| h.contains("a.v:"))
+            .map(str::to_string)
+            .collect();
+        for (command, line) in [
+            ("`contour sides:`", "a.v:1"),
+            ("`initial color:`", "a.v:2"),
+            ("`tropism:`", "a.v:3"),
+        ] {
+            let hits: Vec<_> = w.iter().filter(|h| h.contains(command)).collect();
+            assert_eq!(hits.len(), 1, "{command}: {w:?}");
+            assert!(hits[0].contains(line), "{hits:?}");
+        }
+        assert_eq!(w.len(), 3, "{w:?}");
+        // The good line after the bad one still counts, for the turtle too.
+        assert_eq!(model.turtle.contour_sides, 5);
+        assert_eq!(model.turtle.initial_color, 128);
+        assert!(model.turtle.movements.is_empty());
+    }
+
     #[test]
     fn a_broken_surface_is_an_error_with_its_line() {
         let d = folder(

@@ -1,31 +1,12 @@
-//! The turtle's settings from the view file (cpfg manual §8.1.1, §8.1.8): the default
-//! angle, the initial scale and widths, and the tropisms and torques.
+//! The turtle's settings (cpfg manual §8.1.1, §8.1.5, §8.1.8, §8.1.10): the default angle,
+//! the initial scale, widths and colours, contour sides, and the tropisms and torques.
+//!
+//! They come from the view file's typed settings ([`ViewSettings`]), never from its command
+//! lines: `sprig-view` is the one reader of the view file, so each line is limited and
+//! warned about once.
 
-use sprig_lsystem::diag::Diagnostic;
-use sprig_view::{Command, View};
-
-/// A `tropism:` or `torque:` line.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Movement {
-    pub torque: bool,
-    /// The direction, of length 1 scaled by the intensity (clamped as cpfg does).
-    pub direction: [f64; 3],
-    /// cos and sin of the angle `A:` to the direction that segments try to reach.
-    pub cos_angle: f64,
-    pub sin_angle: f64,
-    /// The initial elasticity `E:`.
-    pub elasticity: f64,
-    /// The step of `@Ti` and `@Td` without a value (`S:`).
-    pub step: f64,
-}
-
-/// cpfg's old tropism: `tropism direction:`, `initial elasticity:`, `elasticity increment:`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct OldTropism {
-    pub direction: [f64; 3],
-    pub elasticity: f32,
-    pub increment: f32,
-}
+use sprig_view::ViewSettings;
+pub use sprig_view::settings::{MAX_MOVEMENTS, Movement, OldTropism};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
@@ -53,164 +34,33 @@ pub struct Settings {
 }
 
 impl Default for Settings {
+    /// cpfg's defaults: those of a view file without commands.
     fn default() -> Self {
+        Settings::from(&ViewSettings::default())
+    }
+}
+
+impl From<&ViewSettings> for Settings {
+    /// The turtle's part of the view file's settings. Angles, scales and widths are kept in
+    /// single precision, as cpfg computes them; `surface_ends` is left empty (the model
+    /// fills it once the surfaces are read).
+    fn from(v: &ViewSettings) -> Self {
         Settings {
-            angle: 45.0,
-            initial_scale: 1.0,
-            scale_multiplier: 1.0,
-            initial_width: 1.0,
-            width_increment: 0.0,
-            old_tropism: OldTropism {
-                direction: [0.0, 1.0, 0.0],
-                elasticity: 0.0,
-                increment: 0.0,
-            },
-            movements: Vec::new(),
-            initial_color: 128,
-            initial_back_color: None,
-            color_increment: 1,
-            back_color_increment: 1,
-            contour_sides: 8,
+            angle: v.angle as f32,
+            initial_scale: v.initial_scale as f32,
+            scale_multiplier: v.scale_multiplier as f32,
+            initial_width: v.initial_width as f32,
+            width_increment: v.width_increment as f32,
+            old_tropism: v.old_tropism.clone(),
+            movements: v.movements.clone(),
+            initial_color: v.initial_color,
+            initial_back_color: v.initial_back_color,
+            color_increment: v.color_increment,
+            back_color_increment: v.back_color_increment,
+            contour_sides: v.contour_sides,
             surface_ends: Vec::new(),
         }
     }
-}
-
-/// Most `tropism:` and `torque:` lines cpfg takes.
-pub const MAX_MOVEMENTS: usize = 10;
-
-fn numbers(text: &str) -> Vec<f64> {
-    text.split(|c: char| c.is_whitespace() || c == ',')
-        .filter(|t| !t.is_empty())
-        .map_while(|t| t.parse().ok())
-        .collect()
-}
-
-impl Settings {
-    /// The settings of a view file; problems come back as warnings at their lines.
-    pub fn from_view(view: &View) -> (Settings, Vec<Diagnostic>) {
-        let mut s = Settings::default();
-        let mut warnings = Vec::new();
-        for c in &view.commands {
-            s.apply(c, &mut warnings);
-        }
-        (s, warnings)
-    }
-
-    fn apply(&mut self, c: &Command, warnings: &mut Vec<Diagnostic>) {
-        let v = numbers(&c.args);
-        let mut need = |n: usize| -> bool {
-            if v.len() < n {
-                warnings.push(Diagnostic::warning(
-                    Some(c.origin),
-                    format!(
-                        "`{}:` needs {n} number{}; ignored",
-                        c.name,
-                        if n == 1 { "" } else { "s" }
-                    ),
-                ));
-                false
-            } else {
-                true
-            }
-        };
-        match c.name.as_str() {
-            "angle increment" if need(1) => self.angle = v[0] as f32,
-            "angle factor" if need(1) => self.angle = (360.0 / v[0]) as f32,
-            "initial scale" if need(1) => {
-                self.initial_scale = if v[0] == 0.0 { 1.0 } else { v[0] as f32 }
-            }
-            "scale multiplier" if need(1) => {
-                self.scale_multiplier = if v[0] == 0.0 { 1.0 } else { v[0] as f32 }
-            }
-            "initial line width" if need(1) => self.initial_width = v[0] as f32,
-            "initial color" if need(1) => {
-                self.initial_color = v[0].clamp(0.0, 2815.0) as u16;
-                self.initial_back_color = v.get(1).map(|b| b.clamp(0.0, 2815.0) as u16);
-            }
-            "color increment" if need(1) => {
-                self.color_increment = v[0].clamp(0.0, 2815.0) as u16;
-                self.back_color_increment = v
-                    .get(1)
-                    .map_or(self.color_increment, |b| b.clamp(0.0, 2815.0) as u16);
-            }
-            "contour sides" if need(1) => self.contour_sides = (v[0] as u32).max(3),
-            "polygonization level" if need(1) => {
-                self.contour_sides = (2f64.powf(v[0] + 1.0).round() as u32).max(3)
-            }
-            "line width increment" if need(1) => self.width_increment = v[0] as f32,
-            "tropism direction" if need(3) => {
-                // Normalised in single precision, as cpfg does.
-                let d = [v[0] as f32, v[1] as f32, v[2] as f32];
-                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                self.old_tropism.direction =
-                    [(d[0] / n) as f64, (d[1] / n) as f64, (d[2] / n) as f64];
-            }
-            "initial elasticity" if need(1) => self.old_tropism.elasticity = v[0] as f32,
-            "elasticity increment" if need(1) => self.old_tropism.increment = v[0] as f32,
-            "tropism" | "torque" => {
-                match parse_movement(&c.args, c.name == "torque") {
-                    Ok(_) if self.movements.len() >= MAX_MOVEMENTS => {
-                        warnings.push(Diagnostic::warning(Some(c.origin), format!("more than {MAX_MOVEMENTS} tropisms and torques; this one is ignored")));
-                    }
-                    Ok(m) => self.movements.push(m),
-                    Err(e) => warnings.push(Diagnostic::warning(
-                        Some(c.origin),
-                        format!("`{}:` {e}; ignored", c.name),
-                    )),
-                }
-            }
-            _ => {}
-        }
-    }
-}
-
-/// `T: x y z  A: angle  I: intensity  E: elasticity  S: step`.
-fn parse_movement(args: &str, torque: bool) -> Result<Movement, String> {
-    let text = args.replace([':', ','], " ");
-    let mut tokens = text.split_whitespace().peekable();
-    let mut dir: Option<[f64; 3]> = None;
-    let mut k = 1.0f64;
-    let (mut angle, mut elasticity, mut step) = (0.0f64, 0.0f64, 0.0f64);
-    while let Some(t) = tokens.next() {
-        let mut num = || {
-            tokens
-                .next()
-                .and_then(|n| n.parse::<f64>().ok())
-                .ok_or_else(|| format!("`{t}` needs a number"))
-        };
-        match t.chars().next().map(|c| c.to_ascii_uppercase()) {
-            Some('T') => {
-                let d = [num()?, num()?, num()?];
-                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                if n == 0.0 {
-                    return Err("has a zero direction `T:`".into());
-                }
-                k = 1.0 / n;
-                dir = Some(d);
-            }
-            Some('I') => {
-                if dir.is_none() {
-                    return Err("gives `I:` before `T:`".into());
-                }
-                k = (k * num()?).clamp(-1.0, 1.0);
-            }
-            Some('A') => angle = num()?,
-            Some('E') => elasticity = num()?,
-            Some('S') => step = num()?,
-            _ => return Err(format!("has an unknown part `{t}`")),
-        }
-    }
-    let d = dir.ok_or("needs a direction `T: x y z`")?;
-    let a = (angle * std::f64::consts::PI) / 180.0;
-    Ok(Movement {
-        torque,
-        direction: [d[0] * k, d[1] * k, d[2] * k],
-        cos_angle: a.cos(),
-        sin_angle: a.sin(),
-        elasticity,
-        step,
-    })
 }
 
 #[cfg(test)]
@@ -218,14 +68,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn movements() {
-        let m = parse_movement("T: 0,2,0 A: 90 E: 0.2 S: 0.1", false).unwrap();
-        assert_eq!(m.direction, [0.0, 1.0, 0.0]);
-        assert!(m.cos_angle.abs() < 1e-15 && (m.sin_angle - 1.0).abs() < 1e-15);
-        assert_eq!((m.elasticity, m.step), (0.2, 0.1));
-        let m = parse_movement("T: 0 1 0 I: 3", true).unwrap();
-        assert_eq!(m.direction, [0.0, 1.0, 0.0]);
-        assert!(parse_movement("E: 1", false).is_err());
-        assert!(parse_movement("T: 0 0 0", false).is_err());
+    fn from_view_settings() {
+        let v = ViewSettings {
+            angle: 360.0 / 7.0,
+            initial_scale: 0.1,
+            initial_color: 3,
+            initial_back_color: Some(5),
+            contour_sides: 16,
+            ..ViewSettings::default()
+        };
+        let s = Settings::from(&v);
+        assert_eq!(s.angle, (360.0f64 / 7.0) as f32);
+        assert_eq!(s.initial_scale, 0.1f32);
+        assert_eq!((s.initial_color, s.initial_back_color), (3, Some(5)));
+        assert_eq!(s.contour_sides, 16);
+        let d = Settings::default();
+        assert_eq!((d.angle, d.initial_color, d.contour_sides), (45.0, 128, 8));
+        assert_eq!(d.old_tropism.direction, [0.0, 1.0, 0.0]);
     }
 }
