@@ -192,7 +192,7 @@ pub struct Model {
     pub view: Option<View>,
     pub lsystem: LSystem,
     pub companions: Companions,
-    /// The turtle's settings from the view file (angle, scale, tropisms).
+    /// The turtle's settings, taken from `settings` (angle, scale, colours, tropisms).
     pub turtle: Settings,
     /// The view file's settings (camera, lights, rendering, geometry commands).
     pub settings: ViewSettings,
@@ -205,7 +205,8 @@ pub struct Model {
     pub backgrounds: Vec<sprig_view::background::BackgroundScene>,
     /// Values every material node of a shader takes (see [`Model::set_overrides`]).
     overrides: Vec<Override>,
-    turtle_warnings: Vec<sprig_lsystem::Diagnostic>,
+    /// Warnings of typing the view file's settings (at their lines).
+    settings_warnings: Vec<sprig_lsystem::Diagnostic>,
     load_warnings: Vec<Warning>,
 }
 
@@ -294,13 +295,13 @@ impl Model {
                 ..LoadOptions::default()
             },
         )?;
-        let (mut turtle, mut turtle_warnings) =
-            view.as_ref().map(Settings::from_view).unwrap_or_default();
-        let (settings, w) = view
+        // The view file is typed once; the turtle takes its part of the typed settings, so
+        // each bad line is warned about once.
+        let (settings, settings_warnings) = view
             .as_ref()
             .map(ViewSettings::from_view)
             .unwrap_or_default();
-        turtle_warnings.extend(w);
+        let mut turtle = Settings::from(&settings);
         let mut plain = Vec::new();
         let geometry = scene::geometry(&settings, &mut plain)?;
         turtle.surface_ends = geometry
@@ -329,7 +330,7 @@ impl Model {
             background,
             backgrounds,
             overrides: Vec::new(),
-            turtle_warnings,
+            settings_warnings,
             load_warnings,
         })
     }
@@ -372,7 +373,7 @@ impl Model {
                     .map(|d| Warning::Diagnostic(d.render(&v.sources))),
             );
             out.extend(
-                self.turtle_warnings
+                self.settings_warnings
                     .iter()
                     .map(|d| Warning::Diagnostic(d.render(&v.sources))),
             );
