@@ -16,12 +16,15 @@ pub mod appearance;
 pub mod bounds;
 pub mod mesh;
 pub mod tessellate;
+pub mod vector;
 pub mod view;
 
 pub use appearance::{Appearance, AppearanceId, Color, ColorSpace, ColorTable, MaterialColor, Rgb};
 pub use bounds::Bounds;
 pub use mesh::{EdgeCurve, Mesh, MeshKind, Segment, Side};
 pub use view::{Camera, Light, LightKind, Projection, RenderMode};
+
+use glam::Mat3;
 
 /// 3D vectors of the scene (f32: what renderers and files use; geometry is computed in f64).
 pub type Vec3 = [f32; 3];
@@ -87,22 +90,14 @@ pub struct Instance {
 
 impl Instance {
     pub fn apply(&self, p: Vec3) -> Vec3 {
-        let l = &self.linear;
-        [
-            l[0][0] * p[0] + l[1][0] * p[1] + l[2][0] * p[2] + self.translation[0],
-            l[0][1] * p[0] + l[1][1] * p[1] + l[2][1] * p[2] + self.translation[1],
-            l[0][2] * p[0] + l[1][2] * p[1] + l[2][2] * p[2] + self.translation[2],
-        ]
+        (Mat3::from_cols_array_2d(&self.linear) * glam::Vec3::from(p)
+            + glam::Vec3::from(self.translation))
+        .into()
     }
 
     /// A direction (normal, tangent) through the linear part, not normalised.
     pub fn apply_vector(&self, v: Vec3) -> Vec3 {
-        let l = &self.linear;
-        [
-            l[0][0] * v[0] + l[1][0] * v[1] + l[2][0] * v[2],
-            l[0][1] * v[0] + l[1][1] * v[1] + l[2][1] * v[2],
-            l[0][2] * v[0] + l[1][2] * v[1] + l[2][2] * v[2],
-        ]
+        (Mat3::from_cols_array_2d(&self.linear) * glam::Vec3::from(v)).into()
     }
 }
 

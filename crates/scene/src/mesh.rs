@@ -1,6 +1,8 @@
 //! Triangle meshes with what shading, texturing, veins and hairs need to know about them.
 
+use crate::vector::{Unit, f64x3};
 use crate::{AppearanceId, Instance, Vec3};
+use glam::{DVec2, DVec3, Mat3, Vec3 as V};
 
 /// Which side of a surface a face is (thesis §2.2: open generalized cylinders and patches
 /// show front and back; closed cylinders only the front).
@@ -104,20 +106,14 @@ impl Mesh {
     }
 
     /// Twice the area vector of triangle `i` (the cross product of its edges), in f64.
-    fn area_vector(&self, i: usize) -> [f64; 3] {
-        let [a, b, c] = self.triangles[i].map(|k| self.positions[k as usize].map(f64::from));
-        let (u, v) = (sub(b, a), sub(c, a));
-        [
-            u[1] * v[2] - u[2] * v[1],
-            u[2] * v[0] - u[0] * v[2],
-            u[0] * v[1] - u[1] * v[0],
-        ]
+    fn area_vector(&self, i: usize) -> DVec3 {
+        let [a, b, c] = self.triangles[i].map(|k| f64x3(self.positions[k as usize]));
+        (b - a).cross(c - a)
     }
 
     /// The area of triangle `i`.
     pub fn triangle_area(&self, i: usize) -> f64 {
-        let n = self.area_vector(i);
-        0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt()
+        0.5 * self.area_vector(i).length()
     }
 
     /// The surface area, counting each surface once (the back faces of a two-sided surface
@@ -132,15 +128,11 @@ impl Mesh {
     /// The geometric normal of triangle `i` (from its vertex order), unit length.
     pub fn face_normal(&self, i: usize) -> Vec3 {
         let n = self.area_vector(i);
-        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        let len = n.length();
         if len == 0.0 {
             return [0.0, 0.0, 0.0];
         }
-        [
-            (n[0] / len) as f32,
-            (n[1] / len) as f32,
-            (n[2] / len) as f32,
-        ]
+        (n / len).as_vec3().into()
     }
 
     /// Per-vertex tangents from the texture coordinates (the direction of increasing u, made
@@ -148,56 +140,43 @@ impl Mesh {
     /// w·normal×tangent), accumulated over the front faces.
     pub fn compute_tangents(&mut self) {
         let n = self.positions.len();
-        let mut tu = vec![[0.0f64; 3]; n];
-        let mut tv = vec![[0.0f64; 3]; n];
+        let mut tu = vec![DVec3::ZERO; n];
+        let mut tv = vec![DVec3::ZERO; n];
         for (i, t) in self.triangles.iter().enumerate() {
             if self.sides[i] != Side::Front {
                 continue;
             }
             let [a, b, c] = t.map(|k| k as usize);
-            let p = |k: usize| self.positions[k].map(f64::from);
-            let q = |k: usize| self.uvs[k].map(f64::from);
-            let (e1, e2) = (sub(p(b), p(a)), sub(p(c), p(a)));
-            let (d1, d2) = (sub2(q(b), q(a)), sub2(q(c), q(a)));
-            let det = d1[0] * d2[1] - d2[0] * d1[1];
+            let p = |k: usize| f64x3(self.positions[k]);
+            let q = |k: usize| DVec2::from(self.uvs[k].map(f64::from));
+            let (e1, e2) = (p(b) - p(a), p(c) - p(a));
+            let (d1, d2) = (q(b) - q(a), q(c) - q(a));
+            let det = d1.x * d2.y - d2.x * d1.y;
             if det.abs() < 1e-20 {
                 continue;
             }
             let r = 1.0 / det;
-            let su: [f64; 3] = std::array::from_fn(|k| (e1[k] * d2[1] - e2[k] * d1[1]) * r);
-            let sv: [f64; 3] = std::array::from_fn(|k| (e2[k] * d1[0] - e1[k] * d2[0]) * r);
+            let su = (e1 * d2.y - e2 * d1.y) * r;
+            let sv = (e2 * d1.x - e1 * d2.x) * r;
             for k in [a, b, c] {
-                for j in 0..3 {
-                    tu[k][j] += su[j];
-                    tv[k][j] += sv[j];
-                }
+                tu[k] += su;
+                tv[k] += sv;
             }
         }
         self.tangents = (0..n)
             .map(|i| {
-                let nv = self.normals[i].map(f64::from);
-                let d = tu[i][0] * nv[0] + tu[i][1] * nv[1] + tu[i][2] * nv[2];
-                let t: [f64; 3] = std::array::from_fn(|k| tu[i][k] - nv[k] * d);
-                let len = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+                let nv = f64x3(self.normals[i]);
+                let t = tu[i] - nv * tu[i].dot(nv);
+                let len = t.length();
                 if len < 1e-20 {
                     return [0.0, 0.0, 0.0, 1.0];
                 }
-                let b = [
-                    nv[1] * t[2] - nv[2] * t[1],
-                    nv[2] * t[0] - nv[0] * t[2],
-                    nv[0] * t[1] - nv[1] * t[0],
-                ];
-                let w = if b[0] * tv[i][0] + b[1] * tv[i][1] + b[2] * tv[i][2] < 0.0 {
+                let w = if nv.cross(t).dot(tv[i]) < 0.0 {
                     -1.0
                 } else {
                     1.0
                 };
-                [
-                    (t[0] / len) as f32,
-                    (t[1] / len) as f32,
-                    (t[2] / len) as f32,
-                    w,
-                ]
+                (t / len).as_vec3().extend(w).into()
             })
             .collect();
     }
@@ -221,20 +200,15 @@ impl Mesh {
         }
         let [a, b, c] = inst.linear;
         // The cofactor matrix: the inverse transpose up to a positive or negative factor.
-        let cof = [cross(b, c), cross(c, a), cross(a, b)];
-        let det = a[0] * cof[0][0] + a[1] * cof[0][1] + a[2] * cof[0][2];
-        let flip = if det < 0.0 { -1.0 } else { 1.0 };
+        let [a, b, c] = [a, b, c].map(V::from);
+        let cof = Mat3::from_cols(b.cross(c), c.cross(a), a.cross(b));
+        let flip = if a.dot(cof.x_axis) < 0.0 { -1.0 } else { 1.0 };
         for n in &mut m.normals {
-            let v = [
-                cof[0][0] * n[0] + cof[1][0] * n[1] + cof[2][0] * n[2],
-                cof[0][1] * n[0] + cof[1][1] * n[1] + cof[2][1] * n[2],
-                cof[0][2] * n[0] + cof[1][2] * n[1] + cof[2][2] * n[2],
-            ];
-            *n = normalize([v[0] * flip, v[1] * flip, v[2] * flip]);
+            *n = (cof * V::from(*n) * flip).unit().into();
         }
         for t in &mut m.tangents {
-            let d = normalize(inst.apply_vector([t[0], t[1], t[2]]));
-            *t = [d[0], d[1], d[2], t[3]];
+            let d = V::from(inst.apply_vector([t[0], t[1], t[2]])).unit();
+            *t = d.extend(t[3]).into();
         }
         for a in &mut m.appearances {
             *a = inst
@@ -247,30 +221,5 @@ impl Mesh {
             *k = inst.module;
         }
         m
-    }
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [a[0] - b[0], a[1] - b[1]]
-}
-
-fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn normalize(v: Vec3) -> Vec3 {
-    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    if l == 0.0 {
-        v
-    } else {
-        [v[0] / l, v[1] / l, v[2] / l]
     }
 }

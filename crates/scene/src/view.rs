@@ -1,6 +1,8 @@
 //! Camera and lights, as the view file gives them (cpfg manual §8.1.2–8.1.3).
 
+use crate::vector::Unit;
 use crate::{Bounds, Color, Vec3};
+use glam::Vec3 as V;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Projection {
@@ -28,20 +30,13 @@ pub struct Camera {
 impl Camera {
     /// The camera's right and up vectors (unit), as a look-at matrix builds them.
     pub fn basis(&self) -> (Vec3, Vec3, Vec3) {
-        let f = normalize(sub(self.target, self.eye));
-        let mut r = cross(f, self.up);
-        if dot(r, r) < 1e-12 {
-            r = cross(
-                f,
-                if f[1].abs() < 0.9 {
-                    [0.0, 1.0, 0.0]
-                } else {
-                    [1.0, 0.0, 0.0]
-                },
-            );
+        let f = (V::from(self.target) - V::from(self.eye)).unit();
+        let mut r = f.cross(self.up.into());
+        if r.dot(r) < 1e-12 {
+            r = f.cross(if f.y.abs() < 0.9 { V::Y } else { V::X });
         }
-        let r = normalize(r);
-        (r, cross(r, f), f)
+        let r = r.unit();
+        (r.into(), r.cross(f).into(), f.into())
     }
 
     /// cpfg's parallel window (cpfg-view notes §3.3) for an image of aspect `height/width`:
@@ -54,11 +49,12 @@ impl Camera {
             return [0.0, 0.0, h / aspect.max(1e-6), h];
         }
         let (r, u, _) = self.basis();
+        let (r, u, eye) = (V::from(r), V::from(u), V::from(self.eye));
         let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
         for c in 0..8 {
             let p = [0, 1, 2].map(|k| if c >> k & 1 == 1 { b.max[k] } else { b.min[k] });
-            let d = sub(p, self.eye);
-            let xy = [dot(d, r), dot(d, u)];
+            let d = V::from(p) - eye;
+            let xy = [d.dot(r), d.dot(u)];
             for k in 0..2 {
                 lo[k] = lo[k].min(xy[k]);
                 hi[k] = hi[k].max(xy[k]);
@@ -73,27 +69,6 @@ impl Camera {
         }
         [cx, cy, span, span * aspect]
     }
-}
-
-fn sub(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: Vec3, b: Vec3) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn normalize(v: Vec3) -> Vec3 {
-    let l = dot(v, v).sqrt();
-    if l == 0.0 { v } else { v.map(|x| x / l) }
 }
 
 /// cpfg's render modes (view file `render mode:`): what a preview draws and how it lights.
