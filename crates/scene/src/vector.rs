@@ -38,9 +38,67 @@ impl Unit for DVec3 {
     }
 }
 
+/// The "turn pair" of cpfg's rotations: A' = cA + sB, B' = cB − sA (with the old A).
+pub fn turn(a: &mut DVec3, b: &mut DVec3, s: f64, c: f64) {
+    let old_a = *a;
+    *a = old_a * c + *b * s;
+    *b = *b * c + old_a * -s;
+}
+
+/// A quaternion (w, x, y, z), with cpfg's products (glam's `DQuat` rotates the other way
+/// and rounds differently).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quat {
+    pub w: f64,
+    pub v: DVec3,
+}
+
+impl Quat {
+    pub fn new(w: f64, v: DVec3) -> Self {
+        Quat { w, v }
+    }
+
+    fn mul(self, o: Quat) -> Quat {
+        Quat {
+            w: self.w * o.w - self.v.dot(o.v),
+            v: o.v * self.w + self.v * o.w + self.v.cross(o.v),
+        }
+    }
+
+    fn inverse(self) -> Quat {
+        let n = self.w * self.w + self.v.dot(self.v);
+        Quat {
+            w: self.w / n,
+            v: self.v * (-1.0 / n),
+        }
+    }
+
+    /// cpfg's rotation by a quaternion: q⁻¹ (0, v) q — a rotation by minus the angle that
+    /// the usual q (0, v) q⁻¹ gives.
+    pub fn rotate(self, v: DVec3) -> DVec3 {
+        self.inverse().mul(Quat { w: 0.0, v }).mul(self).v
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cpfg_quaternion_rotation_direction() {
+        let h = std::f64::consts::FRAC_PI_4;
+        let q = Quat::new(h.cos(), DVec3::new(0.0, 0.0, h.sin()));
+        let r = q.rotate(DVec3::X);
+        assert!((r.x).abs() < 1e-12 && (r.y + 1.0).abs() < 1e-12, "{r:?}");
+    }
+
+    #[test]
+    fn turn_pair_rotates() {
+        let (mut a, mut b) = (DVec3::X, DVec3::Y);
+        turn(&mut a, &mut b, 1.0, 0.0);
+        assert_eq!(a, DVec3::Y);
+        assert_eq!(b, -DVec3::X);
+    }
 
     #[test]
     fn unit_divides_and_keeps_zero() {

@@ -7,25 +7,25 @@
 pub mod builder;
 pub mod settings;
 pub mod texture_space;
-pub mod vec3;
 
 pub use builder::{GeometrySettings, SceneBuilder, SurfaceDef, TextureV};
 pub use settings::{Movement, OldTropism, Settings};
 
+use glam::DVec3;
 use settings::MAX_MOVEMENTS;
 use sprig_lsystem::{Interpreter, Module};
-use vec3::{Quat, V3, add, cross, dot, norm, normalize, scale, turn};
+use sprig_scene::vector::{Quat, turn};
 
 /// Everything `[` saves and `]` restores.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct State {
-    pub position: V3,
-    pub heading: V3,
-    pub left: V3,
-    pub up: V3,
+    pub position: DVec3,
+    pub heading: DVec3,
+    pub left: DVec3,
+    pub up: DVec3,
     /// The frame at the end of the last `F` or `G` (tropisms keep twist relative to it).
-    pub prev_heading: V3,
-    pub prev_up: V3,
+    pub prev_heading: DVec3,
+    pub prev_up: DVec3,
     pub scale: f32,
     pub width: f32,
     /// The old tropism's elasticity (`_`).
@@ -98,12 +98,12 @@ impl Turtle {
             *e = m.elasticity;
         }
         State {
-            position: [0.0; 3],
-            heading: [0.0, 1.0, 0.0],
-            left: [-1.0, 0.0, 0.0],
-            up: [0.0, 0.0, -1.0],
-            prev_heading: [0.0, 1.0, 0.0],
-            prev_up: [0.0, 0.0, -1.0],
+            position: DVec3::ZERO,
+            heading: DVec3::Y,
+            left: DVec3::new(-1.0, 0.0, 0.0),
+            up: DVec3::new(0.0, 0.0, -1.0),
+            prev_heading: DVec3::Y,
+            prev_up: DVec3::new(0.0, 0.0, -1.0),
             scale: s.initial_scale,
             width: s.initial_width,
             old_elasticity: s.old_tropism.elasticity,
@@ -205,7 +205,7 @@ impl Turtle {
         self.new_tropisms();
         let step = if m.param_count() > 0 { m.param(0) } else { 1.0 };
         let len = (step * self.state.scale) as f64;
-        self.state.position = add(self.state.position, scale(self.state.heading, len));
+        self.state.position += self.state.heading * len;
         if self.state.old_elasticity != 0.0 {
             self.bend();
         }
@@ -219,11 +219,11 @@ impl Turtle {
     /// tropism direction's component.
     fn bend(&mut self) {
         let st = &mut self.state;
-        let t = self.settings.old_tropism.direction;
+        let t = DVec3::from(self.settings.old_tropism.direction);
         let e = st.old_elasticity as f64;
-        let b = e * dot(t, st.up);
+        let b = e * t.dot(st.up);
         turn(&mut st.heading, &mut st.up, b, (1.0 - b * b).sqrt());
-        let b = e * dot(t, st.left);
+        let b = e * t.dot(st.left);
         turn(&mut st.heading, &mut st.left, b, (1.0 - b * b).sqrt());
     }
 
@@ -233,30 +233,31 @@ impl Turtle {
             return;
         }
         let st = &mut self.state;
-        let mut v = [0.0; 3];
+        let mut v = DVec3::ZERO;
         for (m, &e) in self.settings.movements.iter().zip(&st.elasticity) {
             if !m.torque {
-                v = add(v, scale(m.direction, e * m.cos_angle));
+                v += DVec3::from(m.direction) * (e * m.cos_angle);
             }
         }
         for (m, &e) in self.settings.movements.iter().zip(&st.elasticity) {
             if m.torque || m.sin_angle == 0.0 {
                 continue;
             }
-            let mut w = cross(st.heading, m.direction);
-            let mut n = norm(w);
+            let direction = DVec3::from(m.direction);
+            let mut w = st.heading.cross(direction);
+            let mut n = w.length();
             if n < 1e-7 {
                 w = st.left;
                 n = 1.0;
             }
-            v = add(v, scale(cross(m.direction, w), e * m.sin_angle / n));
+            v += direction.cross(w) * (e * m.sin_angle / n);
         }
-        let r = cross(st.heading, v);
-        let m = norm(r);
+        let r = st.heading.cross(v);
+        let m = r.length();
         if m >= 1e-6 {
             let m1 = m.min(1.0);
-            let axis = scale(r, 1.0 / m1);
-            let q = Quat::new((-m1 / 2.0).cos(), scale(axis, (-m1 / 2.0).sin()));
+            let axis = r * (1.0 / m1);
+            let q = Quat::new((-m1 / 2.0).cos(), axis * (-m1 / 2.0).sin());
             st.heading = q.rotate(st.heading);
             self.twist_free();
         }
@@ -265,30 +266,28 @@ impl Turtle {
 
     fn torque(&mut self) {
         let st = &mut self.state;
-        let mut d = [0.0; 3];
+        let mut d = DVec3::ZERO;
         let mut any = false;
         for (m, &e) in self.settings.movements.iter().zip(&st.elasticity) {
             if m.torque {
-                d = add(d, scale(m.direction, e));
+                d += DVec3::from(m.direction) * e;
                 any = true;
             }
         }
-        let len = norm(d);
+        let len = d.length();
         if !any || len == 0.0 {
             return;
         }
-        let t = normalize(d);
-        let x = cross(st.heading, t);
-        if dot(x, x) > 1e-8 {
-            let dd = scale(cross(x, st.heading), len);
-            let y = cross(st.up, dd);
-            let n = norm(y);
+        let x = st.heading.cross(d.normalize());
+        if x.dot(x) > 1e-8 {
+            let y = st.up.cross(x.cross(st.heading) * len);
+            let n = y.length();
             if n >= 1e-7 {
                 let n1 = n.min(1.0);
-                let axis = scale(y, 1.0 / n1);
-                let q = Quat::new((n1 / 2.0).cos(), scale(axis, (n1 / 2.0).sin()));
+                let axis = y * (1.0 / n1);
+                let q = Quat::new((n1 / 2.0).cos(), axis * (n1 / 2.0).sin());
                 st.up = q.rotate(st.up);
-                st.left = cross(st.heading, st.up);
+                st.left = st.heading.cross(st.up);
             }
             st.prev_heading = st.heading;
             st.prev_up = st.up;
@@ -299,20 +298,20 @@ impl Turtle {
     /// heading to the current one; left follows.
     fn twist_free(&mut self) {
         let st = &mut self.state;
-        let r = cross(st.heading, st.prev_heading);
-        let n = norm(r);
+        let r = st.heading.cross(st.prev_heading);
+        let n = r.length();
         if n > 1e-6 {
             st.up = st.prev_up;
             let n1 = n.min(1.0);
             let mut half = n1.asin() / 2.0;
-            if dot(st.heading, st.prev_heading) < 0.0 {
+            if st.heading.dot(st.prev_heading) < 0.0 {
                 half = std::f64::consts::FRAC_PI_2 - half;
             }
-            let axis = scale(r, 1.0 / n1);
-            let q = Quat::new(half.cos(), scale(axis, half.sin()));
+            let axis = r * (1.0 / n1);
+            let q = Quat::new(half.cos(), axis * half.sin());
             st.up = q.rotate(st.up);
         }
-        st.left = cross(st.heading, st.up);
+        st.left = st.heading.cross(st.up);
     }
 
     /// `@` commands: `@M`, `@R`, `@v`, `@D`, `@Di`, `@Dd`, `@Ts`, `@Ti`, `@Td`, `@Tp`, `@Tf`.
@@ -324,19 +323,19 @@ impl Turtle {
         let p = |m: &Module, i: usize| m.param(i) as f64;
         match (f.symbol, sub.map(|s| s.symbol)) {
             (b'M', _) if f.param_count() >= 2 => {
-                self.state.position = [
+                self.state.position = DVec3::new(
                     p(f, 0),
                     p(f, 1),
                     if f.param_count() >= 3 { p(f, 2) } else { 0.0 },
-                ];
+                );
             }
             (b'R', _) if f.param_count() >= 2 => self.set_heading(f),
             (b'v', _) => {
                 let st = &mut self.state;
                 let h = st.heading;
-                if h[1] > -1.0 && h[1] < 1.0 {
-                    st.left = normalize([h[2], 0.0, -h[0]]);
-                    st.up = cross(st.left, h);
+                if h.y > -1.0 && h.y < 1.0 {
+                    st.left = DVec3::new(h.z, 0.0, -h.x).normalize();
+                    st.up = st.left.cross(h);
                 }
             }
             (b'D', _) if f.param_count() > 0 => self.state.scale = f.param(0),
@@ -433,18 +432,18 @@ impl Turtle {
     fn set_heading(&mut self, f: &Module) {
         let n = f.param_count();
         let p = |i: usize| f.param(i) as f64;
-        let h = [p(0), p(1), if n >= 3 { p(2) } else { 0.0 }];
+        let h = DVec3::new(p(0), p(1), if n >= 3 { p(2) } else { 0.0 });
         let st = &mut self.state;
-        st.heading = if dot(h, h) == 0.0 {
-            [0.0, 1.0, 0.0]
+        st.heading = if h.dot(h) == 0.0 {
+            DVec3::Y
         } else {
-            normalize(h)
+            h.normalize()
         };
         if n >= 6 {
-            let u = [p(3), p(4), p(5)];
-            if dot(u, u) != 0.0 && dot(u, st.heading) == 0.0 {
-                st.up = normalize(u);
-                st.left = cross(st.heading, st.up);
+            let u = DVec3::new(p(3), p(4), p(5));
+            if u.dot(u) != 0.0 && u.dot(st.heading) == 0.0 {
+                st.up = u.normalize();
+                st.left = st.heading.cross(st.up);
                 return;
             }
         }
@@ -572,7 +571,7 @@ impl Interpreter for Turtle {
     }
 
     fn query(&mut self, letter: u8) -> Option<[f64; 4]> {
-        let v3 = |v: V3| Some([v[0], v[1], v[2], 0.0]);
+        let v3 = |v: DVec3| Some(v.extend(0.0).to_array());
         match letter {
             b'P' => v3(self.state.position),
             b'H' => v3(self.state.heading),

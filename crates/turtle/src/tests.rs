@@ -15,7 +15,7 @@ fn run(text: &str, settings: Settings) -> String {
     d.string().to_text().split_whitespace().collect()
 }
 
-fn close(a: V3, b: V3) -> bool {
+fn close(a: DVec3, b: [f64; 3]) -> bool {
     (0..3).all(|k| (a[k] - b[k]).abs() < 1e-9)
 }
 
@@ -25,7 +25,7 @@ fn initial_frame_and_rotations() {
         angle: 90.0,
         ..Settings::default()
     });
-    assert_eq!(cross(t.state.left, t.state.heading), t.state.up);
+    assert_eq!(t.state.left.cross(t.state.heading), t.state.up);
     let s = sprig_lsystem::ModuleString::parse_text("+F&F/F").unwrap();
     for m in s.iter() {
         t.command(&[m], 0);

@@ -13,6 +13,8 @@
 //! exactly the thesis's texture while no face is interpolated backwards across a wrap; a
 //! texture fitted once (T = 1) ends at v = 1, not at 0. [`dec`] gives the thesis's numbers.
 
+use glam::DVec3;
+
 /// How v follows the cylinder (the texture subcommand `M:`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum VAlong {
@@ -72,11 +74,11 @@ pub fn u_coordinates(points: &[[f64; 3]], closed: bool) -> Vec<f64> {
     let mut total = 0.0;
     u.push(0.0);
     for w in points.windows(2) {
-        total += dist(w[0], w[1]);
+        total += DVec3::from(w[0]).distance(w[1].into());
         u.push(total);
     }
     if closed && points.len() > 1 {
-        total += dist(points[points.len() - 1], points[0]);
+        total += DVec3::from(points[points.len() - 1]).distance(points[0].into());
         u.push(total);
     }
     if total > 0.0 {
@@ -85,10 +87,6 @@ pub fn u_coordinates(points: &[[f64; 3]], closed: bool) -> Vec<f64> {
         }
     }
     u
-}
-
-fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 #[cfg(test)]

@@ -6,11 +6,12 @@
 //! is a scene [`Segment`] with its axis, mid-arc and rim lengths; texture space follows
 //! thesis §6.1 (Eq. 6.1–6.5) or cpfg.
 
-use super::{SceneBuilder, TextureV, f32x3};
+use super::{SceneBuilder, TextureV};
 use crate::Drawing;
 use crate::State;
-use crate::vec3::{Quat, V3, add, cross, dot, norm, normalize, scale};
+use glam::DVec3;
 use sprig_companion::{Contour, CrossSection};
+use sprig_scene::vector::Quat;
 use sprig_scene::{Line, LineStyle, Mesh, MeshKind, Segment, Side};
 use std::collections::HashMap;
 use std::rc::Rc;
@@ -49,10 +50,10 @@ impl CrossSections {
 /// A control point: a copy of the turtle when it was recorded.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct ControlPoint {
-    p: V3,
-    h: V3,
-    l: V3,
-    u: V3,
+    p: DVec3,
+    h: DVec3,
+    l: DVec3,
+    u: DVec3,
     width: f64,
     d: Drawing,
     module: u32,
@@ -77,8 +78,8 @@ impl ControlPoint {
 struct RingRef {
     first_vertex: u32,
     sides: u32,
-    center: V3,
-    mid: V3,
+    center: DVec3,
+    mid: DVec3,
     rim: f64,
 }
 
@@ -123,12 +124,16 @@ impl Spline {
 struct Cubic([[f64; 4]; 3]);
 
 impl Cubic {
-    fn at(&self, t: f64) -> V3 {
-        self.0.map(|c| ((c[3] * t + c[2]) * t + c[1]) * t + c[0])
+    fn at(&self, t: f64) -> DVec3 {
+        self.0
+            .map(|c| ((c[3] * t + c[2]) * t + c[1]) * t + c[0])
+            .into()
     }
 
-    fn derivative(&self, t: f64) -> V3 {
-        self.0.map(|c| (3.0 * c[3] * t + 2.0 * c[2]) * t + c[1])
+    fn derivative(&self, t: f64) -> DVec3 {
+        self.0
+            .map(|c| (3.0 * c[3] * t + 2.0 * c[2]) * t + c[1])
+            .into()
     }
 }
 
@@ -140,36 +145,31 @@ fn f32r(x: f64) -> f64 {
     x as f32 as f64
 }
 
-fn dist(a: V3, b: V3) -> f64 {
-    norm([a[0] - b[0], a[1] - b[1], a[2] - b[2]])
-}
-
 /// Carries `up` by the rotation that takes `from` to `to` — by asin of the cross product's
 /// length, cpfg's rule, which is not the true minimal rotation past 90° — then turns it by
 /// `beta` about `to`. Returns (up, left).
-pub(super) fn transport(to: V3, from: V3, up: V3, beta: f64, eps: f64) -> (V3, V3) {
+pub(super) fn transport(to: DVec3, from: DVec3, up: DVec3, beta: f64, eps: f64) -> (DVec3, DVec3) {
     let mut u = up;
-    let r = cross(to, from);
-    let s = norm(r);
+    let r = to.cross(from);
+    let s = r.length();
     if s > eps && s > 0.0 {
         let half = s.min(1.0).asin() * 0.5;
-        u = Quat::new(half.cos(), scale(r, half.sin() / s)).rotate(u);
+        u = Quat::new(half.cos(), r * (half.sin() / s)).rotate(u);
     }
     if beta != 0.0 {
-        u = Quat::new((beta * 0.5).cos(), scale(to, (beta * 0.5).sin())).rotate(u);
+        u = Quat::new((beta * 0.5).cos(), to * (beta * 0.5).sin()).rotate(u);
     }
-    (u, cross(to, u))
+    (u, to.cross(u))
 }
 
 /// The twist from control point `a` to `b` with `twist of cylinders: on`.
 fn twist_angle(a: &ControlPoint, b: &ControlPoint) -> f64 {
     let (up, _) = transport(b.h, a.h, a.u, 0.0, 1e-6);
-    let r = cross(b.u, up);
-    let mut angle = norm(r).min(1.0).asin();
-    if dot(b.u, up) < 0.0 {
+    let mut angle = b.u.cross(up).length().min(1.0).asin();
+    if b.u.dot(up) < 0.0 {
         angle = std::f64::consts::PI - angle;
     }
-    if dot(b.l, up) < 0.0 {
+    if b.l.dot(up) < 0.0 {
         angle = -angle;
     }
     angle
@@ -179,21 +179,21 @@ fn twist_angle(a: &ControlPoint, b: &ControlPoint) -> f64 {
 /// allocations).
 #[derive(Debug, Default)]
 pub(super) struct RingScratch {
-    positions: Vec<V3>,
-    normals: Vec<V3>,
+    positions: Vec<DVec3>,
+    normals: Vec<DVec3>,
     tangents: Vec<[f32; 4]>,
 }
 
 /// Where and how a ring is laid: centre, frame, radius, contour blend, axial direction.
 struct RingPlace {
-    p: V3,
-    h: V3,
-    u: V3,
-    l: V3,
+    p: DVec3,
+    h: DVec3,
+    u: DVec3,
+    l: DVec3,
     radius: f64,
     t: f64,
     /// Direction for the contour's z (3-D contours), already divided by the segment length.
-    z_dir: V3,
+    z_dir: DVec3,
 }
 
 impl SceneBuilder {
@@ -255,13 +255,13 @@ impl SceneBuilder {
     }
 
     fn hermite_segment(&mut self, a: &ControlPoint, b: &ControlPoint, strips: u32) {
-        let len = dist(a.p, b.p);
+        let len = a.p.distance(b.p);
         if len < 1e-5 {
             self.spline.end_ring = None;
             return;
         }
-        let ta = scale(a.h, len * a.d.tangents.1 as f64).map(f32r);
-        let tb = scale(b.h, len * b.d.tangents.0 as f64).map(f32r);
+        let ta = (a.h * (len * a.d.tangents.1 as f64)).map(f32r);
+        let tb = (b.h * (len * b.d.tangents.0 as f64)).map(f32r);
         let curve = Cubic(std::array::from_fn(|k| {
             let (pa, pb) = (a.p[k], b.p[k]);
             [
@@ -291,7 +291,7 @@ impl SceneBuilder {
             3.0 * dr - 2.0 * r0[1] - r1[1],
             -2.0 * dr + r0[1] + r1[1],
         ];
-        let ends = (scale(ta, 1.0 / len), scale(tb, 1.0 / len));
+        let ends = (ta * (1.0 / len), tb * (1.0 / len));
         self.sweep(a, b, strips, &curve, (tc, rc), ends);
     }
 
@@ -308,7 +308,7 @@ impl SceneBuilder {
             return;
         }
         let [c0, c1, c2] = [sp.window[0], sp.window[1], sp.window[2]];
-        let avg = |a: V3, b: V3, c: V3| std::array::from_fn(|k| (a[k] + 4.0 * b[k] + c[k]) / 6.0);
+        let avg = |a: DVec3, b: DVec3, c: DVec3| (a + 4.0 * b + c) / 6.0;
         let a = match sp.last {
             Some(last) if sp.count > 3 => last,
             _ => ControlPoint {
@@ -321,9 +321,9 @@ impl SceneBuilder {
             module: cur.module,
             ..c2
         };
-        let dir = [cur.p[0] - c1.p[0], cur.p[1] - c1.p[1], cur.p[2] - c1.p[2]];
-        if norm(dir) > 0.0 {
-            e.h = normalize(dir);
+        let dir = cur.p - c1.p;
+        if dir.length() > 0.0 {
+            e.h = dir.normalize();
             let (u, l) = transport(e.h, c2.h, c2.u, 0.0, 0.0);
             e.u = u;
             e.l = l;
@@ -331,7 +331,7 @@ impl SceneBuilder {
         sp.window = vec![c1, c2, cur];
         sp.count += 1;
         sp.last = Some(e);
-        let len = dist(a.p, e.p);
+        let len = a.p.distance(e.p);
         if len < 1e-5 {
             self.spline.end_ring = None;
             return;
@@ -361,7 +361,7 @@ impl SceneBuilder {
         strips: u32,
         curve: &Cubic,
         tr: ([f64; 4], [f64; 4]),
-        ends: (V3, V3),
+        ends: (DVec3, DVec3),
     ) {
         let (tc, rc) = tr;
         if strips > super::MAX_STRIPS {
@@ -422,7 +422,7 @@ impl SceneBuilder {
             } else {
                 r = f32r(r + step);
                 let t = poly(tc, r);
-                let h = normalize(curve.derivative(t));
+                let h = curve.derivative(t).normalize();
                 let (u, l) = transport(h, a.h, a.u, self.spline.twist * t, 0.0);
                 RingPlace {
                     p: curve.at(t),
@@ -441,15 +441,14 @@ impl SceneBuilder {
         self.spline.end_ring = Some(near);
     }
 
-    fn gc_line(&mut self, p: V3, w0: f64, q: V3, w1: f64, a: &ControlPoint) {
-        let d2: f64 = (0..3).map(|k| (q[k] - p[k]).powi(2)).sum();
-        if d2 <= 1e-5 || w1 <= 0.0 {
+    fn gc_line(&mut self, p: DVec3, w0: f64, q: DVec3, w1: f64, a: &ControlPoint) {
+        if q.distance_squared(p) <= 1e-5 || w1 <= 0.0 {
             return;
         }
         let appearance = self.appearance(&a.d);
         self.scene.lines.push(Line {
-            start: f32x3(p),
-            end: f32x3(q),
+            start: p.as_vec3().into(),
+            end: q.as_vec3().into(),
             width_start: w0 as f32,
             width_end: w1 as f32,
             appearance,
@@ -510,30 +509,27 @@ impl SceneBuilder {
                 ca.normals[i],
                 cb.normals.get(i).copied().unwrap_or(ca.normals[i]),
             );
-            let c: V3 = std::array::from_fn(|k| at.radius * ((1.0 - t) * pa[k] + t * pb[k]));
+            let c = at.radius * ((1.0 - t) * DVec3::from(pa) + t * DVec3::from(pb));
             let n = [(1.0 - t) * na[0] + t * nb[0], (1.0 - t) * na[1] + t * nb[1]];
-            let pos = std::array::from_fn(|k| {
-                at.p[k] + c[0] * at.u[k] - c[1] * at.l[k] + c[2] * at.z_dir[k]
-            });
-            let normal = normalize_or(add(scale(at.u, n[0]), scale(at.l, -n[1])), at.u);
-            let tangent = normalize_or(add(scale(at.u, n[1]), scale(at.l, n[0])), at.l);
-            let w = if dot(cross(normal, tangent), at.h) >= 0.0 {
+            let pos = at.p + at.u * c.x - at.l * c.y + at.z_dir * c.z;
+            let normal = (at.u * n[0] + at.l * -n[1]).normalize_or(at.u);
+            let tangent = (at.u * n[1] + at.l * n[0]).normalize_or(at.l);
+            let w = if normal.cross(tangent).dot(at.h) >= 0.0 {
                 1.0
             } else {
                 -1.0
             };
             s.positions.push(pos);
             s.normals.push(normal);
-            s.tangents
-                .push([tangent[0] as f32, tangent[1] as f32, tangent[2] as f32, w]);
+            s.tangents.push(tangent.as_vec3().extend(w).into());
         }
         let mid = if sides.is_multiple_of(2) {
             s.positions[sides / 2]
         } else {
             let (p, q) = (s.positions[sides / 2], s.positions[sides / 2 + 1]);
-            std::array::from_fn(|k| 0.5 * (p[k] + q[k]))
+            0.5 * (p + q)
         };
-        let rim: f64 = s.positions.windows(2).map(|w| dist(w[0], w[1])).sum();
+        let rim: f64 = s.positions.windows(2).map(|w| w[0].distance(w[1])).sum();
         let mesh_index = self.gc_mesh(!ca.closed, &a.d);
         let tv = self.texture_v[mesh_index].unwrap_or_default();
         if let Some(prev) = prev {
@@ -542,7 +538,7 @@ impl SceneBuilder {
                     aspect,
                     image_aspect,
                 } => {
-                    let d = dist(prev.center, at.p);
+                    let d = prev.center.distance(at.p);
                     let diameter = 2.0 * at.radius;
                     if diameter > 0.0 && aspect != 0.0 {
                         d / (std::f64::consts::PI * diameter) * image_aspect / aspect
@@ -552,17 +548,17 @@ impl SceneBuilder {
                 }
                 TextureV::OnePass { aspect, surface } => {
                     let m = if surface {
-                        dist(prev.mid, mid)
+                        prev.mid.distance(mid)
                     } else {
-                        dist(prev.center, at.p)
+                        prev.center.distance(at.p)
                     };
                     if aspect != 0.0 { m / aspect } else { 0.0 }
                 }
                 TextureV::TwoPass { surface, .. } => {
                     if surface {
-                        dist(prev.mid, mid)
+                        prev.mid.distance(mid)
                     } else {
-                        dist(prev.center, at.p)
+                        prev.center.distance(at.p)
                     }
                 }
             };
@@ -576,15 +572,15 @@ impl SceneBuilder {
         for i in 0..=sides {
             let u = (1.0 - i as f64 / sides as f64).max(0.0);
             mesh.vertex(
-                f32x3(s.positions[i]),
-                f32x3(s.normals[i]),
+                s.positions[i].as_vec3().into(),
+                s.normals[i].as_vec3().into(),
                 [u as f32, v as f32],
                 s.tangents[i],
             );
         }
         if let [left, right] = &mut mesh.edges[..] {
-            left.points.push(f32x3(s.positions[0]));
-            right.points.push(f32x3(s.positions[sides]));
+            left.points.push(s.positions[0].as_vec3().into());
+            right.points.push(s.positions[sides].as_vec3().into());
         }
         self.ring_scratch = s;
         RingRef {
@@ -626,8 +622,8 @@ impl SceneBuilder {
             }
         }
         mesh.segments.push(Segment {
-            axis: dist(near.center, far.center) as f32,
-            mid_arc: dist(near.mid, far.mid) as f32,
+            axis: near.center.distance(far.center) as f32,
+            mid_arc: near.mid.distance(far.mid) as f32,
             top_rim: far.rim as f32,
             bottom_rim: near.rim as f32,
             first_triangle,
@@ -635,11 +631,6 @@ impl SceneBuilder {
             module,
         });
     }
-}
-
-fn normalize_or(v: V3, fallback: V3) -> V3 {
-    let n = norm(v);
-    if n > 0.0 { scale(v, 1.0 / n) } else { fallback }
 }
 
 /// The second pass of the thesis's two-pass scheme (Eq. 6.5): v = m/m_max·T.

@@ -12,9 +12,9 @@ mod volume;
 
 pub use gencyl::CrossSections;
 
-use crate::vec3::V3;
 use crate::{Drawing, Turtle};
 use gencyl::Spline;
+use glam::DVec3;
 use polygon::Polygon;
 use sprig_companion::{Contour, Surface};
 use sprig_lsystem::{Interpreter, Module};
@@ -76,7 +76,7 @@ pub struct GeometrySettings {
 /// module (cpfg-gencyl notes §2).
 #[derive(Debug, Clone, Copy)]
 struct LineStart {
-    position: V3,
+    position: DVec3,
     width: f32,
     drawing: Drawing,
     module: u32,
@@ -199,8 +199,8 @@ impl SceneBuilder {
         let width_end = s.width;
         let appearance = self.appearance(&start.drawing);
         self.scene.lines.push(Line {
-            start: f32x3(p),
-            end: f32x3(q),
+            start: p.as_vec3().into(),
+            end: q.as_vec3().into(),
             width_start: start.width,
             width_end,
             appearance,
@@ -267,13 +267,12 @@ impl SceneBuilder {
         };
         let r = d / 2.0;
         let appearance = self.appearance(&s.drawing);
-        let center = f32x3(s.position);
+        let center = s.position.as_vec3().into();
         let p = s.position;
         if f.symbol == b'O' {
             for c in 0..8 {
                 let sign = |bit: usize| if c >> bit & 1 == 1 { r } else { -r };
-                self.volume
-                    .add([p[0] + sign(0), p[1] + sign(1), p[2] + sign(2)]);
+                self.volume.add(p + DVec3::new(sign(0), sign(1), sign(2)));
             }
             self.scene.spheres.push(Sphere {
                 center,
@@ -283,11 +282,11 @@ impl SceneBuilder {
             });
         } else {
             for (dx, dy) in [(-r, -r), (r, -r), (r, r), (-r, r)] {
-                self.volume.add([p[0] + dx, p[1] + dy, p[2]]);
+                self.volume.add(DVec3::new(p.x + dx, p.y + dy, p.z));
             }
             self.scene.discs.push(Disc {
                 center,
-                normal: f32x3(s.up),
+                normal: s.up.as_vec3().into(),
                 radius: r as f32,
                 facing_viewer: f.symbol == b'o',
                 appearance,
@@ -467,10 +466,6 @@ impl Interpreter for SceneBuilder {
         self.material_interrupt();
         self.finish();
     }
-}
-
-fn f32x3(v: V3) -> [f32; 3] {
-    [v[0] as f32, v[1] as f32, v[2] as f32]
 }
 
 #[cfg(test)]

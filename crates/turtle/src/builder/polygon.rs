@@ -2,15 +2,15 @@
 //! while the polygon is open; cpfg's triangulation is a fan from the first vertex, with the
 //! turtle's up vector at the first vertex as the normal. Polygons are two-sided.
 
-use super::{SceneBuilder, f32x3};
-use crate::vec3::{V3, cross, dot, norm};
+use super::SceneBuilder;
 use crate::{Drawing, State};
+use glam::DVec3;
 use sprig_scene::{Mesh, MeshKind, Side};
 
 #[derive(Debug, Clone)]
 pub(super) struct Polygon {
     module: u32,
-    vertices: Vec<(V3, V3, V3, Drawing)>,
+    vertices: Vec<(DVec3, DVec3, DVec3, Drawing)>,
 }
 
 impl Polygon {
@@ -30,7 +30,7 @@ impl Polygon {
             return;
         }
         let (_, up, left, drawing) = self.vertices[0];
-        let heading = cross(up, left);
+        let heading = up.cross(left);
         let appearance = b.appearance(&drawing);
         let mut mesh = Mesh::new(MeshKind::Polygon);
         // Planar texture coordinates: the first vertex's left and heading axes, fitted to
@@ -38,7 +38,7 @@ impl Polygon {
         let coords: Vec<[f64; 2]> = self
             .vertices
             .iter()
-            .map(|(p, ..)| [-dot(*p, left), dot(*p, heading)])
+            .map(|(p, ..)| [-p.dot(left), p.dot(heading)])
             .collect();
         let lo = coords
             .iter()
@@ -47,17 +47,17 @@ impl Polygon {
             .iter()
             .fold([f64::MIN; 2], |m, c| [m[0].max(c[0]), m[1].max(c[1])]);
         let span = [(hi[0] - lo[0]).max(1e-30), (hi[1] - lo[1]).max(1e-30)];
-        let tangent = [-left[0] as f32, -left[1] as f32, -left[2] as f32, 1.0];
+        let tangent = (-left).as_vec3().extend(1.0).into();
         for ((p, ..), c) in self.vertices.iter().zip(&coords) {
             let uv = [
                 ((c[0] - lo[0]) / span[0]) as f32,
                 ((c[1] - lo[1]) / span[1]) as f32,
             ];
-            mesh.vertex(f32x3(*p), f32x3(up), uv, tangent);
+            mesh.vertex(p.as_vec3().into(), up.as_vec3().into(), uv, tangent);
             b.volume.add(*p);
         }
         // Newell's area vector decides the winding that faces along up.
-        let mut area = [0.0; 3];
+        let mut area = DVec3::ZERO;
         let n = self.vertices.len();
         for i in 0..n {
             let (p, q) = (self.vertices[i].0, self.vertices[(i + 1) % n].0);
@@ -65,7 +65,7 @@ impl Polygon {
             area[1] += (p[2] - q[2]) * (p[0] + q[0]);
             area[2] += (p[0] - q[0]) * (p[1] + q[1]);
         }
-        let flip = norm(area) > 0.0 && dot(area, up) < 0.0;
+        let flip = area.length() > 0.0 && area.dot(up) < 0.0;
         for i in 2..n as u32 {
             let t = if flip { [0, i, i - 1] } else { [0, i - 1, i] };
             mesh.triangle(t, Side::Front, appearance, self.module);

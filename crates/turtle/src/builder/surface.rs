@@ -3,9 +3,10 @@
 //! back) and placed by an instance: world = P + sx·x·L + sy·y·H + sz·z·U, each scale the
 //! parameter times the turtle's scale. The turtle's jump to the end point is the turtle's.
 
-use super::{SceneBuilder, f32x3};
-use crate::vec3::V3;
+use super::SceneBuilder;
+use glam::DVec3;
 use sprig_lsystem::Module;
+use sprig_scene::vector::f32x3;
 use sprig_scene::{Appearance, Instance, Mesh, MeshKind, Side};
 
 impl SceneBuilder {
@@ -21,12 +22,12 @@ impl SceneBuilder {
         let proto = self.prototype(k);
         let st = self.turtle.state;
         let p = |i: usize| id.param(i) * st.scale;
-        let s: V3 = match id.param_count() {
-            0 => [st.scale as f64; 3],
-            1 | 2 => [p(0) as f64; 3],
-            _ => [p(0) as f64, p(1) as f64, p(2) as f64],
+        let s = match id.param_count() {
+            0 => DVec3::splat(st.scale as f64),
+            1 | 2 => DVec3::splat(p(0) as f64),
+            _ => DVec3::new(p(0) as f64, p(1) as f64, p(2) as f64),
         };
-        let col = |v: V3, k: f64| f32x3(v.map(|x| x * k));
+        let col = |v: DVec3, k: f64| (v * k).as_vec3().into();
         let def = &self.geometry.surfaces[k];
         let texture = def
             .texture
@@ -56,19 +57,17 @@ impl SceneBuilder {
             }
         }
         // cpfg's view volume takes the patches' control points, placed.
-        let points: Vec<V3> = def
+        let points: Vec<DVec3> = def
             .surface
             .patches
             .iter()
             .flat_map(|patch| patch.points.iter())
             .map(|&q| {
                 let l = def.surface.local(q, def.size);
-                std::array::from_fn(|c| {
-                    st.position[c]
-                        + s[0] * l[0] * st.left[c]
-                        + s[1] * l[1] * st.heading[c]
-                        + s[2] * l[2] * st.up[c]
-                })
+                st.position
+                    + st.left * (s.x * l[0])
+                    + st.heading * (s.y * l[1])
+                    + st.up * (s.z * l[2])
             })
             .collect();
         for q in points {
@@ -76,8 +75,8 @@ impl SceneBuilder {
         }
         self.scene.instances.push(Instance {
             prototype: proto,
-            linear: [col(st.left, s[0]), col(st.heading, s[1]), col(st.up, s[2])],
-            translation: f32x3(st.position),
+            linear: [col(st.left, s.x), col(st.heading, s.y), col(st.up, s.z)],
+            translation: st.position.as_vec3().into(),
             appearance,
             part_appearances,
             module: origin,

@@ -1,6 +1,8 @@
 use super::*;
 use crate::Settings;
+use glam::{DVec3, Vec3};
 use sprig_lsystem::{Derivation, DeriveOptions, LSystem, LoadOptions};
+use sprig_scene::vector::Unit;
 use sprig_scene::{Mesh, MeshKind, Side};
 use std::collections::HashMap;
 
@@ -39,14 +41,6 @@ fn half_circle() -> Contour {
     }
 }
 
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn length(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
-
 fn gc_meshes(s: &Scene) -> Vec<&Mesh> {
     s.meshes
         .iter()
@@ -82,10 +76,12 @@ fn closed_cylinder_area_is_the_prisms() {
     assert!((seg.top_rim as f64 - rim).abs() < 1e-4 && (seg.bottom_rim as f64 - rim).abs() < 1e-4);
     // Vertex normals point outwards, as the front faces do.
     for (i, t) in m[0].triangles.iter().enumerate() {
-        let n = m[0].face_normal(i).map(f64::from);
+        let n = Vec3::from(m[0].face_normal(i));
         let c = m[0].positions[t[0] as usize];
-        let out = [c[0] as f64, 0.0, c[2] as f64];
-        assert!(dot(n, out) > 0.0, "triangle {i} faces inwards");
+        assert!(
+            n.dot(Vec3::new(c[0], 0.0, c[2])) > 0.0,
+            "triangle {i} faces inwards"
+        );
     }
 }
 
@@ -118,12 +114,12 @@ fn open_contours_are_two_sided_with_edges() {
             );
             assert_eq!((m.sides[f], m.sides[b]), (Side::Front, Side::Back));
             let (nf, nb) = (
-                m.face_normal(f).map(f64::from),
-                m.face_normal(b).map(f64::from),
+                Vec3::from(m.face_normal(f)).as_dvec3(),
+                Vec3::from(m.face_normal(b)).as_dvec3(),
             );
-            if length(nf) > 0.0 {
+            if nf.length() > 0.0 {
                 assert!(
-                    (dot(nf, nb) + 1.0).abs() < 1e-5,
+                    (nf.dot(nb) + 1.0).abs() < 1e-5,
                     "geometric normals not opposite"
                 );
             }
@@ -206,57 +202,37 @@ fn helix_twist(twist: bool) -> f64 {
     let m = m[0];
     let ring = 7; // sides + 1 vertices a ring
     let rings = m.positions.len() / ring;
-    let p = |k: usize, i: usize| m.positions[k * ring + i].map(f64::from);
-    let centre = |k: usize| -> [f64; 3] {
-        std::array::from_fn(|j| (0..6).map(|i| p(k, i)[j]).sum::<f64>() / 6.0)
-    };
+    let p = |k: usize, i: usize| Vec3::from(m.positions[k * ring + i]).as_dvec3();
+    let centre = |k: usize| (0..6).map(|i| p(k, i)).sum::<DVec3>() / 6.0;
     // The ring's plane normal (its heading) and the direction to its first vertex (up).
     let frame = |k: usize| {
         let c = centre(k);
-        let (a, b) = (sub3(p(k, 0), c), sub3(p(k, 2), c));
-        let h = unit(cross(a, b));
+        let (a, b) = (p(k, 0) - c, p(k, 2) - c);
+        let h = a.cross(b).unit();
         let next = if k + 1 < rings {
-            sub3(centre(k + 1), c)
+            centre(k + 1) - c
         } else {
-            sub3(c, centre(k - 1))
+            c - centre(k - 1)
         };
-        let h = if dot(h, next) < 0.0 { h.map(|x| -x) } else { h };
-        (h, unit(a))
+        let h = if h.dot(next) < 0.0 { -h } else { h };
+        (h, a.unit())
     };
     let mut total = 0.0;
     for k in 1..rings {
         let ((h0, u0), (h1, u1)) = (frame(k - 1), frame(k));
         // u0 carried by the smallest rotation taking h0 to h1 (Rodrigues), then the
         // signed angle about h1 between it and u1.
-        let axis = cross(h0, h1);
-        let (s, c) = (length(axis), dot(h0, h1));
+        let axis = h0.cross(h1);
+        let (s, c) = (axis.length(), h0.dot(h1));
         let carried = if s < 1e-12 {
             u0
         } else {
-            let a = axis.map(|x| x / s);
-            let ax = cross(a, u0);
-            let ad = dot(a, u0);
-            std::array::from_fn(|j| u0[j] * c + ax[j] * s + a[j] * ad * (1.0 - c))
+            let a = axis / s;
+            u0 * c + a.cross(u0) * s + a * a.dot(u0) * (1.0 - c)
         };
-        total += dot(cross(carried, u1), h1).atan2(dot(carried, u1));
+        total += carried.cross(u1).dot(h1).atan2(carried.dot(u1));
     }
     total
-}
-
-fn sub3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn unit(a: [f64; 3]) -> [f64; 3] {
-    a.map(|x| x / length(a))
 }
 
 #[test]

@@ -3,30 +3,30 @@
 //! turtle's start) therefore always lies inside, and parallel views frame exactly what cpfg
 //! frames.
 
-use crate::vec3::V3;
+use glam::DVec3;
 use sprig_scene::Bounds;
 
 #[derive(Debug, Clone, Copy)]
 pub(super) struct ViewVolume {
-    min: V3,
-    max: V3,
+    min: DVec3,
+    max: DVec3,
     any: bool,
 }
 
 impl Default for ViewVolume {
     fn default() -> Self {
         ViewVolume {
-            min: [1.0; 3],
-            max: [0.0; 3],
+            min: DVec3::ONE,
+            max: DVec3::ZERO,
             any: false,
         }
     }
 }
 
 impl ViewVolume {
-    pub(super) fn add(&mut self, p: V3) {
+    pub(super) fn add(&mut self, p: DVec3) {
         self.any = true;
-        for (k, x) in p.into_iter().enumerate() {
+        for (k, x) in p.to_array().into_iter().enumerate() {
             if !x.is_finite() {
                 continue;
             }
@@ -44,8 +44,8 @@ impl ViewVolume {
             return Bounds::default();
         }
         Bounds {
-            min: self.min.map(|x| x as f32),
-            max: self.max.map(|x| x as f32),
+            min: self.min.as_vec3().into(),
+            max: self.max.as_vec3().into(),
         }
     }
 }
