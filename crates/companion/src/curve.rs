@@ -3,6 +3,7 @@
 //! … take t as the fraction of the length, as cpfg does.
 
 use crate::{ParseError, Reader};
+use glam::DVec3;
 use std::path::Path;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,29 +93,23 @@ impl Curve {
         if n < 4 {
             return self.points.first().copied().unwrap_or_default();
         }
-        let mut acc = [0.0; 3];
+        let mut acc = DVec3::ZERO;
         match self.kind {
             CurveType::Endpoint => {
                 let u = t * (n as f64 - 3.000001);
                 for (k, p) in self.points.iter().enumerate() {
-                    add_scaled(&mut acc, p, clamped_basis(k, 4, u, n));
+                    acc += DVec3::from(*p) * clamped_basis(k, 4, u, n);
                 }
             }
             _ => {
                 let i = 3 + (t * (n as f64 - 3.000001)) as usize;
                 let tt = 3.0 + t * (n as f64 - 3.000001);
                 for j in i - 3..=i.min(n - 1) {
-                    add_scaled(&mut acc, &self.points[j], uniform_basis(j as f64, 4, tt));
+                    acc += DVec3::from(self.points[j]) * uniform_basis(j as f64, 4, tt);
                 }
             }
         }
-        acc
-    }
-}
-
-fn add_scaled(acc: &mut [f64; 3], p: &[f64; 3], b: f64) {
-    for (a, x) in acc.iter_mut().zip(p) {
-        *a += x * b;
+        acc.into()
     }
 }
 

@@ -5,6 +5,8 @@
 //! and tessellated into a grid of triangles.
 
 use crate::ParseError;
+use glam::{DMat3, DVec3};
+use sprig_scene::vector::Unit;
 use std::path::Path;
 
 /// One Bezier patch: 4×4 control points (row by row), colours and neighbours.
@@ -235,20 +237,18 @@ impl Surface {
     }
 
     /// The file's frame: left λ = h × u, up re-made as λ × h (all unit).
-    fn frame(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
-        let h = unit(self.heading);
-        let u = unit(self.up);
-        let l = unit(cross(h, u));
-        (l, h, unit(cross(l, h)))
+    fn frame(&self) -> DMat3 {
+        let h = DVec3::from(self.heading).unit();
+        let u = DVec3::from(self.up).unit();
+        let l = h.cross(u).unit();
+        DMat3::from_cols(l, h, l.cross(h).unit())
     }
 
     /// A file point in surface-local coordinates for a `surface:` size σ: cpfg's
     /// q = [λ h u]·((p − contact)·σ/SIZE), λ, h, u as columns.
     pub fn local(&self, p: [f64; 3], sigma: f64) -> [f64; 3] {
-        let (l, h, u) = self.frame();
         let k = sigma / self.size;
-        let d = [0, 1, 2].map(|i| (p[i] - self.contact[i]) * k);
-        [0, 1, 2].map(|c| d[0] * l[c] + d[1] * h[c] + d[2] * u[c])
+        (self.frame() * ((DVec3::from(p) - DVec3::from(self.contact)) * k)).into()
     }
 
     /// Where the turtle goes after placing the surface, in local coordinates.
@@ -276,12 +276,12 @@ impl Surface {
                 for b in 0..=tp {
                     let (s, t) = (a as f64 / sp as f64, b as f64 / tp as f64);
                     let (p, ds, dt) = bezier(&q, s, t);
-                    let mut n = cross(dt, ds);
-                    if dot(n, n) == 0.0 {
-                        n = [0.0, 1.0, 0.0];
+                    let mut n = dt.cross(ds);
+                    if n.dot(n) == 0.0 {
+                        n = DVec3::Y;
                     }
-                    mesh.positions.push(p);
-                    mesh.normals.push(unit(n));
+                    mesh.positions.push(p.into());
+                    mesh.normals.push(n.unit().into());
                     mesh.uvs.push([s, t]);
                 }
             }
@@ -320,7 +320,7 @@ impl Surface {
 }
 
 /// A bicubic Bezier patch (rows along s, columns along t): point and partial derivatives.
-fn bezier(q: &[[f64; 3]], s: f64, t: f64) -> ([f64; 3], [f64; 3], [f64; 3]) {
+fn bezier(q: &[[f64; 3]], s: f64, t: f64) -> (DVec3, DVec3, DVec3) {
     let b = |u: f64| {
         [
             (1.0 - u).powi(3),
@@ -338,37 +338,16 @@ fn bezier(q: &[[f64; 3]], s: f64, t: f64) -> ([f64; 3], [f64; 3], [f64; 3]) {
         ]
     };
     let (bs, bt, dbs, dbt) = (b(s), b(t), db(s), db(t));
-    let mut p = [0.0; 3];
-    let mut ds = [0.0; 3];
-    let mut dt = [0.0; 3];
+    let (mut p, mut ds, mut dt) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
     for r in 0..4 {
         for c in 0..4 {
-            let cp = q[r * 4 + c];
-            for k in 0..3 {
-                p[k] += bs[r] * bt[c] * cp[k];
-                ds[k] += dbs[r] * bt[c] * cp[k];
-                dt[k] += bs[r] * dbt[c] * cp[k];
-            }
+            let cp = DVec3::from(q[r * 4 + c]);
+            p += cp * (bs[r] * bt[c]);
+            ds += cp * (dbs[r] * bt[c]);
+            dt += cp * (bs[r] * dbt[c]);
         }
     }
     (p, ds, dt)
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn unit(a: [f64; 3]) -> [f64; 3] {
-    let l = dot(a, a).sqrt();
-    if l == 0.0 { a } else { a.map(|x| x / l) }
 }
 
 #[cfg(test)]
@@ -402,12 +381,8 @@ mod tests {
             .triangles
             .iter()
             .map(|t| {
-                let [a, b, c] = t.map(|i| m.positions[i as usize]);
-                let n = cross(
-                    [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
-                    [c[0] - a[0], c[1] - a[1], c[2] - a[2]],
-                );
-                0.5 * dot(n, n).sqrt()
+                let [a, b, c] = t.map(|i| DVec3::from(m.positions[i as usize]));
+                0.5 * (b - a).cross(c - a).length()
             })
             .sum();
         assert!((area - 4.0).abs() < 0.05, "{area}");

@@ -6,6 +6,7 @@ use crate::Model;
 use sprig_companion::{read_colormap, read_contour, read_materials, read_surface};
 use sprig_lsystem::{DeriveOptions, Diagnostic, Error};
 use sprig_material::{Binder, Renderer, ShaderFile};
+use sprig_scene::vector::f32x3;
 use sprig_scene::{
     Appearance, Bounds, Camera, Color, ColorTable, Disc, Light, LightKind, Line, MaterialColor,
     Mesh, MeshKind, Rgb, Scene, Side, Sphere,
@@ -222,10 +223,6 @@ pub(crate) fn colors(
     let table = ColorTable::new(true, entries);
     let background = table.get(256).diffuse;
     Ok((table, background))
-}
-
-fn f32x3(v: [f64; 3]) -> [f32; 3] {
-    v.map(|x| x as f32)
 }
 
 /// The camera of the view file (cpfg-view notes §3).

@@ -1,38 +1,17 @@
 //! From world coordinates to pixels, for a parallel or perspective camera.
 
+use glam::DVec3;
+use sprig_scene::vector::{Unit, f64x3};
 use sprig_scene::{Bounds, Camera, Projection, Vec3};
-
-type V = [f64; 3];
-
-fn sub(a: V, b: V) -> V {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: V, b: V) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn normalize(a: V) -> V {
-    let l = dot(a, a).sqrt();
-    if l == 0.0 {
-        a
-    } else {
-        [a[0] / l, a[1] / l, a[2] / l]
-    }
-}
-
-fn v(p: Vec3) -> V {
-    [p[0] as f64, p[1] as f64, p[2] as f64]
-}
 
 /// A camera ready to project points.
 #[derive(Debug, Clone, Copy)]
 pub struct View {
-    eye: V,
-    right: V,
-    up: V,
+    eye: DVec3,
+    right: DVec3,
+    up: DVec3,
     /// Unit vector from the eye towards the target.
-    forward: V,
+    forward: DVec3,
     perspective: bool,
     /// Pixels per world unit at distance 1 (perspective) or at any distance (parallel).
     focal: f64,
@@ -73,10 +52,10 @@ impl View {
             }
         };
         View {
-            eye: v(c.eye),
-            right: v(right),
-            up: v(up),
-            forward: v(forward),
+            eye: f64x3(c.eye),
+            right: f64x3(right),
+            up: f64x3(up),
+            forward: f64x3(forward),
             perspective,
             focal,
             offset,
@@ -87,13 +66,13 @@ impl View {
     }
 
     /// The point in camera coordinates (x right, y up, z forward).
-    pub fn camera_space(&self, p: Vec3) -> V {
-        let d = sub(v(p), self.eye);
-        [dot(d, self.right), dot(d, self.up), dot(d, self.forward)]
+    pub fn camera_space(&self, p: Vec3) -> DVec3 {
+        let d = f64x3(p) - self.eye;
+        DVec3::new(d.dot(self.right), d.dot(self.up), d.dot(self.forward))
     }
 
     /// Camera coordinates to the screen; `None` behind the near plane (perspective).
-    pub fn project_camera(&self, c: V) -> Option<ScreenPoint> {
+    pub fn project_camera(&self, c: DVec3) -> Option<ScreenPoint> {
         let (x, y) = if self.perspective {
             if c[2] < self.near {
                 return None;
@@ -121,16 +100,16 @@ impl View {
     }
 
     /// The direction from a point towards the eye (unit).
-    pub fn to_eye(&self, p: Vec3) -> V {
+    pub fn to_eye(&self, p: Vec3) -> DVec3 {
         if self.perspective {
-            normalize(sub(self.eye, v(p)))
+            (self.eye - f64x3(p)).unit()
         } else {
-            [-self.forward[0], -self.forward[1], -self.forward[2]]
+            -self.forward
         }
     }
 
     /// Pixels covered by a world length at a point (for line widths and discs).
-    pub fn pixels_per_unit(&self, c: V) -> f64 {
+    pub fn pixels_per_unit(&self, c: DVec3) -> f64 {
         if self.perspective {
             self.focal / c[2].max(self.near)
         } else {

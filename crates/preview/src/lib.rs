@@ -10,8 +10,10 @@ pub mod raster;
 pub mod shade;
 
 use camera::View;
+use glam::DVec3;
 use raster::{Frame, Vertex};
 use sprig_scene::tessellate;
+use sprig_scene::vector::f64x3;
 use sprig_scene::{AppearanceId, LineStyle, MeshKind, RenderMode, Scene, Side, Vec3};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -157,8 +159,7 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
     for d in &scene.discs {
         tris.clear();
         let normal = if d.facing_viewer {
-            let e = view.to_eye(d.center);
-            [e[0] as f32, e[1] as f32, e[2] as f32]
+            view.to_eye(d.center).as_vec3().into()
         } else {
             d.normal
         };
@@ -181,24 +182,14 @@ fn ribbon(
     pixels: bool,
     out: &mut Vec<[Vertex; 3]>,
 ) {
-    let f = |a: Vec3| a.map(f64::from);
-    let (a, b) = (f(p), f(q));
-    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let e = view.to_eye([
-        (p[0] + q[0]) / 2.0,
-        (p[1] + q[1]) / 2.0,
-        (p[2] + q[2]) / 2.0,
-    ]);
-    let mut side = [
-        d[1] * e[2] - d[2] * e[1],
-        d[2] * e[0] - d[0] * e[2],
-        d[0] * e[1] - d[1] * e[0],
-    ];
-    let n = (side[0] * side[0] + side[1] * side[1] + side[2] * side[2]).sqrt();
+    let (a, b) = (f64x3(p), f64x3(q));
+    let e = view.to_eye(((glam::Vec3::from(p) + glam::Vec3::from(q)) / 2.0).into());
+    let side = (b - a).cross(e);
+    let n = side.length();
     if n < 1e-30 {
         return;
     }
-    side = side.map(|x| x / n);
+    let side = side / n;
     let half = |w: f32, at: Vec3| {
         if pixels {
             (w.max(1.0) as f64) / 2.0 / view.pixels_per_unit(view.camera_space(at))
@@ -207,9 +198,9 @@ fn ribbon(
         }
     };
     let (h0, h1) = (half(w0, p), half(w1, q));
-    let at = |c: [f64; 3], h: f64, s: f64| Vertex {
-        position: [0, 1, 2].map(|k| (c[k] + side[k] * h * s) as f32),
-        normal: e.map(|x| x as f32),
+    let at = |c: DVec3, h: f64, s: f64| Vertex {
+        position: (c + side * h * s).as_vec3().into(),
+        normal: e.as_vec3().into(),
     };
     let (a0, a1, b0, b1) = (
         at(a, h0, -1.0),

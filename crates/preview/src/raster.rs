@@ -2,7 +2,9 @@
 //! box, near-plane clipping for perspective views, per-pixel interpolated normals.
 
 use crate::camera::{ScreenPoint, View};
+use glam::DVec3;
 use sprig_scene::Vec3;
+use sprig_scene::vector::f64x3;
 
 /// A vertex to rasterize: world position and shading normal.
 pub use sprig_scene::tessellate::Vertex;
@@ -38,21 +40,15 @@ pub struct Fragment {
 }
 
 fn face_normal(t: &[Vertex; 3]) -> Vec3 {
-    let [a, b, c] = t.map(|v| v.position.map(f64::from));
-    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let w = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-    let n = [
-        u[1] * w[2] - u[2] * w[1],
-        u[2] * w[0] - u[0] * w[2],
-        u[0] * w[1] - u[1] * w[0],
-    ];
-    let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(1e-30);
-    [(n[0] / l) as f32, (n[1] / l) as f32, (n[2] / l) as f32]
+    let [a, b, c] = t.map(|v| f64x3(v.position));
+    let n = (b - a).cross(c - a);
+    (n / n.length().max(1e-30)).as_vec3().into()
 }
 
-fn lerp3(a: Vec3, b: Vec3, c: Vec3, w: [f64; 3]) -> Vec3 {
-    let f = |k: usize| (a[k] as f64 * w[0] + b[k] as f64 * w[1] + c[k] as f64 * w[2]) as f32;
-    [f(0), f(1), f(2)]
+/// The point with barycentric weights `w`.
+fn lerp3(p: [Vec3; 3], w: [f64; 3]) -> Vec3 {
+    let [a, b, c] = p.map(f64x3);
+    (a * w[0] + b * w[1] + c * w[2]).as_vec3().into()
 }
 
 /// Draws one triangle; `shade` gives the colour of each covered pixel.
@@ -82,11 +78,11 @@ fn clip_near(
     frame: &mut Frame,
     view: &View,
     tri: [Vertex; 3],
-    cam: [[f64; 3]; 3],
+    cam: [DVec3; 3],
     shade: &mut dyn FnMut(&Fragment) -> [f32; 3],
 ) {
     let near = view.near * 1.0001;
-    let mut poly: Vec<(Vertex, [f64; 3])> = Vec::with_capacity(4);
+    let mut poly: Vec<(Vertex, DVec3)> = Vec::with_capacity(4);
     for i in 0..3 {
         let (p, q) = ((tri[i], cam[i]), (tri[(i + 1) % 3], cam[(i + 1) % 3]));
         let (pin, qin) = (p.1[2] >= near, q.1[2] >= near);
@@ -96,9 +92,10 @@ fn clip_near(
         if pin != qin {
             let t = (near - p.1[2]) / (q.1[2] - p.1[2]);
             let mix = |a: Vec3, b: Vec3| -> Vec3 {
-                [0, 1, 2].map(|k| (a[k] as f64 + (b[k] as f64 - a[k] as f64) * t) as f32)
+                let a = f64x3(a);
+                (a + (f64x3(b) - a) * t).as_vec3().into()
             };
-            let c = [0, 1, 2].map(|k| p.1[k] + (q.1[k] - p.1[k]) * t);
+            let c = p.1 + (q.1 - p.1) * t;
             poly.push((
                 Vertex {
                     position: mix(p.0.position, q.0.position),
@@ -188,8 +185,8 @@ fn fill(
                 continue;
             }
             let frag = Fragment {
-                position: lerp3(tri[0].position, tri[1].position, tri[2].position, w),
-                normal: lerp3(tri[0].normal, tri[1].normal, tri[2].normal, w),
+                position: lerp3(tri.map(|v| v.position), w),
+                normal: lerp3(tri.map(|v| v.normal), w),
                 face_normal: face,
                 front_facing,
             };

@@ -6,22 +6,15 @@
 use crate::Shading;
 use crate::camera::View;
 use crate::raster::Fragment;
+use glam::Vec3;
 use sprig_material::CreateMaterial;
+use sprig_scene::vector::Unit;
 use sprig_scene::{Appearance, Color, Light, LightKind, MaterialColor, Scene, Side};
 
 pub struct Shader<'s> {
     scene: &'s Scene,
     lights: Vec<Light>,
     shading: Shading,
-}
-
-fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn normalize(a: [f32; 3]) -> [f32; 3] {
-    let l = dot(a, a).sqrt();
-    if l == 0.0 { a } else { a.map(|x| x / l) }
 }
 
 /// OpenGL's default global ambient light, which cpfg never changes.
@@ -58,20 +51,15 @@ impl<'s> Shader<'s> {
     }
 
     /// The normal turned towards the viewer (two-sided lighting).
-    fn normal(&self, frag: &Fragment) -> [f32; 3] {
-        let mut n = normalize(match self.shading {
+    fn normal(&self, frag: &Fragment) -> Vec3 {
+        let n = Vec3::from(match self.shading {
             Shading::Flat => frag.face_normal,
             _ => frag.normal,
-        });
-        let face = if frag.front_facing {
-            frag.face_normal
-        } else {
-            frag.face_normal.map(|x| -x)
-        };
-        if dot(n, face) < 0.0 {
-            n = n.map(|x| -x);
-        }
-        n
+        })
+        .unit();
+        let face = Vec3::from(frag.face_normal);
+        let face = if frag.front_facing { face } else { -face };
+        if n.dot(face) < 0.0 { -n } else { n }
     }
 
     /// The colour of a pixel; `surface` marks bicubic surfaces, which colormaps light with
@@ -109,9 +97,8 @@ impl<'s> Shader<'s> {
     }
 
     /// cpfg's colormap lighting: an offset within the colour's map.
-    fn colormap_lit(&self, index: u16, n: [f32; 3]) -> Color {
-        let l = self.light_direction();
-        let offset = (self.scene.diffuse_reflection * dot(n, l)).trunc() as i32;
+    fn colormap_lit(&self, index: u16, n: Vec3) -> Color {
+        let offset = (self.scene.diffuse_reflection * n.dot(self.light_direction())).trunc() as i32;
         let base = index as i32 / 256 * 256;
         let i = (index as i32 + offset).clamp(base, base + 255);
         self.scene.colors.get(i as u16).diffuse
@@ -119,47 +106,47 @@ impl<'s> Shader<'s> {
 
     /// cpfg's colormap lighting of bicubic surfaces: four ramps of 64 entries, the
     /// position in the ramp scaled by ambient + diffuse·|N·L|.
-    fn colormap_surface(&self, index: u16, n: [f32; 3]) -> Color {
+    fn colormap_surface(&self, index: u16, n: Vec3) -> Color {
         let c = (index as i32 - 256).rem_euclid(256);
         let (hue, t) = (c / 64, c % 64);
-        let ndl = dot(n, self.light_direction()).abs();
+        let ndl = n.dot(self.light_direction()).abs();
         let s = self.scene.surface_ambient + self.scene.surface_diffuse * ndl;
         let k = ((t as f32 * s).trunc() as i32).clamp(0, 63);
         self.scene.colors.get((256 + 64 * hue + k) as u16).diffuse
     }
 
     /// The first light's direction, which colormap lighting uses.
-    fn light_direction(&self) -> [f32; 3] {
+    fn light_direction(&self) -> Vec3 {
         match self.lights[0].kind {
-            LightKind::Directional { towards } => normalize(towards),
-            LightKind::Point { position } | LightKind::Spot { position, .. } => normalize(position),
+            LightKind::Directional { towards } => Vec3::from(towards).unit(),
+            LightKind::Point { position } | LightKind::Spot { position, .. } => {
+                Vec3::from(position).unit()
+            }
         }
     }
 
-    fn material_lit(&self, m: &MaterialColor, frag: &Fragment, n: [f32; 3], view: &View) -> Color {
-        let e = view.to_eye(frag.position);
-        let eye = [e[0] as f32, e[1] as f32, e[2] as f32];
+    fn material_lit(&self, m: &MaterialColor, frag: &Fragment, n: Vec3, view: &View) -> Color {
+        let eye = view.to_eye(frag.position).as_vec3();
         let mut c = [0, 1, 2].map(|k| m.emission[k] + GLOBAL_AMBIENT * m.ambient[k]);
         for l in &self.lights {
             let (to_light, att) = match l.kind {
-                LightKind::Directional { towards } => (normalize(towards), 1.0),
+                LightKind::Directional { towards } => (Vec3::from(towards).unit(), 1.0),
                 LightKind::Point { position } | LightKind::Spot { position, .. } => {
-                    let d = [0, 1, 2].map(|k| position[k] - frag.position[k]);
-                    let dist = dot(d, d).sqrt();
+                    let d = Vec3::from(position) - Vec3::from(frag.position);
+                    let dist = d.length();
                     let a = l.attenuation;
                     (
-                        normalize(d),
+                        d.unit(),
                         1.0 / (a[0] + a[1] * dist + a[2] * dist * dist).max(1e-6),
                     )
                 }
             };
-            let ndl = dot(n, to_light).max(0.0);
+            let ndl = n.dot(to_light).max(0.0);
             for (k, ck) in c.iter_mut().enumerate() {
                 *ck += att * (l.ambient[k] * m.ambient[k] + l.diffuse[k] * m.diffuse[k] * ndl);
             }
             if ndl > 0.0 && m.shininess > 0.0 {
-                let h = normalize([0, 1, 2].map(|k| to_light[k] + eye[k]));
-                let s = dot(n, h).max(0.0).powf(m.shininess);
+                let s = n.dot((to_light + eye).unit()).max(0.0).powf(m.shininess);
                 for (k, ck) in c.iter_mut().enumerate() {
                     *ck += att * l.specular[k] * m.specular[k] * s;
                 }

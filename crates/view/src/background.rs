@@ -4,10 +4,12 @@
 //! stack (`pushmatrix`, `popmatrix`, `translate`, `rotate`, `scale`, `multmatrix`), coloured
 //! by the last `material` (which stands in for colour index 0 of the model).
 
+use glam::{DMat3, DMat4, DVec3};
 use sprig_lsystem::diag::{Diagnostic, Error};
 use sprig_lsystem::preprocess::{self, DiskLoader};
 use sprig_lsystem::source::SourceSet;
 use sprig_material::{ColorSpace, MaterialColor};
+use sprig_scene::vector::Unit;
 use std::path::Path;
 
 type V3 = [f64; 3];
@@ -59,56 +61,12 @@ fn material_color(groups: &[[f64; 4]; 4], shininess: f64) -> MaterialColor {
     }
 }
 
-/// Column-major 4×4 matrices, as OpenGL's `multmatrix` takes them.
-type M4 = [f64; 16];
-
-const IDENTITY: M4 = [
-    1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
-];
-
-fn mul(a: &M4, b: &M4) -> M4 {
-    let mut r = [0.0; 16];
-    for c in 0..4 {
-        for row in 0..4 {
-            r[c * 4 + row] = (0..4).map(|k| a[k * 4 + row] * b[c * 4 + k]).sum();
-        }
-    }
-    r
-}
-
-fn point(m: &M4, p: V3) -> V3 {
-    std::array::from_fn(|r| m[r] * p[0] + m[4 + r] * p[1] + m[8 + r] * p[2] + m[12 + r])
-}
-
-fn vector(m: &M4, v: V3) -> V3 {
-    std::array::from_fn(|r| m[r] * v[0] + m[4 + r] * v[1] + m[8 + r] * v[2])
-}
-
 /// Normals go through the inverse transpose; the cofactor matrix is that up to a factor.
-fn normal(m: &M4, n: V3) -> V3 {
-    let (a, b, c) = ([m[0], m[1], m[2]], [m[4], m[5], m[6]], [m[8], m[9], m[10]]);
-    let cof = [cross(b, c), cross(c, a), cross(a, b)];
-    let det = dot(a, cof[0]);
-    let v: V3 = std::array::from_fn(|r| cof[0][r] * n[0] + cof[1][r] * n[1] + cof[2][r] * n[2]);
-    let v = if det < 0.0 { v.map(|x| -x) } else { v };
-    unit(v)
-}
-
-fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn unit(v: V3) -> V3 {
-    let l = dot(v, v).sqrt();
-    if l > 0.0 { v.map(|x| x / l) } else { v }
+fn normal(m: &DMat4, n: DVec3) -> DVec3 {
+    let [a, b, c] = [m.x_axis, m.y_axis, m.z_axis].map(|col| col.truncate());
+    let cof = DMat3::from_cols(b.cross(c), c.cross(a), a.cross(b));
+    let v = cof * n;
+    (if a.dot(cof.x_axis) < 0.0 { -v } else { v }).unit()
 }
 
 /// A word of the file with where it starts.
@@ -141,16 +99,22 @@ impl<'a> Reader<'a> {
 }
 
 struct Builder {
-    stack: Vec<M4>,
-    m: M4,
+    stack: Vec<DMat4>,
+    m: DMat4,
     material: Option<usize>,
     scene: BackgroundScene,
 }
 
 impl Builder {
-    fn triangles(&mut self, corners: &[(V3, V3)]) {
-        let positions = corners.iter().map(|(p, _)| point(&self.m, *p)).collect();
-        let normals = corners.iter().map(|(_, n)| normal(&self.m, *n)).collect();
+    fn triangles(&mut self, corners: &[(DVec3, DVec3)]) {
+        let positions = corners
+            .iter()
+            .map(|(p, _)| self.m.transform_point3(*p).into())
+            .collect();
+        let normals = corners
+            .iter()
+            .map(|(_, n)| normal(&self.m, *n).into())
+            .collect();
         self.scene.items.push(BackgroundItem::Triangles {
             positions,
             normals,
@@ -159,8 +123,8 @@ impl Builder {
     }
 
     /// A fan over the points, with one normal from the first three.
-    fn fan(&mut self, pts: &[V3], normals: Option<&[V3]>) {
-        let flat = unit(cross(sub(pts[1], pts[0]), sub(pts[2], pts[0])));
+    fn fan(&mut self, pts: &[DVec3], normals: Option<&[DVec3]>) {
+        let flat = (pts[1] - pts[0]).cross(pts[2] - pts[0]).unit();
         let n = |i: usize| normals.map_or(flat, |ns| ns[i]);
         let mut corners = Vec::new();
         for i in 2..pts.len() {
@@ -169,17 +133,13 @@ impl Builder {
         self.triangles(&corners);
     }
 
-    fn quad(&mut self, q: [V3; 4]) {
+    fn quad(&mut self, q: [DVec3; 4]) {
         self.fan(&q, None);
     }
 }
 
-fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn triples(v: &[f64]) -> Vec<V3> {
-    v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+fn triples(v: &[f64]) -> Vec<DVec3> {
+    v.chunks_exact(3).map(DVec3::from_slice).collect()
 }
 
 /// Reads and preprocesses a background scene file. Unknown keywords are warnings (cpfg
@@ -210,7 +170,7 @@ pub fn read_background(path: &Path) -> Result<(BackgroundScene, Vec<String>), Er
     let mut r = Reader { words, at: 0 };
     let mut b = Builder {
         stack: Vec::new(),
-        m: IDENTITY,
+        m: DMat4::IDENTITY,
         material: None,
         scene: BackgroundScene::default(),
     };
@@ -250,8 +210,11 @@ pub fn read_background(path: &Path) -> Result<(BackgroundScene, Vec<String>), Er
             "polygonuv" => {
                 need(18, "at least three points with normals (x y z nx ny nz)")?;
                 let rows: Vec<&[f64]> = v.chunks_exact(6).collect();
-                let pts: Vec<V3> = rows.iter().map(|c| [c[0], c[1], c[2]]).collect();
-                let ns: Vec<V3> = rows.iter().map(|c| unit([c[3], c[4], c[5]])).collect();
+                let pts: Vec<DVec3> = rows.iter().map(|c| DVec3::from_slice(c)).collect();
+                let ns: Vec<DVec3> = rows
+                    .iter()
+                    .map(|c| DVec3::from_slice(&c[3..]).unit())
+                    .collect();
                 b.fan(&pts, Some(&ns));
             }
             "rectangle" => {
@@ -261,7 +224,9 @@ pub fn read_background(path: &Path) -> Result<(BackgroundScene, Vec<String>), Er
                     v.get(3).copied().unwrap_or(0.0),
                 );
                 let (x1, y1) = (x0 + v[0], y0 + v[1]);
-                b.quad([[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]]);
+                b.quad(
+                    [[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]].map(DVec3::from),
+                );
             }
             "mesh" => {
                 need(12, "at least two pairs of points")?;
@@ -273,7 +238,7 @@ pub fn read_background(path: &Path) -> Result<(BackgroundScene, Vec<String>), Er
             "box" | "prism" => {
                 need(3, "its sides a b c")?;
                 let (a, bb, c) = (v[0], v[1], v[2]);
-                let p = |x: f64, y: f64, z: f64| [x * a, y * bb, z * c];
+                let p = |x: f64, y: f64, z: f64| DVec3::new(x * a, y * bb, z * c);
                 let faces = [
                     [p(0., 0., 0.), p(0., 1., 0.), p(1., 1., 0.), p(1., 0., 0.)],
                     [p(0., 0., 1.), p(1., 0., 1.), p(1., 1., 1.), p(0., 1., 1.)],
@@ -295,11 +260,10 @@ pub fn read_background(path: &Path) -> Result<(BackgroundScene, Vec<String>), Er
                     (v[0], v[0], v[1])
                 };
                 // Radii follow the transform's scale across the axis.
-                let across =
-                    (dot(vector(&b.m, [1.0, 0.0, 0.0]), vector(&b.m, [1.0, 0.0, 0.0]))).sqrt();
+                let across = b.m.transform_vector3(DVec3::X).length();
                 b.scene.items.push(BackgroundItem::Cone {
-                    base: point(&b.m, [0.0; 3]),
-                    top: point(&b.m, [0.0, h, 0.0]),
+                    base: b.m.transform_point3(DVec3::ZERO).into(),
+                    top: b.m.transform_point3(DVec3::new(0.0, h, 0.0)).into(),
                     base_radius: r0 * across,
                     top_radius: r1 * across,
                     material: b.material,
@@ -307,15 +271,10 @@ pub fn read_background(path: &Path) -> Result<(BackgroundScene, Vec<String>), Er
             }
             "sphere" => {
                 need(1, "its radius")?;
-                let det = {
-                    let m = &b.m;
-                    dot(
-                        [m[0], m[1], m[2]],
-                        cross([m[4], m[5], m[6]], [m[8], m[9], m[10]]),
-                    )
-                };
+                let [x, y, z] = [b.m.x_axis, b.m.y_axis, b.m.z_axis].map(|col| col.truncate());
+                let det = x.dot(y.cross(z));
                 b.scene.items.push(BackgroundItem::Sphere {
-                    center: point(&b.m, [0.0; 3]),
+                    center: b.m.transform_point3(DVec3::ZERO).into(),
                     radius: v[0] * det.abs().cbrt(),
                     material: b.material,
                 });
@@ -333,28 +292,22 @@ pub fn read_background(path: &Path) -> Result<(BackgroundScene, Vec<String>), Er
                 b.material = Some(b.scene.materials.len() - 1);
             }
             "pushmatrix" => b.stack.push(b.m),
-            "popmatrix" => b.m = b.stack.pop().unwrap_or(IDENTITY),
+            "popmatrix" => b.m = b.stack.pop().unwrap_or(DMat4::IDENTITY),
             "translate" => {
                 need(3, "x y z")?;
-                let mut t = IDENTITY;
-                t[12..15].copy_from_slice(&v[..3]);
-                b.m = mul(&b.m, &t);
+                b.m *= DMat4::from_translation(DVec3::from_slice(&v));
             }
             "scale" => {
                 need(3, "x y z")?;
-                let mut s = IDENTITY;
-                (s[0], s[5], s[10]) = (v[0], v[1], v[2]);
-                b.m = mul(&b.m, &s);
+                b.m *= DMat4::from_scale(DVec3::from_slice(&v));
             }
             "rotate" => {
                 need(4, "an angle and an axis x y z")?;
-                b.m = mul(&b.m, &rotation(v[0], [v[1], v[2], v[3]]));
+                b.m *= rotation(v[0], DVec3::from_slice(&v[1..]));
             }
             "multmatrix" => {
                 need(16, "16 numbers (column by column)")?;
-                let mut m = [0.0; 16];
-                m.copy_from_slice(&v[..16]);
-                b.m = mul(&b.m, &m);
+                b.m *= DMat4::from_cols_slice(&v);
             }
             _ => warnings.push(Diagnostic::warning(
                 Some(at),
@@ -367,12 +320,11 @@ pub fn read_background(path: &Path) -> Result<(BackgroundScene, Vec<String>), Er
 }
 
 /// OpenGL's `glRotate`: `angle` degrees about `axis`, counter-clockwise looking down it.
-fn rotation(angle: f64, axis: V3) -> M4 {
-    let a = unit(axis);
+fn rotation(angle: f64, axis: DVec3) -> DMat4 {
     let (s, c) = angle.to_radians().sin_cos();
     let t = 1.0 - c;
-    let [x, y, z] = a;
-    [
+    let [x, y, z] = axis.unit().to_array();
+    DMat4::from_cols_array(&[
         t * x * x + c,
         t * x * y + s * z,
         t * x * z - s * y,
@@ -389,7 +341,7 @@ fn rotation(angle: f64, axis: V3) -> M4 {
         0.0,
         0.0,
         1.0,
-    ]
+    ])
 }
 
 #[cfg(test)]
@@ -451,8 +403,7 @@ mod tests {
 
     #[test]
     fn rotation_follows_opengl() {
-        let m = rotation(90.0, [0.0, 0.0, 1.0]);
-        let p = point(&m, [1.0, 0.0, 0.0]);
+        let p = rotation(90.0, DVec3::Z).transform_point3(DVec3::X);
         assert!((p[0]).abs() < 1e-12 && (p[1] - 1.0).abs() < 1e-12);
     }
 
