@@ -7,7 +7,9 @@
 //! from these typed values, so each command is read, limited and warned about once.
 
 use crate::{Command, View};
+use glam::DVec3;
 use sprig_lsystem::diag::Diagnostic;
+use sprig_scene::vector::Unit;
 use std::path::PathBuf;
 
 /// The scene's own types for what the view file chooses: projection, render mode, line
@@ -263,8 +265,7 @@ fn numbers(text: &str) -> Vec<f64> {
 }
 
 fn normalize(v: [f64; 3]) -> [f64; 3] {
-    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    if l == 0.0 { v } else { v.map(|x| x / l) }
+    DVec3::from(v).unit().into()
 }
 
 /// A colour index or increment of the view file, limited to 0..=[`MAX_COLOR_INDEX`]
@@ -550,26 +551,19 @@ impl ViewSettings {
     /// The view direction vectors (cpfg-view notes §3.1): `n` from the target towards the
     /// viewer, and the up vector (world y projected, turned by `twist`).
     pub fn view_vectors(&self) -> ([f64; 3], [f64; 3]) {
-        let d = [0, 1, 2].map(|k| self.viewpoint[k] - self.view_reference_point[k]);
-        let n = normalize(d);
-        let side = [
-            n[1] * 0.0 - n[2] * 1.0,
-            n[2] * 0.0 - n[0] * 0.0,
-            n[0] * 1.0 - n[1] * 0.0,
-        ];
-        let l = (side[0] * side[0] + side[1] * side[1] + side[2] * side[2]).sqrt();
-        let mut side = if l == 0.0 {
-            [-1.0, 0.0, 0.0]
+        let n = (DVec3::from(self.viewpoint) - DVec3::from(self.view_reference_point)).unit();
+        let side = n.cross(DVec3::Y);
+        let mut side = if side.length() == 0.0 {
+            -DVec3::X
         } else {
-            side.map(|x| x / l)
+            side.unit()
         };
         if self.twist != 0.0 {
             let a = (self.twist / 10.0).to_radians();
             // Rodrigues' rotation of `side` about `n` (side ⟂ n).
-            let c = cross(n, side);
-            side = [0, 1, 2].map(|k| side[k] * a.cos() + c[k] * a.sin());
+            side = side * a.cos() + n.cross(side) * a.sin();
         }
-        (n, cross(side, n))
+        (n.into(), side.cross(n).into())
     }
 
     /// The eye: the view reference point plus (viewpoint − vrp) / scale factor.
@@ -579,14 +573,6 @@ impl ViewSettings {
                 + (self.viewpoint[k] - self.view_reference_point[k]) / self.scale_factor
         })
     }
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 /// `x: a,b y: c,d z: e,f`
