@@ -96,33 +96,27 @@ impl Param for NodeId {
     }
 }
 
-impl Param for Input<Rgb> {
-    fn from_value(v: &Value) -> Option<Self> {
-        match v {
-            Value::Node(n) => Some(Input::Node(*n)),
-            v => v.color().map(Input::Value),
-        }
+impl Param for Rgb {
+    fn from_value(v: &Value) -> Option<Rgb> {
+        v.color()
     }
     fn to_value(&self) -> Option<Value> {
-        Some(match self {
-            Input::Value(c) => Value::Color(*c),
-            Input::Node(n) => Value::Node(*n),
-        })
+        Some(Value::Color(*self))
     }
 }
 
-impl Param for Input<f32> {
+impl<T: Param> Param for Input<T> {
     fn from_value(v: &Value) -> Option<Self> {
         match v {
             Value::Node(n) => Some(Input::Node(*n)),
-            v => v.number().map(Input::Value),
+            v => T::from_value(v).map(Input::Value),
         }
     }
     fn to_value(&self) -> Option<Value> {
-        Some(match self {
-            Input::Value(x) => Value::Float(*x),
-            Input::Node(n) => Value::Node(*n),
-        })
+        match self {
+            Input::Value(x) => x.to_value(),
+            Input::Node(n) => Some(Value::Node(*n)),
+        }
     }
 }
 
