@@ -329,8 +329,14 @@ shade_nodes! {
     }
     /// The translucent rim of a blade (§6.2.1).
     Outline(Outline) = "outline" {
+        /// Object space.
         width: f32,
+        /// A .func file; without it, the blade's width from its geometry.
         width_function: Option<String>,
+        /// 0: across u (the thesis); 1: perpendicular to the edge.
+        perpendicular: i32,
+        /// The transition, as a fraction of the rim's width.
+        softness: f32,
     }
     /// Parallel veins (§6.2.3).
     ParallelVeins(ParallelVeins) = "parallel_veins" {

@@ -194,7 +194,11 @@ impl Integrator<'_> {
     fn bsdf(&self, h: &Hit) -> Bsdf {
         let m = &h.material;
         if let Some(t) = m.tree.and_then(|t| self.scene.trees.get(t as usize)) {
-            return t.eval(h.uv, !h.front, &self.scene.textures);
+            let derivatives = match h.tri.and_then(|i| self.scene.tris.get(i as usize)) {
+                Some(tri) if t.geometry => crate::prepare::uv_derivatives(&tri.p, &tri.uv),
+                _ => (Vec3::ZERO, Vec3::ZERO),
+            };
+            return t.eval_on(h.uv, !h.front, derivatives, &self.scene.textures);
         }
         let mut diffuse = m.diffuse;
         if let Some(t) = m.texture.and_then(|t| self.scene.textures.get(t as usize)) {

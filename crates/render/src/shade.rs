@@ -13,10 +13,12 @@
 use crate::bsdf::{Bsdf, Leaf, Material};
 use crate::math::{Vec2, Vec3};
 use crate::texture::Texture;
-use sprig_material::shade_node::{LeafBdf, TextureRgb};
+use sprig_material::shade_node::{LeafBdf, Outline as OutlineNode, TextureRgb};
 use sprig_material::{CreateMaterial, Input, MaterialLibrary, NodeId, Rgb, ShadeNode};
+use sprig_pattern::Outline;
 use std::collections::HashMap;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// One node of a compiled tree; children are indices into the tree's arena.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,6 +47,15 @@ pub enum Op {
         color: u32,
         strength: f32,
     },
+    /// The translucent outline's weight (thesis §6.2.1): the blade's width from
+    /// `ShadeTree::widths[width]` (a width function of v) or, without one, from the
+    /// surface's geometry (|∂p/∂u|, u spanning the blade); `perpendicular` measures the
+    /// rim perpendicular to the edge (with a width function).
+    Outline {
+        outline: Outline,
+        width: Option<u32>,
+        perpendicular: bool,
+    },
     /// The leaf and petal BDF (thesis Algorithm 3); `back`: the back side's diffuse
     /// colour node, if it differs.
     Leaf {
@@ -63,6 +74,41 @@ pub struct ShadeTree {
     pub root: u32,
     /// `bumpmap` with `texture_bumpmap_normal`: the height texture and its bump scale.
     pub bump: Option<(u32, f32)>,
+    /// Width functions of outlines, sampled.
+    pub widths: Vec<Arc<WidthTable>>,
+    /// Whether evaluation needs the surface's derivatives (`eval_on`).
+    pub geometry: bool,
+}
+
+/// A width function (`.func`, thesis §6.2.1) sampled at 257 points over [0, 1].
+#[derive(Debug, Clone, PartialEq)]
+pub struct WidthTable {
+    samples: Vec<f32>,
+}
+
+impl WidthTable {
+    const STEPS: usize = 256;
+
+    pub fn new(f: &sprig_companion::Function) -> WidthTable {
+        let samples = (0..=Self::STEPS)
+            .map(|i| f.value(i as f64 / Self::STEPS as f64) as f32)
+            .collect();
+        WidthTable { samples }
+    }
+
+    /// The width at `x` (clamped to [0, 1]), interpolated linearly.
+    pub fn at(&self, x: f32) -> f32 {
+        let t = x.clamp(0.0, 1.0) * Self::STEPS as f32;
+        let i = (t as usize).min(Self::STEPS - 1);
+        let f = t - i as f32;
+        self.samples[i] * (1.0 - f) + self.samples[i + 1] * f
+    }
+
+    /// dW/dx at `x`.
+    pub fn slope(&self, x: f32) -> f32 {
+        let i = ((x.clamp(0.0, 1.0) * Self::STEPS as f32) as usize).min(Self::STEPS - 1);
+        (self.samples[i + 1] - self.samples[i]) * Self::STEPS as f32
+    }
 }
 
 impl ShadeTree {
@@ -104,10 +150,42 @@ impl ShadeTree {
         if b.dot(n) < 0.0 { -b } else { b }
     }
 
-    /// The BSDF at texture coordinates `uv`, seen from the surface's front or back.
+    /// The BSDF at texture coordinates `uv`, seen from the surface's front or back, where
+    /// the surface's derivatives are not known (outlines without a width function see no
+    /// rim).
     pub fn eval(&self, uv: Vec2, back: bool, textures: &[Texture]) -> Bsdf {
-        let at = At { uv, back, textures };
+        self.eval_on(uv, back, (Vec3::ZERO, Vec3::ZERO), textures)
+    }
+
+    /// The BSDF at `uv` of a surface with derivatives `(∂p/∂u, ∂p/∂v)` there.
+    pub fn eval_on(
+        &self,
+        uv: Vec2,
+        back: bool,
+        (dpdu, dpdv): (Vec3, Vec3),
+        textures: &[Texture],
+    ) -> Bsdf {
+        let at = At {
+            uv,
+            back,
+            dpdu,
+            dpdv,
+            textures,
+        };
         self.bsdf(self.root, &at, 0)
+    }
+
+    fn outline(&self, o: &Outline, width: Option<u32>, perpendicular: bool, at: &At) -> f32 {
+        let v = at.uv.y;
+        let (w, slope) = match width.and_then(|i| self.widths.get(i as usize)) {
+            Some(f) => {
+                let len = at.dpdv.length();
+                let slope = (perpendicular && len > 0.0).then(|| f.slope(v) / len);
+                (f.at(v), slope)
+            }
+            None => (at.dpdu.length(), None),
+        };
+        o.weight(at.uv.x, w, slope, 0.0)
     }
 
     fn color(&self, i: u32, at: &At, depth: u32) -> Vec3 {
@@ -125,6 +203,11 @@ impl ShadeTree {
                 let a = self.color(*a, at, depth + 1);
                 a.lerp(self.color(*b, at, depth + 1), w)
             }
+            Some(Op::Outline {
+                outline,
+                width,
+                perpendicular,
+            }) => Vec3::splat(self.outline(outline, *width, *perpendicular, at)),
             Some(Op::Lambert { .. } | Op::Phong { .. } | Op::Transmission { .. }) => {
                 self.bsdf(i, at, depth + 1).diffuse
             }
@@ -199,7 +282,7 @@ impl ShadeTree {
                 let (a, b) = (self.bsdf(*a, at, depth + 1), self.bsdf(*b, at, depth + 1));
                 a.lerp(&b, w.clamp(0.0, 1.0))
             }
-            Some(Op::Color(_) | Op::Texture(..)) => Bsdf {
+            Some(Op::Color(_) | Op::Texture(..) | Op::Outline { .. }) => Bsdf {
                 diffuse: unit(self.color(i, at, depth + 1)),
                 ..Bsdf::default()
             },
@@ -208,10 +291,13 @@ impl ShadeTree {
     }
 }
 
-/// Where a tree is evaluated: texture coordinates, the side seen, the scene's textures.
+/// Where a tree is evaluated: texture coordinates, the side seen, the surface's
+/// derivatives (zero where unknown), the scene's textures.
 struct At<'t> {
     uv: Vec2,
     back: bool,
+    dpdu: Vec3,
+    dpdv: Vec3,
     textures: &'t [Texture],
 }
 
@@ -225,6 +311,8 @@ pub struct Compiler<'a> {
     /// Texture files named by trees, in index order after `texture_base`.
     pub textures: Vec<PathBuf>,
     texture_index: HashMap<PathBuf, u32>,
+    /// Width functions read (`None`: unreadable, warned about once).
+    functions: HashMap<PathBuf, Option<Arc<WidthTable>>>,
     pub warnings: Vec<String>,
 }
 
@@ -236,6 +324,7 @@ impl<'a> Compiler<'a> {
             texture_base,
             textures: Vec::new(),
             texture_index: HashMap::new(),
+            functions: HashMap::new(),
             warnings: Vec::new(),
         }
     }
@@ -378,11 +467,10 @@ impl Compiler<'_> {
                     },
                 )
             }
-            ShadeNode::TextureRgb(_) => self.colour_node(id, tree, depth),
+            ShadeNode::TextureRgb(_) | ShadeNode::Outline(_) => self.colour_node(id, tree, depth),
             ShadeNode::Material(_)
             | ShadeNode::TextureBumpmapNormal(_)
             | ShadeNode::ShadowScale(_)
-            | ShadeNode::Outline(_)
             | ShadeNode::ParallelVeins(_)
             | ShadeNode::Venation(_)
             | ShadeNode::Hair(_)
@@ -533,10 +621,61 @@ impl Compiler<'_> {
                 let b = self.input(b.b, tree, depth);
                 push(tree, Op::Mix { w, a, b })
             }
+            Some(ShadeNode::Outline(o)) => self.outline(&o, tree),
             // A BSDF where a colour is wanted: its diffuse colour.
             Some(_) => self.bsdf(id, tree, depth + 1),
             None => Self::grey(tree),
         }
+    }
+}
+
+impl Compiler<'_> {
+    /// `outline` (thesis §6.2.1).
+    fn outline(&mut self, o: &sprig_material::shade_node::Outline, tree: &mut ShadeTree) -> u32 {
+        let width = o.width_function.as_deref().and_then(|file| {
+            let table = self.width_function(file)?;
+            tree.widths.push(table);
+            Some(tree.widths.len() as u32 - 1)
+        });
+        let perpendicular = o.perpendicular != 0;
+        if perpendicular && width.is_none() {
+            self.warn(format!(
+                "`{}` measures its rim perpendicular to the edge only with a width function; across u instead",
+                OutlineNode::SHADER
+            ));
+        }
+        tree.geometry = true;
+        push(
+            tree,
+            Op::Outline {
+                outline: Outline {
+                    width: o.width,
+                    softness: o.softness.max(0.0),
+                },
+                width,
+                perpendicular,
+            },
+        )
+    }
+
+    /// A width function file (from the model folder), read once.
+    fn width_function(&mut self, file: &str) -> Option<Arc<WidthTable>> {
+        let path = self.asset_dir.join(file);
+        if let Some(t) = self.functions.get(&path) {
+            return t.clone();
+        }
+        let table = match sprig_companion::read_function(&path, None) {
+            Ok(f) => Some(Arc::new(WidthTable::new(&f))),
+            Err(e) => {
+                self.warn(format!(
+                    "{e}; `{}` takes the blade's width from its geometry instead",
+                    OutlineNode::SHADER
+                ));
+                None
+            }
+        };
+        self.functions.insert(path, table.clone());
+        table
     }
 }
 
@@ -700,16 +839,111 @@ mod tests {
         assert_eq!((m.diffuse.y, m.diffuse.z), (1.0, 0.0));
     }
 
+    /// A trapezoid blade 1 long in y whose width grows linearly from `w0` to `w1`, in
+    /// `n` segments of two triangles, u across (0..1) and v along (0..1): each triangle's
+    /// derivatives and a point inside it (u, v).
+    fn blade(w0: f32, w1: f32, n: usize) -> Vec<((Vec3, Vec3), f32)> {
+        let w = |v: f32| w0 + (w1 - w0) * v;
+        let p = |u: f32, v: f32| Vec3::new((u - 0.5) * w(v), v, 0.0);
+        let mut out = Vec::new();
+        for k in 0..n {
+            let (v0, v1) = (k as f32 / n as f32, (k + 1) as f32 / n as f32);
+            for (a, b, c) in [
+                ((0.0, v0), (1.0, v0), (0.0, v1)),
+                ((1.0, v0), (1.0, v1), (0.0, v1)),
+            ] {
+                let q = [a, b, c].map(|(u, v)| p(u, v));
+                let uv = [a, b, c].map(|(u, v)| Vec2::new(u, v));
+                let d = crate::prepare::uv_derivatives(&q, &uv);
+                out.push((d, (a.1 + b.1 + c.1) / 3.0));
+            }
+        }
+        out
+    }
+
+    /// The rim's width in object space at v: where the weight crosses ½, times the width.
+    fn rim(tree: &ShadeTree, d: (Vec3, Vec3), v: f32, width: f32) -> f32 {
+        let weight = |u: f32| tree.eval_on(Vec2::new(u, v), false, d, &[]).diffuse.x;
+        let (mut lo, mut hi) = (0.0f32, 0.5f32);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if weight(mid) > 0.5 {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        lo * width
+    }
+
+    #[test]
+    fn the_outline_is_as_wide_as_asked_in_object_space() {
+        let dir = std::env::temp_dir().join(format!("sprig-outline-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // The blade's width 0.4 at the base to 1.2 at the tip, as a function of v.
+        std::fs::write(
+            dir.join("w.func"),
+            "fver 1 1\nname: w\nsamples: 50\nflip: off\npoints: 4\n0 0.4\n0.333333 0.666667\n0.666667 0.933333\n1 1.2\n",
+        )
+        .unwrap();
+        let outline = |lib: &mut MaterialLibrary, f: Option<&str>| {
+            let mut params = vec![("width", Value::Float(0.05))];
+            if let Some(f) = f {
+                params.push(("width_function", Value::String(f.into())));
+            }
+            lib.intern(node("outline", params))
+        };
+        for function in [None, Some("w.func")] {
+            let mut lib = MaterialLibrary::default();
+            let root = outline(&mut lib, function);
+            let mut c = Compiler::new(&lib, dir.clone(), 0);
+            let (_, tree) = c.create_material(root);
+            assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+            assert!(tree.geometry);
+            // The true width at the sample point; triangles of 1/30 of the length.
+            for (d, v) in blade(0.4, 1.2, 30) {
+                let width = 0.4 + 0.8 * v;
+                let r = rim(&tree, d, v, width);
+                assert!(
+                    (r - 0.05).abs() < 0.05 * 0.05,
+                    "{function:?} v {v}: rim {r}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_missing_width_function_is_reported_and_the_geometry_serves() {
+        let mut lib = MaterialLibrary::default();
+        let root = lib.intern(node(
+            "outline",
+            vec![
+                ("width", Value::Float(0.05)),
+                ("width_function", Value::String("gone.func".into())),
+                ("perpendicular", Value::Int(1)),
+            ],
+        ));
+        let mut c = Compiler::new(&lib, PathBuf::from("/nowhere"), 0);
+        let (_, tree) = c.create_material(root);
+        assert!(c.warnings[0].contains("gone.func"), "{:?}", c.warnings);
+        assert!(c.warnings.iter().any(|w| w.contains("perpendicular")));
+        let d = (Vec3::X * 0.5, Vec3::Y);
+        let at = |u| tree.eval_on(Vec2::new(u, 0.5), false, d, &[]).diffuse.x;
+        assert_eq!((at(0.02), at(0.3)), (1.0, 0.0));
+        // Without derivatives (an exporter's constant colour) there is no rim.
+        assert_eq!(tree.eval(Vec2::new(0.02, 0.5), false, &[]).diffuse.x, 0.0);
+    }
+
     #[test]
     fn nodes_the_path_tracer_lacks_are_reported() {
         let mut lib = MaterialLibrary::default();
-        let outline = lib.intern(node("outline", vec![("width", Value::Float(0.1))]));
-        let root = lib.intern(node("material", vec![("surface", Value::Node(outline))]));
+        let veins = lib.intern(node("parallel_veins", vec![("veins", Value::Int(3))]));
+        let root = lib.intern(node("material", vec![("surface", Value::Node(veins))]));
         let mut c = Compiler::new(&lib, PathBuf::new(), 0);
         let (m, _) = c.create_material(root);
         assert_eq!(m.diffuse, Vec3::splat(0.5));
         assert!(
-            c.warnings[0].contains("`outline` is not available for SPRIG yet"),
+            c.warnings[0].contains("`parallel_veins` is not available for SPRIG yet"),
             "{:?}",
             c.warnings
         );
