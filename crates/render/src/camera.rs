@@ -56,6 +56,18 @@ impl RayCamera {
         }
     }
 
+    /// A pixel's ray cone (Amanatidis et al. 2019): its width at the camera and its spread
+    /// per unit of distance (a perspective camera's pixel angle; parallel rays keep the
+    /// pixel's width).
+    pub fn pixel_cone(&self) -> (f32, f32) {
+        let per_pixel = 2.0 * self.half.1 / self.height.max(1.0);
+        if self.perspective {
+            (0.0, per_pixel)
+        } else {
+            (per_pixel, 0.0)
+        }
+    }
+
     /// The ray through film position (x, y), in pixels from the top left.
     pub fn ray(&self, x: f32, y: f32) -> (Vec3, Vec3) {
         let sx = 2.0 * x / self.width - 1.0;
@@ -156,5 +168,11 @@ mod tests {
         let (o, d) = par.ray(0.0, 0.0);
         assert!((o.x + 1.0).abs() < 1e-5 && (o.y - 1.0).abs() < 1e-5 && o.z > 10.0);
         assert_eq!(d, Vec3::new(0.0, 0.0, -1.0));
+        // Pixel cones: 90° over 100 pixels spreads tan 45° · 2 / 100 per unit; the
+        // parallel view's 2 units over 100 pixels are 0.02 wide at any distance.
+        let (w, s) = rc.pixel_cone();
+        assert!(w == 0.0 && (s - 0.02).abs() < 1e-6, "{s}");
+        let (w, s) = par.pixel_cone();
+        assert!((w - 0.02).abs() < 1e-6 && s == 0.0, "{w}");
     }
 }

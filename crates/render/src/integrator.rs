@@ -44,6 +44,9 @@ pub struct Integrator<'a> {
     /// The most luminance one contribution after the first bounce may bring
     /// (`--clamp-indirect`; infinite: off). Biased, but it removes fireflies.
     pub clamp: f32,
+    /// The camera's pixel cone (width at the camera, spread per unit distance), from which
+    /// each hit's footprint follows (procedural textures filter over it).
+    pub cone: (f32, f32),
 }
 
 /// Bounces after which Russian roulette may end a path (pbrt-v4's choice).
@@ -70,6 +73,12 @@ pub struct Path {
     resume: bool,
     /// The path a branch adds its radiance to (`u32::MAX`: none).
     parent: u32,
+    /// The ray cone's width at `o` and its spread per unit distance. After a bounce the
+    /// cone goes on from its width at the hit with the camera's spread: a simplification
+    /// (it would widen with the surface's roughness) that only blurs what is seen in
+    /// reflections and through leaves less than it would.
+    cone: f32,
+    spread: f32,
 }
 
 /// A shadow ray of next-event estimation and what it brings if it gets through.
@@ -191,14 +200,22 @@ impl Integrator<'_> {
         self.scene.any_transparent || (self.mode != Mode::Path && self.scene.any_translucent)
     }
 
-    fn bsdf(&self, h: &Hit) -> Bsdf {
+    /// The BSDF at a hit whose ray cone is `footprint` wide there (half-width).
+    fn bsdf(&self, h: &Hit, footprint: f32) -> Bsdf {
         let m = &h.material;
         if let Some(t) = m.tree.and_then(|t| self.scene.trees.get(t as usize)) {
             let derivatives = match h.tri.and_then(|i| self.scene.tris.get(i as usize)) {
                 Some(tri) if t.geometry => crate::prepare::uv_derivatives(&tri.p, &tri.uv),
                 _ => (Vec3::ZERO, Vec3::ZERO),
             };
-            return t.eval_on(h.uv, !h.front, derivatives, &self.scene.textures);
+            let at = crate::shade::Surface {
+                uv: h.uv,
+                back: !h.front,
+                dpdu: derivatives.0,
+                dpdv: derivatives.1,
+                footprint,
+            };
+            return t.eval_at(&at, &self.scene.textures);
         }
         let mut diffuse = m.diffuse;
         if let Some(t) = m.texture.and_then(|t| self.scene.textures.get(t as usize)) {
@@ -252,6 +269,8 @@ impl Integrator<'_> {
             scattered: false,
             resume: false,
             parent: u32::MAX,
+            cone: self.cone.0,
+            spread: self.cone.1,
         }
     }
 
@@ -369,6 +388,7 @@ impl Integrator<'_> {
         let mis = self.mode == Mode::Path;
         let [u_tr, u_pick, u_l1, u_l2] = p.sampler.next4();
         let [u_lobe, u_b1, u_b2, u_rr] = p.sampler.next4();
+        let distance = hit.map_or(0.0, |h| h.t);
         let Some(h) = hit.and_then(|h| self.surface(p.o, p.d, &h)) else {
             p.l += self.clamped(
                 p.beta * self.escaped(p.d, p.prev_pdf, p.depth, mis),
@@ -377,6 +397,7 @@ impl Integrator<'_> {
             p.alive = false;
             return None;
         };
+        p.cone += p.spread * distance;
         let resume = std::mem::take(&mut p.resume);
         let t = h.material.transparency;
         if !resume && t > 0.0 && u_tr < t {
@@ -396,7 +417,7 @@ impl Integrator<'_> {
             p.alive = false;
             return None;
         }
-        let bsdf = self.bsdf(&h);
+        let bsdf = self.bsdf(&h, 0.5 * p.cone);
         if !resume && bsdf.straight > 0.0 && mis {
             // Light a leaf lets straight through (cone angle 0): stochastic, with the
             // remaining number of `u_tr`; the scattering lobes make up for the rest.

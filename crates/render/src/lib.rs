@@ -274,6 +274,7 @@ pub fn render(
         mode: s.mode,
         background: p.background,
         clamp: s.clamp_indirect.unwrap_or(f32::INFINITY),
+        cone: p.camera.pixel_cone(),
     };
     let mut film = Film::new(s.width, s.height);
     let schedule = progressive::Schedule {

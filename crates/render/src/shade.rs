@@ -157,7 +157,8 @@ impl ShadeTree {
         self.eval_on(uv, back, (Vec3::ZERO, Vec3::ZERO), textures)
     }
 
-    /// The BSDF at `uv` of a surface with derivatives `(∂p/∂u, ∂p/∂v)` there.
+    /// The BSDF at `uv` of a surface with derivatives `(∂p/∂u, ∂p/∂v)` there, point
+    /// sampled.
     pub fn eval_on(
         &self,
         uv: Vec2,
@@ -165,27 +166,35 @@ impl ShadeTree {
         (dpdu, dpdv): (Vec3, Vec3),
         textures: &[Texture],
     ) -> Bsdf {
-        let at = At {
+        let s = Surface {
             uv,
             back,
             dpdu,
             dpdv,
-            textures,
+            footprint: 0.0,
         };
+        self.eval_at(&s, textures)
+    }
+
+    /// The BSDF at a shading point.
+    pub fn eval_at(&self, s: &Surface, textures: &[Texture]) -> Bsdf {
+        let at = At { s: *s, textures };
         self.bsdf(self.root, &at, 0)
     }
 
     fn outline(&self, o: &Outline, width: Option<u32>, perpendicular: bool, at: &At) -> f32 {
-        let v = at.uv.y;
+        let s = &at.s;
+        let v = s.uv.y;
+        let across = s.dpdu.length();
         let (w, slope) = match width.and_then(|i| self.widths.get(i as usize)) {
             Some(f) => {
-                let len = at.dpdv.length();
+                let len = s.dpdv.length();
                 let slope = (perpendicular && len > 0.0).then(|| f.slope(v) / len);
                 (f.at(v), slope)
             }
-            None => (at.dpdu.length(), None),
+            None => (across, None),
         };
-        o.weight(at.uv.x, w, slope, 0.0)
+        o.weight(s.uv.x, w, slope, s.footprint_u(across))
     }
 
     fn color(&self, i: u32, at: &At, depth: u32) -> Vec3 {
@@ -197,7 +206,7 @@ impl ShadeTree {
             Some(Op::Texture(t, wrap)) => at
                 .textures
                 .get(*t as usize)
-                .map_or(Vec3::ONE, |t| t.sample(at.uv, *wrap)),
+                .map_or(Vec3::ONE, |t| t.sample(at.s.uv, *wrap)),
             Some(Op::Mix { w, a, b }) => {
                 let w = self.color(*w, at, depth + 1).element_sum() / 3.0;
                 let a = self.color(*a, at, depth + 1);
@@ -212,7 +221,7 @@ impl ShadeTree {
                 self.bsdf(i, at, depth + 1).diffuse
             }
             Some(Op::Leaf { diffuse, back, .. }) => {
-                let d = if at.back {
+                let d = if at.s.back {
                     back.unwrap_or(*diffuse)
                 } else {
                     *diffuse
@@ -266,7 +275,7 @@ impl ShadeTree {
                 specular,
                 params,
             }) => {
-                let d = if at.back {
+                let d = if at.s.back {
                     back.unwrap_or(*diffuse)
                 } else {
                     *diffuse
@@ -291,13 +300,33 @@ impl ShadeTree {
     }
 }
 
-/// Where a tree is evaluated: texture coordinates, the side seen, the surface's
-/// derivatives (zero where unknown), the scene's textures.
+/// A shading point: texture coordinates, the side seen, the surface's derivatives (zero
+/// where unknown) and the ray cone's half-width there (0: point sampling).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Surface {
+    pub uv: Vec2,
+    pub back: bool,
+    pub dpdu: Vec3,
+    pub dpdv: Vec3,
+    pub footprint: f32,
+}
+
+impl Surface {
+    /// The footprint in u, for a surface `across` = |∂p/∂u| (object space per unit of u).
+    /// The cone is taken as seen head-on: at grazing angles it covers more of the surface
+    /// than this, so textures stay a little sharper there than filtered exactly.
+    fn footprint_u(&self, across: f32) -> f32 {
+        if across > 0.0 {
+            self.footprint / across
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Where a tree is evaluated: the shading point and the scene's textures.
 struct At<'t> {
-    uv: Vec2,
-    back: bool,
-    dpdu: Vec3,
-    dpdv: Vec3,
+    s: Surface,
     textures: &'t [Texture],
 }
 

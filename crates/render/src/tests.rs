@@ -327,6 +327,7 @@ fn batched_paths_equal_single_paths() {
         mode: Mode::Path,
         background: p.background,
         clamp: f32::INFINITY,
+        cone: p.camera.pixel_cone(),
     };
     let mut paths = Vec::new();
     let mut single = Vec::new();
