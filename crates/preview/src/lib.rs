@@ -120,11 +120,13 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
             let mut tri = [Vertex {
                 position: [0.0; 3],
                 normal: [0.0; 3],
+                uv: [0.0; 2],
             }; 3];
             for (k, v) in tri.iter_mut().enumerate() {
                 *v = Vertex {
                     position: mesh.positions[t[k] as usize],
                     normal: mesh.corner_normal(i, k),
+                    uv: mesh.uvs.get(t[k] as usize).copied().unwrap_or_default(),
                 };
             }
             draw(tri, mesh.appearances[i], mesh.sides[i], true, patch);
@@ -219,6 +221,7 @@ fn ribbon(
     let at = |c: DVec3, h: f64, s: f64| Vertex {
         position: (c + side * h * s).as_vec3().into(),
         normal: e.as_vec3().into(),
+        uv: [0.0; 2],
     };
     let (a0, a1, b0, b1) = (
         at(a, h0, -1.0),

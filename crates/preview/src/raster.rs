@@ -4,7 +4,7 @@
 use crate::camera::{ScreenPoint, View};
 use glam::DVec3;
 use sprig_scene::Vec3;
-use sprig_scene::vector::f64x3;
+use sprig_scene::vector::{f64x3, uv_derivatives};
 
 /// A vertex to rasterize: world position and shading normal.
 pub use sprig_scene::tessellate::Vertex;
@@ -37,6 +37,11 @@ pub struct Fragment {
     /// The triangle faces the viewer with its front (vertex order counter-clockwise on
     /// screen).
     pub front_facing: bool,
+    /// Texture coordinates, and the triangle's derivatives of position by them (zero
+    /// without a texture space).
+    pub uv: [f32; 2],
+    pub dpdu: Vec3,
+    pub dpdv: Vec3,
 }
 
 fn face_normal(t: &[Vertex; 3]) -> Vec3 {
@@ -100,6 +105,8 @@ fn clip_near(
                 Vertex {
                     position: mix(p.0.position, q.0.position),
                     normal: mix(p.0.normal, q.0.normal),
+                    uv: [0, 1]
+                        .map(|k| (p.0.uv[k] as f64 + (q.0.uv[k] - p.0.uv[k]) as f64 * t) as f32),
                 },
                 c,
             ));
@@ -128,6 +135,10 @@ fn fill(
     // Screen y points down, so a counter-clockwise triangle in the world has negative area.
     let front_facing = area < 0.0;
     let face = face_normal(&tri);
+    let (dpdu, dpdv) = uv_derivatives(
+        &tri.map(|v| glam::Vec3::from(v.position)),
+        &tri.map(|v| glam::Vec2::from(v.uv)),
+    );
     let min_x = s
         .iter()
         .map(|p| p.x)
@@ -184,11 +195,19 @@ fn fill(
             if depth >= frame.depth[i] {
                 continue;
             }
+            let uv = [0, 1].map(|k| {
+                (w[0] * tri[0].uv[k] as f64
+                    + w[1] * tri[1].uv[k] as f64
+                    + w[2] * tri[2].uv[k] as f64) as f32
+            });
             let frag = Fragment {
                 position: lerp3(tri.map(|v| v.position), w),
                 normal: lerp3(tri.map(|v| v.normal), w),
                 face_normal: face,
                 front_facing,
+                uv,
+                dpdu: dpdu.into(),
+                dpdv: dpdv.into(),
             };
             frame.depth[i] = depth;
             frame.color[i] = shade(&frag);

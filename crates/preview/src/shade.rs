@@ -8,13 +8,17 @@ use crate::camera::View;
 use crate::raster::Fragment;
 use glam::Vec3;
 use sprig_material::CreateMaterial;
+use sprig_pattern::Outline;
 use sprig_scene::vector::Unit;
 use sprig_scene::{Appearance, Color, Light, LightKind, MaterialColor, Scene, Side};
+use std::collections::HashMap;
 
 pub struct Shader<'s> {
     scene: &'s Scene,
     lights: Vec<Light>,
     shading: Shading,
+    /// The OpenGL form of every material of the scene, by root node.
+    materials: HashMap<u32, Option<GlTree>>,
 }
 
 /// OpenGL's default global ambient light, which cpfg never changes.
@@ -35,10 +39,18 @@ impl<'s> Shader<'s> {
         } else {
             scene.lights.clone()
         };
+        let mut gl = GlMaterials(&scene.materials);
+        let materials = scene
+            .materials
+            .materials()
+            .iter()
+            .map(|(root, _)| (root.0, gl.create_material(*root)))
+            .collect();
         Shader {
             scene,
             lights,
             shading,
+            materials,
         }
     }
 
@@ -72,9 +84,12 @@ impl<'s> Shader<'s> {
         surface: bool,
         view: &View,
     ) -> Color {
-        if let Some(m) = look.material.and_then(|root| {
-            GlMaterials(&self.scene.materials).create_material(sprig_material::NodeId(root))
-        }) {
+        if let Some(m) = look
+            .material
+            .and_then(|root| self.materials.get(&root))
+            .and_then(Option::as_ref)
+            .map(|t| t.at(frag))
+        {
             if self.shading == Shading::Unlit {
                 return m.diffuse;
             }
@@ -156,95 +171,220 @@ impl<'s> Shader<'s> {
     }
 }
 
+/// An OpenGL material that may vary over the surface: a `blend` of two by a weight that
+/// is a constant or the outline's (thesis §6.2.1; the rim from the blade's geometry).
+#[derive(Debug, Clone, PartialEq)]
+pub enum GlTree {
+    Flat(MaterialColor),
+    Mix {
+        weight: GlWeight,
+        a: Box<GlTree>,
+        b: Box<GlTree>,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GlWeight {
+    Constant(f32),
+    Outline(Outline),
+}
+
+impl GlTree {
+    /// The material at a pixel.
+    pub fn at(&self, frag: &Fragment) -> MaterialColor {
+        match self {
+            GlTree::Flat(m) => *m,
+            GlTree::Mix { weight, a, b } => {
+                let w = match weight {
+                    GlWeight::Constant(w) => *w,
+                    GlWeight::Outline(o) => {
+                        let across = glam::Vec3::from(frag.dpdu).length();
+                        o.weight(frag.uv[0], across, None, 0.0)
+                    }
+                }
+                .clamp(0.0, 1.0);
+                let (a, b) = (a.at(frag), b.at(frag));
+                let mix = |x: [f32; 3], y: [f32; 3]| [0, 1, 2].map(|k| x[k] + (y[k] - x[k]) * w);
+                MaterialColor {
+                    ambient: mix(a.ambient, b.ambient),
+                    diffuse: mix(a.diffuse, b.diffuse),
+                    specular: mix(a.specular, b.specular),
+                    emission: mix(a.emission, b.emission),
+                    shininess: a.shininess + (b.shininess - a.shininess) * w,
+                    ..a
+                }
+            }
+        }
+    }
+}
+
 /// The preview renderer's "create material" (thesis §4.7: OpenGL's `glMaterial`): the
 /// `GL` shader's ambient, diffuse, specular and coefficient, or the same parameters of
-/// `phong` / `lambert` / `leaf_bdf`, found through `material` (its surface) and `bumpmap`
-/// (its shader);
-/// `None` (the colour table's colour instead) for trees without them.
+/// `phong` / `lambert` / `leaf_bdf`, a `transmission`'s colour, found through `material`
+/// (its surface) and `bumpmap` (its shader), and `blend`s of them (by a constant or an
+/// outline); `None` (the colour table's colour instead) for trees without them.
 struct GlMaterials<'a>(&'a sprig_material::MaterialLibrary);
 
 impl CreateMaterial for GlMaterials<'_> {
-    type Material = Option<MaterialColor>;
+    type Material = Option<GlTree>;
 
     fn renderer(&self) -> sprig_material::Renderer {
         sprig_material::Renderer::OpenGl
     }
 
-    fn create_material(&mut self, root: sprig_material::NodeId) -> Option<MaterialColor> {
-        gl_material(self.0, root)
+    fn create_material(&mut self, root: sprig_material::NodeId) -> Option<GlTree> {
+        gl_material(self.0, root, 0)
     }
 }
 
 fn gl_material(
     lib: &sprig_material::MaterialLibrary,
     root: sprig_material::NodeId,
-) -> Option<MaterialColor> {
+    depth: u32,
+) -> Option<GlTree> {
     use sprig_material::shade_node::{LeafBdf, Phong};
-    use sprig_material::{Input, NodeId, Rgb, ShadeNode};
+    use sprig_material::{Input, Rgb, ShadeNode};
     // A colour from a sub-material is drawn with the shader's default colour (OpenGL's
     // fixed-function material has no textures).
     let constant = |c: Input<Rgb>, d: Input<Rgb>| match (c, d) {
         (Input::Value(c), _) | (Input::Node(_), Input::Value(c)) => c.to_linear(),
         (Input::Node(_), Input::Node(_)) => [0.5; 3],
     };
-    let phong = Phong::default();
-    let mut id: NodeId = root;
-    for _ in 0..16 {
-        let next = match ShadeNode::from_node(lib.node(id)).ok()? {
-            ShadeNode::Material(m) => m.surface,
-            ShadeNode::Bumpmap(b) => b.shader,
-            ShadeNode::Gl(g) => {
-                return Some(MaterialColor {
-                    ambient: constant(g.ambient, phong.ambient),
-                    diffuse: constant(g.diffuse, phong.diffuse),
-                    specular: constant(g.specular, phong.specular),
-                    shininess: g.coefficient,
-                    ..MaterialColor::default()
-                });
-            }
-            ShadeNode::Phong(p) => {
-                let specular = constant(p.specular, phong.specular);
-                return Some(MaterialColor {
-                    ambient: constant(p.ambient, phong.ambient),
-                    diffuse: constant(p.diffuse, phong.diffuse),
-                    specular: specular.map(|x| x * p.specular_scale),
-                    shininess: p.coefficient,
-                    ..MaterialColor::default()
-                });
-            }
-            // OpenGL's default ambient reflectance (0.2) for a material without one.
-            ShadeNode::Lambert(l) => {
-                return Some(MaterialColor {
-                    ambient: [0.2; 3],
-                    diffuse: constant(l.diffuse, phong.diffuse),
-                    ..MaterialColor::default()
-                });
-            }
-            // The leaf BDF as OpenGL can draw it: its diffuse and specular colours (no
-            // translucency), the diffuse colour also as ambient.
-            ShadeNode::LeafBdf(l) => {
-                let d = LeafBdf::default();
-                let diffuse = constant(l.diffuse, d.diffuse);
-                return Some(MaterialColor {
-                    ambient: diffuse,
-                    diffuse,
-                    specular: constant(l.specular, d.specular),
-                    shininess: l.specular_power,
-                    ..MaterialColor::default()
-                });
-            }
-            ShadeNode::Blend(_)
-            | ShadeNode::TextureRgb(_)
-            | ShadeNode::TextureBumpmapNormal(_)
-            | ShadeNode::ShadowScale(_)
-            | ShadeNode::Transmission(_)
-            | ShadeNode::Outline(_)
-            | ShadeNode::ParallelVeins(_)
-            | ShadeNode::Venation(_)
-            | ShadeNode::Hair(_)
-            | ShadeNode::User(_) => None,
-        };
-        id = next?;
+    let flat = |ambient, diffuse, specular, shininess| {
+        Some(GlTree::Flat(MaterialColor {
+            ambient,
+            diffuse,
+            specular,
+            shininess,
+            ..MaterialColor::default()
+        }))
+    };
+    if depth > 16 {
+        return None;
     }
-    None
+    let phong = Phong::default();
+    match ShadeNode::from_node(lib.node(root)).ok()? {
+        ShadeNode::Material(m) => gl_material(lib, m.surface?, depth + 1),
+        ShadeNode::Bumpmap(b) => gl_material(lib, b.shader?, depth + 1),
+        ShadeNode::Gl(g) => flat(
+            constant(g.ambient, phong.ambient),
+            constant(g.diffuse, phong.diffuse),
+            constant(g.specular, phong.specular),
+            g.coefficient,
+        ),
+        ShadeNode::Phong(p) => flat(
+            constant(p.ambient, phong.ambient),
+            constant(p.diffuse, phong.diffuse),
+            constant(p.specular, phong.specular).map(|x| x * p.specular_scale),
+            p.coefficient,
+        ),
+        // OpenGL's default ambient reflectance (0.2) for a material without one.
+        ShadeNode::Lambert(l) => flat([0.2; 3], constant(l.diffuse, phong.diffuse), [0.0; 3], 0.0),
+        // The leaf BDF as OpenGL can draw it: its diffuse and specular colours (no
+        // translucency), the diffuse colour also as ambient.
+        ShadeNode::LeafBdf(l) => {
+            let d = LeafBdf::default();
+            let diffuse = constant(l.diffuse, d.diffuse);
+            flat(
+                diffuse,
+                diffuse,
+                constant(l.specular, d.specular),
+                l.specular_power,
+            )
+        }
+        // Transmitted light as the colour it gives (OpenGL draws no translucency).
+        ShadeNode::Transmission(t) => {
+            let c = constant(t.color, Input::Value(Rgb::linear([1.0; 3]))).map(|x| x * t.strength);
+            flat(c, c, [0.0; 3], 0.0)
+        }
+        ShadeNode::Blend(b) => {
+            let weight = match b.weight {
+                Input::Value(w) => GlWeight::Constant(w),
+                Input::Node(n) => match ShadeNode::from_node(lib.node(n)).ok()? {
+                    ShadeNode::Outline(o) => GlWeight::Outline(Outline {
+                        width: o.width,
+                        softness: o.softness.max(0.0),
+                    }),
+                    _ => GlWeight::Constant(0.5),
+                },
+            };
+            let side = |c: Input<Rgb>| match c {
+                Input::Node(n) => gl_material(lib, n, depth + 1),
+                Input::Value(c) => {
+                    let c = c.to_linear();
+                    flat(c, c, [0.0; 3], 0.0)
+                }
+            };
+            Some(GlTree::Mix {
+                weight,
+                a: Box::new(side(b.a)?),
+                b: Box::new(side(b.b)?),
+            })
+        }
+        ShadeNode::TextureRgb(_)
+        | ShadeNode::TextureBumpmapNormal(_)
+        | ShadeNode::ShadowScale(_)
+        | ShadeNode::Outline(_)
+        | ShadeNode::ParallelVeins(_)
+        | ShadeNode::Venation(_)
+        | ShadeNode::Hair(_)
+        | ShadeNode::User(_) => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sprig_material::{MaterialLibrary, Node, Value};
+
+    fn node(lib: &mut MaterialLibrary, shader: &str, params: Vec<(&str, Value)>) -> u32 {
+        lib.intern(Node {
+            shader: shader.into(),
+            params: params
+                .into_iter()
+                .map(|(n, v)| (n.to_string(), v))
+                .collect(),
+        })
+        .0
+    }
+
+    #[test]
+    fn a_blend_by_an_outline_draws_the_rim() {
+        let mut lib = MaterialLibrary::default();
+        let outline = node(&mut lib, "outline", vec![("width", Value::Float(0.05))]);
+        let red = node(
+            &mut lib,
+            "lambert",
+            vec![("diffuse", Value::linear([1.0, 0.0, 0.0]))],
+        );
+        let green = node(
+            &mut lib,
+            "lambert",
+            vec![("diffuse", Value::linear([0.0, 1.0, 0.0]))],
+        );
+        let n = sprig_material::NodeId;
+        let root = node(
+            &mut lib,
+            "blend",
+            vec![
+                ("weight", Value::Node(n(outline))),
+                ("a", Value::Node(n(green))),
+                ("b", Value::Node(n(red))),
+            ],
+        );
+        let tree = GlMaterials(&lib).create_material(n(root)).unwrap();
+        // A blade 0.5 wide: the rim covers 0.1 of u on each side.
+        let frag = |u: f32| Fragment {
+            position: [0.0; 3],
+            normal: [0.0, 0.0, 1.0],
+            face_normal: [0.0, 0.0, 1.0],
+            front_facing: true,
+            uv: [u, 0.5],
+            dpdu: [0.5, 0.0, 0.0],
+            dpdv: [0.0, 1.0, 0.0],
+        };
+        assert_eq!(tree.at(&frag(0.02)).diffuse, [1.0, 0.0, 0.0]);
+        assert_eq!(tree.at(&frag(0.5)).diffuse, [0.0, 1.0, 0.0]);
+        assert_eq!(tree.at(&frag(0.98)).diffuse, [1.0, 0.0, 0.0]);
+    }
 }

@@ -23,18 +23,8 @@ pub struct TriInfo {
     pub back: u32,
 }
 
-/// ∂p/∂u and ∂p/∂v of a triangle from its corners and texture coordinates (zero where
-/// its uv are degenerate), for bump maps.
-pub fn uv_derivatives(p: &[Vec3; 3], uv: &[Vec2; 3]) -> (Vec3, Vec3) {
-    let (d1, d2) = (p[1] - p[0], p[2] - p[0]);
-    let (t1, t2) = (uv[1] - uv[0], uv[2] - uv[0]);
-    let det = t1.x * t2.y - t1.y * t2.x;
-    if det.abs() < 1e-12 {
-        return (Vec3::ZERO, Vec3::ZERO);
-    }
-    let inv = 1.0 / det;
-    ((d1 * t2.y - d2 * t1.y) * inv, (d2 * t1.x - d1 * t2.x) * inv)
-}
+/// ∂p/∂u and ∂p/∂v of a triangle (bump maps, outlines).
+pub use sprig_scene::vector::uv_derivatives;
 
 #[derive(Debug, Clone, Copy)]
 pub struct SphereInfo {

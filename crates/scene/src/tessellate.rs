@@ -5,11 +5,13 @@ use crate::Vec3;
 use crate::vector::{Unit, f64x3};
 use glam::DVec3;
 
-/// A vertex of a tessellated primitive: position and normal.
+/// A vertex of a tessellated primitive: position, normal and texture coordinates (zero
+/// for the round primitives, which have no texture space).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Vertex {
     pub position: Vec3,
     pub normal: Vec3,
+    pub uv: [f32; 2],
 }
 
 /// Two unit vectors perpendicular to `d` and to each other.
@@ -38,6 +40,7 @@ pub fn cylinder(p: Vec3, q: Vec3, r0: f32, r1: f32, sides: usize, out: &mut Vec<
         let vx = |c: DVec3, n: DVec3, r: f32| Vertex {
             position: (c + n * r as f64).as_vec3().into(),
             normal: n.as_vec3().into(),
+            uv: [0.0; 2],
         };
         let (a0, a1, b0, b1) = (vx(p, n0, r0), vx(p, n1, r0), vx(q, n0, r1), vx(q, n1, r1));
         out.push([a0, a1, b1]);
@@ -55,6 +58,7 @@ pub fn sphere(center: Vec3, r: f32, rings: usize, sectors: usize, out: &mut Vec<
         Vertex {
             position: (c + n * r as f64).as_vec3().into(),
             normal: n.as_vec3().into(),
+            uv: [0.0; 2],
         }
     };
     for i in 0..rings {
@@ -83,11 +87,13 @@ pub fn disc(center: Vec3, normal: Vec3, r: f32, sides: usize, out: &mut Vec<[Ver
         Vertex {
             position: (c + (a * co + b * s) * r).as_vec3().into(),
             normal: n.as_vec3().into(),
+            uv: [0.0; 2],
         }
     };
     let mid = Vertex {
         position: center,
         normal: n.as_vec3().into(),
+        uv: [0.0; 2],
     };
     for k in 0..sides {
         out.push([mid, rim(k), rim(k + 1)]);

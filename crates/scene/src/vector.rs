@@ -6,7 +6,7 @@
 //! that the turtle's positions, written back into strings by `?P`, keep cpfg's last digit,
 //! with the conversions between the scene's f32 arrays and f64 geometry.
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec2, Vec3};
 
 /// A scene point (f32) in f64, for geometry.
 pub fn f64x3(p: crate::Vec3) -> DVec3 {
@@ -107,4 +107,18 @@ mod tests {
         assert_eq!(DVec3::ZERO.unit(), DVec3::ZERO);
         assert_eq!(Vec3::ZERO.unit(), Vec3::ZERO);
     }
+}
+
+/// A triangle's derivatives of position by texture coordinates, (∂p/∂u, ∂p/∂v), from its
+/// corners and their uv (zero where the uv are degenerate). For a blade whose u spans it
+/// once, |∂p/∂u| is its width (thesis §6.2.1).
+pub fn uv_derivatives(p: &[Vec3; 3], uv: &[Vec2; 3]) -> (Vec3, Vec3) {
+    let (d1, d2) = (p[1] - p[0], p[2] - p[0]);
+    let (t1, t2) = (uv[1] - uv[0], uv[2] - uv[0]);
+    let det = t1.x * t2.y - t1.y * t2.x;
+    if det.abs() < 1e-12 {
+        return (Vec3::ZERO, Vec3::ZERO);
+    }
+    let inv = 1.0 / det;
+    ((d1 * t2.y - d2 * t1.y) * inv, (d2 * t1.x - d1 * t2.x) * inv)
 }
