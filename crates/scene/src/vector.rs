@@ -80,6 +80,20 @@ impl Quat {
     }
 }
 
+/// A triangle's derivatives of position by texture coordinates, (∂p/∂u, ∂p/∂v), from its
+/// corners and their uv (zero where the uv are degenerate). For a blade whose u spans it
+/// once, |∂p/∂u| is its width (thesis §6.2.1).
+pub fn uv_derivatives(p: &[Vec3; 3], uv: &[Vec2; 3]) -> (Vec3, Vec3) {
+    let (d1, d2) = (p[1] - p[0], p[2] - p[0]);
+    let (t1, t2) = (uv[1] - uv[0], uv[2] - uv[0]);
+    let det = t1.x * t2.y - t1.y * t2.x;
+    if det.abs() < 1e-12 {
+        return (Vec3::ZERO, Vec3::ZERO);
+    }
+    let inv = 1.0 / det;
+    ((d1 * t2.y - d2 * t1.y) * inv, (d2 * t1.x - d1 * t2.x) * inv)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -107,18 +121,4 @@ mod tests {
         assert_eq!(DVec3::ZERO.unit(), DVec3::ZERO);
         assert_eq!(Vec3::ZERO.unit(), Vec3::ZERO);
     }
-}
-
-/// A triangle's derivatives of position by texture coordinates, (∂p/∂u, ∂p/∂v), from its
-/// corners and their uv (zero where the uv are degenerate). For a blade whose u spans it
-/// once, |∂p/∂u| is its width (thesis §6.2.1).
-pub fn uv_derivatives(p: &[Vec3; 3], uv: &[Vec2; 3]) -> (Vec3, Vec3) {
-    let (d1, d2) = (p[1] - p[0], p[2] - p[0]);
-    let (t1, t2) = (uv[1] - uv[0], uv[2] - uv[0]);
-    let det = t1.x * t2.y - t1.y * t2.x;
-    if det.abs() < 1e-12 {
-        return (Vec3::ZERO, Vec3::ZERO);
-    }
-    let inv = 1.0 / det;
-    ((d1 * t2.y - d2 * t1.y) * inv, (d2 * t1.x - d1 * t2.x) * inv)
 }
