@@ -112,6 +112,11 @@ fn material_module_errors_name_the_module_in_the_file() {
             "@Mt(\"phong\", colour = (1, 0, 0))",
             "no parameter `colour`",
         ),
+        ("@Mt(\"outline\", 0)", "`width` of `outline` is 0"),
+        (
+            "@Mt(\"outline\", 0.1, \"leafWidth.func\")",
+            "width function `leafWidth.func` is not in the model's folder",
+        ),
     ] {
         model(&d, production);
         let o = sprig(&["materials", d.join("m.l").to_str().unwrap()]);

@@ -45,6 +45,9 @@ pub struct Binder {
     pub renderer: Renderer,
     /// `--set` values that nodes of their shader take, whatever the module gave.
     pub overrides: Vec<crate::Override>,
+    /// Where files named by shaders are looked for when a node is bound (the model's
+    /// folder); `None`: not checked.
+    pub asset_dir: Option<std::path::PathBuf>,
     stack: Vec<Partial>,
     /// Sub-material modules still to skip (of a skipped material).
     skip: usize,
@@ -56,6 +59,7 @@ impl Binder {
             shaders,
             renderer,
             overrides: Vec::new(),
+            asset_dir: None,
             stack: Vec::new(),
             skip: 0,
         }
@@ -129,6 +133,7 @@ impl Binder {
             self.stack.push(partial);
             return Ok(Outcome::Pending);
         }
+        self.check(&partial.node)?;
         let mut id = lib.intern(partial.node);
         // Fill the parents' slots, finishing each complete parent in turn.
         while let Some(top) = self.stack.last_mut() {
@@ -141,12 +146,24 @@ impl Binder {
             }
             let done = self.stack.pop().map(|p| p.node);
             match done {
-                Some(n) => id = lib.intern(n),
+                Some(n) => {
+                    self.check(&n)?;
+                    id = lib.intern(n)
+                }
                 None => break,
             }
         }
         lib.add_material(id);
         Ok(Outcome::Material(id))
+    }
+}
+
+impl Binder {
+    /// A complete node's values against what its shader can work with.
+    fn check(&self, node: &Node) -> Result<(), String> {
+        crate::ShadeNode::from_node(node)
+            .map_err(|e| e.to_string())?
+            .check(self.asset_dir.as_deref())
     }
 }
 

@@ -367,6 +367,55 @@ shade_nodes! {
     }
 }
 
+impl ShadeNode {
+    /// Values a shader cannot work with, found when its module is bound (so the error
+    /// points at the module in the L-system file); `asset_dir`: where the files it names
+    /// are looked for (the model's folder), if they are to be checked.
+    pub fn check(&self, asset_dir: Option<&std::path::Path>) -> Result<(), String> {
+        let file = |name: &Option<String>, what: &str| -> Result<(), String> {
+            match (name, asset_dir) {
+                (Some(f), Some(dir)) if !dir.join(f).is_file() => Err(format!(
+                    "`{}`'s {what} `{f}` is not in the model's folder ({})",
+                    self.shader(),
+                    dir.display()
+                )),
+                _ => Ok(()),
+            }
+        };
+        match self {
+            ShadeNode::Outline(o) => {
+                positive(o.width, "width", Outline::SHADER)?;
+                if !(o.softness.is_finite() && o.softness >= 0.0) {
+                    return Err(format!(
+                        "`softness` of `outline` is {}; it takes 0 (a sharp rim) or more",
+                        o.softness
+                    ));
+                }
+                if !matches!(o.perpendicular, 0 | 1) {
+                    return Err(format!(
+                        "`perpendicular` of `outline` is {}; it takes 0 (across u) or 1",
+                        o.perpendicular
+                    ));
+                }
+                file(&o.width_function, "width function")
+            }
+            ShadeNode::ParallelVeins(p) => file(&p.width_function, "width function"),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// A width or other length that must be finite and above 0.
+fn positive(x: f32, param: &str, shader: &str) -> Result<(), String> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(format!(
+            "`{param}` of `{shader}` is {x}; it takes a length above 0 (object space)"
+        ))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -438,6 +487,44 @@ mod tests {
         assert_eq!(p.diffuse, Input::Value(Rgb::linear([1.0, 0.0, 0.0])));
         assert_eq!(p.coefficient, 20.0);
         assert_eq!(p.specular_scale, 1.0);
+    }
+
+    #[test]
+    fn outlines_with_impossible_values_or_missing_files_are_refused() {
+        let outline = |params: Vec<(&str, Value)>| {
+            ShadeNode::from_node(&Node {
+                shader: "outline".into(),
+                params: params
+                    .into_iter()
+                    .map(|(n, v)| (n.to_string(), v))
+                    .collect(),
+            })
+            .unwrap()
+        };
+        let dir = std::env::temp_dir();
+        assert!(outline(vec![]).check(Some(&dir)).is_ok());
+        for (params, want) in [
+            (
+                vec![("width", Value::Float(0.0))],
+                "`width` of `outline` is 0",
+            ),
+            (
+                vec![("width", Value::Float(f32::NAN))],
+                "`width` of `outline` is NaN",
+            ),
+            (vec![("softness", Value::Float(-1.0))], "`softness`"),
+            (vec![("perpendicular", Value::Int(2))], "`perpendicular`"),
+            (
+                vec![("width_function", Value::String("gone.func".into()))],
+                "width function `gone.func` is not in the model's folder",
+            ),
+        ] {
+            let e = outline(params).check(Some(&dir)).unwrap_err();
+            assert!(e.contains(want), "{e}");
+        }
+        // Without a folder to look in, files are not checked.
+        let f = vec![("width_function", Value::String("gone.func".into()))];
+        assert!(outline(f).check(None).is_ok());
     }
 
     #[test]

@@ -455,6 +455,7 @@ impl Model {
                 .collect::<Result<Vec<_>, _>>()
                 .map_err(Error::plain)?;
             let mut binder = Binder::new(shaders, renderer);
+            binder.asset_dir = Some(self.files.dir.clone());
             binder.overrides = overrides;
             let strings = self.lsystem.program.code.strings.clone();
             builder.set_material_modules(MaterialModules::new(binder, strings));
