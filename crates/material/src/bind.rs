@@ -48,6 +48,10 @@ pub struct Binder {
     /// Where files named by shaders are looked for when a node is bound (the model's
     /// folder); `None`: not checked.
     pub asset_dir: Option<std::path::PathBuf>,
+    /// The place in the string of the module being bound: an int `seed` left at −1
+    /// takes it, so that every leaf's pattern differs (thesis Fig. 6.12) and the same
+    /// string gives the same patterns.
+    pub place: u32,
     stack: Vec<Partial>,
     /// Sub-material modules still to skip (of a skipped material).
     skip: usize,
@@ -60,6 +64,7 @@ impl Binder {
             renderer,
             overrides: Vec::new(),
             asset_dir: None,
+            place: 0,
             stack: Vec::new(),
             skip: 0,
         }
@@ -124,6 +129,11 @@ impl Binder {
         let (mut node, waiting) = bind(&desc.name, &desc.params, args, table)?;
         for o in &self.overrides {
             o.apply(&mut node);
+        }
+        for (name, v) in &mut node.params {
+            if name == "seed" && *v == Value::Int(-1) {
+                *v = Value::Int((self.place & 0x7fff_ffff) as i32);
+            }
         }
         let partial = Partial {
             node,
@@ -447,6 +457,25 @@ mod tests {
             assert!(text.contains(want), "{want} in\n{text}");
         }
         assert!(!b.pending());
+    }
+
+    #[test]
+    fn a_seed_left_at_minus_one_takes_the_modules_place() {
+        let mut lib = MaterialLibrary::default();
+        let mut b = binder();
+        let mut seed = |place: u32, args: &[Arg]| {
+            b.place = place;
+            let Ok(Outcome::Material(id)) = b.module(&mut lib, false, "parallel_veins", args, None)
+            else {
+                panic!()
+            };
+            lib.node(id).get("seed").cloned()
+        };
+        assert_eq!(seed(17, &[]), Some(Value::Int(17)));
+        assert_eq!(seed(40, &[]), Some(Value::Int(40)));
+        // A seed the module gives stays.
+        let given = [Arg::Text("seed="), Arg::Number(5.0)];
+        assert_eq!(seed(40, &given), Some(Value::Int(5)));
     }
 
     #[test]

@@ -338,15 +338,21 @@ shade_nodes! {
         /// The transition, as a fraction of the rim's width.
         softness: f32,
     }
-    /// Parallel veins (§6.2.3).
+    /// Parallel veins (§6.2.3, Algorithm 4).
     ParallelVeins(ParallelVeins) = "parallel_veins" {
         veins: i32,
+        /// Object space, at the base.
         vein_width: f32,
+        /// Tip width = base width / width_decay.
         width_decay: f32,
         control_points: i32,
-        jitter: f32,
-        branching: f32,
+        branchings: i32,
+        fade: f32,
         width_function: Option<String>,
+        /// A fraction of the shoulder region.
+        jitter: f32,
+        /// −1: the module's place in the string (set when bound).
+        seed: i32,
     }
     /// A venation pattern grown with the leaf (§6.2.4); provisional parameters.
     Venation(Venation) = "venation" {

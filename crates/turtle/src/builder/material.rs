@@ -59,7 +59,7 @@ impl SceneBuilder {
 
     /// Handles `@Mt` / `@Ms`; any other command ends a shade tree still waiting for
     /// sub-materials. Returns whether the command was a material module.
-    pub(super) fn material_command(&mut self, modules: &[Module<'_>]) -> bool {
+    pub(super) fn material_command(&mut self, modules: &[Module<'_>], origin: u32) -> bool {
         let is_module = modules.len() == 3
             && modules[0].symbol == b'@'
             && modules[1].symbol == b'M'
@@ -106,6 +106,7 @@ impl SceneBuilder {
                 None => Arg::Number(module.param(k)),
             })
             .collect();
+        mm.binder.place = origin;
         match mm.binder.module(
             &mut self.scene.materials,
             sub,

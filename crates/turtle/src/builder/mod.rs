@@ -423,7 +423,7 @@ impl Interpreter for SceneBuilder {
         let Some(m) = modules.first() else {
             return;
         };
-        if self.material_command(modules) {
+        if self.material_command(modules, origin) {
             return;
         }
         match m.symbol {
