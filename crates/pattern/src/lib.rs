@@ -8,5 +8,7 @@
 //! blade from one edge (0) to the other (1), v along it from the base (0) to the tip (1).
 
 pub mod outline;
+pub mod parallel_veins;
 
 pub use outline::Outline;
+pub use parallel_veins::{ParallelVeins, VeinError, VeinParams};
