@@ -114,6 +114,22 @@ fn material_module_errors_name_the_module_in_the_file() {
         ),
         ("@Mt(\"outline\", 0)", "`width` of `outline` is 0"),
         (
+            "@Mt(\"parallel_veins\", 0)",
+            "`veins` of `parallel_veins` is 0",
+        ),
+        (
+            "@Mt(\"parallel_veins\", 10000000)",
+            "`veins` of `parallel_veins` is 10000000; it takes 1 to 10000",
+        ),
+        (
+            "@Mt(\"parallel_veins\", 10, -0.01)",
+            "`vein_width` of `parallel_veins` is -0.01",
+        ),
+        (
+            "@Mt(\"parallel_veins\", 1000, 0.01, 1.6, 20, 9)",
+            "`branchings` of `parallel_veins` is 9",
+        ),
+        (
             "@Mt(\"outline\", 0.1, \"leafWidth.func\")",
             "width function `leafWidth.func` is not in the model's folder",
         ),
@@ -339,4 +355,44 @@ fn a_leaf_giving_back_more_than_it_receives_is_warned_about() {
     // The defaults (measured green-leaf optics) are fine.
     let e = render("@Mt(\"leaf_bdf\")");
     assert!(!e.contains("reflectance plus transmittance"), "{e}");
+}
+
+#[test]
+fn the_daylily_builds_figure_6_9s_tree_and_renders_its_rims_and_veins() {
+    let o = sprig(&["materials", "examples/daylily"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    assert!(out.starts_with("# 9 materials for SPRIG"), "{out}");
+    for want in [
+        "\"weight\" \"outline\" {",
+        "\"a\" \"transmission\" {",
+        "\"b\" \"leaf_bdf\" {",
+        "\"weight\" \"parallel_veins\" {",
+        "\"width_decay\" 1.6",
+        "\"shadow\" \"shadow_scale\" {",
+    ] {
+        assert!(out.contains(want), "{want} in\n{out}");
+    }
+    // Every leaf's pattern has its own seed (the module's place in the string).
+    let seeds: std::collections::BTreeSet<&str> =
+        out.lines().filter(|l| l.contains("\"seed\"")).collect();
+    assert_eq!(seeds.len(), 9, "{out}");
+    let d = scratch("daylily-render");
+    let png = d.join("d.png");
+    let r = sprig(&[
+        "render",
+        "examples/daylily",
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "48x48",
+        "--spp",
+        "2",
+    ]);
+    assert!(r.status.success(), "{}", text(&r.stderr));
+    assert!(
+        !text(&r.stderr).contains("not available"),
+        "{}",
+        text(&r.stderr)
+    );
 }

@@ -405,9 +405,33 @@ impl ShadeNode {
                 }
                 file(&o.width_function, "width function")
             }
-            ShadeNode::ParallelVeins(p) => file(&p.width_function, "width function"),
+            ShadeNode::ParallelVeins(p) => {
+                sprig_pattern::ParallelVeins::new(&p.pattern()?).map_err(|e| e.to_string())?;
+                file(&p.width_function, "width function")
+            }
             _ => Ok(()),
         }
+    }
+}
+
+impl ParallelVeins {
+    /// The pattern's parameters (thesis §6.2.3): a count below 0 is an error here, the
+    /// ranges are the pattern's (`sprig_pattern::ParallelVeins::new`).
+    pub fn pattern(&self) -> Result<sprig_pattern::VeinParams, String> {
+        let count = |x: i32, name: &str| {
+            u32::try_from(x)
+                .map_err(|_| format!("`{name}` of `parallel_veins` is {x}; it takes 0 or more"))
+        };
+        Ok(sprig_pattern::VeinParams {
+            veins: count(self.veins, "veins")?,
+            width: self.vein_width,
+            width_decay: self.width_decay,
+            control_points: count(self.control_points, "control_points")?,
+            branchings: count(self.branchings, "branchings")?,
+            fade: self.fade,
+            jitter: self.jitter,
+            seed: self.seed as u32 as u64,
+        })
     }
 }
 

@@ -117,7 +117,7 @@ impl VeinParams {
 pub enum VeinError {
     #[error("`veins` of `parallel_veins` is {0}; it takes 1 to {MAX_VEINS}")]
     Veins(u32),
-    #[error("`width` of `parallel_veins` is {0}; it takes a finite number above 0")]
+    #[error("`vein_width` of `parallel_veins` is {0}; it takes a finite number above 0")]
     Width(f32),
     #[error("`width_decay` of `parallel_veins` is {0}; it takes a finite number above 0")]
     WidthDecay(f32),
@@ -1029,14 +1029,14 @@ mod tests {
             ),
             (
                 err(VeinParams { width: 0.0, ..ok }),
-                "`width` of `parallel_veins` is 0; it takes a finite number above 0",
+                "`vein_width` of `parallel_veins` is 0; it takes a finite number above 0",
             ),
             (
                 err(VeinParams {
                     width: f32::INFINITY,
                     ..ok
                 }),
-                "`width` of `parallel_veins` is inf; it takes a finite number above 0",
+                "`vein_width` of `parallel_veins` is inf; it takes a finite number above 0",
             ),
             (
                 err(VeinParams {

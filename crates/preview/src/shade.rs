@@ -8,10 +8,11 @@ use crate::camera::View;
 use crate::raster::Fragment;
 use glam::Vec3;
 use sprig_material::CreateMaterial;
-use sprig_pattern::Outline;
+use sprig_pattern::{Outline, ParallelVeins};
 use sprig_scene::vector::Unit;
 use sprig_scene::{Appearance, Color, Light, LightKind, MaterialColor, Scene, Side};
 use std::collections::HashMap;
+use std::sync::Arc;
 
 pub struct Shader<'s> {
     scene: &'s Scene,
@@ -183,10 +184,12 @@ pub enum GlTree {
     },
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum GlWeight {
     Constant(f32),
     Outline(Outline),
+    /// Parallel veins (thesis §6.2.3), on the blade's width from its geometry.
+    Veins(Arc<ParallelVeins>),
 }
 
 impl GlTree {
@@ -200,6 +203,10 @@ impl GlTree {
                     GlWeight::Outline(o) => {
                         let across = glam::Vec3::from(frag.dpdu).length();
                         o.weight(frag.uv[0], across, None, 0.0)
+                    }
+                    GlWeight::Veins(p) => {
+                        let across = glam::Vec3::from(frag.dpdu).length();
+                        p.weight(frag.uv[0], frag.uv[1], across, 0.0)
                     }
                 }
                 .clamp(0.0, 1.0);
@@ -234,6 +241,54 @@ impl CreateMaterial for GlMaterials<'_> {
 
     fn create_material(&mut self, root: sprig_material::NodeId) -> Option<GlTree> {
         gl_material(self.0, root, 0)
+    }
+}
+
+/// A blend's weight as the preview can draw it: a constant, an outline or veins (others
+/// halfway).
+fn gl_weight(lib: &sprig_material::MaterialLibrary, w: sprig_material::Input<f32>) -> GlWeight {
+    use sprig_material::{Input, ShadeNode};
+    let Input::Node(n) = w else {
+        let Input::Value(w) = w else {
+            return GlWeight::Constant(0.5);
+        };
+        return GlWeight::Constant(w);
+    };
+    match ShadeNode::from_node(lib.node(n)) {
+        Ok(ShadeNode::Outline(o)) => GlWeight::Outline(Outline {
+            width: o.width,
+            softness: o.softness.max(0.0),
+        }),
+        Ok(ShadeNode::ParallelVeins(p)) => p
+            .pattern()
+            .ok()
+            .and_then(|p| ParallelVeins::new(&p).ok())
+            .map_or(GlWeight::Constant(0.0), |p| GlWeight::Veins(Arc::new(p))),
+        _ => GlWeight::Constant(0.5),
+    }
+}
+
+/// A material whose diffuse colour is `c`: a constant, or a `blend` of colours (veins over
+/// a blade), each side made by `make`.
+fn gl_diffuse(
+    lib: &sprig_material::MaterialLibrary,
+    c: sprig_material::Input<sprig_material::Rgb>,
+    default: [f32; 3],
+    make: &dyn Fn([f32; 3]) -> MaterialColor,
+    depth: u32,
+) -> GlTree {
+    use sprig_material::{Input, ShadeNode};
+    match c {
+        Input::Value(c) => GlTree::Flat(make(c.to_linear())),
+        Input::Node(n) if depth < 16 => match ShadeNode::from_node(lib.node(n)) {
+            Ok(ShadeNode::Blend(b)) => GlTree::Mix {
+                weight: gl_weight(lib, b.weight),
+                a: Box::new(gl_diffuse(lib, b.a, default, make, depth + 1)),
+                b: Box::new(gl_diffuse(lib, b.b, default, make, depth + 1)),
+            },
+            _ => GlTree::Flat(make(default)),
+        },
+        Input::Node(_) => GlTree::Flat(make(default)),
     }
 }
 
@@ -284,13 +339,21 @@ fn gl_material(
         // translucency), the diffuse colour also as ambient.
         ShadeNode::LeafBdf(l) => {
             let d = LeafBdf::default();
-            let diffuse = constant(l.diffuse, d.diffuse);
-            flat(
+            let specular = constant(l.specular, d.specular);
+            let make = |diffuse: [f32; 3]| MaterialColor {
+                ambient: diffuse,
                 diffuse,
-                diffuse,
-                constant(l.specular, d.specular),
-                l.specular_power,
-            )
+                specular,
+                shininess: l.specular_power,
+                ..MaterialColor::default()
+            };
+            Some(gl_diffuse(
+                lib,
+                l.diffuse,
+                constant(d.diffuse, d.diffuse),
+                &make,
+                depth,
+            ))
         }
         // Transmitted light as the colour it gives (OpenGL draws no translucency).
         ShadeNode::Transmission(t) => {
@@ -298,16 +361,7 @@ fn gl_material(
             flat(c, c, [0.0; 3], 0.0)
         }
         ShadeNode::Blend(b) => {
-            let weight = match b.weight {
-                Input::Value(w) => GlWeight::Constant(w),
-                Input::Node(n) => match ShadeNode::from_node(lib.node(n)).ok()? {
-                    ShadeNode::Outline(o) => GlWeight::Outline(Outline {
-                        width: o.width,
-                        softness: o.softness.max(0.0),
-                    }),
-                    _ => GlWeight::Constant(0.5),
-                },
-            };
+            let weight = gl_weight(lib, b.weight);
             let side = |c: Input<Rgb>| match c {
                 Input::Node(n) => gl_material(lib, n, depth + 1),
                 Input::Value(c) => {

@@ -15,7 +15,7 @@ use crate::math::{Vec2, Vec3};
 use crate::texture::Texture;
 use sprig_material::shade_node::{LeafBdf, Outline as OutlineNode, TextureRgb};
 use sprig_material::{CreateMaterial, Input, MaterialLibrary, NodeId, Rgb, ShadeNode};
-use sprig_pattern::Outline;
+use sprig_pattern::{Outline, ParallelVeins, VeinParams};
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -56,6 +56,12 @@ pub enum Op {
         width: Option<u32>,
         perpendicular: bool,
     },
+    /// Parallel veins' weight (thesis §6.2.3, Algorithm 4): `ShadeTree::veins[pattern]`,
+    /// the blade's width as for `Outline`.
+    Veins {
+        pattern: u32,
+        width: Option<u32>,
+    },
     /// The leaf and petal BDF (thesis Algorithm 3); `back`: the back side's diffuse
     /// colour node, if it differs.
     Leaf {
@@ -74,8 +80,10 @@ pub struct ShadeTree {
     pub root: u32,
     /// `bumpmap` with `texture_bumpmap_normal`: the height texture and its bump scale.
     pub bump: Option<(u32, f32)>,
-    /// Width functions of outlines, sampled.
+    /// Width functions of outlines and veins, sampled.
     pub widths: Vec<Arc<WidthTable>>,
+    /// Vein patterns (shared by trees with the same parameters).
+    pub veins: Vec<Arc<ParallelVeins>>,
     /// Whether evaluation needs the surface's derivatives (`eval_on`).
     pub geometry: bool,
 }
@@ -182,6 +190,23 @@ impl ShadeTree {
         self.bsdf(self.root, &at, 0)
     }
 
+    /// The blade's width at the point: from the width function, else the geometry's.
+    fn blade_width(&self, width: Option<u32>, s: &Surface) -> f32 {
+        match width.and_then(|i| self.widths.get(i as usize)) {
+            Some(f) => f.at(s.uv.y),
+            None => s.dpdu.length(),
+        }
+    }
+
+    fn veins(&self, pattern: u32, width: Option<u32>, at: &At) -> f32 {
+        let s = &at.s;
+        let Some(p) = self.veins.get(pattern as usize) else {
+            return 0.0;
+        };
+        let w = self.blade_width(width, s);
+        p.weight(s.uv.x, s.uv.y, w, s.footprint_u(s.dpdu.length()))
+    }
+
     fn outline(&self, o: &Outline, width: Option<u32>, perpendicular: bool, at: &At) -> f32 {
         let s = &at.s;
         let v = s.uv.y;
@@ -217,6 +242,7 @@ impl ShadeTree {
                 width,
                 perpendicular,
             }) => Vec3::splat(self.outline(outline, *width, *perpendicular, at)),
+            Some(Op::Veins { pattern, width }) => Vec3::splat(self.veins(*pattern, *width, at)),
             Some(Op::Lambert { .. } | Op::Phong { .. } | Op::Transmission { .. }) => {
                 self.bsdf(i, at, depth + 1).diffuse
             }
@@ -291,7 +317,7 @@ impl ShadeTree {
                 let (a, b) = (self.bsdf(*a, at, depth + 1), self.bsdf(*b, at, depth + 1));
                 a.lerp(&b, w.clamp(0.0, 1.0))
             }
-            Some(Op::Color(_) | Op::Texture(..) | Op::Outline { .. }) => Bsdf {
+            Some(Op::Color(_) | Op::Texture(..) | Op::Outline { .. } | Op::Veins { .. }) => Bsdf {
                 diffuse: unit(self.color(i, at, depth + 1)),
                 ..Bsdf::default()
             },
@@ -342,6 +368,8 @@ pub struct Compiler<'a> {
     texture_index: HashMap<PathBuf, u32>,
     /// Width functions read (`None`: unreadable, warned about once).
     functions: HashMap<PathBuf, Option<Arc<WidthTable>>>,
+    /// Vein patterns built, by their parameters' text (floats have no Hash).
+    patterns: HashMap<String, Arc<ParallelVeins>>,
     pub warnings: Vec<String>,
 }
 
@@ -354,6 +382,7 @@ impl<'a> Compiler<'a> {
             textures: Vec::new(),
             texture_index: HashMap::new(),
             functions: HashMap::new(),
+            patterns: HashMap::new(),
             warnings: Vec::new(),
         }
     }
@@ -496,11 +525,12 @@ impl Compiler<'_> {
                     },
                 )
             }
-            ShadeNode::TextureRgb(_) | ShadeNode::Outline(_) => self.colour_node(id, tree, depth),
+            ShadeNode::TextureRgb(_) | ShadeNode::Outline(_) | ShadeNode::ParallelVeins(_) => {
+                self.colour_node(id, tree, depth)
+            }
             ShadeNode::Material(_)
             | ShadeNode::TextureBumpmapNormal(_)
             | ShadeNode::ShadowScale(_)
-            | ShadeNode::ParallelVeins(_)
             | ShadeNode::Venation(_)
             | ShadeNode::Hair(_)
             | ShadeNode::User(_) => {
@@ -651,6 +681,7 @@ impl Compiler<'_> {
                 push(tree, Op::Mix { w, a, b })
             }
             Some(ShadeNode::Outline(o)) => self.outline(&o, tree),
+            Some(ShadeNode::ParallelVeins(p)) => self.parallel_veins(&p, tree),
             // A BSDF where a colour is wanted: its diffuse colour.
             Some(_) => self.bsdf(id, tree, depth + 1),
             None => Self::grey(tree),
@@ -685,6 +716,50 @@ impl Compiler<'_> {
                 perpendicular,
             },
         )
+    }
+
+    /// `parallel_veins` (thesis §6.2.3); the pattern built once per parameters.
+    fn parallel_veins(
+        &mut self,
+        p: &sprig_material::shade_node::ParallelVeins,
+        tree: &mut ShadeTree,
+    ) -> u32 {
+        let params = p.pattern();
+        let pattern = match &params {
+            Ok(params) => self.pattern(params),
+            Err(e) => Err(e.clone()),
+        };
+        let pattern = match pattern {
+            Ok(pattern) => pattern,
+            Err(e) => {
+                self.warn(format!("{e} (no veins)"));
+                return push(tree, Op::Color(Vec3::ZERO));
+            }
+        };
+        let width = p.width_function.as_deref().and_then(|file| {
+            let table = self.width_function(file)?;
+            tree.widths.push(table);
+            Some(tree.widths.len() as u32 - 1)
+        });
+        tree.veins.push(pattern);
+        tree.geometry = true;
+        push(
+            tree,
+            Op::Veins {
+                pattern: tree.veins.len() as u32 - 1,
+                width,
+            },
+        )
+    }
+
+    fn pattern(&mut self, p: &VeinParams) -> Result<Arc<ParallelVeins>, String> {
+        let key = format!("{p:?}");
+        if let Some(v) = self.patterns.get(&key) {
+            return Ok(v.clone());
+        }
+        let v = Arc::new(ParallelVeins::new(p).map_err(|e| e.to_string())?);
+        self.patterns.insert(key, v.clone());
+        Ok(v)
     }
 
     /// A width function file (from the model folder), read once.
@@ -964,15 +1039,57 @@ mod tests {
     }
 
     #[test]
+    fn parallel_veins_weight_a_blend_and_trees_share_their_pattern() {
+        let mut lib = MaterialLibrary::default();
+        let veins = |lib: &mut MaterialLibrary, seed: i32| {
+            lib.intern(node(
+                "parallel_veins",
+                vec![
+                    ("veins", Value::Int(4)),
+                    ("vein_width", Value::Float(0.02)),
+                    ("jitter", Value::Float(0.0)),
+                    ("seed", Value::Int(seed)),
+                ],
+            ))
+        };
+        let v = veins(&mut lib, 3);
+        let root = lib.intern(node("lambert", vec![("diffuse", Value::Node(v))]));
+        let mut c = Compiler::new(&lib, PathBuf::new(), 0);
+        let (_, tree) = c.create_material(root);
+        let (_, again) = c.create_material(root);
+        assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+        assert!(Arc::ptr_eq(&tree.veins[0], &again.veins[0]));
+        // Four straight veins on a blade 1 wide: centres at u = 1/8, 3/8, 5/8, 7/8.
+        let d = (Vec3::X, Vec3::Y);
+        let at = |u: f32| tree.eval_on(Vec2::new(u, 0.1), false, d, &[]).diffuse.x;
+        assert!(
+            at(0.125) > 0.99 && at(0.375) > 0.99,
+            "{} {}",
+            at(0.125),
+            at(0.375)
+        );
+        assert_eq!(at(0.25), 0.0);
+        // Bad values warn here (binding refuses them first, at the module).
+        let bad = lib.intern(node("parallel_veins", vec![("veins", Value::Int(0))]));
+        let mut c = Compiler::new(&lib, PathBuf::new(), 0);
+        c.create_material(bad);
+        assert!(
+            c.warnings[0].contains("`veins` of `parallel_veins` is 0"),
+            "{:?}",
+            c.warnings
+        );
+    }
+
+    #[test]
     fn nodes_the_path_tracer_lacks_are_reported() {
         let mut lib = MaterialLibrary::default();
-        let veins = lib.intern(node("parallel_veins", vec![("veins", Value::Int(3))]));
-        let root = lib.intern(node("material", vec![("surface", Value::Node(veins))]));
+        let hair = lib.intern(node("hair", vec![]));
+        let root = lib.intern(node("material", vec![("surface", Value::Node(hair))]));
         let mut c = Compiler::new(&lib, PathBuf::new(), 0);
         let (m, _) = c.create_material(root);
         assert_eq!(m.diffuse, Vec3::splat(0.5));
         assert!(
-            c.warnings[0].contains("`parallel_veins` is not available for SPRIG yet"),
+            c.warnings[0].contains("`hair` is not available for SPRIG yet"),
             "{:?}",
             c.warnings
         );
