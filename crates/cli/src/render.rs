@@ -63,6 +63,10 @@ pub struct RenderArgs {
     /// (e.g. the sun seen through two fuzzy petals) at the price of some bias.
     #[arg(long, value_name = "L")]
     clamp_indirect: Option<f32>,
+    /// Sample outlines and veins at the point instead of averaging them over each
+    /// pixel's footprint (as the thesis did; for comparisons).
+    #[arg(long)]
+    no_texture_filter: bool,
     /// Direct light only (classic ray tracing, thesis Fig. 5.10a).
     #[arg(long)]
     direct: bool,
@@ -162,6 +166,7 @@ impl RenderArgs {
             time_limit: time_limit.map(|s| s.0),
             accel: self.accel.unwrap_or_default(),
             clamp_indirect: self.clamp_indirect,
+            filter_textures: !self.no_texture_filter,
         };
         settings
             .validate()

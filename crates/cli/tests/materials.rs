@@ -396,3 +396,78 @@ fn the_daylily_builds_figure_6_9s_tree_and_renders_its_rims_and_veins() {
         text(&r.stderr)
     );
 }
+
+/// The RMSE of two PNGs (0..1 per channel).
+fn rmse(a: &Path, b: &Path) -> f64 {
+    let (a, b) = (
+        image::open(a).unwrap().to_rgb8(),
+        image::open(b).unwrap().to_rgb8(),
+    );
+    let n = a.as_raw().len() as f64;
+    let sum: f64 = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(x, y)| ((*x as f64 - *y as f64) / 255.0).powi(2))
+        .sum();
+    (sum / n).sqrt()
+}
+
+#[test]
+fn veins_averaged_over_the_footprint_halve_the_error_at_16_spp() {
+    // A blade 1.5 wide with 40 veins thinner than a pixel, seen from 12 units away.
+    let d = scratch("veins-aa");
+    for f in ["leaf.con", "space.png"] {
+        std::fs::copy(common::root().join("examples/daylily").join(f), d.join(f)).unwrap();
+    }
+    std::fs::write(
+        d.join("aa.l"),
+        "Lsystem: 1\nderivation length: 1\nAxiom: @Tx(1) @Mt(\"lambert\", \"%m\") \
+         @Ms(\"blend\", \"%m\", 0.1, 0.3, 0.05, 0.9, 0.95, 0.6) \
+         @Ms(\"parallel_veins\", 40, 0.006, 1, 20, 0, 0, jitter = 0.3, seed = 3) \
+         @#(1) !(1.5) @Gs f(2) @Gc(2) f(2) @Gc(2) f(2) @Gc(2) @Ge(2)\nendlsystem\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("aa.v"),
+        "material modules: on\ncontour: 1 leaf.con\ntexture: F: space.png I: T: 1\n\
+         line style: cylinder\ncontour sides: 12\nviewpoint: -12,3,0\n\
+         view reference point: 0,3,0\nprojection: perspective\nviewing angle: 30\n\
+         background color: 0 0 0\nlight: V: -1 0.3 0 D: 1 1 1\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("specifications"),
+        "aa.l\naa.v\nmodel:\n\tgenerate:\n\t\tcpfg aa.l aa.v\n",
+    )
+    .unwrap();
+    let render = |name: &str, spp: &str, filter: bool| {
+        let out = d.join(name);
+        let mut args = vec![
+            "render",
+            d.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "64x64",
+            "--spp",
+            spp,
+            "--direct",
+            "--no-sky",
+        ];
+        if !filter {
+            args.push("--no-texture-filter");
+        }
+        let o = sprig(&args);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        out
+    };
+    let reference = render("ref.png", "512", false);
+    let filtered = rmse(&reference, &render("f16.png", "16", true));
+    let point = rmse(&reference, &render("p16.png", "16", false));
+    // Measured: 0.0046 filtered, 0.0188 point-sampled.
+    assert!(
+        filtered > 0.0 && filtered <= 0.5 * point,
+        "filtered {filtered}, point {point}"
+    );
+}

@@ -116,6 +116,9 @@ pub struct RenderSettings {
     pub accel: accel::Backend,
     /// Limits the luminance of light arriving after a bounce (`--clamp-indirect`).
     pub clamp_indirect: Option<f32>,
+    /// Procedural textures (outlines, veins) average over each hit's footprint (ray
+    /// cones); false samples them at the point, as the thesis did.
+    pub filter_textures: bool,
 }
 
 impl Default for RenderSettings {
@@ -132,6 +135,7 @@ impl Default for RenderSettings {
             time_limit: None,
             accel: accel::Backend::best(),
             clamp_indirect: None,
+            filter_textures: true,
         }
     }
 }
@@ -274,7 +278,11 @@ pub fn render(
         mode: s.mode,
         background: p.background,
         clamp: s.clamp_indirect.unwrap_or(f32::INFINITY),
-        cone: p.camera.pixel_cone(),
+        cone: if s.filter_textures {
+            p.camera.pixel_cone()
+        } else {
+            (0.0, 0.0)
+        },
     };
     let mut film = Film::new(s.width, s.height);
     let schedule = progressive::Schedule {
