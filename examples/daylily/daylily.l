@@ -34,7 +34,7 @@ Material(outlineWidth, veinNumber, veinWidth) -->
 			@Ms("outline", outlineWidth, "leafWidth.func")
 			@Ms("transmission", 0.6, 0.94, 0.1, 0.5)
 			@Ms("leaf_bdf", "%m", 0.04, 0.04, 0.04, 20, 0.9, 0.9, 0.7, 0.2, 10, 2)
-				@Ms("blend", "%m", 0.12, 0.32, 0.05, 0.5, 0.66, 0.22)
+				@Ms("blend", "%m", 0.5, 0.66, 0.22, 0.12, 0.32, 0.05)
 					@Ms("parallel_veins", veinNumber, veinWidth, 1.6, 20, 0, 0, "leafWidth.func")
 		@Ms("shadow_scale", 0.5, 0.5, 0.5)
 endlsystem

@@ -423,7 +423,7 @@ fn veins_averaged_over_the_footprint_halve_the_error_at_16_spp() {
     std::fs::write(
         d.join("aa.l"),
         "Lsystem: 1\nderivation length: 1\nAxiom: @Tx(1) @Mt(\"lambert\", \"%m\") \
-         @Ms(\"blend\", \"%m\", 0.1, 0.3, 0.05, 0.9, 0.95, 0.6) \
+         @Ms(\"blend\", \"%m\", 0.9, 0.95, 0.6, 0.1, 0.3, 0.05) \
          @Ms(\"parallel_veins\", 40, 0.006, 1, 20, 0, 0, jitter = 0.3, seed = 3) \
          @#(1) !(1.5) @Gs f(2) @Gc(2) f(2) @Gc(2) f(2) @Gc(2) @Ge(2)\nendlsystem\n",
     )

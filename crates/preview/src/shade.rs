@@ -210,15 +210,16 @@ impl GlTree {
                     }
                 }
                 .clamp(0.0, 1.0);
+                // w · a + (1 − w) · b, as the path tracer's blend (thesis Fig. 6.9).
                 let (a, b) = (a.at(frag), b.at(frag));
-                let mix = |x: [f32; 3], y: [f32; 3]| [0, 1, 2].map(|k| x[k] + (y[k] - x[k]) * w);
+                let mix = |x: [f32; 3], y: [f32; 3]| [0, 1, 2].map(|k| y[k] + (x[k] - y[k]) * w);
                 MaterialColor {
                     ambient: mix(a.ambient, b.ambient),
                     diffuse: mix(a.diffuse, b.diffuse),
                     specular: mix(a.specular, b.specular),
                     emission: mix(a.emission, b.emission),
-                    shininess: a.shininess + (b.shininess - a.shininess) * w,
-                    ..a
+                    shininess: b.shininess + (a.shininess - b.shininess) * w,
+                    ..b
                 }
             }
         }
@@ -437,8 +438,9 @@ mod tests {
             dpdu: [0.5, 0.0, 0.0],
             dpdv: [0.0, 1.0, 0.0],
         };
-        assert_eq!(tree.at(&frag(0.02)).diffuse, [1.0, 0.0, 0.0]);
-        assert_eq!(tree.at(&frag(0.5)).diffuse, [0.0, 1.0, 0.0]);
-        assert_eq!(tree.at(&frag(0.98)).diffuse, [1.0, 0.0, 0.0]);
+        // Weight 1 (the rim) picks a, 0 picks b (thesis Fig. 6.9).
+        assert_eq!(tree.at(&frag(0.02)).diffuse, [0.0, 1.0, 0.0]);
+        assert_eq!(tree.at(&frag(0.5)).diffuse, [1.0, 0.0, 0.0]);
+        assert_eq!(tree.at(&frag(0.98)).diffuse, [0.0, 1.0, 0.0]);
     }
 }

@@ -82,7 +82,7 @@ fn bench(c: &mut Criterion) {
         &tmp.join("veined"),
         "@Mt(\"blend\", \"%m\", \"%m\", \"%m\") @Ms(\"outline\", 0.02) \
          @Ms(\"transmission\", 0.6, 0.94, 0.1, 0.5) @Ms(\"leaf_bdf\", \"%m\", transparency = 0) \
-         @Ms(\"blend\", \"%m\", 0.12, 0.32, 0.05, 0.5, 0.66, 0.22) \
+         @Ms(\"blend\", \"%m\", 0.5, 0.66, 0.22, 0.12, 0.32, 0.05) \
          @Ms(\"parallel_veins\", 16, 0.008, 1.6, 20, 0, 0)",
     );
     eprintln!(

@@ -27,7 +27,7 @@ pub enum Op {
     /// A texture of the render scene, looked up at the shading point's uv (wrapping or
     /// clamped to the edges).
     Texture(u32, bool),
-    /// `a + (b − a) · w` (w: a colour node; its mean is the weight).
+    /// `w · a + (1 − w) · b` (thesis Fig. 6.9; w: a colour node, its mean is the weight).
     Mix {
         w: u32,
         a: u32,
@@ -235,7 +235,7 @@ impl ShadeTree {
             Some(Op::Mix { w, a, b }) => {
                 let w = self.color(*w, at, depth + 1).element_sum() / 3.0;
                 let a = self.color(*a, at, depth + 1);
-                a.lerp(self.color(*b, at, depth + 1), w)
+                self.color(*b, at, depth + 1).lerp(a, w)
             }
             Some(Op::Outline {
                 outline,
@@ -315,7 +315,7 @@ impl ShadeTree {
             Some(Op::Mix { w, a, b }) => {
                 let w = self.color(*w, at, depth + 1).element_sum() / 3.0;
                 let (a, b) = (self.bsdf(*a, at, depth + 1), self.bsdf(*b, at, depth + 1));
-                a.lerp(&b, w.clamp(0.0, 1.0))
+                b.lerp(&a, w.clamp(0.0, 1.0))
             }
             Some(Op::Color(_) | Op::Texture(..) | Op::Outline { .. } | Op::Veins { .. }) => Bsdf {
                 diffuse: unit(self.color(i, at, depth + 1)),
@@ -864,15 +864,16 @@ mod tests {
             height: 1,
             texels: vec![Vec3::ZERO, Vec3::ONE],
         });
-        let left = tree.eval(Vec2::new(0.25, 0.5), false, &textures);
-        let right = tree.eval(Vec2::new(0.75, 0.5), false, &textures);
+        // Weight 1 picks a (red), 0 picks b (green): w · a + (1 − w) · b (Fig. 6.9).
+        let dark = tree.eval(Vec2::new(0.25, 0.5), false, &textures);
+        let bright = tree.eval(Vec2::new(0.75, 0.5), false, &textures);
         assert!(
-            left.diffuse.x > 0.5 && left.diffuse.y < 0.3 && left.specular == Vec3::ZERO,
-            "{left:?}"
+            bright.diffuse.x > 0.5 && bright.diffuse.y < 0.3 && bright.specular == Vec3::ZERO,
+            "{bright:?}"
         );
         assert!(
-            right.diffuse.y > 0.5 && right.diffuse.x < 0.3 && right.specular.x > 0.1,
-            "{right:?}"
+            dark.diffuse.y > 0.5 && dark.diffuse.x < 0.3 && dark.specular.x > 0.1,
+            "{dark:?}"
         );
         assert!(c.warnings.is_empty(), "{:?}", c.warnings);
     }
