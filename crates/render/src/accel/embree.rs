@@ -173,10 +173,19 @@ impl Accelerator for EmbreeAccel {
             return;
         }
         let mut tnear = 0.0f32;
+        let mut last: Option<(u32, f32)> = None;
         while let Some(h) = self.triangle_hit(origin, dir, tnear, tmax) {
+            // Embree may find the hit just visited again for a tnear one ulp past it (it
+            // rounds t its own way): then step on by a relative epsilon rather than
+            // visiting it again, which looped forever.
+            if last.is_some_and(|(p, t)| p == h.primitive && h.t <= t.next_up()) {
+                tnear = h.t.max(tnear) + h.t.abs().max(1.0) * 1e-6;
+                continue;
+            }
             if !visit(&h) {
                 return;
             }
+            last = Some((h.primitive, h.t));
             tnear = h.t.next_up();
         }
         if let Some(r) = &self.rest {
