@@ -18,6 +18,17 @@ pub struct Node {
 }
 
 impl Node {
+    /// A node of `shader` with these parameters, as bound.
+    pub fn new<'a>(shader: &str, params: impl IntoIterator<Item = (&'a str, Value)>) -> Node {
+        Node {
+            shader: shader.to_string(),
+            params: params
+                .into_iter()
+                .map(|(n, v)| (n.to_string(), v))
+                .collect(),
+        }
+    }
+
     pub fn get(&self, name: &str) -> Option<&Value> {
         self.params.iter().find(|(n, _)| n == name).map(|(_, v)| v)
     }

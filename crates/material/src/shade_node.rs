@@ -522,14 +522,7 @@ mod tests {
     #[test]
     fn outlines_with_impossible_values_or_missing_files_are_refused() {
         let outline = |params: Vec<(&str, Value)>| {
-            ShadeNode::from_node(&Node {
-                shader: "outline".into(),
-                params: params
-                    .into_iter()
-                    .map(|(n, v)| (n.to_string(), v))
-                    .collect(),
-            })
-            .unwrap()
+            ShadeNode::from_node(&Node::new("outline", params)).unwrap()
         };
         let dir = std::env::temp_dir();
         assert!(outline(vec![]).check(Some(&dir)).is_ok());

@@ -393,14 +393,7 @@ mod tests {
     use sprig_material::{MaterialLibrary, Node, Value};
 
     fn node(lib: &mut MaterialLibrary, shader: &str, params: Vec<(&str, Value)>) -> u32 {
-        lib.intern(Node {
-            shader: shader.into(),
-            params: params
-                .into_iter()
-                .map(|(n, v)| (n.to_string(), v))
-                .collect(),
-        })
-        .0
+        lib.intern(Node::new(shader, params)).0
     }
 
     #[test]

@@ -799,13 +799,7 @@ mod tests {
     use sprig_material::{Node, Value};
 
     fn node(shader: &str, params: Vec<(&str, Value)>) -> Node {
-        Node {
-            shader: shader.into(),
-            params: params
-                .into_iter()
-                .map(|(n, v)| (n.to_string(), v))
-                .collect(),
-        }
+        Node::new(shader, params)
     }
 
     #[test]

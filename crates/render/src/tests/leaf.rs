@@ -6,13 +6,7 @@ use super::*;
 use sprig_material::{Node, Value};
 
 fn node(shader: &str, params: &[(&str, Value)]) -> Node {
-    Node {
-        shader: shader.into(),
-        params: params
-            .iter()
-            .map(|(n, v)| (n.to_string(), v.clone()))
-            .collect(),
-    }
+    Node::new(shader, params.iter().map(|(n, v)| (*n, v.clone())))
 }
 
 fn rgb(r: f32, g: f32, b: f32) -> Value {
