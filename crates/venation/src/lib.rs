@@ -1,0 +1,610 @@
+//! Leaf venation patterns by space colonization: Runions, Fuhrer, Lane, Federl,
+//! Rolland-Lagan & Prusinkiewicz, "Modeling and visualization of leaf venation patterns",
+//! SIGGRAPH 2005 (the thesis's [88], §6.2.4 "Particle Vein Systems").
+//!
+//! The thesis had to grow these patterns outside the renderer and prepare them by hand
+//! (Appendix A), because a pattern cannot be point-sampled before it has been grown as a
+//! whole. This crate grows one per leaf from the leaf's own width function and length, so
+//! the veins fit the blade the L-system draws, in that blade's plane: x across (0 on the
+//! axis, |x| ≤ W(y/L)/2), y along (0 at the base, L at the tip), the leaf's units.
+//!
+//! The algorithm follows the paper's feedback loop between auxin sources and veins:
+//! the blade grows at its margin (uniformly scaled here, paper §3 "marginal growth"), new
+//! sources are placed by dart throwing at a birth distance from sources and veins, each
+//! vein node grows by a step D toward the sources in its Voronoi cell, and sources are
+//! removed when veins come within the kill distance d_k. Open patterns (trees) remove a
+//! source when any node reaches it; closed patterns use the relative-neighbourhood rule,
+//! so several veins approach one source and meet there, forming loops (areoles). Vein
+//! widths follow the pipe model (paper §4, Murray/Macdonald): wⁿ = Σ w_childⁿ.
+//!
+//! Spatial search is a uniform grid written by hand (see `grid`): the points rescale
+//! every growth step, which a kd-tree (kiddo) or R-tree (rstar) would have to be rebuilt
+//! for, and a grid keeps query order fixed, so the pattern depends on the seed only. The
+//! whole simulation is single-threaded for the same reason: one seed, one pattern, on
+//! any machine.
+
+mod grid;
+mod rng;
+
+use grid::Grid;
+use rng::SplitMix64;
+use std::io::{self, Write};
+
+/// Sources the parameters may ask for at most: beyond this a pattern is a mistake in
+/// units (a kill distance in millimetres on a blade in metres), not a leaf, and would
+/// take minutes and gigabytes.
+pub const MAX_SOURCES: f64 = 1e7;
+
+/// Impossible parameters, each naming the parameter and the range it must lie in.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum VenationError {
+    #[error("{name} = {value} is out of range: it must be {range}")]
+    OutOfRange {
+        name: &'static str,
+        value: f64,
+        range: &'static str,
+    },
+    #[error(
+        "the width function must have at least 2 samples, all finite and ≥ 0, and be positive somewhere (got {0})"
+    )]
+    WidthFunction(String),
+    #[error(
+        "the parameters would place about {estimate:.3e} sources (birth distance {birth_distance} on a blade of area {area}); at most {max:.0e} are allowed"
+    )]
+    TooManySources {
+        estimate: f64,
+        birth_distance: f32,
+        area: f64,
+        max: f64,
+    },
+}
+
+/// The blade's outline at its final size: widths W(v) sampled uniformly over v ∈ [0, 1]
+/// (the same width function as the leaf's generalized cylinder, so the veins fit it) and
+/// its length L.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Blade {
+    widths: Vec<f32>,
+    length: f32,
+}
+
+impl Blade {
+    /// A blade from sampled widths (first sample at the base, last at the tip).
+    pub fn new(widths: Vec<f32>, length: f32) -> Result<Self, VenationError> {
+        if !(length.is_finite() && length > 0.0) {
+            return Err(VenationError::OutOfRange {
+                name: "length",
+                value: length as f64,
+                range: "finite and > 0",
+            });
+        }
+        if widths.len() < 2 {
+            return Err(VenationError::WidthFunction(format!(
+                "{} samples",
+                widths.len()
+            )));
+        }
+        if let Some(w) = widths.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
+            return Err(VenationError::WidthFunction(format!("a width of {w}")));
+        }
+        if widths.iter().all(|&w| w == 0.0) {
+            return Err(VenationError::WidthFunction("widths all 0".into()));
+        }
+        Ok(Self { widths, length })
+    }
+
+    /// A blade from a width function sampled at `samples` points over v ∈ [0, 1].
+    pub fn from_fn(
+        length: f32,
+        samples: usize,
+        width: impl Fn(f32) -> f32,
+    ) -> Result<Self, VenationError> {
+        let n = samples.max(2);
+        Self::new(
+            (0..n).map(|i| width(i as f32 / (n - 1) as f32)).collect(),
+            length,
+        )
+    }
+
+    pub fn length(&self) -> f32 {
+        self.length
+    }
+
+    /// W(v) by linear interpolation between samples.
+    pub fn width_at(&self, v: f32) -> f32 {
+        let n = self.widths.len();
+        let t = v.clamp(0.0, 1.0) * (n - 1) as f32;
+        let i = (t as usize).min(n - 2);
+        let f = t - i as f32;
+        self.widths[i] * (1.0 - f) + self.widths[i + 1] * f
+    }
+
+    pub fn max_width(&self) -> f32 {
+        self.widths.iter().copied().fold(0.0, f32::max)
+    }
+
+    /// Area at the final size, by the trapezoid rule.
+    pub fn area(&self) -> f64 {
+        let n = self.widths.len();
+        let h = self.length as f64 / (n - 1) as f64;
+        self.widths
+            .windows(2)
+            .map(|w| 0.5 * (w[0] as f64 + w[1] as f64) * h)
+            .sum()
+    }
+
+    /// Whether (x, y) lies in the blade scaled by `scale` (a growth stage). Uniform
+    /// scaling maps the outline onto itself, so a point inside stays inside as the blade
+    /// grows: every node lies in the blade at every stage.
+    pub fn contains(&self, p: [f32; 2], scale: f32) -> bool {
+        let len = self.length * scale;
+        if !(p[1] >= 0.0 && p[1] <= len) {
+            return false;
+        }
+        p[0].abs() <= 0.5 * scale * self.width_at(p[1] / len)
+    }
+}
+
+/// Open patterns are trees (dicots' free-ending veinlets); closed ones have loops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Pattern {
+    #[default]
+    Open,
+    Closed,
+}
+
+/// Parameters of the simulation. Distances are in the leaf's units; the defaults suit a
+/// blade of length about 1 (scale them with the leaf). The paper's main knob is the ratio
+/// of birth distance to kill distance: the smaller d_k, the denser the veins.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VenationParams {
+    /// Open or closed (default `Open`).
+    pub pattern: Pattern,
+    /// Growth step D of a vein node per iteration (default 0.005).
+    pub step: f32,
+    /// Kill distance d_k: a vein node this close reaches a source (default 0.01). It must
+    /// be at least D, or a node oscillates around its source without reaching it.
+    pub kill_distance: f32,
+    /// Birth distance of a new source to the other sources (default 0.04).
+    pub birth_distance_sources: f32,
+    /// Birth distance of a new source to vein nodes (default 0.04); must exceed d_k, or a
+    /// source would be killed as it is born.
+    pub birth_distance_veins: f32,
+    /// Closed patterns only: the radius within which a source looks for the nodes of its
+    /// relative neighbourhood (default 0.08, twice the birth distance); the nearest node
+    /// is always among them, however far.
+    pub influence_radius: f32,
+    /// Growth steps from the primordium to the final blade (default 200); one vein
+    /// iteration per step.
+    pub steps: u32,
+    /// Darts thrown per step (default 40); each becomes a source if it lands inside the
+    /// blade and far enough from sources and veins.
+    pub darts_per_step: u32,
+    /// Size of the primordium as a fraction of the final blade (default 0.1); the blade
+    /// grows exponentially (a constant relative rate) from it to 1.
+    pub initial_scale: f32,
+    /// Pipe model exponent n in wⁿ = Σ w_childⁿ (default 2.5; the paper's range is 2–3).
+    pub pipe_exponent: f32,
+    /// Width of a vein tip (default 0.001).
+    pub tip_width: f32,
+    /// Seed of the dart throwing (default 1).
+    pub seed: u64,
+}
+
+impl Default for VenationParams {
+    fn default() -> Self {
+        Self {
+            pattern: Pattern::Open,
+            step: 0.005,
+            kill_distance: 0.01,
+            birth_distance_sources: 0.04,
+            birth_distance_veins: 0.04,
+            influence_radius: 0.08,
+            steps: 200,
+            darts_per_step: 40,
+            initial_scale: 0.1,
+            pipe_exponent: 2.5,
+            tip_width: 0.001,
+            seed: 1,
+        }
+    }
+}
+
+fn positive(name: &'static str, v: f32) -> Result<(), VenationError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(VenationError::OutOfRange {
+            name,
+            value: v as f64,
+            range: "finite and > 0",
+        })
+    }
+}
+
+impl VenationParams {
+    /// Checks the parameters against a blade.
+    pub fn validate(&self, blade: &Blade) -> Result<(), VenationError> {
+        positive("step", self.step)?;
+        positive("kill_distance", self.kill_distance)?;
+        positive("birth_distance_sources", self.birth_distance_sources)?;
+        positive("birth_distance_veins", self.birth_distance_veins)?;
+        positive("influence_radius", self.influence_radius)?;
+        positive("tip_width", self.tip_width)?;
+        if self.kill_distance < self.step {
+            return Err(VenationError::OutOfRange {
+                name: "kill_distance",
+                value: self.kill_distance as f64,
+                range: "≥ step (D), or nodes circle their sources",
+            });
+        }
+        if self.kill_distance >= self.birth_distance_veins {
+            return Err(VenationError::OutOfRange {
+                name: "kill_distance",
+                value: self.kill_distance as f64,
+                range: "< birth_distance_veins",
+            });
+        }
+        if self.steps == 0 || self.steps > 1_000_000 {
+            return Err(VenationError::OutOfRange {
+                name: "steps",
+                value: self.steps as f64,
+                range: "in 1..=1000000",
+            });
+        }
+        if self.darts_per_step > 10_000_000 {
+            return Err(VenationError::OutOfRange {
+                name: "darts_per_step",
+                value: self.darts_per_step as f64,
+                range: "in 0..=10000000",
+            });
+        }
+        if !(self.initial_scale > 0.0 && self.initial_scale <= 1.0) {
+            return Err(VenationError::OutOfRange {
+                name: "initial_scale",
+                value: self.initial_scale as f64,
+                range: "in (0, 1]",
+            });
+        }
+        if !(2.0..=3.0).contains(&self.pipe_exponent) {
+            return Err(VenationError::OutOfRange {
+                name: "pipe_exponent",
+                value: self.pipe_exponent as f64,
+                range: "in [2, 3]",
+            });
+        }
+        // Sources are at least b_s apart: at most about one per b_s² of blade.
+        let area = blade.area();
+        let b = self.birth_distance_sources.min(self.birth_distance_veins) as f64;
+        let estimate = area / (b * b);
+        if estimate > MAX_SOURCES {
+            return Err(VenationError::TooManySources {
+                estimate,
+                birth_distance: b as f32,
+                area,
+                max: MAX_SOURCES,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A grown pattern in the blade's plane. Nodes are created after their parents, so the
+/// tree edge of node k > 0 is `edges[k - 1]`; closed patterns append their loop edges
+/// (two veins meeting at a source) after those n − 1 tree edges.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Venation {
+    /// x, y, and the width of the vein ending at the node (pipe model).
+    pub nodes: Vec<[f32; 3]>,
+    /// (parent, child).
+    pub edges: Vec<(u32, u32)>,
+    pub root: u32,
+}
+
+impl Venation {
+    /// The tree edges: each node but the root is the child of exactly one.
+    pub fn tree_edges(&self) -> &[(u32, u32)] {
+        &self.edges[..self.nodes.len().saturating_sub(1)]
+    }
+
+    /// The loop edges of a closed pattern.
+    pub fn loop_edges(&self) -> &[(u32, u32)] {
+        &self.edges[self.nodes.len().saturating_sub(1)..]
+    }
+
+    /// `{"nodes": [[x, y, width], …], "edges": [[parent, child], …], "root": i}`, the
+    /// format of issue 12's `graph.json`.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "nodes": self.nodes,
+            "edges": self.edges.iter().map(|&(a, b)| [a, b]).collect::<Vec<_>>(),
+            "root": self.root,
+        })
+    }
+
+    pub fn write_graph_json(&self, w: impl Write) -> io::Result<()> {
+        serde_json::to_writer(w, &self.to_json()).map_err(io::Error::other)
+    }
+}
+
+struct Source {
+    pos: [f32; 2],
+    alive: bool,
+    /// Closed patterns: the first node that reached the source.
+    reached: Option<u32>,
+    /// Closed patterns: the tips of the veins growing toward it.
+    approach: Vec<u32>,
+}
+
+fn dist2(a: [f32; 2], b: [f32; 2]) -> f32 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
+}
+
+/// Grows a venation pattern on `blade`.
+pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, VenationError> {
+    params.validate(blade)?;
+    let p = params;
+    let half = 0.5 * blade.max_width();
+    let cell = p.birth_distance_sources.min(p.birth_distance_veins);
+    // Keep the grid at a few million cells at most; queries stay exact either way.
+    let cell = cell.max(((2.0 * half * blade.length) as f64 / 4e6).sqrt() as f32);
+    let mut node_grid = Grid::new(-half, 2.0 * half, blade.length, cell);
+    let mut source_grid = Grid::new(-half, 2.0 * half, blade.length, cell);
+    let mut rng = SplitMix64::new(p.seed);
+
+    let mut pos: Vec<[f32; 2]> = vec![[0.0, 0.0]];
+    let mut parent: Vec<u32> = vec![u32::MAX];
+    let mut loops: Vec<(u32, u32)> = Vec::new();
+    let mut sources: Vec<Source> = Vec::new();
+    let mut spos: Vec<[f32; 2]> = Vec::new();
+
+    let (kd2, bs2, bv2) = (
+        p.kill_distance * p.kill_distance,
+        p.birth_distance_sources * p.birth_distance_sources,
+        p.birth_distance_veins * p.birth_distance_veins,
+    );
+    let closed = p.pattern == Pattern::Closed;
+    let mut scale = p.initial_scale;
+    let mut dir: Vec<[f32; 2]> = Vec::new();
+    let mut touched: Vec<u32> = Vec::new();
+    let mut influence: Vec<(u32, u32)> = Vec::new(); // (node, source), closed only
+    let mut cand: Vec<(f32, u32)> = Vec::new();
+    let mut rn: Vec<u32> = Vec::new();
+
+    for step in 0..p.steps {
+        // Marginal growth: scale everything to this step's size.
+        let next = if p.steps == 1 {
+            1.0
+        } else {
+            p.initial_scale
+                .powf(1.0 - step as f32 / (p.steps - 1) as f32)
+        };
+        let k = next / scale;
+        scale = next;
+        for q in pos.iter_mut() {
+            q[0] *= k;
+            q[1] *= k;
+        }
+        sources.retain(|s| s.alive);
+        for s in sources.iter_mut() {
+            s.pos[0] *= k;
+            s.pos[1] *= k;
+        }
+        // Closed patterns keep node ids in `approach`; sources are re-indexed freely.
+        spos.clear();
+        spos.extend(sources.iter().map(|s| s.pos));
+        node_grid.clear();
+        for (i, &q) in pos.iter().enumerate() {
+            node_grid.insert(q, i as u32);
+        }
+        source_grid.clear();
+        for (i, &q) in spos.iter().enumerate() {
+            source_grid.insert(q, i as u32);
+        }
+
+        // Dart throwing.
+        let (w, len) = (2.0 * half * scale, blade.length * scale);
+        for _ in 0..p.darts_per_step {
+            let q = [(rng.next_f32() - 0.5) * w, rng.next_f32() * len];
+            if !blade.contains(q, scale) {
+                continue;
+            }
+            let mut ok = true;
+            source_grid.for_each_near(q, p.birth_distance_sources, |i| {
+                ok &= dist2(spos[i as usize], q) >= bs2;
+            });
+            if ok {
+                node_grid.for_each_near(q, p.birth_distance_veins, |i| {
+                    ok &= dist2(pos[i as usize], q) >= bv2;
+                });
+            }
+            if ok {
+                let id = sources.len() as u32;
+                sources.push(Source {
+                    pos: q,
+                    alive: true,
+                    reached: None,
+                    approach: Vec::new(),
+                });
+                spos.push(q);
+                source_grid.insert(q, id);
+            }
+        }
+
+        // Each node's direction: the mean of unit vectors to its sources.
+        dir.resize(pos.len(), [0.0, 0.0]);
+        touched.clear();
+        influence.clear();
+        let add = |dir: &mut Vec<[f32; 2]>, touched: &mut Vec<u32>, n: u32, s: [f32; 2]| {
+            let v = pos[n as usize];
+            let (dx, dy) = (s[0] - v[0], s[1] - v[1]);
+            let l = (dx * dx + dy * dy).sqrt();
+            if l <= 0.0 {
+                return;
+            }
+            let d = &mut dir[n as usize];
+            if d[0] == 0.0 && d[1] == 0.0 {
+                touched.push(n);
+            }
+            d[0] += dx / l;
+            d[1] += dy / l;
+            // A sum exactly cancelling to zero would push `n` twice; nudge it.
+            if d[0] == 0.0 && d[1] == 0.0 {
+                d[0] = f32::MIN_POSITIVE;
+            }
+        };
+        for (si, s) in sources.iter().enumerate() {
+            if !s.alive {
+                continue;
+            }
+            let Some((nearest, nd2)) = node_grid.nearest(s.pos, &pos, |_| true) else {
+                continue;
+            };
+            if !closed {
+                if nd2 >= kd2 {
+                    add(&mut dir, &mut touched, nearest, s.pos);
+                }
+                continue;
+            }
+            // Relative neighbourhood: v is in it unless some node u is closer to both
+            // v and s than they are to each other. Checked against the members found so
+            // far, in order of distance (the paper's approximation keeps it local).
+            cand.clear();
+            let r = p.influence_radius.max(nd2.sqrt());
+            let r2 = r * r;
+            node_grid.for_each_near(s.pos, r, |i| {
+                let d2 = dist2(pos[i as usize], s.pos);
+                if d2 <= r2 {
+                    cand.push((d2, i));
+                }
+            });
+            cand.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            rn.clear();
+            for &(d2, i) in &cand {
+                let v = pos[i as usize];
+                if rn.iter().all(|&u| dist2(pos[u as usize], v) >= d2) {
+                    rn.push(i);
+                }
+            }
+            for &a in &s.approach {
+                if !rn.contains(&a) {
+                    rn.push(a);
+                }
+            }
+            for &n in &rn {
+                if dist2(pos[n as usize], s.pos) >= kd2 {
+                    add(&mut dir, &mut touched, n, s.pos);
+                    influence.push((n, si as u32));
+                }
+            }
+        }
+
+        // Grow: one new node per influenced node, if it stays in the blade.
+        touched.sort_unstable();
+        let first_new = pos.len();
+        let mut child_of: Vec<(u32, u32)> = Vec::with_capacity(touched.len());
+        for &n in &touched {
+            let d = std::mem::take(&mut dir[n as usize]);
+            let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            if l < 1e-6 {
+                continue;
+            }
+            let v = pos[n as usize];
+            let q = [v[0] + p.step * d[0] / l, v[1] + p.step * d[1] / l];
+            if !blade.contains(q, scale) {
+                continue;
+            }
+            let id = pos.len() as u32;
+            pos.push(q);
+            parent.push(n);
+            node_grid.insert(q, id);
+            child_of.push((n, id));
+        }
+
+        if closed {
+            // The veins growing toward a source move on to their new tips.
+            for &(n, si) in &influence {
+                if let Ok(j) = child_of.binary_search_by_key(&n, |&(a, _)| a) {
+                    let c = child_of[j].1;
+                    let s = &mut sources[si as usize];
+                    s.approach.retain(|&a| a != n);
+                    if !s.approach.contains(&c) {
+                        s.approach.push(c);
+                    }
+                }
+            }
+        }
+
+        // Kill: only new nodes can come within d_k (growth only spreads points apart).
+        for (c, &q) in pos.iter().enumerate().skip(first_new) {
+            let c = c as u32;
+            source_grid.for_each_near(q, p.kill_distance, |si| {
+                let s = &mut sources[si as usize];
+                if !s.alive || dist2(s.pos, q) >= kd2 {
+                    return;
+                }
+                if !closed {
+                    s.alive = false;
+                    return;
+                }
+                s.approach.retain(|&a| a != c);
+                match s.reached {
+                    None => s.reached = Some(c),
+                    Some(r) => {
+                        let pc = parent[c as usize];
+                        let near = r == pc || parent[r as usize] == c || parent[pc as usize] == r;
+                        if r != c && !near && !loops.contains(&(r, c)) {
+                            loops.push((r, c));
+                        }
+                    }
+                }
+            });
+        }
+        if closed {
+            for s in sources.iter_mut() {
+                if s.alive && s.reached.is_some() && s.approach.is_empty() {
+                    s.alive = false;
+                }
+            }
+        }
+    }
+
+    Ok(finish(pos, parent, loops, p))
+}
+
+/// Widths by the pipe model, from the tips down: a node is created after its parent, so
+/// one pass in reverse creation order sees every child before its parent.
+fn finish(
+    pos: Vec<[f32; 2]>,
+    parent: Vec<u32>,
+    loops: Vec<(u32, u32)>,
+    p: &VenationParams,
+) -> Venation {
+    let n = p.pipe_exponent;
+    let mut sum = vec![0.0f64; pos.len()];
+    let mut width = vec![0.0f32; pos.len()];
+    for i in (0..pos.len()).rev() {
+        let w = if sum[i] == 0.0 {
+            p.tip_width as f64
+        } else {
+            sum[i].powf(1.0 / n as f64)
+        };
+        width[i] = w as f32;
+        if parent[i] != u32::MAX {
+            sum[parent[i] as usize] += w.powf(n as f64);
+        }
+    }
+    let mut edges: Vec<(u32, u32)> = (1..pos.len() as u32)
+        .map(|c| (parent[c as usize], c))
+        .collect();
+    edges.extend(loops);
+    Venation {
+        nodes: pos
+            .iter()
+            .zip(&width)
+            .map(|(q, &w)| [q[0], q[1], w])
+            .collect(),
+        edges,
+        root: 0,
+    }
+}
