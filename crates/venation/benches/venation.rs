@@ -1,21 +1,28 @@
 //! Growing about 10⁵ vein nodes on one core (issue 12 item 6: under 1 s). An elliptic
-//! blade of length 1, open pattern, with D and d_k small enough for that many nodes.
+//! blade of length 1, with D and d_k small enough for that many nodes.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sprig_venation::{Blade, Pattern, VenationParams, grow};
 use std::hint::black_box;
 use std::time::Duration;
 
+/// Open: about 10⁵ nodes (D = 0.0003, d_k = 0.0006, birth distances 0.0035, 2000 darts
+/// per step, 400 steps). Closed patterns cost more per node (every source weighs its
+/// relative neighbourhood), so they are timed on a coarser pattern of about 7·10⁴ nodes.
 fn params(pattern: Pattern) -> VenationParams {
+    let (step, birth, darts) = match pattern {
+        Pattern::Open => (0.0003, 0.0035, 2000),
+        Pattern::Closed => (0.0008, 0.008, 400),
+    };
     VenationParams {
         pattern,
-        step: 0.0008,
-        kill_distance: 0.0016,
-        birth_distance_sources: 0.008,
-        birth_distance_veins: 0.008,
-        influence_radius: 0.016,
+        step,
+        kill_distance: 2.0 * step,
+        birth_distance_sources: birth,
+        birth_distance_veins: birth,
+        influence_radius: 2.0 * birth,
         steps: 400,
-        darts_per_step: 400,
+        darts_per_step: darts,
         ..VenationParams::default()
     }
 }

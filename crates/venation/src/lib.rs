@@ -330,10 +330,15 @@ impl Venation {
 struct Source {
     pos: [f32; 2],
     alive: bool,
-    /// Closed patterns: the first node that reached the source.
-    reached: Option<u32>,
+    /// Closed patterns: the latest node of each vein that reached the source, the first
+    /// vein's first.
+    reached: Vec<u32>,
     /// Closed patterns: the tips of the veins growing toward it.
     approach: Vec<u32>,
+    /// The nearest node and its squared distance, kept up to date from the new nodes
+    /// while it is within `near_radius` (u32::MAX: not known).
+    nearest: u32,
+    nd2: f32,
 }
 
 fn dist2(a: [f32; 2], b: [f32; 2]) -> f32 {
@@ -370,6 +375,14 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
     let mut influence: Vec<(u32, u32)> = Vec::new(); // (node, source), closed only
     let mut cand: Vec<(f32, u32)> = Vec::new();
     let mut rn: Vec<u32> = Vec::new();
+    // A source's nearest node changes only when a new node comes closer. Sources whose
+    // nearest node is within `near_radius` learn of closer ones from the new nodes
+    // (every closer node lies within that radius of them); the others search the grid.
+    // Without this, sources far from the veins early in growth searched wide rings of
+    // cells every iteration and dominated the time.
+    let near_radius = 2.0 * cell;
+    let near2 = near_radius * near_radius;
+    let mut known_nodes = 0usize;
 
     for step in 0..p.steps {
         // Marginal growth: scale everything to this step's size.
@@ -389,6 +402,7 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
         for s in sources.iter_mut() {
             s.pos[0] *= k;
             s.pos[1] *= k;
+            s.nd2 *= k * k;
         }
         // Closed patterns keep node ids in `approach`; sources are re-indexed freely.
         spos.clear();
@@ -423,8 +437,10 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
                 sources.push(Source {
                     pos: q,
                     alive: true,
-                    reached: None,
+                    reached: Vec::new(),
                     approach: Vec::new(),
+                    nearest: u32::MAX,
+                    nd2: f32::INFINITY,
                 });
                 spos.push(q);
                 source_grid.insert(q, id);
@@ -453,13 +469,31 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
                 d[0] = f32::MIN_POSITIVE;
             }
         };
+        for (c, &q) in pos.iter().enumerate().skip(known_nodes) {
+            source_grid.for_each_near(q, near_radius, |si| {
+                let s = &mut sources[si as usize];
+                let d2 = dist2(s.pos, q);
+                if s.nearest != u32::MAX && d2 < s.nd2 {
+                    s.nearest = c as u32;
+                    s.nd2 = d2;
+                }
+            });
+        }
+        known_nodes = pos.len();
+        for s in sources.iter_mut() {
+            if s.alive
+                && (s.nearest == u32::MAX || s.nd2 > near2)
+                && let Some((n, d2)) = node_grid.nearest(s.pos, &pos, |_| true)
+            {
+                s.nearest = n;
+                s.nd2 = d2;
+            }
+        }
         for (si, s) in sources.iter().enumerate() {
-            if !s.alive {
+            if !s.alive || s.nearest == u32::MAX {
                 continue;
             }
-            let Some((nearest, nd2)) = node_grid.nearest(s.pos, &pos, |_| true) else {
-                continue;
-            };
+            let (nearest, nd2) = (s.nearest, s.nd2);
             if !closed {
                 if nd2 >= kd2 {
                     add(&mut dir, &mut touched, nearest, s.pos);
@@ -548,21 +582,23 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
                     return;
                 }
                 s.approach.retain(|&a| a != c);
-                match s.reached {
-                    None => s.reached = Some(c),
-                    Some(r) => {
-                        let pc = parent[c as usize];
-                        let near = r == pc || parent[r as usize] == c || parent[pc as usize] == r;
-                        if r != c && !near && !loops.contains(&(r, c)) {
-                            loops.push((r, c));
-                        }
-                    }
+                // A vein that has reached the source and grows on past it is the same
+                // vein: its next node replaces its last. Only a second vein closes a loop,
+                // joined to the first vein's node (the paper's veins meeting at a source).
+                let pc = parent[c as usize];
+                if let Some(k) = s.reached.iter().position(|&r| r == pc) {
+                    s.reached[k] = c;
+                    return;
                 }
+                if let Some(&r) = s.reached.first() {
+                    loops.push((r, c));
+                }
+                s.reached.push(c);
             });
         }
         if closed {
             for s in sources.iter_mut() {
-                if s.alive && s.reached.is_some() && s.approach.is_empty() {
+                if s.alive && !s.reached.is_empty() && s.approach.is_empty() {
                     s.alive = false;
                 }
             }
