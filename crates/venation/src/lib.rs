@@ -548,6 +548,16 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
             if !blade.contains(q, scale) {
                 continue;
             }
+            // A node pulled by sources on several sides can keep its influences while its
+            // new child is no closer to them, and would grow the same child again each
+            // iteration (a star of coincident nodes); a node already there stops it.
+            let mut crowded = false;
+            node_grid.for_each_near(q, 0.5 * p.step, |i| {
+                crowded |= dist2(pos[i as usize], q) < 0.25 * p.step * p.step;
+            });
+            if crowded {
+                continue;
+            }
             let id = pos.len() as u32;
             pos.push(q);
             parent.push(n);
