@@ -24,9 +24,12 @@
 //! any machine.
 
 mod grid;
+mod growth;
 mod rng;
 
+pub use growth::Growth;
 use grid::Grid;
+use growth::{Stage, on_blade};
 use rng::SplitMix64;
 use std::io::{self, Write};
 
@@ -48,6 +51,8 @@ pub enum VenationError {
         "the width function must have at least 2 samples, all finite and ≥ 0, and be positive somewhere (got {0})"
     )]
     WidthFunction(String),
+    #[error("the growth profile must have samples, all finite and > 0 (got {0})")]
+    Growth(String),
     #[error(
         "the parameters would place about {estimate:.3e} sources (birth distance {birth_distance} on a blade of area {area}); at most {max:.0e} are allowed"
     )]
@@ -70,7 +75,7 @@ pub struct Blade {
 
 impl Blade {
     /// A blade from sampled widths (first sample at the base, last at the tip).
-    pub fn new(widths: Vec<f32>, length: f32) -> Result<Self, VenationError> {
+    pub fn new(mut widths: Vec<f32>, length: f32) -> Result<Self, VenationError> {
         if !(length.is_finite() && length > 0.0) {
             return Err(VenationError::OutOfRange {
                 name: "length",
@@ -83,6 +88,12 @@ impl Blade {
                 "{} samples",
                 widths.len()
             )));
+        }
+        // A function meant to reach 0 at the tip often lands a rounding error below it
+        // (sin π, a B-spline's end): such widths are 0, not a mistake.
+        let tiny = 1e-6 * widths.iter().fold(0.0f32, |m, w| m.max(w.abs()));
+        for w in widths.iter_mut().filter(|w| **w < 0.0 && **w >= -tiny) {
+            *w = 0.0;
         }
         if let Some(w) = widths.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
             return Err(VenationError::WidthFunction(format!("a width of {w}")));
@@ -183,6 +194,8 @@ pub struct VenationParams {
     /// Size of the primordium as a fraction of the final blade (default 0.1); the blade
     /// grows exponentially (a constant relative rate) from it to 1.
     pub initial_scale: f32,
+    /// Uniform growth, or a profile of relative rates along the axis (default uniform).
+    pub growth: Growth,
     /// Pipe model exponent n in wⁿ = Σ w_childⁿ (default 2.5; the paper's range is 2–3).
     pub pipe_exponent: f32,
     /// Width of a vein tip (default 0.001).
@@ -203,6 +216,7 @@ impl Default for VenationParams {
             steps: 200,
             darts_per_step: 40,
             initial_scale: 0.1,
+            growth: Growth::Uniform,
             pipe_exponent: 2.5,
             tip_width: 0.001,
             seed: 1,
@@ -223,8 +237,65 @@ fn positive(name: &'static str, v: f32) -> Result<(), VenationError> {
 }
 
 impl VenationParams {
+    /// Parameters for `blade` from the three distances a user thinks in (the leaf's
+    /// units): kill distance d_k, birth distance (to sources and veins alike) and growth
+    /// step D. Vein nodes ride on the growing tissue and add D per step, which covers the
+    /// final length about 2.5·D per step on a blade growing tenfold: `L / D` steps (at
+    /// least 100) let the veins keep up with the tip. Darts per step: enough to offer
+    /// about four darts per source the blade can hold (area / birth²) over the growth.
+    pub fn for_blade(
+        blade: &Blade,
+        pattern: Pattern,
+        kill_distance: f32,
+        birth_distance: f32,
+        step: f32,
+    ) -> Self {
+        let steps = (blade.length() / step).ceil();
+        let steps = if steps.is_finite() {
+            steps.clamp(100.0, 100_000.0) as u32
+        } else {
+            100
+        };
+        let slots = blade.area() / (birth_distance as f64).powi(2);
+        let darts = (4.0 * slots / steps as f64).ceil();
+        let darts = if darts.is_finite() {
+            darts.clamp(40.0, 1e6) as u32
+        } else {
+            40
+        };
+        VenationParams {
+            pattern,
+            step,
+            kill_distance,
+            birth_distance_sources: birth_distance,
+            birth_distance_veins: birth_distance,
+            influence_radius: 2.0 * birth_distance,
+            steps,
+            darts_per_step: darts,
+            ..VenationParams::default()
+        }
+    }
+
     /// Checks the parameters against a blade.
     pub fn validate(&self, blade: &Blade) -> Result<(), VenationError> {
+        self.validate_ranges()?;
+        // Sources are at least b_s apart: at most about one per b_s² of blade.
+        let area = blade.area();
+        let b = self.birth_distance_sources.min(self.birth_distance_veins) as f64;
+        let estimate = area / (b * b);
+        if estimate > MAX_SOURCES {
+            return Err(VenationError::TooManySources {
+                estimate,
+                birth_distance: b as f32,
+                area,
+                max: MAX_SOURCES,
+            });
+        }
+        Ok(())
+    }
+
+    /// The checks that need no blade: each parameter in its range.
+    pub fn validate_ranges(&self) -> Result<(), VenationError> {
         positive("step", self.step)?;
         positive("kill_distance", self.kill_distance)?;
         positive("birth_distance_sources", self.birth_distance_sources)?;
@@ -273,19 +344,7 @@ impl VenationParams {
                 range: "in [2, 3]",
             });
         }
-        // Sources are at least b_s apart: at most about one per b_s² of blade.
-        let area = blade.area();
-        let b = self.birth_distance_sources.min(self.birth_distance_veins) as f64;
-        let estimate = area / (b * b);
-        if estimate > MAX_SOURCES {
-            return Err(VenationError::TooManySources {
-                estimate,
-                birth_distance: b as f32,
-                area,
-                max: MAX_SOURCES,
-            });
-        }
-        Ok(())
+        self.growth.validate()
     }
 }
 
@@ -329,6 +388,8 @@ impl Venation {
 
 struct Source {
     pos: [f32; 2],
+    /// Where it sits on the final blade (see `growth`).
+    mat: [f32; 2],
     alive: bool,
     /// Closed patterns: the latest node of each vein that reached the source, the first
     /// vein's first.
@@ -347,6 +408,15 @@ fn dist2(a: [f32; 2], b: [f32; 2]) -> f32 {
 
 /// Grows a venation pattern on `blade`.
 pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, VenationError> {
+    grow_observed(blade, params, &mut |_, _| {})
+}
+
+/// `grow`, showing `observe` every growth stage's blade and nodes after the veins grew.
+fn grow_observed(
+    blade: &Blade,
+    params: &VenationParams,
+    observe: &mut dyn FnMut(&Stage, &[[f32; 2]]),
+) -> Result<Venation, VenationError> {
     params.validate(blade)?;
     let p = params;
     let half = 0.5 * blade.max_width();
@@ -358,6 +428,7 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
     let mut rng = SplitMix64::new(p.seed);
 
     let mut pos: Vec<[f32; 2]> = vec![[0.0, 0.0]];
+    let mut mat: Vec<[f32; 2]> = vec![[0.0, 0.0]];
     let mut parent: Vec<u32> = vec![u32::MAX];
     let mut loops: Vec<(u32, u32)> = Vec::new();
     let mut sources: Vec<Source> = Vec::new();
@@ -369,7 +440,6 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
         p.birth_distance_veins * p.birth_distance_veins,
     );
     let closed = p.pattern == Pattern::Closed;
-    let mut scale = p.initial_scale;
     let mut dir: Vec<[f32; 2]> = Vec::new();
     let mut touched: Vec<u32> = Vec::new();
     let mut influence: Vec<(u32, u32)> = Vec::new(); // (node, source), closed only
@@ -385,24 +455,24 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
     let mut known_nodes = 0usize;
 
     for step in 0..p.steps {
-        // Marginal growth: scale everything to this step's size.
-        let next = if p.steps == 1 {
+        // Marginal growth: every point rides on its tissue to this stage.
+        let t = if p.steps == 1 {
             1.0
         } else {
-            p.initial_scale
-                .powf(1.0 - step as f32 / (p.steps - 1) as f32)
+            step as f32 / (p.steps - 1) as f32
         };
-        let k = next / scale;
-        scale = next;
-        for q in pos.iter_mut() {
-            q[0] *= k;
-            q[1] *= k;
+        let stage = Stage::new(blade, &p.growth, p.initial_scale, t);
+        for (q, m) in pos.iter_mut().zip(&mat) {
+            *q = stage.place(*m);
         }
         sources.retain(|s| s.alive);
         for s in sources.iter_mut() {
-            s.pos[0] *= k;
-            s.pos[1] *= k;
-            s.nd2 *= k * k;
+            s.pos = stage.place(s.mat);
+            if s.nearest != u32::MAX {
+                // Uniform growth keeps which node is nearest; a profile may change it
+                // slightly, which the grid search below corrects once it is far.
+                s.nd2 = dist2(s.pos, pos[s.nearest as usize]);
+            }
         }
         // Closed patterns keep node ids in `approach`; sources are re-indexed freely.
         spos.clear();
@@ -417,12 +487,12 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
         }
 
         // Dart throwing.
-        let (w, len) = (2.0 * half * scale, blade.length * scale);
+        let (half_now, len) = stage.extent(blade);
         for _ in 0..p.darts_per_step {
-            let q = [(rng.next_f32() - 0.5) * w, rng.next_f32() * len];
-            if !blade.contains(q, scale) {
+            let q = [(rng.next_f32() - 0.5) * 2.0 * half_now, rng.next_f32() * len];
+            let Some(m) = stage.material(q).filter(|&m| on_blade(blade, m)) else {
                 continue;
-            }
+            };
             let mut ok = true;
             source_grid.for_each_near(q, p.birth_distance_sources, |i| {
                 ok &= dist2(spos[i as usize], q) >= bs2;
@@ -436,6 +506,7 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
                 let id = sources.len() as u32;
                 sources.push(Source {
                     pos: q,
+                    mat: m,
                     alive: true,
                     reached: Vec::new(),
                     approach: Vec::new(),
@@ -545,9 +616,9 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
             }
             let v = pos[n as usize];
             let q = [v[0] + p.step * d[0] / l, v[1] + p.step * d[1] / l];
-            if !blade.contains(q, scale) {
+            let Some(m) = stage.material(q).filter(|&m| on_blade(blade, m)) else {
                 continue;
-            }
+            };
             // A node pulled by sources on several sides can keep its influences while its
             // new child is no closer to them, and would grow the same child again each
             // iteration (a star of coincident nodes); a node already there stops it.
@@ -560,6 +631,7 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
             }
             let id = pos.len() as u32;
             pos.push(q);
+            mat.push(m);
             parent.push(n);
             node_grid.insert(q, id);
             child_of.push((n, id));
@@ -613,6 +685,7 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
                 }
             }
         }
+        observe(&stage, &pos);
     }
 
     Ok(finish(pos, parent, loops, p))
@@ -652,5 +725,52 @@ fn finish(
             .collect(),
         edges,
         root: 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 12's check, at every stage of growth rather than only the last: each node
+    /// is the image of a point on the final blade (inside the stage's outline).
+    #[test]
+    fn every_node_lies_inside_the_blade_at_every_stage() {
+        let blade = Blade::from_fn(1.0, 17, |v| 0.5 * (std::f32::consts::PI * v).sin()).unwrap();
+        for growth in [Growth::Uniform, Growth::basipetal(), Growth::acropetal()] {
+            let p = VenationParams {
+                growth: growth.clone(),
+                steps: 60,
+                ..VenationParams::default()
+            };
+            let mut stages = 0;
+            let v = grow_observed(&blade, &p, &mut |stage, nodes| {
+                stages += 1;
+                for &q in nodes {
+                    let m = stage.material(q).expect("within the stage's length");
+                    assert!(on_blade(&blade, m), "{growth:?}: {q:?} ({m:?})");
+                    let back = stage.place(m);
+                    assert!(dist2(back, q) < 1e-9, "{growth:?}: {q:?} ≠ {back:?}");
+                }
+            })
+            .unwrap();
+            assert_eq!(stages, 60);
+            assert!(v.nodes.len() > 100, "{growth:?}: {} nodes", v.nodes.len());
+        }
+    }
+
+    #[test]
+    fn a_growth_profile_changes_the_pattern() {
+        let blade = Blade::from_fn(1.0, 17, |v| 0.5 * (std::f32::consts::PI * v).sin()).unwrap();
+        let uniform = grow(&blade, &VenationParams::default()).unwrap();
+        let basipetal = grow(
+            &blade,
+            &VenationParams {
+                growth: Growth::basipetal(),
+                ..VenationParams::default()
+            },
+        )
+        .unwrap();
+        assert_ne!(uniform, basipetal);
     }
 }
