@@ -47,6 +47,14 @@ impl Rgb {
             ColorSpace::Srgb => self.rgb.map(srgb_to_linear),
         }
     }
+
+    /// The colour in sRGB (display values 0..1).
+    pub fn to_srgb(self) -> [f32; 3] {
+        match self.space {
+            ColorSpace::Linear => self.rgb.map(linear_to_srgb),
+            ColorSpace::Srgb => self.rgb,
+        }
+    }
 }
 
 impl From<[f32; 3]> for Rgb {
@@ -67,6 +75,17 @@ pub fn srgb_to_linear(c: f32) -> f32 {
         ((c + 0.055) / 1.055).powf(2.4)
     };
     l as f32
+}
+
+/// The sRGB transfer function, encoded: a linear value clamped to 0..1 as a display value.
+pub fn linear_to_srgb(l: f32) -> f32 {
+    let l = (l as f64).clamp(0.0, 1.0);
+    let c = if l <= 0.0031308 {
+        l * 12.92
+    } else {
+        1.055 * l.powf(1.0 / 2.4) - 0.055
+    };
+    c as f32
 }
 
 /// One entry of a material table (cpfg's `.mat` record, a background scene's `material`
@@ -150,6 +169,15 @@ mod tests {
         assert_eq!(l[2], 1.0);
         // The linear segment near black.
         assert!((srgb_to_linear(0.04) - 0.04 / 12.92).abs() < 1e-9);
+    }
+
+    #[test]
+    fn srgb_encoding_inverts_decoding() {
+        for c in [0.0, 0.002, 0.04, 0.3, 0.5, 0.99, 1.0] {
+            assert!((linear_to_srgb(srgb_to_linear(c)) - c).abs() < 1e-5, "{c}");
+        }
+        assert_eq!(Rgb::srgb([0.2; 3]).to_srgb(), [0.2; 3]);
+        assert!((Rgb::linear([0.214_041; 3]).to_srgb()[0] - 0.5).abs() < 1e-5);
     }
 
     #[test]

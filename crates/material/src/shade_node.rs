@@ -354,15 +354,32 @@ shade_nodes! {
         /// −1: the module's place in the string (set when bound).
         seed: i32,
     }
-    /// A venation pattern grown with the leaf (§6.2.4); provisional parameters.
+    /// A venation pattern grown with the leaf (§6.2.4, Runions et al. 2005) and its
+    /// textures (Appendix A).
     Venation(Venation) = "venation" {
-        seed: i32,
+        /// A .func file: the blade's width along v, object space. Required.
+        width_function: Option<String>,
+        /// Object space.
+        length: f32,
         closed: i32,
+        /// −1: the module's place in the string (set when bound).
+        seed: i32,
         kill_distance: f32,
         birth_distance: f32,
         growth_step: f32,
+        /// 0 uniform, 1 basipetal, 2 acropetal.
+        growth: i32,
         pipe_exponent: f32,
-        width_function: Option<String>,
+        tip_width: f32,
+        /// Texture pixels along v.
+        resolution: i32,
+        /// 0 by context, 1 colour, 2 vein mask, 3 height, 4 specular.
+        output: i32,
+        /// sRGB when written as a literal in sRGB, else linear, like every colour.
+        blade_color: Rgb,
+        blade_color2: Rgb,
+        vein_color: Rgb,
+        bump_scale: f32,
     }
     /// Hair shading (§7.4: Kajiya–Kay with backscattering); provisional parameters.
     Hair(Hair) = "hair" {
@@ -405,6 +422,17 @@ impl ShadeNode {
                 }
                 file(&o.width_function, "width function")
             }
+            ShadeNode::Venation(v) => {
+                v.checked()?;
+                v.output()?;
+                if v.width_function.is_none() {
+                    return Err(format!(
+                        "`{}` needs a `width_function` (the blade's width along its length, a .func file)",
+                        Venation::SHADER
+                    ));
+                }
+                file(&v.width_function, "width function")
+            }
             ShadeNode::ParallelVeins(p) => {
                 sprig_pattern::ParallelVeins::new(&p.pattern()?).map_err(|e| e.to_string())?;
                 file(&p.width_function, "width function")
@@ -432,6 +460,92 @@ impl ParallelVeins {
             jitter: self.jitter,
             seed: self.seed as u32 as u64,
         })
+    }
+}
+
+/// What a `venation` node gives (its `output`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum VeinOutput {
+    /// By where it is used: colour, a blend's weight (the mask), a bumpmap's height.
+    Context,
+    Color,
+    Mask,
+    Height,
+    Specular,
+}
+
+impl Venation {
+    pub fn output(&self) -> Result<VeinOutput, String> {
+        Ok(match self.output {
+            0 => VeinOutput::Context,
+            1 => VeinOutput::Color,
+            2 => VeinOutput::Mask,
+            3 => VeinOutput::Height,
+            4 => VeinOutput::Specular,
+            x => {
+                return Err(format!(
+                    "`output` of `venation` is {x}; it takes 0 (by context), 1 colour, 2 vein mask, 3 height or 4 specular"
+                ));
+            }
+        })
+    }
+
+    /// The simulation's parameters for `blade` (thesis §6.2.4), its ranges checked.
+    pub fn params_for(
+        &self,
+        blade: &sprig_venation::Blade,
+    ) -> Result<sprig_venation::VenationParams, String> {
+        use sprig_venation::{Growth, Pattern};
+        let pattern = match self.closed {
+            0 => Pattern::Open,
+            1 => Pattern::Closed,
+            x => {
+                return Err(format!(
+                    "`closed` of `venation` is {x}; it takes 0 (open) or 1 (closed)"
+                ));
+            }
+        };
+        let growth = match self.growth {
+            0 => Growth::Uniform,
+            1 => Growth::basipetal(),
+            2 => Growth::acropetal(),
+            x => {
+                return Err(format!(
+                    "`growth` of `venation` is {x}; it takes 0 (uniform), 1 (basipetal) or 2 (acropetal)"
+                ));
+            }
+        };
+        let p = sprig_venation::VenationParams {
+            growth,
+            pipe_exponent: self.pipe_exponent,
+            tip_width: self.tip_width,
+            seed: self.seed as u32 as u64,
+            ..sprig_venation::VenationParams::for_blade(
+                blade,
+                pattern,
+                self.kill_distance,
+                self.birth_distance,
+                self.growth_step,
+            )
+        };
+        p.validate_ranges()
+            .map_err(|e| format!("`venation`: {e}"))?;
+        if !(16..=16384).contains(&self.resolution) {
+            return Err(format!(
+                "`resolution` of `venation` is {}; it takes 16 to 16384 pixels",
+                self.resolution
+            ));
+        }
+        Ok(p)
+    }
+
+    /// `params_for` on a blade of the node's length (what can be checked before the
+    /// width function is read).
+    pub fn checked(&self) -> Result<sprig_venation::VenationParams, String> {
+        positive(self.length, "length", Venation::SHADER)?;
+        let blade = sprig_venation::Blade::new(vec![self.length; 2], self.length)
+            .map_err(|e| format!("`venation`: {e}"))?;
+        self.params_for(&blade)
     }
 }
 

@@ -25,6 +25,7 @@ pub mod sampler;
 pub mod settings;
 pub mod shade;
 pub mod texture;
+pub mod venation;
 
 pub use film::Film;
 pub use integrator::{Background, Mode};

@@ -7,6 +7,7 @@ use crate::bsdf::Material;
 use crate::camera::RayCamera;
 use crate::math::{Vec2, Vec3};
 use crate::texture::Texture;
+use crate::venation::TextureSource;
 use sprig_scene::tessellate::{self, Vertex};
 use sprig_scene::{Appearance, AppearanceId, LineStyle, MaterialColor, Scene, Side};
 use std::collections::HashMap;
@@ -280,21 +281,13 @@ pub fn prepare(
         b.triangle([q0, q3, q2], up, [Vec2::ZERO; 3], (m, m));
     }
     let mut warnings: Vec<String> = std::mem::take(&mut b.shade.warnings);
-    let textures = scene
+    let sources: Vec<TextureSource> = scene
         .textures
         .iter()
-        .chain(&b.shade.textures)
-        .map(|p| {
-            Texture::open(p).unwrap_or_else(|e| {
-                warnings.push(format!("{e}; the surfaces using it are untextured"));
-                Texture {
-                    width: 0,
-                    height: 0,
-                    texels: Vec::new(),
-                }
-            })
-        })
+        .map(|p| TextureSource::File(p.clone()))
+        .chain(b.shade.textures.iter().cloned())
         .collect();
+    let textures = crate::venation::textures(&b.shade.venations, &sources, &mut warnings);
     let any_transparent = b
         .materials
         .iter()

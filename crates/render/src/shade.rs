@@ -13,7 +13,8 @@
 use crate::bsdf::{Bsdf, Leaf, Material};
 use crate::math::{Vec2, Vec3};
 use crate::texture::Texture;
-use sprig_material::shade_node::{LeafBdf, Outline as OutlineNode, TextureRgb};
+use crate::venation::{Channel, TextureSource, VenationJob};
+use sprig_material::shade_node::{LeafBdf, Outline as OutlineNode, TextureRgb, Venation as VenationNode};
 use sprig_material::{CreateMaterial, Input, MaterialLibrary, NodeId, Rgb, ShadeNode};
 use sprig_pattern::{Outline, ParallelVeins, VeinParams};
 use std::collections::HashMap;
@@ -110,6 +111,11 @@ impl WidthTable {
         let i = (t as usize).min(Self::STEPS - 1);
         let f = t - i as f32;
         self.samples[i] * (1.0 - f) + self.samples[i + 1] * f
+    }
+
+    /// The samples, uniform over [0, 1].
+    pub fn samples(&self) -> &[f32] {
+        &self.samples
     }
 
     /// dW/dx at `x`.
@@ -363,9 +369,12 @@ pub struct Compiler<'a> {
     pub asset_dir: PathBuf,
     /// The index the first texture named by a tree gets.
     pub texture_base: u32,
-    /// Texture files named by trees, in index order after `texture_base`.
-    pub textures: Vec<PathBuf>,
-    texture_index: HashMap<PathBuf, u32>,
+    /// Textures named by trees, in index order after `texture_base`.
+    pub textures: Vec<TextureSource>,
+    texture_index: HashMap<TextureSource, u32>,
+    /// Venation patterns to grow for the scene, one per distinct node (issue 12).
+    pub venations: Vec<VenationJob>,
+    venation_index: HashMap<String, u32>,
     /// Width functions read (`None`: unreadable, warned about once).
     functions: HashMap<PathBuf, Option<Arc<WidthTable>>>,
     /// Vein patterns built, by their parameters' text (floats have no Hash).
@@ -381,6 +390,8 @@ impl<'a> Compiler<'a> {
             texture_base,
             textures: Vec::new(),
             texture_index: HashMap::new(),
+            venations: Vec::new(),
+            venation_index: HashMap::new(),
             functions: HashMap::new(),
             patterns: HashMap::new(),
             warnings: Vec::new(),
@@ -525,13 +536,15 @@ impl Compiler<'_> {
                     },
                 )
             }
-            ShadeNode::TextureRgb(_) | ShadeNode::Outline(_) | ShadeNode::ParallelVeins(_) => {
+            ShadeNode::TextureRgb(_)
+            | ShadeNode::Outline(_)
+            | ShadeNode::ParallelVeins(_)
+            | ShadeNode::Venation(_) => {
                 self.colour_node(id, tree, depth)
             }
             ShadeNode::Material(_)
             | ShadeNode::TextureBumpmapNormal(_)
             | ShadeNode::ShadowScale(_)
-            | ShadeNode::Venation(_)
             | ShadeNode::Hair(_)
             | ShadeNode::User(_) => {
                 self.warn(format!(
@@ -575,6 +588,11 @@ impl Compiler<'_> {
                         self.warn("bump projections other than 3 (the surface's texture coordinates) are not available for SPRIG yet".into());
                     }
                     tree.bump.get_or_insert((t, b.bump_scale));
+                }
+            }
+            Some(ShadeNode::Venation(v)) => {
+                if let Some(t) = self.venation(&v, Channel::Height) {
+                    tree.bump.get_or_insert((t, v.bump_scale));
                 }
             }
             Some(other) => self.warn(format!(
@@ -647,6 +665,14 @@ impl Compiler<'_> {
 
     /// A weight: a constant, or a sub-shader's colour (its mean is the weight).
     fn weight(&mut self, w: Input<f32>, tree: &mut ShadeTree, depth: u32) -> u32 {
+        if let Input::Node(n) = w
+            && let Ok(ShadeNode::Venation(v)) = ShadeNode::from_node(self.lib.node(n))
+        {
+            return match self.venation(&v, Channel::Mask) {
+                Some(t) => push(tree, Op::Texture(t, false)),
+                None => push(tree, Op::Color(Vec3::ZERO)),
+            };
+        }
         match w {
             Input::Node(n) => self.colour_node(n, tree, depth + 1),
             Input::Value(x) => push(tree, Op::Color(Vec3::splat(x))),
@@ -656,12 +682,50 @@ impl Compiler<'_> {
     /// The index of a texture file named by a tree (each file loaded once).
     fn texture(&mut self, file: &str) -> u32 {
         let path = self.asset_dir.join(file);
+        self.texture_of(TextureSource::File(path))
+    }
+
+    fn texture_of(&mut self, source: TextureSource) -> u32 {
         let next = self.texture_base + self.textures.len() as u32;
-        let t = *self.texture_index.entry(path.clone()).or_insert(next);
+        let t = *self.texture_index.entry(source.clone()).or_insert(next);
         if t == next {
-            self.textures.push(path);
+            self.textures.push(source);
         }
         t
+    }
+
+    /// A `venation` node's texture (`by_context` where its `output` leaves the choice to
+    /// the use); `None` after a warning where the pattern cannot be grown.
+    fn venation(&mut self, v: &VenationNode, by_context: Channel) -> Option<u32> {
+        let job = match self.venation_job(v) {
+            Ok(job) => job,
+            Err(e) => {
+                self.warn(format!("{e} (no veins)"));
+                return None;
+            }
+        };
+        let channel = Channel::of(v.output().ok()?, by_context);
+        Some(self.texture_of(TextureSource::Venation { job, channel }))
+    }
+
+    /// The job growing `v`'s pattern, shared by every node with the same parameters.
+    fn venation_job(&mut self, v: &VenationNode) -> Result<u32, String> {
+        let file = v.width_function.as_deref().ok_or_else(|| {
+            format!(
+                "`{}` needs a `width_function` (the blade's width along its length)",
+                VenationNode::SHADER
+            )
+        })?;
+        let widths = self
+            .width_function(file)
+            .ok_or_else(|| format!("`{}` without its width function", VenationNode::SHADER))?;
+        let job = VenationJob::new(v, widths.samples())?;
+        let next = self.venations.len() as u32;
+        let i = *self.venation_index.entry(job.key.clone()).or_insert(next);
+        if i == next {
+            self.venations.push(job);
+        }
+        Ok(i)
     }
 
     fn colour_node(&mut self, id: NodeId, tree: &mut ShadeTree, depth: u32) -> u32 {
@@ -682,6 +746,10 @@ impl Compiler<'_> {
             }
             Some(ShadeNode::Outline(o)) => self.outline(&o, tree),
             Some(ShadeNode::ParallelVeins(p)) => self.parallel_veins(&p, tree),
+            Some(ShadeNode::Venation(v)) => match self.venation(&v, Channel::Color) {
+                Some(t) => push(tree, Op::Texture(t, false)),
+                None => push(tree, Op::Color(linear(v.blade_color))),
+            },
             // A BSDF where a colour is wanted: its diffuse colour.
             Some(_) => self.bsdf(id, tree, depth + 1),
             None => Self::grey(tree),

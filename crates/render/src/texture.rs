@@ -20,6 +20,15 @@ fn srgb_to_linear(c: f32) -> f32 {
 }
 
 impl Texture {
+    /// No texels: looks up as white, and bump maps leave the normal alone.
+    pub fn empty() -> Texture {
+        Texture {
+            width: 0,
+            height: 0,
+            texels: Vec::new(),
+        }
+    }
+
     pub fn open(path: &Path) -> Result<Texture, String> {
         let img = image::open(path)
             .map_err(|e| format!("cannot read texture `{}`: {e}", path.display()))?
