@@ -25,6 +25,9 @@
 
 mod grid;
 mod rng;
+pub mod texture;
+
+pub use texture::{TextureParams, TextureWriteError, VeinTextures, blade_picture, rasterize};
 
 use grid::Grid;
 use rng::SplitMix64;
