@@ -26,6 +26,9 @@
 mod grid;
 mod growth;
 mod rng;
+pub mod texture;
+
+pub use texture::{TextureParams, TextureWriteError, VeinTextures, blade_picture, rasterize};
 
 pub use growth::Growth;
 use grid::Grid;
