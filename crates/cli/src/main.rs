@@ -7,6 +7,7 @@ mod materials;
 mod mesh;
 mod preview;
 mod render;
+mod venation;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -33,6 +34,9 @@ enum Command {
     Export(Box<export::Args>),
     /// Print the materials the model's material modules create, as shade trees.
     Materials(materials::Args),
+    /// Grow a leaf venation pattern (Runions et al. 2005) on a blade and write its
+    /// textures (vein mask, colour, bump, specular), a picture and its graph.
+    Venation(Box<venation::Args>),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +48,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render::run(*args),
         Command::Export(args) => export::run(*args),
         Command::Materials(args) => materials::run(args),
+        Command::Venation(args) => venation::run(*args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

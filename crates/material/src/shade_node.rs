@@ -361,6 +361,8 @@ shade_nodes! {
         width_function: Option<String>,
         /// Object space.
         length: f32,
+        /// Multiplies the width function's values.
+        width_scale: f32,
         closed: i32,
         /// −1: the module's place in the string (set when bound).
         seed: i32,
@@ -543,6 +545,7 @@ impl Venation {
     /// width function is read).
     pub fn checked(&self) -> Result<sprig_venation::VenationParams, String> {
         positive(self.length, "length", Venation::SHADER)?;
+        positive(self.width_scale, "width_scale", Venation::SHADER)?;
         let blade = sprig_venation::Blade::new(vec![self.length; 2], self.length)
             .map_err(|e| format!("`venation`: {e}"))?;
         self.params_for(&blade)

@@ -56,7 +56,8 @@ impl VenationJob {
     /// The job of a `venation` node on a blade of widths `widths` (its width function,
     /// sampled uniformly over v).
     pub fn new(node: &Venation, widths: &[f32]) -> Result<VenationJob, String> {
-        let blade = Blade::new(widths.to_vec(), node.length).map_err(|e| {
+        let scaled = widths.iter().map(|w| w * node.width_scale).collect();
+        let blade = Blade::new(scaled, node.length).map_err(|e| {
             format!(
                 "`venation`'s width function `{}`: {e}",
                 node.width_function.as_deref().unwrap_or("")
@@ -76,13 +77,14 @@ impl VenationJob {
             height,
             blade_colors: [node.blade_color.to_srgb(), node.blade_color2.to_srgb()],
             vein_color: node.vein_color.to_srgb(),
+            noise_scale: 0.1 * blade.length(),
             seed: params.seed,
             ..TextureParams::default()
         };
         textures
             .validate()
             .map_err(|e| format!("`venation`: {e}"))?;
-        let key = format!("{widths:?} {} {params:?} {textures:?}", node.length);
+        let key = format!("{blade:?} {params:?} {textures:?}");
         Ok(VenationJob {
             key,
             blade,

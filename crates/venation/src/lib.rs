@@ -26,11 +26,13 @@
 mod grid;
 mod growth;
 mod rng;
+mod output;
 pub mod texture;
 
 pub use texture::{TextureParams, TextureWriteError, VeinTextures, blade_picture, rasterize};
 
 pub use growth::Growth;
+pub use output::write_set;
 use grid::Grid;
 use growth::{Stage, on_blade};
 use rng::SplitMix64;

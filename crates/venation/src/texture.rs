@@ -178,6 +178,11 @@ pub enum TextureWriteError {
         to: PathBuf,
         source: std::io::Error,
     },
+    #[error("cannot write {}: {source}", .path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error(
         "{} would be {width}×{height} but its map has {len} values", .path.display()
     )]
