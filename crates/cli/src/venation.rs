@@ -13,7 +13,7 @@ pub struct Args {
     #[arg(long, value_name = "F.func")]
     width_function: PathBuf,
     /// The blade's length, in the leaf's units.
-    #[arg(long, value_name = "L")]
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
     length: f32,
     /// A closed pattern (loops, areoles) instead of an open one (trees).
     #[arg(long)]
@@ -26,24 +26,24 @@ pub struct Args {
     #[arg(long, value_name = "WxH")]
     size: Option<ImageSize>,
     /// n in the pipe model w^n = Σ w_child^n (2 to 3).
-    #[arg(long, default_value_t = 2.5, value_name = "E")]
+    #[arg(long, default_value_t = 2.5, value_name = "E", allow_negative_numbers = true)]
     pipe_exponent: f32,
     /// A vein node this close reaches an auxin source; smaller gives denser veins
     /// (default length / 250).
-    #[arg(long, value_name = "D")]
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
     kill_distance: Option<f32>,
     /// New sources keep this far from sources and veins (default 4 × kill distance).
-    #[arg(long, value_name = "D")]
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
     birth_distance: Option<f32>,
     /// How far a vein grows per step (default kill distance / 2).
-    #[arg(long, value_name = "D")]
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
     step: Option<f32>,
     /// `uniform`, `basipetal` (the base grows fastest), `acropetal`, or a .func file of
     /// relative growth rates along v (1: uniform).
     #[arg(long, default_value = "uniform", value_name = "PROFILE")]
     growth: String,
     /// A vein tip's width, in the leaf's units (default length / 1000).
-    #[arg(long, value_name = "W")]
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
     tip_width: Option<f32>,
     /// The folder to write mask.png, color.png, bump.png, specular.png, pattern.png and
     /// graph.json into (created if need be).

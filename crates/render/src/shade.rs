@@ -910,7 +910,10 @@ mod tests {
         ));
         let mut c = Compiler::new(&lib, PathBuf::from("/m"), 3);
         let (m, tree) = c.create_material(root);
-        assert_eq!(c.textures, vec![PathBuf::from("/m/w.png")]);
+        assert_eq!(
+            c.textures,
+            vec![crate::venation::TextureSource::File(PathBuf::from("/m/w.png"))]
+        );
         assert_eq!(m.shadow, Some(Vec3::new(0.2, 0.25, 0.2)));
         // A 2×1 weight texture (bilinear, wrapping): black at u = ¼, white at u = ¾.
         let mut textures = vec![

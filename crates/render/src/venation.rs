@@ -152,3 +152,122 @@ fn texture(t: &VeinTextures, channel: Channel) -> Texture {
         texels,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec2;
+    use crate::shade::Compiler;
+    use sprig_material::{CreateMaterial, MaterialLibrary, Node, NodeId, Value};
+
+    /// A model folder holding an elliptic blade's width function.
+    fn folder() -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("sprig-venation-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("w.func"),
+            "fver 1 1\nname: w\nsamples: 20\nflip: off\npoints: 5\n0 0.2\n0.25 0.5\n0.5 0.6\n0.75 0.5\n1 0\n",
+        )
+        .unwrap();
+        dir
+    }
+
+    fn venation(lib: &mut MaterialLibrary, seed: i32) -> NodeId {
+        lib.intern(Node::new(
+            "venation",
+            vec![
+                ("width_function", Value::String("w.func".into())),
+                ("seed", Value::Int(seed)),
+                ("kill_distance", Value::Float(0.01)),
+                ("birth_distance", Value::Float(0.04)),
+                ("growth_step", Value::Float(0.005)),
+                ("resolution", Value::Int(128)),
+            ],
+        ))
+    }
+
+    #[test]
+    fn a_venation_node_weights_colours_and_bumps_from_one_shared_pattern() {
+        let mut lib = MaterialLibrary::default();
+        let v = venation(&mut lib, 1);
+        let red = Value::Color([1.0, 0.0, 0.0].into());
+        let blue = Value::Color([0.0, 0.0, 1.0].into());
+        let blend = lib.intern(Node::new(
+            "blend",
+            vec![("weight", Value::Node(v)), ("a", red), ("b", blue)],
+        ));
+        let weighted = lib.intern(Node::new("lambert", vec![("diffuse", Value::Node(blend))]));
+        let coloured = lib.intern(Node::new("lambert", vec![("diffuse", Value::Node(v))]));
+        let bumped = lib.intern(Node::new(
+            "bumpmap",
+            vec![("bump", Value::Node(v)), ("shader", Value::Node(coloured))],
+        ));
+        let other = venation(&mut lib, 2);
+        let other = lib.intern(Node::new("lambert", vec![("diffuse", Value::Node(other))]));
+
+        let mut c = Compiler::new(&lib, folder(), 0);
+        let (_, weighted) = c.create_material(weighted);
+        let (_, coloured) = c.create_material(coloured);
+        let (_, bumped) = c.create_material(bumped);
+        c.create_material(other);
+        assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+        // Seeds 1 and 2: two patterns; seed 1's mask, colour and height textures, seed
+        // 2's colour.
+        assert_eq!(c.venations.len(), 2);
+        assert_eq!(c.textures.len(), 4);
+        let channels: Vec<_> = c
+            .textures
+            .iter()
+            .map(|t| match t {
+                TextureSource::Venation { job, channel } => (*job, *channel),
+                TextureSource::File(_) => panic!("{t:?}"),
+            })
+            .collect();
+        assert_eq!(
+            channels,
+            [
+                (0, Channel::Mask),
+                (0, Channel::Color),
+                (0, Channel::Height),
+                (1, Channel::Color)
+            ]
+        );
+        assert!(bumped.bump.is_some());
+
+        let mut warnings = Vec::new();
+        let textures = textures(&c.venations, &c.textures, &mut warnings);
+        assert!(warnings.is_empty(), "{warnings:?}");
+        // 128 along v; across by the blade's aspect (the function's widest, about 0.55,
+        // over the length 1).
+        let across = (128.0 * c.venations[0].blade.max_width()).round() as usize;
+        assert!((65..75).contains(&across), "{across}");
+        assert_eq!((textures[0].width, textures[0].height), (across, 128));
+        // The midvein runs up the axis from the base: red there, blue at the margin.
+        let diffuse = |uv: Vec2| weighted.eval(uv, false, &textures).diffuse;
+        let on = diffuse(Vec2::new(0.5, 0.05));
+        let off = diffuse(Vec2::new(0.03, 0.5));
+        assert!(on.x > 0.5 && on.z < 0.5, "{on}");
+        assert!(off.z > 0.5, "{off}");
+        // The colour texture is the blade's green where there is no vein.
+        let g = coloured.eval(Vec2::new(0.03, 0.5), false, &textures).diffuse;
+        assert!(g.y > g.x && g.y > g.z, "{g}");
+        // Troughs: the height map is lower on the midvein than at the margin.
+        let h = |uv: Vec2| textures[2].sample(uv, false).x;
+        assert!(h(Vec2::new(0.5, 0.05)) < h(Vec2::new(0.03, 0.5)));
+    }
+
+    #[test]
+    fn a_venation_node_without_its_width_function_warns_and_shades_plain() {
+        let mut lib = MaterialLibrary::default();
+        let v = lib.intern(Node::new("venation", vec![]));
+        let root = lib.intern(Node::new("lambert", vec![("diffuse", Value::Node(v))]));
+        let mut c = Compiler::new(&lib, folder(), 0);
+        c.create_material(root);
+        assert!(c.venations.is_empty() && c.textures.is_empty());
+        assert!(
+            c.warnings[0].contains("needs a `width_function`"),
+            "{:?}",
+            c.warnings
+        );
+    }
+}

@@ -46,7 +46,7 @@ pub const MAX_SOURCES: f64 = 1e7;
 /// Impossible parameters, each naming the parameter and the range it must lie in.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum VenationError {
-    #[error("{name} = {value} is out of range: it must be {range}")]
+    #[error("{name} = {} is out of range: it must be {range}", *.value as f32)]
     OutOfRange {
         name: &'static str,
         value: f64,
@@ -301,8 +301,8 @@ impl VenationParams {
 
     /// The checks that need no blade: each parameter in its range.
     pub fn validate_ranges(&self) -> Result<(), VenationError> {
-        positive("step", self.step)?;
         positive("kill_distance", self.kill_distance)?;
+        positive("step", self.step)?;
         positive("birth_distance_sources", self.birth_distance_sources)?;
         positive("birth_distance_veins", self.birth_distance_veins)?;
         positive("influence_radius", self.influence_radius)?;
