@@ -15,15 +15,17 @@
 //! `veins`), rows in parallel; a pixel depends on nothing but its own position, so the
 //! output is the same on any number of threads.
 
+mod lattice;
+mod mottle;
 mod noise;
 mod veins;
 
 use crate::{Blade, Venation, VenationError};
 use image::{ImageBuffer, Luma, Rgb, RgbImage};
-use noise::Fbm;
+use mottle::Mottle;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-use veins::{Footprint, VeinGrid};
+use veins::{Footprint, Veins};
 
 /// Largest image side the parameters accept.
 pub const MAX_SIDE: u32 = 16384;
@@ -31,15 +33,6 @@ pub const MAX_SIDE: u32 = 16384;
 /// mistake rather than a leaf).
 pub const MAX_PIXELS: u64 = 1 << 28;
 
-/// Octaves of the cloud noise: from the feature size down to 1/16 of it, below which the
-/// blade's specks take over.
-const CLOUD_OCTAVES: u32 = 5;
-/// Size of the specks (Appendix A's Add Noise, blurred) relative to the clouds'.
-const SPECK_SCALE: f32 = 1.0 / 24.0;
-/// How much the specks brighten or darken the blade colour, at most.
-const SPECK_STRENGTH: f32 = 0.07;
-/// Contrast of the clouds: the mix of the two blade colours is ½ + this × fBm, clamped.
-const CLOUD_CONTRAST: f32 = 0.9;
 /// The thinnest vein's share of the vein colour; the thickest has all of it. Between,
 /// the share grows as √(w / w_max), so fine veinlets fade toward the blade colour, as
 /// they do on a real leaf, while the midrib stands out.
@@ -223,34 +216,6 @@ fn validate_venation(venation: &Venation) -> Result<(), VenationError> {
     Ok(())
 }
 
-/// The blade colour at blade point (x, y): the two colours mixed by the clouds, jittered
-/// by the specks (Appendix A: Clouds, Add Noise, Gaussian blur).
-struct Mottling {
-    clouds: Fbm,
-    specks: Fbm,
-    inv_scale: f32,
-    colors: [[f32; 3]; 2],
-}
-
-impl Mottling {
-    fn new(p: &TextureParams) -> Self {
-        Self {
-            clouds: Fbm::new(p.seed, CLOUD_OCTAVES),
-            specks: Fbm::new(p.seed ^ 0x5bd1_e995_5bd1_e995, 1),
-            inv_scale: 1.0 / p.noise_scale,
-            colors: p.blade_colors,
-        }
-    }
-
-    fn at(&self, x: f32, y: f32) -> [f32; 3] {
-        let (x, y) = (x * self.inv_scale, y * self.inv_scale);
-        let t = (0.5 + CLOUD_CONTRAST * self.clouds.at(x, y)).clamp(0.0, 1.0);
-        let speck = 1.0 + SPECK_STRENGTH * self.specks.at(x / SPECK_SCALE, y / SPECK_SCALE);
-        let [a, b] = self.colors;
-        std::array::from_fn(|k| ((a[k] + (b[k] - a[k]) * t) * speck).clamp(0.0, 1.0))
-    }
-}
-
 fn lerp3(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
     std::array::from_fn(|k| a[k] + (b[k] - a[k]) * t)
 }
@@ -266,8 +231,8 @@ struct Texel {
 /// Everything a row needs, shared by all rows.
 struct Rasterizer<'a> {
     blade: &'a Blade,
-    grid: VeinGrid,
-    mottling: Mottling,
+    veins: Veins,
+    mottle: Mottle,
     params: &'a TextureParams,
 }
 
@@ -275,7 +240,7 @@ impl Rasterizer<'_> {
     /// The texel at blade point (x, y) with footprint `fp`. Colours are mixed in sRGB,
     /// as Appendix A's layers were.
     fn texel(&self, x: f32, y: f32, fp: Footprint, on_blade: bool) -> Texel {
-        let base = self.mottling.at(x, y);
+        let base = self.mottle.at(x, y);
         if !on_blade {
             return Texel {
                 mask: 0.0,
@@ -284,9 +249,9 @@ impl Rasterizer<'_> {
                 specular: 1.0,
             };
         }
-        let s = self.grid.sample([x, y], fp);
-        let rel = if self.grid.max_width > 0.0 {
-            (s.width / self.grid.max_width).sqrt()
+        let s = self.veins.sample([x, y], fp);
+        let rel = if self.veins.max_width > 0.0 {
+            (s.width / self.veins.max_width).sqrt()
         } else {
             0.0
         };
@@ -344,14 +309,14 @@ pub fn rasterize(
     let max_fp = 2.0 * half / wp as f32 + len / hp as f32;
     let r = Rasterizer {
         blade,
-        grid: VeinGrid::new(
+        veins: Veins::new(
             venation,
             params.trough_radius,
             [-half, 0.0],
             [half, len],
             max_fp,
         ),
-        mottling: Mottling::new(params),
+        mottle: Mottle::new(params, [-half, 0.0], [half, len]),
         params,
     };
     let n = wp * hp;
@@ -485,7 +450,7 @@ pub fn blade_picture(venation: &Venation, blade: &Blade, height: u32) -> RgbImag
     let s = len / hp as f32;
     let half = 0.5 * wp as f32 * s;
     // A hand-built pattern with bad indices simply draws the valid edges (see `segments`).
-    let grid = VeinGrid::new(venation, 0.0, [-half, 0.0], [half, len], 2.0 * s);
+    let veins = Veins::new(venation, 0.0, [-half, 0.0], [half, len], 2.0 * s);
     let fp = Footprint { sx: s, sy: s };
     let mut buf = vec![0u8; wp as usize * hp as usize * 3];
     buf.par_chunks_mut(wp as usize * 3)
@@ -499,7 +464,7 @@ pub fn blade_picture(venation: &Venation, blade: &Blade, height: u32) -> RgbImag
                 let fill = (0.5 - e / s).clamp(0.0, 1.0);
                 let mut c = lerp3(PAPER, PICTURE_BLADE, fill);
                 c = lerp3(c, PICTURE_OUTLINE, veins::coverage(e, s, 1.2 * s));
-                c = lerp3(c, PICTURE_VEIN, grid.sample([x, y], fp).coverage);
+                c = lerp3(c, PICTURE_VEIN, veins.sample([x, y], fp).coverage);
                 for (o, v) in px.iter_mut().zip(c) {
                     *o = to_u8(v);
                 }

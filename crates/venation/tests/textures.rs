@@ -318,3 +318,20 @@ fn blade_picture_has_the_blades_aspect_and_dark_veins() {
     assert_eq!((img.width(), img.height()), (60, 100));
     assert_eq!(img.get_pixel(0, 0).0, [255, 255, 255]);
 }
+
+/// A thick vein's trough, wide enough at this resolution to be sampled on a lattice
+/// and interpolated, keeps the documented profile: 1 − depth·(1 − (d/R)²)², R = 3w.
+#[test]
+fn a_wide_trough_keeps_its_profile() {
+    let w = 0.02;
+    let t = rasterize(&straight_veins(&[(0.0, w)]), &strip(), &params(1000, 1000)).unwrap();
+    let b = row(&t, &t.bump, 500);
+    let r = 3.0 * w;
+    let mut worst = 0.0f32;
+    for (i, &h) in b.iter().enumerate() {
+        let d = ((i as f32 + 0.5) / 1000.0 - 0.5) * 0.5;
+        let u = (1.0 - (d / r).powi(2)).max(0.0);
+        worst = worst.max((h - (1.0 - u * u)).abs());
+    }
+    assert!(worst < 0.02, "{worst}");
+}

@@ -12,10 +12,11 @@
 /// the noise has no visible axis preference, few enough to index by four hash bits.
 const GRADIENTS: [[f32; 2]; 16] = {
     let mut g = [[0.0f32; 2]; 16];
-    // cos/sin of k·22.5°, written out because they are not const fns.
+    // cos of k·22.5°, written out because cos is not a const fn.
+    const R: f32 = std::f32::consts::FRAC_1_SQRT_2;
     let c = [
-        1.0, 0.923_88, 0.707_107, 0.382_683, 0.0, -0.382_683, -0.707_107, -0.923_88, -1.0,
-        -0.923_88, -0.707_107, -0.382_683, 0.0, 0.382_683, 0.707_107, 0.923_88,
+        1.0, 0.923_88, R, 0.382_683, 0.0, -0.382_683, -R, -0.923_88, -1.0, -0.923_88, -R,
+        -0.382_683, 0.0, 0.382_683, R, 0.923_88,
     ];
     let mut k = 0;
     while k < 16 {
@@ -51,10 +52,8 @@ impl Gradient {
 
     /// Noise at (x, y) in lattice units, in about [−1, 1] (exactly 0 at lattice points).
     pub(crate) fn at(&self, x: f32, y: f32) -> f32 {
-        let (fx, fy) = (x.floor(), y.floor());
-        // Lattice coordinates wrap far away (2^31 cells); a leaf never gets there.
-        let (ix, iy) = (fx as i32, fy as i32);
-        let (tx, ty) = (x - fx, y - fy);
+        let (ix, iy) = (floor(x), floor(y));
+        let (tx, ty) = (x - ix as f32, y - iy as f32);
         let dot = |dx: i32, dy: i32| {
             let g = self.gradient(ix.wrapping_add(dx), iy.wrapping_add(dy));
             g[0] * (tx - dx as f32) + g[1] * (ty - dy as f32)
@@ -66,6 +65,14 @@ impl Gradient {
         // √2 brings the 2D range of about ±0.71 to about ±1.
         std::f32::consts::SQRT_2 * (ab + (cd - ab) * sy)
     }
+}
+
+/// ⌊x⌋ as an integer, without `f32::floor`, which without SSE4.1 is a call into libm
+/// and was a tenth of the noise's time. Lattice coordinates saturate far away (2^31
+/// cells), where a leaf never is.
+fn floor(x: f32) -> i32 {
+    let i = x as i32;
+    if (i as f32) > x { i - 1 } else { i }
 }
 
 /// Perlin's quintic fade 6t⁵ − 15t⁴ + 10t³: zero first and second derivatives at the
