@@ -104,6 +104,14 @@ impl Stage {
         }
     }
 
+    /// σ, where the blade grows uniformly.
+    pub(crate) fn uniform_scale(&self) -> Option<f32> {
+        match self {
+            Stage::Uniform { sigma, .. } => Some(*sigma),
+            Stage::Profile { .. } => None,
+        }
+    }
+
     /// Where the tissue at material coordinates (x_f, v_f) lies now.
     pub(crate) fn place(&self, m: [f32; 2]) -> [f32; 2] {
         match self {

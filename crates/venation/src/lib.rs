@@ -405,6 +405,13 @@ struct Source {
     /// while it is within `near_radius` (u32::MAX: not known).
     nearest: u32,
     nd2: f32,
+    /// Closed patterns: the nodes of its relative neighbourhood and the radius they were
+    /// found in, kept while no node came within it, the nearest node stayed, and growth
+    /// has not shrunk the radius (in working units) by a tenth (`dirty`: to be found
+    /// again). Recomputing it every iteration cost seven times as much.
+    neighbourhood: Vec<u32>,
+    radius: f32,
+    dirty: bool,
 }
 
 fn dist2(a: [f32; 2], b: [f32; 2]) -> f32 {
@@ -413,50 +420,45 @@ fn dist2(a: [f32; 2], b: [f32; 2]) -> f32 {
 
 /// Grows a venation pattern on `blade`.
 pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, VenationError> {
-    grow_observed(blade, params, &mut |_, _| {})
+    grow_observed(blade, params, &mut |_, _, _| {})
 }
 
 /// `grow`, showing `observe` every growth stage's blade and nodes after the veins grew.
 fn grow_observed(
     blade: &Blade,
     params: &VenationParams,
-    observe: &mut dyn FnMut(&Stage, &[[f32; 2]]),
+    observe: &mut dyn FnMut(&Stage, &[[f32; 2]], f32),
 ) -> Result<Venation, VenationError> {
     params.validate(blade)?;
     let p = params;
     let half = 0.5 * blade.max_width();
-    let cell = p.birth_distance_sources.min(p.birth_distance_veins);
-    // Keep the grid at a few million cells at most; queries stay exact either way.
-    let cell = cell.max(((2.0 * half * blade.length) as f64 / 4e6).sqrt() as f32);
-    let mut node_grid = Grid::new(-half, 2.0 * half, blade.length, cell);
-    let mut source_grid = Grid::new(-half, 2.0 * half, blade.length, cell);
+    let birth = p.birth_distance_sources.min(p.birth_distance_veins);
+    // Keep the grids at a few million cells at most; queries stay exact either way.
+    let min_cell = ((2.0 * half * blade.length) as f64 / 4e6).sqrt() as f32;
     let mut rng = SplitMix64::new(p.seed);
 
+    // Working coordinates w. Under uniform growth every point lies at σ·w, w its place
+    // on the final blade: the simulation runs on the final blade with its distances
+    // divided by σ, so nothing moves and the grids keep what was put in them (refilled
+    // only when σ has doubled, to keep their cells near the birth distance). Under a
+    // growth profile w is where the point lies now, and the grids are refilled every
+    // step.
+    let uniform = p.growth == Growth::Uniform;
     let mut pos: Vec<[f32; 2]> = vec![[0.0, 0.0]];
     let mut mat: Vec<[f32; 2]> = vec![[0.0, 0.0]];
     let mut parent: Vec<u32> = vec![u32::MAX];
     let mut loops: Vec<(u32, u32)> = Vec::new();
     let mut sources: Vec<Source> = Vec::new();
-    let mut spos: Vec<[f32; 2]> = Vec::new();
+    // The sources still alive, in the order they were born.
+    let mut live: Vec<u32> = Vec::new();
+    let mut grids: Option<(Grid, Grid, f32)> = None; // nodes, sources, σ when filled
 
-    let (kd2, bs2, bv2) = (
-        p.kill_distance * p.kill_distance,
-        p.birth_distance_sources * p.birth_distance_sources,
-        p.birth_distance_veins * p.birth_distance_veins,
-    );
     let closed = p.pattern == Pattern::Closed;
     let mut dir: Vec<[f32; 2]> = Vec::new();
     let mut touched: Vec<u32> = Vec::new();
     let mut influence: Vec<(u32, u32)> = Vec::new(); // (node, source), closed only
     let mut cand: Vec<(f32, u32)> = Vec::new();
     let mut rn: Vec<u32> = Vec::new();
-    // A source's nearest node changes only when a new node comes closer. Sources whose
-    // nearest node is within `near_radius` learn of closer ones from the new nodes
-    // (every closer node lies within that radius of them); the others search the grid.
-    // Without this, sources far from the veins early in growth searched wide rings of
-    // cells every iteration and dominated the time.
-    let near_radius = 2.0 * cell;
-    let near2 = near_radius * near_radius;
     let mut known_nodes = 0usize;
 
     for step in 0..p.steps {
@@ -467,43 +469,65 @@ fn grow_observed(
             step as f32 / (p.steps - 1) as f32
         };
         let stage = Stage::new(blade, &p.growth, p.initial_scale, t);
-        for (q, m) in pos.iter_mut().zip(&mat) {
-            *q = stage.place(*m);
-        }
-        sources.retain(|s| s.alive);
-        for s in sources.iter_mut() {
-            s.pos = stage.place(s.mat);
-            if s.nearest != u32::MAX {
-                // Uniform growth keeps which node is nearest; a profile may change it
-                // slightly, which the grid search below corrects once it is far.
-                s.nd2 = dist2(s.pos, pos[s.nearest as usize]);
+        let unit = stage.uniform_scale().unwrap_or(1.0);
+        live.retain(|&i| sources[i as usize].alive);
+        if !uniform {
+            for (q, m) in pos.iter_mut().zip(&mat) {
+                *q = stage.place(*m);
+            }
+            for &i in &live {
+                let s = &mut sources[i as usize];
+                s.pos = stage.place(s.mat);
+                if s.nearest != u32::MAX {
+                    s.nd2 = dist2(s.pos, pos[s.nearest as usize]);
+                }
             }
         }
-        // Closed patterns keep node ids in `approach`; sources are re-indexed freely.
-        spos.clear();
-        spos.extend(sources.iter().map(|s| s.pos));
-        node_grid.clear();
-        for (i, &q) in pos.iter().enumerate() {
-            node_grid.insert(q, i as u32);
+        // Distances of this step in working units.
+        let w = |d: f32| d / unit;
+        let (step_w, kill_w) = (w(p.step), w(p.kill_distance));
+        let (bs_w, bv_w) = (w(p.birth_distance_sources), w(p.birth_distance_veins));
+        let (kd2, bs2, bv2) = (kill_w * kill_w, bs_w * bs_w, bv_w * bv_w);
+        let refill = match &grids {
+            None => true,
+            Some((_, _, filled)) => !uniform || unit >= 2.0 * filled,
+        };
+        if refill {
+            let cell = w(birth).max(min_cell);
+            let (h, l) = (half, blade.length);
+            let mut nodes = Grid::new(-h, 2.0 * h, l, cell);
+            let mut srcs = Grid::new(-h, 2.0 * h, l, cell);
+            for (i, &q) in pos.iter().enumerate() {
+                nodes.insert(q, i as u32);
+            }
+            for &i in &live {
+                srcs.insert(sources[i as usize].pos, i);
+            }
+            grids = Some((nodes, srcs, unit));
         }
-        source_grid.clear();
-        for (i, &q) in spos.iter().enumerate() {
-            source_grid.insert(q, i as u32);
-        }
+        // Set just above; the grids exist from the first step on.
+        let (node_grid, source_grid, _) = grids.as_mut().expect("filled above");
+        // A source's nearest node changes only when a new node comes closer. Sources
+        // whose nearest node is within `near_radius` learn of closer ones from the new
+        // nodes (every closer node lies within that radius of them).
+        let near_radius = 2.0 * node_grid.cell();
+        let near2 = near_radius * near_radius;
 
-        // Dart throwing.
+        // Dart throwing, in the blade as it is now.
         let (half_now, len) = stage.extent(blade);
         for _ in 0..p.darts_per_step {
-            let q = [(rng.next_f32() - 0.5) * 2.0 * half_now, rng.next_f32() * len];
-            let Some(m) = stage.material(q).filter(|&m| on_blade(blade, m)) else {
+            let now = [(rng.next_f32() - 0.5) * 2.0 * half_now, rng.next_f32() * len];
+            let Some(m) = stage.material(now).filter(|&m| on_blade(blade, m)) else {
                 continue;
             };
+            let q = [w(now[0]), w(now[1])];
             let mut ok = true;
-            source_grid.for_each_near(q, p.birth_distance_sources, |i| {
-                ok &= dist2(spos[i as usize], q) >= bs2;
+            source_grid.for_each_near(q, bs_w, |i| {
+                let s = &sources[i as usize];
+                ok &= !s.alive || dist2(s.pos, q) >= bs2;
             });
             if ok {
-                node_grid.for_each_near(q, p.birth_distance_veins, |i| {
+                node_grid.for_each_near(q, bv_w, |i| {
                     ok &= dist2(pos[i as usize], q) >= bv2;
                 });
             }
@@ -517,8 +541,11 @@ fn grow_observed(
                     approach: Vec::new(),
                     nearest: u32::MAX,
                     nd2: f32::INFINITY,
+                    neighbourhood: Vec::new(),
+                    radius: 0.0,
+                    dirty: true,
                 });
-                spos.push(q);
+                live.push(id);
                 source_grid.insert(q, id);
             }
         }
@@ -549,24 +576,54 @@ fn grow_observed(
             source_grid.for_each_near(q, near_radius, |si| {
                 let s = &mut sources[si as usize];
                 let d2 = dist2(s.pos, q);
-                if s.nearest != u32::MAX && d2 < s.nd2 {
+                if s.alive && s.nearest != u32::MAX && d2 < s.nd2 {
                     s.nearest = c as u32;
                     s.nd2 = d2;
+                    s.dirty = true;
                 }
             });
         }
+        let new_nodes = known_nodes..pos.len();
         known_nodes = pos.len();
-        for s in sources.iter_mut() {
-            if s.alive
-                && (s.nearest == u32::MAX || s.nd2 > near2)
-                && let Some((n, d2)) = node_grid.nearest(s.pos, &pos, |_| true)
+        // In working coordinates uniform growth moves nothing, so a source's nearest
+        // node changes only to a new one: far sources compare the few new nodes with the
+        // one they know, exactly, where a search of the grid would cross many empty
+        // cells. A growth profile changes the order of distances: then every source
+        // searches.
+        let compare_new = uniform && new_nodes.len() <= 4096;
+        for &i in &live {
+            let s = &mut sources[i as usize];
+            if s.nearest != u32::MAX && s.nd2 > near2 && compare_new {
+                for c in new_nodes.clone() {
+                    let d2 = dist2(s.pos, pos[c]);
+                    if d2 < s.nd2 {
+                        s.nearest = c as u32;
+                        s.nd2 = d2;
+                        s.dirty = true;
+                    }
+                }
+            } else if (s.nearest == u32::MAX || s.nd2 > near2 || !uniform)
+                && let Some((n, d2)) = node_grid.nearest(s.pos, &pos)
             {
+                s.dirty |= s.nearest != n || !uniform;
                 s.nearest = n;
                 s.nd2 = d2;
             }
         }
-        for (si, s) in sources.iter().enumerate() {
-            if !s.alive || s.nearest == u32::MAX {
+        if closed {
+            // A node new within a source's influence radius may change its relative
+            // neighbourhood (one beyond it changes the nearest node, marked above).
+            let infl = w(p.influence_radius);
+            for &q in &pos[new_nodes.clone()] {
+                source_grid.for_each_near(q, infl, |si| {
+                    let s = &mut sources[si as usize];
+                    s.dirty |= dist2(s.pos, q) <= infl * infl;
+                });
+            }
+        }
+        for &si in &live {
+            let s = &mut sources[si as usize];
+            if s.nearest == u32::MAX {
                 continue;
             }
             let (nearest, nd2) = (s.nearest, s.nd2);
@@ -579,23 +636,29 @@ fn grow_observed(
             // Relative neighbourhood: v is in it unless some node u is closer to both
             // v and s than they are to each other. Checked against the members found so
             // far, in order of distance (the paper's approximation keeps it local).
-            cand.clear();
-            let r = p.influence_radius.max(nd2.sqrt());
-            let r2 = r * r;
-            node_grid.for_each_near(s.pos, r, |i| {
-                let d2 = dist2(pos[i as usize], s.pos);
-                if d2 <= r2 {
-                    cand.push((d2, i));
+            let r = w(p.influence_radius).max(nd2.sqrt());
+            if s.dirty || !uniform || r < 0.9 * s.radius {
+                cand.clear();
+                s.radius = r;
+                let r2 = r * r;
+                node_grid.for_each_near(s.pos, r, |i| {
+                    let d2 = dist2(pos[i as usize], s.pos);
+                    if d2 <= r2 {
+                        cand.push((d2, i));
+                    }
+                });
+                cand.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                s.neighbourhood.clear();
+                for &(d2, i) in &cand {
+                    let v = pos[i as usize];
+                    if s.neighbourhood.iter().all(|&u| dist2(pos[u as usize], v) >= d2) {
+                        s.neighbourhood.push(i);
+                    }
                 }
-            });
-            cand.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            rn.clear();
-            for &(d2, i) in &cand {
-                let v = pos[i as usize];
-                if rn.iter().all(|&u| dist2(pos[u as usize], v) >= d2) {
-                    rn.push(i);
-                }
+                s.dirty = false;
             }
+            rn.clear();
+            rn.extend_from_slice(&s.neighbourhood);
             for &a in &s.approach {
                 if !rn.contains(&a) {
                     rn.push(a);
@@ -604,7 +667,7 @@ fn grow_observed(
             for &n in &rn {
                 if dist2(pos[n as usize], s.pos) >= kd2 {
                     add(&mut dir, &mut touched, n, s.pos);
-                    influence.push((n, si as u32));
+                    influence.push((n, si));
                 }
             }
         }
@@ -620,16 +683,17 @@ fn grow_observed(
                 continue;
             }
             let v = pos[n as usize];
-            let q = [v[0] + p.step * d[0] / l, v[1] + p.step * d[1] / l];
-            let Some(m) = stage.material(q).filter(|&m| on_blade(blade, m)) else {
+            let q = [v[0] + step_w * d[0] / l, v[1] + step_w * d[1] / l];
+            let now = [q[0] * unit, q[1] * unit];
+            let Some(m) = stage.material(now).filter(|&m| on_blade(blade, m)) else {
                 continue;
             };
             // A node pulled by sources on several sides can keep its influences while its
             // new child is no closer to them, and would grow the same child again each
             // iteration (a star of coincident nodes); a node already there stops it.
             let mut crowded = false;
-            node_grid.for_each_near(q, 0.5 * p.step, |i| {
-                crowded |= dist2(pos[i as usize], q) < 0.25 * p.step * p.step;
+            node_grid.for_each_near(q, 0.5 * step_w, |i| {
+                crowded |= dist2(pos[i as usize], q) < 0.25 * step_w * step_w;
             });
             if crowded {
                 continue;
@@ -659,7 +723,7 @@ fn grow_observed(
         // Kill: only new nodes can come within d_k (growth only spreads points apart).
         for (c, &q) in pos.iter().enumerate().skip(first_new) {
             let c = c as u32;
-            source_grid.for_each_near(q, p.kill_distance, |si| {
+            source_grid.for_each_near(q, kill_w, |si| {
                 let s = &mut sources[si as usize];
                 if !s.alive || dist2(s.pos, q) >= kd2 {
                     return;
@@ -677,20 +741,31 @@ fn grow_observed(
                     s.reached[k] = c;
                     return;
                 }
-                if let Some(&r) = s.reached.first() {
+                // Joined to the nearest vein that reached it; one that reached it long
+                // ago has been carried away by growth, and a joint to it would be a long
+                // straight chord (fans of them, with many veins), not a vein: none then.
+                let near = s
+                    .reached
+                    .iter()
+                    .map(|&r| (dist2(pos[r as usize], q), r))
+                    .min_by(|a, b| a.0.total_cmp(&b.0));
+                if let Some((d2, r)) = near
+                    && d2 <= 9.0 * kd2
+                {
                     loops.push((r, c));
                 }
                 s.reached.push(c);
             });
         }
         if closed {
-            for s in sources.iter_mut() {
-                if s.alive && !s.reached.is_empty() && s.approach.is_empty() {
+            for &i in &live {
+                let s = &mut sources[i as usize];
+                if !s.reached.is_empty() && s.approach.is_empty() {
                     s.alive = false;
                 }
             }
         }
-        observe(&stage, &pos);
+        observe(&stage, &pos, unit);
     }
 
     Ok(finish(pos, parent, loops, p))
@@ -749,9 +824,10 @@ mod tests {
                 ..VenationParams::default()
             };
             let mut stages = 0;
-            let v = grow_observed(&blade, &p, &mut |stage, nodes| {
+            let v = grow_observed(&blade, &p, &mut |stage, nodes, unit| {
                 stages += 1;
                 for &q in nodes {
+                    let q = [q[0] * unit, q[1] * unit];
                     let m = stage.material(q).expect("within the stage's length");
                     assert!(on_blade(&blade, m), "{growth:?}: {q:?} ({m:?})");
                     let back = stage.place(m);
