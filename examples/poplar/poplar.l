@@ -36,10 +36,10 @@ Bark --> @Mt("leaf_bdf", 0.16, 0.13, 0.07, specular = (0.02, 0.02, 0.02), transl
    (where a colour is asked) and its bumps (under `bumpmap`), one pattern for both. */
 Material(v, s) --> @Mt("bumpmap", "%m", "%m")
 		Veins(v, s)
-		@Ms("leaf_bdf", "%m", specular = (0.05, 0.05, 0.05), specular_power = 30,
+		@Ms("leaf_bdf", "%m", specular = (0.03, 0.03, 0.03), specular_power = 12,
 			translucency = 0.85, value = 0.7, saturation = 0.9)
 			Veins(v, s)
 Veins(v, s) --> @Ms("venation", width_function = "poplarWidth.func", length = s,
-	width_scale = s, seed = v + 1, kill_distance = 0.004, bump_scale = 0.6,
+	width_scale = s, seed = v + 1, kill_distance = 0.004, bump_scale = 0.3,
 	vein_color = (0.5, 0.55, 0.12))
 endlsystem

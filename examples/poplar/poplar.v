@@ -13,5 +13,5 @@ view reference point: 0.2,2.7,0
 projection: perspective
 viewing angle: 44
 render mode: shaded
-background color: 0.10 0.13 0.18
+background color: 0.05 0.06 0.09
 light: V: 0.15 0.35 1 D: 1 1 1

@@ -11,9 +11,9 @@ texture: F: space.png I: T: 1
 initial line width: 0.05 cylinders
 line style: cylinder
 viewpoint: 0.0,6.6,-4.2
-view reference point: 0.0,2.4,-0.3
+view reference point: 0.0,2.55,-0.2
 projection: perspective
-viewing angle: 46
+viewing angle: 40
 render mode: shaded
 background color: 0.05 0.06 0.05
 light: V: -0.5 1 -0.6 D: 1 1 1

@@ -26,7 +26,12 @@ pub struct Args {
     #[arg(long, value_name = "WxH")]
     size: Option<ImageSize>,
     /// n in the pipe model w^n = Σ w_child^n (2 to 3).
-    #[arg(long, default_value_t = 2.5, value_name = "E", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 2.5,
+        value_name = "E",
+        allow_negative_numbers = true
+    )]
     pipe_exponent: f32,
     /// A vein node this close reaches an auxin source; smaller gives denser veins
     /// (default length / 250).
@@ -125,8 +130,15 @@ impl Args {
             "basipetal" => Growth::basipetal(),
             "acropetal" => Growth::acropetal(),
             file => {
-                let f = read_function(Path::new(file), "growth profile (or uniform, basipetal, acropetal)")?;
-                Growth::Profile((0..=256).map(|i| f.value(i as f64 / 256.0) as f32).collect())
+                let f = read_function(
+                    Path::new(file),
+                    "growth profile (or uniform, basipetal, acropetal)",
+                )?;
+                Growth::Profile(
+                    (0..=256)
+                        .map(|i| f.value(i as f64 / 256.0) as f32)
+                        .collect(),
+                )
             }
         })
     }

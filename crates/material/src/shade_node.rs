@@ -465,6 +465,24 @@ impl ParallelVeins {
     }
 }
 
+/// One venation pattern to grow and rasterize (`Venation::job`); `key` tells jobs apart,
+/// so that backends grow one pattern per distinct parameters.
+#[derive(Debug, Clone)]
+pub struct VenationJob {
+    pub key: String,
+    pub blade: sprig_venation::Blade,
+    pub params: sprig_venation::VenationParams,
+    pub textures: sprig_venation::TextureParams,
+}
+
+impl VenationJob {
+    /// Grows the pattern and rasterizes its textures.
+    pub fn run(&self) -> Result<sprig_venation::VeinTextures, String> {
+        let v = sprig_venation::grow(&self.blade, &self.params).map_err(|e| e.to_string())?;
+        sprig_venation::rasterize(&v, &self.blade, &self.textures).map_err(|e| e.to_string())
+    }
+}
+
 /// What a `venation` node gives (its `output`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum VeinOutput {
@@ -539,6 +557,46 @@ impl Venation {
             ));
         }
         Ok(p)
+    }
+
+    /// What a backend grows for this node, its width function sampled uniformly over v
+    /// as `widths` (before `width_scale`): the blade, the simulation's parameters, and
+    /// the textures' (`resolution` along v, across by the blade's aspect so that texels
+    /// are square where it is widest; colours as sRGB), each checked.
+    pub fn job(&self, widths: &[f32]) -> Result<VenationJob, String> {
+        let scaled = widths.iter().map(|w| w * self.width_scale).collect();
+        let blade = sprig_venation::Blade::new(scaled, self.length).map_err(|e| {
+            format!(
+                "`venation`'s width function `{}`: {e}",
+                self.width_function.as_deref().unwrap_or("")
+            )
+        })?;
+        let params = self.params_for(&blade)?;
+        params
+            .validate(&blade)
+            .map_err(|e| format!("`venation`: {e}"))?;
+        let height = self.resolution as u32;
+        let width = (height as f32 * blade.max_width() / blade.length())
+            .round()
+            .clamp(16.0, 16384.0) as u32;
+        let textures = sprig_venation::TextureParams {
+            width,
+            height,
+            blade_colors: [self.blade_color.to_srgb(), self.blade_color2.to_srgb()],
+            vein_color: self.vein_color.to_srgb(),
+            noise_scale: 0.1 * blade.length(),
+            seed: params.seed,
+            ..sprig_venation::TextureParams::default()
+        };
+        textures
+            .validate()
+            .map_err(|e| format!("`venation`: {e}"))?;
+        Ok(VenationJob {
+            key: format!("{blade:?} {params:?} {textures:?}"),
+            blade,
+            params,
+            textures,
+        })
     }
 
     /// `params_for` on a blade of the node's length (what can be checked before the

@@ -91,7 +91,7 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
     let shading = opts.shading.unwrap_or_else(|| shading_for(scene));
     let wireframe = opts.wireframe || scene.render_mode == RenderMode::Wireframe;
     let shader = shade::Shader::new(scene, shading);
-    let unlit = shade::Shader::new(scene, Shading::Unlit);
+    let unlit = shader.with_shading(Shading::Unlit);
     let mut draw =
         |tri: [Vertex; 3], appearance: AppearanceId, side: Side, lit: bool, surface: bool| {
             let look = scene

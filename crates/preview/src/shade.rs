@@ -11,6 +11,7 @@ use sprig_material::CreateMaterial;
 use sprig_pattern::{Outline, ParallelVeins};
 use sprig_scene::vector::Unit;
 use sprig_scene::{Appearance, Color, Light, LightKind, MaterialColor, Scene, Side};
+use sprig_venation::VeinTextures;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -19,7 +20,7 @@ pub struct Shader<'s> {
     lights: Vec<Light>,
     shading: Shading,
     /// The OpenGL form of every material of the scene, by root node.
-    materials: HashMap<u32, Option<GlTree>>,
+    materials: Arc<HashMap<u32, Option<GlTree>>>,
 }
 
 /// OpenGL's default global ambient light, which cpfg never changes.
@@ -40,7 +41,7 @@ impl<'s> Shader<'s> {
         } else {
             scene.lights.clone()
         };
-        let mut gl = GlMaterials(&scene.materials);
+        let mut gl = GlMaterials::new(&scene.materials, &scene.asset_dir);
         let materials = scene
             .materials
             .materials()
@@ -51,7 +52,18 @@ impl<'s> Shader<'s> {
             scene,
             lights,
             shading,
-            materials,
+            materials: Arc::new(materials),
+        }
+    }
+
+    /// The same scene's shader for other shading (the materials are shared, not made
+    /// again: venation patterns are grown once).
+    pub fn with_shading(&self, shading: Shading) -> Self {
+        Shader {
+            scene: self.scene,
+            lights: self.lights.clone(),
+            shading,
+            materials: self.materials.clone(),
         }
     }
 
@@ -177,6 +189,12 @@ impl<'s> Shader<'s> {
 #[derive(Debug, Clone, PartialEq)]
 pub enum GlTree {
     Flat(MaterialColor),
+    /// `base` with its ambient and diffuse colour from a venation pattern's colour
+    /// texture (thesis §6.2.4) at the pixel's uv.
+    Veined {
+        maps: Arc<VeinTextures>,
+        base: MaterialColor,
+    },
     Mix {
         weight: GlWeight,
         a: Box<GlTree>,
@@ -190,6 +208,8 @@ pub enum GlWeight {
     Outline(Outline),
     /// Parallel veins (thesis §6.2.3), on the blade's width from its geometry.
     Veins(Arc<ParallelVeins>),
+    /// A venation pattern's vein mask (thesis §6.2.4).
+    VeinMask(Arc<VeinTextures>),
 }
 
 impl GlTree {
@@ -197,6 +217,16 @@ impl GlTree {
     pub fn at(&self, frag: &Fragment) -> MaterialColor {
         match self {
             GlTree::Flat(m) => *m,
+            GlTree::Veined { maps, base } => {
+                let c = texel(maps, frag.uv, |i| {
+                    maps.color[i].map(sprig_material::color::srgb_to_linear)
+                });
+                MaterialColor {
+                    ambient: c,
+                    diffuse: c,
+                    ..*base
+                }
+            }
             GlTree::Mix { weight, a, b } => {
                 let w = match weight {
                     GlWeight::Constant(w) => *w,
@@ -208,6 +238,7 @@ impl GlTree {
                         let across = glam::Vec3::from(frag.dpdu).length();
                         p.weight(frag.uv[0], frag.uv[1], across, 0.0)
                     }
+                    GlWeight::VeinMask(maps) => texel(maps, frag.uv, |i| [maps.mask[i]; 3])[0],
                 }
                 .clamp(0.0, 1.0);
                 // w · a + (1 − w) · b, as the path tracer's blend (thesis Fig. 6.9).
@@ -226,12 +257,62 @@ impl GlTree {
     }
 }
 
+/// A venation texture at `uv` (bilinear, clamped at the edges; row 0 is v = 1), each
+/// texel by `at` of its index.
+fn texel(maps: &VeinTextures, uv: [f32; 2], at: impl Fn(usize) -> [f32; 3]) -> [f32; 3] {
+    let (w, h) = (maps.width as usize, maps.height as usize);
+    if w == 0 || h == 0 {
+        return [0.0; 3];
+    }
+    let x = (uv[0].clamp(0.0, 1.0) * w as f32 - 0.5).clamp(0.0, (w - 1) as f32);
+    let y = ((1.0 - uv[1].clamp(0.0, 1.0)) * h as f32 - 0.5).clamp(0.0, (h - 1) as f32);
+    let (x0, y0) = (x as usize, y as usize);
+    let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
+    let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+    let lerp = |a: [f32; 3], b: [f32; 3], t: f32| [0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * t);
+    let top = lerp(at(y0 * w + x0), at(y0 * w + x1), fx);
+    let bottom = lerp(at(y1 * w + x0), at(y1 * w + x1), fx);
+    lerp(top, bottom, fy)
+}
+
 /// The preview renderer's "create material" (thesis §4.7: OpenGL's `glMaterial`): the
 /// `GL` shader's ambient, diffuse, specular and coefficient, or the same parameters of
 /// `phong` / `lambert` / `leaf_bdf`, a `transmission`'s colour, found through `material`
 /// (its surface) and `bumpmap` (its shader), and `blend`s of them (by a constant or an
 /// outline); `None` (the colour table's colour instead) for trees without them.
-struct GlMaterials<'a>(&'a sprig_material::MaterialLibrary);
+struct GlMaterials<'a> {
+    lib: &'a sprig_material::MaterialLibrary,
+    /// The model's folder, where width functions are found.
+    asset_dir: &'a std::path::Path,
+    /// Venation patterns grown, by their jobs' keys (`None`: could not be grown).
+    venations: HashMap<String, Option<Arc<VeinTextures>>>,
+}
+
+impl<'a> GlMaterials<'a> {
+    fn new(lib: &'a sprig_material::MaterialLibrary, asset_dir: &'a std::path::Path) -> Self {
+        GlMaterials {
+            lib,
+            asset_dir,
+            venations: HashMap::new(),
+        }
+    }
+
+    /// A `venation` node's textures, grown once per distinct parameters; `None` where
+    /// it lacks a readable width function or its parameters are impossible (the path
+    /// tracer reports why).
+    fn venation(&mut self, v: &sprig_material::shade_node::Venation) -> Option<Arc<VeinTextures>> {
+        let path = self.asset_dir.join(v.width_function.as_deref()?);
+        let f = sprig_companion::read_function(&path, None).ok()?;
+        let widths: Vec<f32> = (0..=256)
+            .map(|i| f.value(i as f64 / 256.0) as f32)
+            .collect();
+        let job = v.job(&widths).ok()?;
+        self.venations
+            .entry(job.key.clone())
+            .or_insert_with(|| job.run().ok().map(Arc::new))
+            .clone()
+    }
+}
 
 impl CreateMaterial for GlMaterials<'_> {
     type Material = Option<GlTree>;
@@ -241,13 +322,13 @@ impl CreateMaterial for GlMaterials<'_> {
     }
 
     fn create_material(&mut self, root: sprig_material::NodeId) -> Option<GlTree> {
-        gl_material(self.0, root, 0)
+        gl_material(self, root, 0)
     }
 }
 
 /// A blend's weight as the preview can draw it: a constant, an outline or veins (others
 /// halfway).
-fn gl_weight(lib: &sprig_material::MaterialLibrary, w: sprig_material::Input<f32>) -> GlWeight {
+fn gl_weight(gl: &mut GlMaterials, w: sprig_material::Input<f32>) -> GlWeight {
     use sprig_material::{Input, ShadeNode};
     let Input::Node(n) = w else {
         let Input::Value(w) = w else {
@@ -255,7 +336,7 @@ fn gl_weight(lib: &sprig_material::MaterialLibrary, w: sprig_material::Input<f32
         };
         return GlWeight::Constant(w);
     };
-    match ShadeNode::from_node(lib.node(n)) {
+    match ShadeNode::from_node(gl.lib.node(n)) {
         Ok(ShadeNode::Outline(o)) => GlWeight::Outline(Outline {
             width: o.width,
             softness: o.softness.max(0.0),
@@ -265,6 +346,9 @@ fn gl_weight(lib: &sprig_material::MaterialLibrary, w: sprig_material::Input<f32
             .ok()
             .and_then(|p| ParallelVeins::new(&p).ok())
             .map_or(GlWeight::Constant(0.0), |p| GlWeight::Veins(Arc::new(p))),
+        Ok(ShadeNode::Venation(v)) => gl
+            .venation(&v)
+            .map_or(GlWeight::Constant(0.0), GlWeight::VeinMask),
         _ => GlWeight::Constant(0.5),
     }
 }
@@ -272,7 +356,7 @@ fn gl_weight(lib: &sprig_material::MaterialLibrary, w: sprig_material::Input<f32
 /// A material whose diffuse colour is `c`: a constant, or a `blend` of colours (veins over
 /// a blade), each side made by `make`.
 fn gl_diffuse(
-    lib: &sprig_material::MaterialLibrary,
+    gl: &mut GlMaterials,
     c: sprig_material::Input<sprig_material::Rgb>,
     default: [f32; 3],
     make: &dyn Fn([f32; 3]) -> MaterialColor,
@@ -281,11 +365,18 @@ fn gl_diffuse(
     use sprig_material::{Input, ShadeNode};
     match c {
         Input::Value(c) => GlTree::Flat(make(c.to_linear())),
-        Input::Node(n) if depth < 16 => match ShadeNode::from_node(lib.node(n)) {
+        Input::Node(n) if depth < 16 => match ShadeNode::from_node(gl.lib.node(n)) {
             Ok(ShadeNode::Blend(b)) => GlTree::Mix {
-                weight: gl_weight(lib, b.weight),
-                a: Box::new(gl_diffuse(lib, b.a, default, make, depth + 1)),
-                b: Box::new(gl_diffuse(lib, b.b, default, make, depth + 1)),
+                weight: gl_weight(gl, b.weight),
+                a: Box::new(gl_diffuse(gl, b.a, default, make, depth + 1)),
+                b: Box::new(gl_diffuse(gl, b.b, default, make, depth + 1)),
+            },
+            Ok(ShadeNode::Venation(v)) => match gl.venation(&v) {
+                Some(maps) => GlTree::Veined {
+                    maps,
+                    base: make(default),
+                },
+                None => GlTree::Flat(make(v.blade_color.to_linear())),
             },
             _ => GlTree::Flat(make(default)),
         },
@@ -293,11 +384,7 @@ fn gl_diffuse(
     }
 }
 
-fn gl_material(
-    lib: &sprig_material::MaterialLibrary,
-    root: sprig_material::NodeId,
-    depth: u32,
-) -> Option<GlTree> {
+fn gl_material(gl: &mut GlMaterials, root: sprig_material::NodeId, depth: u32) -> Option<GlTree> {
     use sprig_material::shade_node::{LeafBdf, Phong};
     use sprig_material::{Input, Rgb, ShadeNode};
     // A colour from a sub-material is drawn with the shader's default colour (OpenGL's
@@ -319,9 +406,9 @@ fn gl_material(
         return None;
     }
     let phong = Phong::default();
-    match ShadeNode::from_node(lib.node(root)).ok()? {
-        ShadeNode::Material(m) => gl_material(lib, m.surface?, depth + 1),
-        ShadeNode::Bumpmap(b) => gl_material(lib, b.shader?, depth + 1),
+    match ShadeNode::from_node(gl.lib.node(root)).ok()? {
+        ShadeNode::Material(m) => gl_material(gl, m.surface?, depth + 1),
+        ShadeNode::Bumpmap(b) => gl_material(gl, b.shader?, depth + 1),
         ShadeNode::Gl(g) => flat(
             constant(g.ambient, phong.ambient),
             constant(g.diffuse, phong.diffuse),
@@ -349,7 +436,7 @@ fn gl_material(
                 ..MaterialColor::default()
             };
             Some(gl_diffuse(
-                lib,
+                gl,
                 l.diffuse,
                 constant(d.diffuse, d.diffuse),
                 &make,
@@ -362,9 +449,9 @@ fn gl_material(
             flat(c, c, [0.0; 3], 0.0)
         }
         ShadeNode::Blend(b) => {
-            let weight = gl_weight(lib, b.weight);
-            let side = |c: Input<Rgb>| match c {
-                Input::Node(n) => gl_material(lib, n, depth + 1),
+            let weight = gl_weight(gl, b.weight);
+            let mut side = |c: Input<Rgb>| match c {
+                Input::Node(n) => gl_material(gl, n, depth + 1),
                 Input::Value(c) => {
                     let c = c.to_linear();
                     flat(c, c, [0.0; 3], 0.0)
@@ -420,7 +507,10 @@ mod tests {
                 ("b", Value::Node(n(red))),
             ],
         );
-        let tree = GlMaterials(&lib).create_material(n(root)).unwrap();
+        let none = std::path::PathBuf::new();
+        let tree = GlMaterials::new(&lib, &none)
+            .create_material(n(root))
+            .unwrap();
         // A blade 0.5 wide: the rim covers 0.1 of u on each side.
         let frag = |u: f32| Fragment {
             position: [0.0; 3],
@@ -435,5 +525,71 @@ mod tests {
         assert_eq!(tree.at(&frag(0.02)).diffuse, [0.0, 1.0, 0.0]);
         assert_eq!(tree.at(&frag(0.5)).diffuse, [1.0, 0.0, 0.0]);
         assert_eq!(tree.at(&frag(0.98)).diffuse, [0.0, 1.0, 0.0]);
+    }
+
+    #[test]
+    fn a_venation_mask_weights_a_blend_and_its_colour_colours() {
+        let dir = std::env::temp_dir().join(format!("sprig-preview-veins-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("w.func"),
+            "fver 1 1\nname: w\nsamples: 20\nflip: off\npoints: 5\n0 0.2\n0.25 0.5\n0.5 0.6\n0.75 0.5\n1 0\n",
+        )
+        .unwrap();
+        let mut lib = MaterialLibrary::default();
+        let veins = node(
+            &mut lib,
+            "venation",
+            vec![
+                ("width_function", Value::String("w.func".into())),
+                ("kill_distance", Value::Float(0.01)),
+                ("birth_distance", Value::Float(0.04)),
+                ("growth_step", Value::Float(0.005)),
+                ("resolution", Value::Int(128)),
+            ],
+        );
+        let n = sprig_material::NodeId;
+        let side = |lib: &mut MaterialLibrary, c: [f32; 3]| {
+            node(lib, "lambert", vec![("diffuse", Value::linear(c))])
+        };
+        let (red, blue) = (
+            side(&mut lib, [1.0, 0.0, 0.0]),
+            side(&mut lib, [0.0, 0.0, 1.0]),
+        );
+        let blend = node(
+            &mut lib,
+            "blend",
+            vec![
+                ("weight", Value::Node(n(veins))),
+                ("a", Value::Node(n(red))),
+                ("b", Value::Node(n(blue))),
+            ],
+        );
+        let coloured = node(
+            &mut lib,
+            "leaf_bdf",
+            vec![("diffuse", Value::Node(n(veins)))],
+        );
+        let mut gl = GlMaterials::new(&lib, &dir);
+        let blend = gl.create_material(n(blend)).unwrap();
+        let coloured = gl.create_material(n(coloured)).unwrap();
+        // One pattern for both uses.
+        assert_eq!(gl.venations.len(), 1);
+        let frag = |uv: [f32; 2]| Fragment {
+            position: [0.0; 3],
+            normal: [0.0, 0.0, 1.0],
+            face_normal: [0.0, 0.0, 1.0],
+            front_facing: true,
+            uv,
+            dpdu: [0.5, 0.0, 0.0],
+            dpdv: [0.0, 1.0, 0.0],
+        };
+        // The midvein runs up the axis from the base; the margin has no vein.
+        let on = blend.at(&frag([0.5, 0.05])).diffuse;
+        let off = blend.at(&frag([0.03, 0.5])).diffuse;
+        assert!(on[0] > 0.5 && on[2] < 0.5, "{on:?}");
+        assert!(off[2] > 0.5, "{off:?}");
+        let g = coloured.at(&frag([0.03, 0.5])).diffuse;
+        assert!(g[1] > g[0] && g[1] > g[2], "{g:?}");
     }
 }

@@ -14,7 +14,9 @@ use crate::bsdf::{Bsdf, Leaf, Material};
 use crate::math::{Vec2, Vec3};
 use crate::texture::Texture;
 use crate::venation::{Channel, TextureSource, VenationJob};
-use sprig_material::shade_node::{LeafBdf, Outline as OutlineNode, TextureRgb, Venation as VenationNode};
+use sprig_material::shade_node::{
+    LeafBdf, Outline as OutlineNode, TextureRgb, Venation as VenationNode,
+};
 use sprig_material::{CreateMaterial, Input, MaterialLibrary, NodeId, Rgb, ShadeNode};
 use sprig_pattern::{Outline, ParallelVeins, VeinParams};
 use std::collections::HashMap;
@@ -539,9 +541,7 @@ impl Compiler<'_> {
             ShadeNode::TextureRgb(_)
             | ShadeNode::Outline(_)
             | ShadeNode::ParallelVeins(_)
-            | ShadeNode::Venation(_) => {
-                self.colour_node(id, tree, depth)
-            }
+            | ShadeNode::Venation(_) => self.colour_node(id, tree, depth),
             ShadeNode::Material(_)
             | ShadeNode::TextureBumpmapNormal(_)
             | ShadeNode::ShadowScale(_)
@@ -719,7 +719,7 @@ impl Compiler<'_> {
         let widths = self
             .width_function(file)
             .ok_or_else(|| format!("`{}` without its width function", VenationNode::SHADER))?;
-        let job = VenationJob::new(v, widths.samples())?;
+        let job = v.job(widths.samples())?;
         let next = self.venations.len() as u32;
         let i = *self.venation_index.entry(job.key.clone()).or_insert(next);
         if i == next {
@@ -912,7 +912,9 @@ mod tests {
         let (m, tree) = c.create_material(root);
         assert_eq!(
             c.textures,
-            vec![crate::venation::TextureSource::File(PathBuf::from("/m/w.png"))]
+            vec![crate::venation::TextureSource::File(PathBuf::from(
+                "/m/w.png"
+            ))]
         );
         assert_eq!(m.shadow, Some(Vec3::new(0.2, 0.25, 0.2)));
         // A 2×1 weight texture (bilinear, wrapping): black at u = ¼, white at u = ¾.

@@ -6,8 +6,9 @@
 use crate::math::Vec3;
 use crate::texture::Texture;
 use rayon::prelude::*;
-use sprig_material::shade_node::{VeinOutput, Venation};
-use sprig_venation::{Blade, TextureParams, VeinTextures, VenationParams};
+use sprig_material::shade_node::VeinOutput;
+pub use sprig_material::shade_node::VenationJob;
+use sprig_venation::VeinTextures;
 use std::path::PathBuf;
 
 /// Where a texture of a shade tree comes from.
@@ -39,64 +40,6 @@ impl Channel {
             VeinOutput::Height => Channel::Height,
             VeinOutput::Specular => Channel::Specular,
         }
-    }
-}
-
-/// One pattern to grow: a blade, the simulation's parameters and the textures' (`key`
-/// identifies it among the scene's jobs).
-#[derive(Debug, Clone)]
-pub struct VenationJob {
-    pub key: String,
-    pub blade: Blade,
-    pub params: VenationParams,
-    pub textures: TextureParams,
-}
-
-impl VenationJob {
-    /// The job of a `venation` node on a blade of widths `widths` (its width function,
-    /// sampled uniformly over v).
-    pub fn new(node: &Venation, widths: &[f32]) -> Result<VenationJob, String> {
-        let scaled = widths.iter().map(|w| w * node.width_scale).collect();
-        let blade = Blade::new(scaled, node.length).map_err(|e| {
-            format!(
-                "`venation`'s width function `{}`: {e}",
-                node.width_function.as_deref().unwrap_or("")
-            )
-        })?;
-        let params = node.params_for(&blade)?;
-        params
-            .validate(&blade)
-            .map_err(|e| format!("`venation`: {e}"))?;
-        let height = node.resolution as u32;
-        // Texels square where the blade is widest.
-        let width = (height as f32 * blade.max_width() / blade.length())
-            .round()
-            .clamp(16.0, 16384.0) as u32;
-        let textures = TextureParams {
-            width,
-            height,
-            blade_colors: [node.blade_color.to_srgb(), node.blade_color2.to_srgb()],
-            vein_color: node.vein_color.to_srgb(),
-            noise_scale: 0.1 * blade.length(),
-            seed: params.seed,
-            ..TextureParams::default()
-        };
-        textures
-            .validate()
-            .map_err(|e| format!("`venation`: {e}"))?;
-        let key = format!("{blade:?} {params:?} {textures:?}");
-        Ok(VenationJob {
-            key,
-            blade,
-            params,
-            textures,
-        })
-    }
-
-    fn run(&self) -> Result<VeinTextures, String> {
-        let v = sprig_venation::grow(&self.blade, &self.params).map_err(|e| e.to_string())?;
-        sprig_venation::texture::rasterize(&v, &self.blade, &self.textures)
-            .map_err(|e| e.to_string())
     }
 }
 
@@ -249,7 +192,9 @@ mod tests {
         assert!(on.x > 0.5 && on.z < 0.5, "{on}");
         assert!(off.z > 0.5, "{off}");
         // The colour texture is the blade's green where there is no vein.
-        let g = coloured.eval(Vec2::new(0.03, 0.5), false, &textures).diffuse;
+        let g = coloured
+            .eval(Vec2::new(0.03, 0.5), false, &textures)
+            .diffuse;
         assert!(g.y > g.x && g.y > g.z, "{g}");
         // Troughs: the height map is lower on the midvein than at the margin.
         let h = |uv: Vec2| textures[2].sample(uv, false).x;

@@ -169,6 +169,10 @@ mod tests {
             assert_eq!(found, scan);
             assert_eq!(d2(&pos[i as usize]), scan);
         }
-        assert!(Grid::new(-0.5, 1.0, 2.0, 0.01).nearest([0.0, 0.0], &pos).is_none());
+        assert!(
+            Grid::new(-0.5, 1.0, 2.0, 0.01)
+                .nearest([0.0, 0.0], &pos)
+                .is_none()
+        );
     }
 }

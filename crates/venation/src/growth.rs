@@ -24,7 +24,7 @@ pub enum Growth {
     #[default]
     Uniform,
     /// Relative growth rates r(v) sampled uniformly over v ∈ [0, 1] (base to tip), all
-    /// > 0; r = 1 is the uniform rate. Larger r near the base (basipetal growth, as in
+    /// above 0; r = 1 is the uniform rate. Larger r near the base (basipetal growth, as in
     /// many dicot leaves whose tips mature first) lets late veins spread near the base.
     Profile(Vec<f32>),
 }
@@ -181,9 +181,7 @@ impl Stage {
                 cumulative,
             } => {
                 let half = (0..SAMPLES)
-                    .map(|i| {
-                        0.5 * sigma[i] * blade.width_at(i as f32 / (SAMPLES - 1) as f32)
-                    })
+                    .map(|i| 0.5 * sigma[i] * blade.width_at(i as f32 / (SAMPLES - 1) as f32))
                     .fold(0.0, f32::max);
                 // Widths are linear between the blade's own samples, which may fall
                 // between these: allow for the difference.
@@ -247,7 +245,10 @@ mod tests {
     fn the_final_stage_is_the_blade_and_faster_parts_start_smaller() {
         let s = Stage::new(&blade(), &Growth::basipetal(), 0.1, 1.0);
         let p = s.place([0.1, 0.5]);
-        assert!((p[0] - 0.1).abs() < 1e-5 && (p[1] - 1.0).abs() < 1e-4, "{p:?}");
+        assert!(
+            (p[0] - 0.1).abs() < 1e-5 && (p[1] - 1.0).abs() < 1e-4,
+            "{p:?}"
+        );
         // Early on, the fast-growing base holds less of the blade's length than the tip.
         let s = Stage::new(&blade(), &Growth::basipetal(), 0.1, 0.0);
         let mid = s.place([0.0, 0.5])[1];

@@ -25,16 +25,16 @@
 
 mod grid;
 mod growth;
-mod rng;
 mod output;
+mod rng;
 pub mod texture;
 
 pub use texture::{TextureParams, TextureWriteError, VeinTextures, blade_picture, rasterize};
 
-pub use growth::Growth;
-pub use output::write_set;
 use grid::Grid;
+pub use growth::Growth;
 use growth::{Stage, on_blade};
+pub use output::write_set;
 use rng::SplitMix64;
 use std::io::{self, Write};
 
@@ -423,11 +423,15 @@ pub fn grow(blade: &Blade, params: &VenationParams) -> Result<Venation, Venation
     grow_observed(blade, params, &mut |_, _, _| {})
 }
 
+/// What `grow_observed` shows each growth stage: the stage, the nodes in working
+/// coordinates and the scale that takes them to the stage's (see `grow_observed`).
+type Observer<'a> = dyn FnMut(&Stage, &[[f32; 2]], f32) + 'a;
+
 /// `grow`, showing `observe` every growth stage's blade and nodes after the veins grew.
 fn grow_observed(
     blade: &Blade,
     params: &VenationParams,
-    observe: &mut dyn FnMut(&Stage, &[[f32; 2]], f32),
+    observe: &mut Observer,
 ) -> Result<Venation, VenationError> {
     params.validate(blade)?;
     let p = params;
@@ -516,7 +520,10 @@ fn grow_observed(
         // Dart throwing, in the blade as it is now.
         let (half_now, len) = stage.extent(blade);
         for _ in 0..p.darts_per_step {
-            let now = [(rng.next_f32() - 0.5) * 2.0 * half_now, rng.next_f32() * len];
+            let now = [
+                (rng.next_f32() - 0.5) * 2.0 * half_now,
+                rng.next_f32() * len,
+            ];
             let Some(m) = stage.material(now).filter(|&m| on_blade(blade, m)) else {
                 continue;
             };
@@ -651,7 +658,10 @@ fn grow_observed(
                 s.neighbourhood.clear();
                 for &(d2, i) in &cand {
                     let v = pos[i as usize];
-                    if s.neighbourhood.iter().all(|&u| dist2(pos[u as usize], v) >= d2) {
+                    if s.neighbourhood
+                        .iter()
+                        .all(|&u| dist2(pos[u as usize], v) >= d2)
+                    {
                         s.neighbourhood.push(i);
                     }
                 }

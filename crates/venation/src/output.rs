@@ -3,7 +3,7 @@
 //! leaves the previous set (or none), never half a new one.
 
 use crate::texture::TextureWriteError;
-use crate::{Venation, VeinTextures};
+use crate::{VeinTextures, Venation};
 use image::RgbImage;
 use std::path::{Path, PathBuf};
 

@@ -11,8 +11,10 @@ use crate::Venation;
 
 /// Depth of a vein's trough relative to the thickest vein's: (w / w_max)^this. Below 1 so
 /// thin veins still leave visible troughs (a linear law would make the finest veinlets,
-/// a few percent of the midrib's width, vanish from the bump map).
-pub(crate) const DEPTH_EXPONENT: f32 = 0.5;
+/// a few percent of the midrib's width, vanish from the bump map); not far below, because
+/// a trough's walls slope by depth / radius ∝ w^(this − 1): at 0.5 the veinlets' walls
+/// were four times as steep as the midrib's and caught the sun as white scratches.
+pub(crate) const DEPTH_EXPONENT: f32 = 0.8;
 
 /// One vein segment, with what a pixel's test needs precomputed.
 #[derive(Clone, Copy, Debug)]
