@@ -1,6 +1,6 @@
 //! cpfg companion files (vlab tools manual, cpfg manual §5.5, §6.7, §8): function files
 //! (`.func`, `.fset`), curves (`curve:`), contours (`.con`, `.cset`), bicubic surfaces (`.s`),
-//! colormaps (`.map`) and material tables (`.mat`).
+//! colormaps (`.map`), material tables (`.mat`) and hair axis files (thesis App. B).
 //!
 //! Every reader reports a wrong file as an error naming the file and line.
 
@@ -8,12 +8,14 @@ pub mod colors;
 pub mod contour;
 pub mod curve;
 pub mod function;
+pub mod hair;
 pub mod surface;
 
 pub use colors::{read_colormap, read_materials};
 pub use contour::{Contour, CrossSection, read_contour, read_contour_set};
 pub use curve::{Curve, read_curve};
 pub use function::{Function, read_function, read_function_set};
+pub use hair::{HairAxis, read_hair_axis};
 pub use surface::{Surface, SurfaceMesh, read_surface};
 
 use std::fmt;
