@@ -23,10 +23,12 @@ pub fn read_hair_axis(path: &Path) -> Result<HairAxis, ParseError> {
     let text = read_text(path)?;
     let mut r = Reader::new(path, &text);
     let head = r.line_or_eof("the number of vertices")?;
-    let n: usize = head
-        .trim()
-        .parse()
-        .map_err(|_| r.error(format!("expected the number of vertices, found `{}`", head.trim())))?;
+    let n: usize = head.trim().parse().map_err(|_| {
+        r.error(format!(
+            "expected the number of vertices, found `{}`",
+            head.trim()
+        ))
+    })?;
     if !(2..=MAX_HAIR_VERTICES).contains(&n) {
         return Err(r.error(format!(
             "a hair axis has 2 to {MAX_HAIR_VERTICES} vertices, not {n}"
@@ -75,7 +77,10 @@ mod tests {
 
     #[test]
     fn reads_figure_b1() {
-        let p = file("b1.hair", "4\n0 0 0 1\n0 0.2 0 0.9\n0 0.6 0.1 0.7\n0 0.9 0.2 0.4\n");
+        let p = file(
+            "b1.hair",
+            "4\n0 0 0 1\n0 0.2 0 0.9\n0 0.6 0.1 0.7\n0 0.9 0.2 0.4\n",
+        );
         let a = read_hair_axis(&p).unwrap();
         assert_eq!(a.vertices.len(), 4);
         assert_eq!(a.vertices[2], [0.0, 0.6, 0.1]);
@@ -87,14 +92,27 @@ mod tests {
         let cases = [
             ("count.hair", "four\n", ":1:", "number of vertices"),
             ("one.hair", "1\n0 0 0 1\n", ":1:", "2 to"),
-            ("short.hair", "3\n0 0 0 1\n0 1 0\n", ":3:", "x y z radius_scale"),
-            ("word.hair", "2\n0 0 0 1\n0 one 0 1\n", ":3:", "not a number"),
+            (
+                "short.hair",
+                "3\n0 0 0 1\n0 1 0\n",
+                ":3:",
+                "x y z radius_scale",
+            ),
+            (
+                "word.hair",
+                "2\n0 0 0 1\n0 one 0 1\n",
+                ":3:",
+                "not a number",
+            ),
             ("neg.hair", "2\n0 0 0 1\n0 1 0 -1\n", ":3:", "negative"),
             ("eof.hair", "3\n0 0 0 1\n", ":3:", "end of file"),
         ];
         for (name, text, line, what) in cases {
             let e = read_hair_axis(&file(name, text)).unwrap_err().to_string();
-            assert!(e.contains(name) && e.contains(line) && e.contains(what), "{e}");
+            assert!(
+                e.contains(name) && e.contains(line) && e.contains(what),
+                "{e}"
+            );
         }
     }
 }

@@ -5,6 +5,7 @@
 //! [`sprig_lsystem::Interpreter`]; geometry (generalized cylinders, surfaces) builds on it.
 
 pub mod builder;
+pub mod hair;
 pub mod settings;
 pub mod texture_space;
 
@@ -34,6 +35,8 @@ pub struct State {
     pub elasticity: [f64; MAX_MOVEMENTS],
     /// Drawing parameters (colours, sides, contour, texture, cylinder tangents).
     pub drawing: Drawing,
+    /// What the hair modules set (thesis Table 7.1).
+    pub hair: hair::HairState,
 }
 
 /// The turtle's drawing parameters (cpfg manual §6.3, §6.7), saved by `[` with the frame.
@@ -120,6 +123,7 @@ impl Turtle {
                 tex_v: 0.0,
                 material: None,
             },
+            hair: hair::HairState::default(),
         }
     }
 

@@ -31,6 +31,8 @@ pub struct Settings {
     /// surface's size): the turtle jumps by it after placing the surface (cpfg-turtle
     /// notes §3.4). The model fills it from the view file's `surface:` lines.
     pub surface_ends: Vec<(u8, [f64; 3])>,
+    /// How many template hairs the view file's `hair:` names (for `@Hp`'s values).
+    pub hair_templates: usize,
 }
 
 impl Default for Settings {
@@ -59,6 +61,7 @@ impl From<&ViewSettings> for Settings {
             back_color_increment: v.back_color_increment,
             contour_sides: v.contour_sides,
             surface_ends: Vec::new(),
+            hair_templates: v.hairs.len(),
         }
     }
 }

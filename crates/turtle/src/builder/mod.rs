@@ -323,6 +323,16 @@ impl SceneBuilder {
                 }
             }
             (b'o' | b'c' | b'O', _) => self.round(f, origin),
+            (b'H', Some(letter)) => {
+                // Set by `@H` above: the letter module carries the parameters.
+                let m = sub.expect("the letter module");
+                let params: Vec<f32> = (0..m.param_count()).map(|i| m.param(i)).collect();
+                let st = &mut self.turtle.state;
+                let (n, material) = (self.turtle.settings.hair_templates, st.drawing.material);
+                if let Err(e) = st.hair.apply(letter, &params, n, material) {
+                    self.warn(e);
+                }
+            }
             _ => self.turtle.command(modules, origin),
         }
     }

@@ -444,3 +444,35 @@ fn surfaces_are_placed_and_move_the_turtle() {
     // The first surface moves the turtle 2·3 along H: the second starts there.
     assert_eq!(s.instances[1].translation, [0.0, 6.0, 0.0]);
 }
+
+/// Issue 13 item 1: hair modules are turtle state, saved by `[`, and `@Hf(1)` no longer
+/// moves the turtle; a bad value is warned about and leaves the state as it was.
+#[test]
+fn hair_modules_are_turtle_state_saved_by_brackets() {
+    let text = "Lsystem: 1\nderivation length: 0\nAxiom: @Hf(1) @Hd(4, 0.5) [ @Hd(9) @He(1) ] @Hl(-2) @Hi(30, 5, 2, 0)\nendlsystem\n";
+    let ls = LSystem::from_source("t.l", text, &LoadOptions::default())
+        .unwrap_or_else(|e| panic!("{}", e.render()));
+    let mut d = Derivation::new(&ls, DeriveOptions::default()).unwrap();
+    let mut b = SceneBuilder::new(
+        Turtle::new(Settings::default()),
+        GeometrySettings::default(),
+    );
+    d.interpret(&mut b).unwrap();
+    let h = b.turtle.state.hair;
+    assert_eq!(h.on, [true, false, false]);
+    for site in 0..3 {
+        assert_eq!(h.properties[site].density.value, 4.0);
+        assert_eq!(h.properties[site].density.rng, 0.5);
+        assert_eq!(h.properties[site].length.value, 1.0);
+    }
+    assert_eq!(h.properties[0].incline.value, 30.0);
+    assert_eq!(h.properties[0].incline.function, 2);
+    assert_eq!(h.properties[1].incline.value, 0.0);
+    assert_eq!(b.turtle.state.position, DVec3::ZERO);
+    let w = b.warnings();
+    assert!(
+        w.iter()
+            .any(|w| w.contains("@Hl(-2)") && w.contains("negative")),
+        "{w:?}"
+    );
+}
