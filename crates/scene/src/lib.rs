@@ -14,6 +14,7 @@
 
 pub mod appearance;
 pub mod bounds;
+pub mod hair;
 pub mod mesh;
 pub mod tessellate;
 pub mod vector;
@@ -21,6 +22,7 @@ pub mod view;
 
 pub use appearance::{Appearance, AppearanceId, Color, ColorSpace, ColorTable, MaterialColor, Rgb};
 pub use bounds::Bounds;
+pub use hair::{Hair, HairSite, HairTemplate};
 pub use mesh::{EdgeCurve, Mesh, MeshKind, Segment, Side};
 pub use view::{Camera, Light, LightKind, Projection, RenderMode};
 
@@ -112,6 +114,10 @@ pub struct Scene {
     pub lines: Vec<Line>,
     pub spheres: Vec<Sphere>,
     pub discs: Vec<Disc>,
+    /// Hairs (thesis Ch. 7), instances of `hair_templates`.
+    pub hairs: Vec<Hair>,
+    /// The view file's `hair:` templates (a straight hair where it names none).
+    pub hair_templates: Vec<HairTemplate>,
     pub appearances: Vec<Appearance>,
     pub colors: ColorTable,
     /// Image files of the view file's textures (`Appearance::texture` 1 is the first).
