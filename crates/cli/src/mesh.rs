@@ -46,7 +46,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
         .map_err(|e| format!("error: cannot write `{}`: {e}", args.output.display()))?;
     if !args.model.quiet {
         eprintln!(
-            "{}: {} triangles in {} meshes and {} placed surfaces, {} lines, {} spheres, {} discs ({} modules, {:.2} s)",
+            "{}: {} triangles in {} meshes and {} placed surfaces, {} lines, {} spheres, {} discs, {} hairs ({} modules, {:.2} s)",
             args.output.display(),
             scene.triangle_count(),
             scene.meshes.len(),
@@ -54,6 +54,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
             scene.lines.len(),
             scene.spheres.len(),
             scene.discs.len(),
+            scene.hairs.len(),
             built.modules,
             t0.elapsed().as_secs_f64()
         );

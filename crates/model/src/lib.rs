@@ -316,6 +316,7 @@ impl Model {
         companions.materials = scene::raw_materials(&files.dir, &files.args);
         let mut geometry = geometry;
         geometry.patch_colors = colors.colormap;
+        geometry.functions = companions.functions.clone();
         let mut load_warnings: Vec<Warning> = plain.into_iter().map(Warning::Message).collect();
         let backgrounds = scene::backgrounds(&settings, &mut load_warnings)?;
         Ok(Model {

@@ -94,6 +94,7 @@ pub(crate) fn geometry(
             per_surface_uv,
         });
     }
+    hair_templates(s, &mut g, warnings)?;
     for t in &s.textures {
         let image_aspect = match locate(&t.path, warnings) {
             Some(p) => match image::image_dimensions(&p) {
@@ -126,6 +127,43 @@ pub(crate) fn geometry(
         });
     }
     Ok(g)
+}
+
+/// The view file's `hair:` axis files (thesis App. B): each template with its placement
+/// probability, 1/n where none is given, all renormalized to sum to 1. A missing file is a
+/// warning (its template is left out); a malformed one an error at its line.
+fn hair_templates(
+    s: &ViewSettings,
+    g: &mut GeometrySettings,
+    warnings: &mut Vec<String>,
+) -> Result<(), Error> {
+    let n = s.hairs.len();
+    for (path, p) in &s.hairs {
+        let Some(found) = locate(path, warnings) else {
+            warnings.push(missing(path, "hair axis file"));
+            continue;
+        };
+        let axis =
+            sprig_companion::read_hair_axis(&found).map_err(|e| Error::plain(e.to_string()))?;
+        g.hair_templates.push(sprig_scene::HairTemplate {
+            vertices: axis.vertices,
+            radius_scales: axis.radius_scales,
+        });
+        g.hair_probabilities
+            .push(p.unwrap_or(1.0 / n as f64).max(0.0));
+    }
+    let total: f64 = g.hair_probabilities.iter().sum();
+    if total > 0.0 {
+        for p in &mut g.hair_probabilities {
+            *p /= total;
+        }
+    } else if !g.hair_probabilities.is_empty() {
+        warnings
+            .push("the `hair:` probabilities are all 0: every template is equally likely".into());
+        let k = g.hair_probabilities.len() as f64;
+        g.hair_probabilities.iter_mut().for_each(|p| *p = 1.0 / k);
+    }
+    Ok(())
 }
 
 /// The view file's background scenes; a missing file is a warning.

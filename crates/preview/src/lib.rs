@@ -188,6 +188,21 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
             draw(*t, d.appearance, Side::Front, true, false);
         }
     }
+    // Hairs as cpfg draws them (thesis §7.2.2): one-pixel lines through their vertices,
+    // softened by the supersampling.
+    for h in &scene.hairs {
+        let Some(t) = scene.hair_templates.get(h.template as usize) else {
+            continue;
+        };
+        let points: Vec<Vec3> = h.vertices(t).map(|(p, _)| p.into()).collect();
+        for w in points.windows(2) {
+            tris.clear();
+            ribbon(&view, w[0], w[1], ss as f32, ss as f32, true, &mut tris);
+            for t in &tris {
+                draw(*t, h.appearance, Side::Front, false, false);
+            }
+        }
+    }
     downsample(&frame, opts.width.max(1), opts.height.max(1), ss)
 }
 

@@ -97,7 +97,11 @@ mod tests {
 
     #[test]
     fn a_hair_is_small_and_expands_its_template() {
-        assert!(std::mem::size_of::<Hair>() <= 64, "{}", std::mem::size_of::<Hair>());
+        assert!(
+            std::mem::size_of::<Hair>() <= 64,
+            "{}",
+            std::mem::size_of::<Hair>()
+        );
         let t = HairTemplate {
             vertices: vec![[0.0; 3], [0.0, 0.5, 0.0], [0.0, 1.0, 0.5]],
             radius_scales: vec![1.0, 0.5, 0.25],
@@ -117,6 +121,9 @@ mod tests {
         assert!((v[0].0 - GVec3::new(1.0, 2.0, 3.0)).length() < 1e-6);
         assert!((v[1].0 - GVec3::new(2.0, 2.0, 3.0)).length() < 1e-6);
         assert!((v[2].0 - GVec3::new(3.0, 2.0, 4.0)).length() < 1e-5);
-        assert_eq!(v.iter().map(|x| x.1).collect::<Vec<_>>(), [0.1, 0.05, 0.025]);
+        assert_eq!(
+            v.iter().map(|x| x.1).collect::<Vec<_>>(),
+            [0.1, 0.05, 0.025]
+        );
     }
 }

@@ -55,7 +55,9 @@ pub(super) struct ControlPoint {
     l: DVec3,
     u: DVec3,
     width: f64,
-    d: Drawing,
+    pub(super) d: Drawing,
+    /// The hair modules' state here (thesis §7.3: set per segment, interpolated across).
+    pub(super) hair: crate::hair::HairState,
     module: u32,
 }
 
@@ -68,6 +70,7 @@ impl ControlPoint {
             u: s.up,
             width: s.width as f64,
             d: s.drawing,
+            hair: s.hair,
             module,
         }
     }
@@ -75,9 +78,9 @@ impl ControlPoint {
 
 /// The last ring of a cylinder, which the next segment starts from.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct RingRef {
-    first_vertex: u32,
-    sides: u32,
+pub(super) struct RingRef {
+    pub(super) first_vertex: u32,
+    pub(super) sides: u32,
     center: DVec3,
     mid: DVec3,
     rim: f64,
@@ -97,10 +100,12 @@ pub(super) struct Spline {
     /// B-splines: the last three points.
     window: Vec<ControlPoint>,
     count: u32,
-    mesh: Option<usize>,
+    pub(super) mesh: Option<usize>,
     end_ring: Option<RingRef>,
     /// Running texture measure along the cylinder.
     v: f64,
+    /// Where hair rows have got to along the cylinder.
+    pub(super) hair_rows: super::hairs::HairRows,
 }
 
 impl Spline {
@@ -436,6 +441,8 @@ impl SceneBuilder {
             };
             let far = self.add_ring(&place, &ca, &cb, a, Some(&near));
             self.strip(&near, &far, !ca.closed, a, b.module);
+            let t = ((k - 1) as f64 / strips as f64, k as f64 / strips as f64);
+            self.place_hairs((&near, &far), (a, b), t, !ca.closed);
             near = far;
         }
         self.spline.end_ring = Some(near);

@@ -5,6 +5,7 @@
 //! cpfg's view volume for framing.
 
 mod gencyl;
+mod hairs;
 pub mod material;
 mod polygon;
 mod surface;
@@ -70,6 +71,12 @@ pub struct GeometrySettings {
     /// Colormap mode: a surface patch's own colours (non-zero `TOP COLOR:`, `BOTTOM
     /// COLOR:`) replace the turtle's, as cpfg colours them.
     pub patch_colors: bool,
+    /// The view file's `function:`s: hair properties' `fun` modulates around the girth.
+    pub functions: Vec<sprig_companion::Function>,
+    /// The view file's `hair:` templates and their placement probabilities (thesis App.
+    /// B); empty: hairs are straight.
+    pub hair_templates: Vec<sprig_scene::HairTemplate>,
+    pub hair_probabilities: Vec<f64>,
 }
 
 /// The start of a line (`F`, `G`), ended by the next move, branch, polygon, surface or `@`
@@ -112,6 +119,8 @@ pub struct SceneBuilder {
     notes: std::collections::BTreeSet<String>,
     /// Material modules, when the view file turns them on.
     materials: Option<material::MaterialModules>,
+    /// The point-diffusion texture hairs are placed by (made on first use).
+    hair_texture: Option<std::rc::Rc<sprig_hair::PointDiffusion>>,
 }
 
 /// Most sides and strips a cylinder segment gets (beyond, the model asks for more
@@ -148,6 +157,7 @@ impl SceneBuilder {
             ring_scratch: Default::default(),
             notes: Default::default(),
             materials: None,
+            hair_texture: None,
         }
     }
 
@@ -413,6 +423,11 @@ impl Interpreter for SceneBuilder {
             lights: keep.1,
             colors: keep.2,
             background: keep.3,
+            hair_templates: if self.geometry.hair_templates.is_empty() {
+                vec![sprig_scene::HairTemplate::straight()]
+            } else {
+                self.geometry.hair_templates.clone()
+            },
             ..Scene::default()
         };
         self.line = None;

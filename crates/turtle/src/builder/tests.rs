@@ -476,3 +476,119 @@ fn hair_modules_are_turtle_state_saved_by_brackets() {
         "{w:?}"
     );
 }
+
+/// A straight closed cylinder of radius 1 and length 4 along +y, 32 sides, with `hair`
+/// modules before it.
+fn hairy(hair: &str, g: GeometrySettings) -> Scene {
+    build(&format!("!(2)@!(32){hair}@Gsf(4)@Ge(8)"), g)
+}
+
+fn hair_direction(s: &Scene, h: &sprig_scene::Hair) -> Vec3 {
+    h.rotation() * s.hair_templates[h.template as usize].axis()
+}
+
+/// Issue 13's check: hair counts proportional to density × area, within binomial bounds.
+#[test]
+fn hair_counts_follow_density_times_area() {
+    // The 32-gon's perimeter times the length.
+    let area = 32.0 * 2.0 * (std::f64::consts::PI / 32.0).sin() * 4.0;
+    for density in [20.0, 50.0, 200.0] {
+        let s = hairy(&format!("@Hf(1)@Hd({density})"), cylinders());
+        let expected = density * area;
+        let n = s.hairs.len() as f64;
+        assert!(
+            (n - expected).abs() < 4.0 * expected.sqrt(),
+            "density {density}: {n} hairs, {expected:.0} expected"
+        );
+        assert!(
+            s.hairs
+                .iter()
+                .all(|h| h.site == sprig_scene::HairSite::Front)
+        );
+    }
+    // The same string, the same hairs; no hairs where none are turned on.
+    let a = hairy("@Hf(1)@Hd(50)", cylinders());
+    assert_eq!(a.hairs, hairy("@Hf(1)@Hd(50)", cylinders()).hairs);
+    assert!(hairy("@Hd(50)", cylinders()).hairs.is_empty());
+}
+
+#[test]
+fn hairs_stand_on_the_surface_and_incline_by_their_angle() {
+    let s = hairy("@Hf(1)@Hd(30)@Hi(30)", cylinders());
+    assert!(!s.hairs.is_empty());
+    for h in &s.hairs {
+        let p = Vec3::from(h.base);
+        let radial = Vec3::new(p.x, 0.0, p.z);
+        // On the 32-gon: between its inner and outer radius.
+        let r = radial.length();
+        assert!((0.994..=1.0001).contains(&r), "base at radius {r}");
+        let angle = hair_direction(&s, h)
+            .angle_between(radial.normalize())
+            .to_degrees();
+        assert!((angle - 30.0).abs() < 1.5, "incline {angle}");
+    }
+}
+
+#[test]
+fn edge_hairs_grow_only_on_the_edges_pointing_away() {
+    let g = GeometrySettings {
+        contours: vec![(1, half_circle())],
+        ..cylinders()
+    };
+    let s = build("!(2)@#(1)@!(10)@He(1)@Hd(400)@Gsf(2)@Ge(4)", g);
+    assert!(s.hairs.len() > 20, "{} edge hairs", s.hairs.len());
+    for h in &s.hairs {
+        assert_eq!(h.site, sprig_scene::HairSite::Edge);
+        let p = Vec3::from(h.base);
+        // On one of the mesh's two edge curves.
+        let on_edge = gc_meshes(&s)[0].edges.iter().any(|e| {
+            e.points.windows(2).any(|w| {
+                let (a, b) = (Vec3::from(w[0]), Vec3::from(w[1]));
+                let t = ((p - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+                (a + (b - a) * t).distance(p) < 1e-4
+            })
+        });
+        assert!(on_edge, "edge hair at {p}");
+        // The edge vector h × n is tangent to the surface and points away from it: the
+        // half circle, arching toward +x, ends going toward −x at both edges.
+        let d = hair_direction(&s, h);
+        assert!(d.x < -0.99, "edge hair at {p} points {d}");
+    }
+}
+
+/// §7.3: properties change across segments without steps.
+#[test]
+fn hair_length_interpolates_across_segments() {
+    let s = build(
+        "!(2)@!(16)@Hf(1)@Hd(40)@Hl(0.1)@Gsf(1)@Hl(0.5)@Gc(4)f(1)@Hl(0.9)@Ge(4)",
+        cylinders(),
+    );
+    assert!(s.hairs.len() > 100);
+    for h in &s.hairs {
+        let y = h.base[1];
+        let expected = 0.1 + 0.4 * y;
+        assert!(
+            (h.length - expected).abs() < 0.01,
+            "length {} at y {y}",
+            h.length
+        );
+    }
+}
+
+#[test]
+fn templates_are_chosen_by_their_probabilities() {
+    let t = sprig_scene::HairTemplate::straight();
+    let g = GeometrySettings {
+        hair_templates: vec![t.clone(), t],
+        hair_probabilities: vec![0.25, 0.75],
+        ..cylinders()
+    };
+    let s = hairy("@Hf(1)@Hd(100)", g.clone());
+    let n = s.hairs.len() as f64;
+    let first = s.hairs.iter().filter(|h| h.template == 0).count() as f64;
+    let sigma = (n * 0.25 * 0.75).sqrt();
+    assert!((first - 0.25 * n).abs() < 4.0 * sigma, "{first} of {n}");
+    // `@Hp` overrides the view file's.
+    let s = hairy("@Hf(1)@Hd(100)@Hp(1, 0)", g);
+    assert!(s.hairs.iter().all(|h| h.template == 0));
+}
