@@ -3,6 +3,7 @@
 mod common;
 mod derive;
 mod export;
+mod hair_template;
 mod materials;
 mod mesh;
 mod preview;
@@ -34,6 +35,9 @@ enum Command {
     Export(Box<export::Args>),
     /// Print the materials the model's material modules create, as shade trees.
     Materials(materials::Args),
+    /// Write the turtle path of a small hair L-system as a hair axis file (thesis §7.2.2)
+    /// for the view file's `hair:` command.
+    HairTemplate(Box<hair_template::Args>),
     /// Grow a leaf venation pattern (Runions et al. 2005) on a blade and write its
     /// textures (vein mask, colour, bump, specular), a picture and its graph.
     Venation(Box<venation::Args>),
@@ -49,6 +53,7 @@ fn main() -> ExitCode {
         Command::Export(args) => export::run(*args),
         Command::Materials(args) => materials::run(args),
         Command::Venation(args) => venation::run(*args),
+        Command::HairTemplate(args) => hair_template::run(*args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -63,6 +63,15 @@ pub fn read_hair_axis(path: &Path) -> Result<HairAxis, ParseError> {
     Ok(axis)
 }
 
+/// Writes a hair axis file (Fig. B.1), readable by [`read_hair_axis`].
+pub fn write_hair_axis(axis: &HairAxis, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+    writeln!(w, "{}", axis.vertices.len())?;
+    for (v, r) in axis.vertices.iter().zip(&axis.radius_scales) {
+        writeln!(w, "{} {} {} {}", v[0], v[1], v[2], r)?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -73,6 +82,18 @@ mod tests {
         let p = dir.join(name);
         std::fs::write(&p, text).unwrap();
         p
+    }
+
+    #[test]
+    fn what_is_written_reads_back() {
+        let a = HairAxis {
+            vertices: vec![[0.0; 3], [0.1, 0.5, -0.25]],
+            radius_scales: vec![1.0, 0.3],
+        };
+        let mut text = Vec::new();
+        write_hair_axis(&a, &mut text).unwrap();
+        let p = file("back.hair", std::str::from_utf8(&text).unwrap());
+        assert_eq!(read_hair_axis(&p).unwrap(), a);
     }
 
     #[test]

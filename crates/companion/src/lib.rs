@@ -15,7 +15,7 @@ pub use colors::{read_colormap, read_materials};
 pub use contour::{Contour, CrossSection, read_contour, read_contour_set};
 pub use curve::{Curve, read_curve};
 pub use function::{Function, read_function, read_function_set};
-pub use hair::{HairAxis, read_hair_axis};
+pub use hair::{HairAxis, read_hair_axis, write_hair_axis};
 pub use surface::{Surface, SurfaceMesh, read_surface};
 
 use std::fmt;

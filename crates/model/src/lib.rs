@@ -4,6 +4,7 @@
 //! files meet; the CLI and the conformance suite load models through it.
 
 mod args;
+mod hair;
 mod scene;
 
 pub use args::{Colormap, ColormapError, CpfgArgs, MAX_COLORMAP, parse_cpfg_command};

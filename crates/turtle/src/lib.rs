@@ -6,6 +6,7 @@
 
 pub mod builder;
 pub mod hair;
+pub mod hair_path;
 pub mod settings;
 pub mod texture_space;
 

@@ -1,0 +1,71 @@
+//! Hairs end to end (issue 13): templates from hair L-systems, hairs in `sprig mesh`.
+
+mod common;
+
+use common::{scratch, sprig, stderr};
+
+#[test]
+fn hair_template_writes_the_bundled_templates() {
+    let dir = scratch("hair-template");
+    for name in ["curly", "straight"] {
+        let out = dir.join(format!("{name}.hair"));
+        let o = sprig(&[
+            "hair-template",
+            &format!("examples/hairy-cylinder/hairs/{name}.l"),
+            "-o",
+            &out.to_string_lossy(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let written = std::fs::read_to_string(&out).unwrap();
+        let bundled =
+            std::fs::read_to_string(format!("../../examples/hairy-cylinder/{name}.hair")).unwrap();
+        assert_eq!(written, bundled, "{name}.hair is what its L-system draws");
+    }
+}
+
+#[test]
+fn mesh_writes_each_hair_as_a_polyline_and_counts_them() {
+    let dir = scratch("hair-mesh");
+    let out = dir.join("h.obj");
+    let o = sprig(&[
+        "mesh",
+        "examples/hairy-cylinder",
+        "-o",
+        &out.to_string_lossy(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = stderr(&o);
+    let obj = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = obj.lines().filter(|l| l.starts_with("l ")).collect();
+    assert!(lines.len() > 1000, "{} hairs", lines.len());
+    assert!(
+        summary.contains(&format!("{} hairs", lines.len())),
+        "{summary}"
+    );
+    assert!(obj.contains("\no hairs\n"));
+    // Both templates occur: 4 and 9 vertices.
+    let sizes: std::collections::BTreeSet<usize> = lines
+        .iter()
+        .map(|l| l.split_whitespace().count() - 1)
+        .collect();
+    assert_eq!(sizes.into_iter().collect::<Vec<_>>(), [4, 9]);
+}
+
+#[test]
+fn a_hair_lsystem_without_moves_is_an_error() {
+    let dir = scratch("hair-none");
+    let l = dir.join("none.l");
+    std::fs::write(
+        &l,
+        "Lsystem: 1\nderivation length: 1\nAxiom: +(10)\nendlsystem\n",
+    )
+    .unwrap();
+    let o = sprig(&[
+        "hair-template",
+        &l.to_string_lossy(),
+        "-o",
+        &dir.join("x.hair").to_string_lossy(),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("draws no hair"), "{}", stderr(&o));
+}
