@@ -592,3 +592,41 @@ fn templates_are_chosen_by_their_probabilities() {
     let s = hairy("@Hf(1)@Hd(100)@Hp(1, 0)", g);
     assert!(s.hairs.iter().all(|h| h.template == 0));
 }
+
+/// Issue 13's check: wrap and twist turn hairs by the angles asked.
+#[test]
+fn wrap_and_twist_turn_hairs_by_their_angles() {
+    // Wrap: about n × (n × h), the hair leans sideways, around the girth.
+    let s = hairy("@Hf(1)@Hd(30)@Hw(25)", cylinders());
+    for h in &s.hairs {
+        let p = Vec3::from(h.base);
+        let radial = Vec3::new(p.x, 0.0, p.z).normalize();
+        let d = hair_direction(&s, h);
+        let angle = d.angle_between(radial).to_degrees();
+        assert!((angle - 25.0).abs() < 1.5, "wrap {angle}");
+        // Around the girth, not along the axis.
+        assert!(d.y.abs() < 0.02, "{d}");
+    }
+    // Twist: about the hair's own direction; a bent template's tip turns by it.
+    let bent = sprig_scene::HairTemplate {
+        vertices: vec![[0.0; 3], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]],
+        radius_scales: vec![1.0; 3],
+    };
+    let g = GeometrySettings {
+        hair_templates: vec![bent.clone()],
+        hair_probabilities: vec![1.0],
+        ..cylinders()
+    };
+    let tip = |s: &Scene, h: &sprig_scene::Hair| {
+        let d = hair_direction(s, h);
+        let t = h.vertices(&bent).last().unwrap().0 - Vec3::from(h.base);
+        (t - d * t.dot(d)).normalize()
+    };
+    let plain = hairy("@Hf(1)@Hd(30)", g.clone());
+    let twisted = hairy("@Hf(1)@Hd(30)@Ht(70)", g);
+    assert_eq!(plain.hairs.len(), twisted.hairs.len());
+    for (a, b) in plain.hairs.iter().zip(&twisted.hairs) {
+        let angle = tip(&plain, a).angle_between(tip(&twisted, b)).to_degrees();
+        assert!((angle - 70.0).abs() < 1.0, "twist {angle}");
+    }
+}
