@@ -630,3 +630,15 @@ fn wrap_and_twist_turn_hairs_by_their_angles() {
         assert!((angle - 70.0).abs() < 1.0, "twist {angle}");
     }
 }
+
+#[test]
+fn an_unknown_modulating_function_is_warned_about() {
+    let text = "Lsystem: 1\nderivation length: 0\nAxiom: !(2)@!(8)@Hf(1)@Hd(5)@Hl(0.5, 0, 3)@Gsf(1)@Ge(2)\nendlsystem\n";
+    let ls = LSystem::from_source("t.l", text, &LoadOptions::default()).unwrap();
+    let mut d = Derivation::new(&ls, DeriveOptions::default()).unwrap();
+    let mut b = SceneBuilder::new(Turtle::new(Settings::default()), cylinders());
+    d.interpret(&mut b).unwrap();
+    assert!(!b.scene().hairs.is_empty());
+    let w = b.warnings();
+    assert!(w.iter().any(|w| w.contains("function 3") && w.contains("0 `function:`s")), "{w:?}");
+}
