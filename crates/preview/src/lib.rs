@@ -188,16 +188,18 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
             draw(*t, d.appearance, Side::Front, true, false);
         }
     }
-    // Hairs as cpfg draws them (thesis §7.2.2): one-pixel lines through their vertices,
-    // softened by the supersampling.
+    // Hairs (thesis §7.2.2) as ribbons facing the viewer, as wide as the hairs: thinner
+    // than a pixel, they cover part of the pixels' samples, so the supersampling gives
+    // the soft lines cpfg's antialiasing does.
     for h in &scene.hairs {
         let Some(t) = scene.hair_templates.get(h.template as usize) else {
             continue;
         };
-        let points: Vec<Vec3> = h.vertices(t).map(|(p, _)| p.into()).collect();
+        let points: Vec<(Vec3, f32)> = h.vertices(t).map(|(p, r)| (p.into(), r)).collect();
         for w in points.windows(2) {
             tris.clear();
-            ribbon(&view, w[0], w[1], ss as f32, ss as f32, true, &mut tris);
+            let ((p, r0), (q, r1)) = (w[0], w[1]);
+            ribbon(&view, p, q, 2.0 * r0, 2.0 * r1, false, &mut tris);
             for t in &tris {
                 draw(*t, h.appearance, Side::Front, false, false);
             }

@@ -469,8 +469,12 @@ fn gl_material(gl: &mut GlMaterials, root: sprig_material::NodeId, depth: u32) -
         | ShadeNode::Outline(_)
         | ShadeNode::ParallelVeins(_)
         | ShadeNode::Venation(_)
-        | ShadeNode::Hair(_)
         | ShadeNode::User(_) => None,
+        // Hairs as their diffuse colour (the preview draws them as thin ribbons).
+        ShadeNode::Hair(h) => {
+            let c = constant(h.diffuse, Input::Value(Rgb::linear([0.8; 3])));
+            flat(c, c, [0.0; 3], 0.0)
+        }
     }
 }
 

@@ -215,7 +215,12 @@ impl SceneBuilder {
         let (p, n, h) = strip.at(u, s);
         let known = self.geometry.functions.len();
         let all = [pa, pb].map(|p| [p.density, p.length, p.radius, p.incline, p.twist, p.wrap]);
-        if let Some(f) = all.iter().flatten().map(|x| x.function).find(|&f| f as usize > known) {
+        if let Some(f) = all
+            .iter()
+            .flatten()
+            .map(|x| x.function)
+            .find(|&f| f as usize > known)
+        {
             self.warn(format!(
                 "a hair property names function {f}, but the view file has {known} `function:`s: the property is not modulated"
             ));

@@ -640,5 +640,9 @@ fn an_unknown_modulating_function_is_warned_about() {
     d.interpret(&mut b).unwrap();
     assert!(!b.scene().hairs.is_empty());
     let w = b.warnings();
-    assert!(w.iter().any(|w| w.contains("function 3") && w.contains("0 `function:`s")), "{w:?}");
+    assert!(
+        w.iter()
+            .any(|w| w.contains("function 3") && w.contains("0 `function:`s")),
+        "{w:?}"
+    );
 }
