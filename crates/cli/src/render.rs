@@ -67,6 +67,9 @@ pub struct RenderArgs {
     /// pixel's footprint (as the thesis did; for comparisons).
     #[arg(long)]
     no_texture_filter: bool,
+    /// Leave the hairs out (to compare a plant with and without them, thesis Fig. 7.7).
+    #[arg(long)]
+    no_hairs: bool,
     /// Direct light only (classic ray tracing, thesis Fig. 5.10a).
     #[arg(long)]
     direct: bool,
@@ -183,7 +186,10 @@ pub fn prepared(
     pool: &rayon::ThreadPool,
 ) -> Result<sprig_render::Prepared, String> {
     model.seed = render.lsystem_seed;
-    let (_, built) = model.scene(sprig_material::Renderer::Sprig)?;
+    let (_, mut built) = model.scene(sprig_material::Renderer::Sprig)?;
+    if render.no_hairs {
+        built.scene.hairs.clear();
+    }
     let prepared = pool
         .install(|| prepare(&built.scene, settings))
         .map_err(|e| format!("error: {e}"))?;
