@@ -15,6 +15,7 @@ pub mod accel;
 pub mod bsdf;
 pub mod camera;
 pub mod film;
+pub mod hair_bsdf;
 pub mod integrator;
 pub mod light;
 pub mod math;
