@@ -333,8 +333,21 @@ impl Bvh {
     }
 
     fn ray(origin: Vec3, dir: Vec3, tmax: f32) -> Ray {
-        Ray::new(Vec3A::from(origin), Vec3A::from(dir), 0.0, tmax)
+        Ray::new(
+            Vec3A::from(origin),
+            positive_zeros(Vec3A::from(dir)),
+            0.0,
+            tmax,
+        )
     }
+}
+
+/// `d` with −0.0 components made +0.0 (x + 0 = +0 for x = ±0, x otherwise): the node
+/// test picks a box's near and far planes by `d < 0` but multiplies by 1/d = −∞ for −0,
+/// and missed whole subtrees for rays such as `-Vec3::Y`.
+#[inline]
+pub(crate) fn positive_zeros(d: Vec3A) -> Vec3A {
+    d + Vec3A::ZERO
 }
 
 /// A query of a batch: a ray and its answer.
@@ -484,6 +497,32 @@ mod tests {
                 .is_none()
         );
         assert!(b.intersect(o, -Vec3::Z, f32::INFINITY).is_none());
+    }
+
+    /// Directions with −0.0 components (`-Vec3::Y` is (−0, −1, −0)) find what (0, −1, 0)
+    /// finds.
+    #[test]
+    fn negative_zero_directions_hit() {
+        let seg = CurveSegment {
+            p0: Vec3::new(0.0, 0.0, 3.0),
+            p1: Vec3::new(4.0, 0.0, 3.0),
+            r0: 0.05,
+            r1: 0.05,
+        };
+        let b = Bvh::build(&Geometry {
+            curves: vec![seg],
+            ..Geometry::default()
+        });
+        let o = Vec3::new(1.0, 2.0, 3.0);
+        let h = b.intersect(o, -Vec3::Y, f32::INFINITY).expect("hit");
+        assert!((h.t - 1.95).abs() < 1e-4);
+        assert!(b.occluded(o, -Vec3::Y, 10.0));
+        let mut n = 0;
+        b.all_hits(o, -Vec3::Y, 10.0, &mut |_| {
+            n += 1;
+            true
+        });
+        assert_eq!(n, 1);
     }
 
     /// The interleaved batch traversal answers as the traversal of `obvhs` does, on a

@@ -58,7 +58,7 @@ pub(crate) fn prefetch<T>(p: *const T) {
 impl Lane {
     fn new(q: &Query) -> Lane {
         let origin = Vec3A::from(q.origin);
-        let dir = Vec3A::from(q.dir);
+        let dir = super::positive_zeros(Vec3A::from(q.dir));
         let ok = origin.is_finite() && dir.is_finite() && dir != Vec3A::ZERO && q.tmax > 0.0;
         Lane {
             ray: Ray::new(
