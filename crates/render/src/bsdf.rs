@@ -36,6 +36,9 @@ pub struct Material {
     /// A leaf's whole transmittance (diffuse, fuzzy, straight): shadow rays pass it
     /// where no path tracing carries light through leaves (`--direct`, `--ambient`).
     pub translucent: Vec3,
+    /// Hair shading parameters (a `hair` shade node, thesis §7.4); hairs whose material
+    /// has none shade with its diffuse and specular colours (`RenderScene::hair_params`).
+    pub hair: Option<crate::hair_bsdf::HairParams>,
 }
 
 impl Material {
@@ -55,6 +58,15 @@ impl Material {
         Vec3::splat(self.transparency) + leaf * (1.0 - self.transparency)
     }
 
+    /// How a hair with this material shades: its `hair` node's parameters, else its
+    /// diffuse colour (and specular colour and exponent, where it has them) with no
+    /// backscattering (κ = 0: Kajiya and Kay's model as published).
+    pub fn hair_params(&self) -> crate::hair_bsdf::HairParams {
+        self.hair.unwrap_or_else(|| {
+            crate::hair_bsdf::HairParams::new(self.diffuse, self.specular, self.exponent, 0.0)
+        })
+    }
+
     pub fn lambert(diffuse: Vec3) -> Material {
         Material {
             diffuse,
@@ -69,6 +81,7 @@ impl Material {
             straight: 0.0,
             transmission: Vec3::ZERO,
             translucent: Vec3::ZERO,
+            hair: None,
         }
     }
 

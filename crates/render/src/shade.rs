@@ -11,6 +11,7 @@
 //! (§5.3.1). Node types the path tracer lacks are reported once and shade neutral grey.
 
 use crate::bsdf::{Bsdf, Leaf, Material};
+use crate::hair_bsdf::HairParams;
 use crate::math::{Vec2, Vec3};
 use crate::texture::Texture;
 use crate::venation::{Channel, TextureSource, VenationJob};
@@ -73,6 +74,15 @@ pub enum Op {
         specular: u32,
         /// The constant parameters (the diffuse and specular colours come from nodes).
         params: Leaf,
+    },
+    /// Hair shading (thesis §7.4, `crate::hair_bsdf`): its colours from nodes. On hairs
+    /// the integrator takes the material's [`HairParams`] (evaluated once, as hairs have
+    /// no texture coordinates); on a surface it shades as Phong of its colours.
+    Hair {
+        diffuse: u32,
+        specular: u32,
+        power: f32,
+        backscatter: f32,
     },
 }
 
@@ -198,6 +208,36 @@ impl ShadeTree {
         self.bsdf(self.root, &at, 0)
     }
 
+    /// The hair parameters of a tree whose root is a `hair` node, its colours evaluated
+    /// at the middle of texture space (hairs have no texture coordinates of their own).
+    pub fn hair(&self) -> Option<HairParams> {
+        let Some(&Op::Hair {
+            diffuse,
+            specular,
+            power,
+            backscatter,
+        }) = self.ops.get(self.root as usize)
+        else {
+            return None;
+        };
+        let at = At {
+            s: Surface {
+                uv: Vec2::splat(0.5),
+                back: false,
+                dpdu: Vec3::ZERO,
+                dpdv: Vec3::ZERO,
+                footprint: 0.0,
+            },
+            textures: &[],
+        };
+        Some(HairParams::new(
+            self.color(diffuse, &at, 1),
+            self.color(specular, &at, 1),
+            power,
+            backscatter,
+        ))
+    }
+
     /// The blade's width at the point: from the width function, else the geometry's.
     fn blade_width(&self, width: Option<u32>, s: &Surface) -> f32 {
         match width.and_then(|i| self.widths.get(i as usize)) {
@@ -251,9 +291,9 @@ impl ShadeTree {
                 perpendicular,
             }) => Vec3::splat(self.outline(outline, *width, *perpendicular, at)),
             Some(Op::Veins { pattern, width }) => Vec3::splat(self.veins(*pattern, *width, at)),
-            Some(Op::Lambert { .. } | Op::Phong { .. } | Op::Transmission { .. }) => {
-                self.bsdf(i, at, depth + 1).diffuse
-            }
+            Some(
+                Op::Lambert { .. } | Op::Phong { .. } | Op::Transmission { .. } | Op::Hair { .. },
+            ) => self.bsdf(i, at, depth + 1).diffuse,
             Some(Op::Leaf { diffuse, back, .. }) => {
                 let d = if at.s.back {
                     back.unwrap_or(*diffuse)
@@ -295,6 +335,25 @@ impl ShadeTree {
                     self.color(*specular, at, depth + 1).max(Vec3::ZERO),
                     *exponent,
                     *scale,
+                );
+                Bsdf {
+                    diffuse: m.diffuse,
+                    specular: m.specular,
+                    exponent: m.exponent,
+                    ..Bsdf::default()
+                }
+            }
+            Some(Op::Hair {
+                diffuse,
+                specular,
+                power,
+                ..
+            }) => {
+                let m = Material::phong(
+                    self.color(*diffuse, at, depth + 1).max(Vec3::ZERO),
+                    self.color(*specular, at, depth + 1).max(Vec3::ZERO),
+                    *power,
+                    1.0,
                 );
                 Bsdf {
                     diffuse: m.diffuse,
@@ -444,6 +503,7 @@ impl CreateMaterial for Compiler<'_> {
         m.straight = b.straight;
         m.transmission = b.transmission;
         m.translucent = b.transmission + b.fuzzy + Vec3::splat(b.straight);
+        m.hair = tree.hair();
         (m, tree)
     }
 }
@@ -528,6 +588,19 @@ impl Compiler<'_> {
                 }
             }
             ShadeNode::LeafBdf(l) => self.leaf(&l, tree, depth),
+            ShadeNode::Hair(h) => {
+                let diffuse = self.input(h.diffuse, tree, depth);
+                let specular = self.input(h.specular, tree, depth);
+                push(
+                    tree,
+                    Op::Hair {
+                        diffuse,
+                        specular,
+                        power: h.specular_power,
+                        backscatter: h.backscatter,
+                    },
+                )
+            }
             ShadeNode::Transmission(t) => {
                 let color = self.input(t.color, tree, depth);
                 push(
@@ -545,7 +618,6 @@ impl Compiler<'_> {
             ShadeNode::Material(_)
             | ShadeNode::TextureBumpmapNormal(_)
             | ShadeNode::ShadowScale(_)
-            | ShadeNode::Hair(_)
             | ShadeNode::User(_) => {
                 self.warn(format!(
                     "shader `{}` is not available for SPRIG yet (neutral grey instead)",
@@ -1151,15 +1223,39 @@ mod tests {
     #[test]
     fn nodes_the_path_tracer_lacks_are_reported() {
         let mut lib = MaterialLibrary::default();
-        let hair = lib.intern(node("hair", vec![]));
-        let root = lib.intern(node("material", vec![("surface", Value::Node(hair))]));
+        let user = lib.intern(node("texture_bumpmap_normal", vec![]));
+        let root = lib.intern(node("material", vec![("surface", Value::Node(user))]));
         let mut c = Compiler::new(&lib, PathBuf::new(), 0);
         let (m, _) = c.create_material(root);
         assert_eq!(m.diffuse, Vec3::splat(0.5));
         assert!(
-            c.warnings[0].contains("`hair` is not available for SPRIG yet"),
+            c.warnings[0].contains("`texture_bumpmap_normal` is not available for SPRIG yet"),
             "{:?}",
             c.warnings
         );
+    }
+
+    /// A `hair` node (thesis §7.4) gives the material its hair parameters, with the
+    /// shader's defaults, and no warning.
+    #[test]
+    fn a_hair_node_compiles_to_hair_parameters() {
+        let mut lib = MaterialLibrary::default();
+        let hair = lib.intern(node(
+            "hair",
+            vec![
+                ("backscatter", Value::Float(0.5)),
+                ("specular_power", Value::Float(10.0)),
+            ],
+        ));
+        let root = lib.intern(node("material", vec![("surface", Value::Node(hair))]));
+        let mut c = Compiler::new(&lib, PathBuf::new(), 0);
+        let (m, tree) = c.create_material(root);
+        assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+        let h = m.hair.expect("hair parameters");
+        assert_eq!((h.power, h.backscatter), (10.0, 0.5));
+        assert!(h.diffuse.x > 0.5 && h.specular.x > 0.0, "{h:?}");
+        assert_eq!(tree.hair(), m.hair);
+        // On a surface it is Phong of its colours.
+        assert!(m.diffuse.x > 0.5 && m.specular.x > 0.0);
     }
 }
