@@ -6,12 +6,17 @@
 //! geometric normal the ray arrives from, and directions below the geometric surface are
 //! rejected (the usual guard against light leaking through the terminator).
 //!
+//! Hairs (curve segments, thesis §7.4) scatter by [`HairBsdf`] about their tangent, into
+//! the whole sphere: no shading frame, no terminator guard; rays leave them from outside
+//! the hair on the side they go to, and they block shadow rays.
+//!
 //! `Direct` is classic ray tracing (direct light only); `Ambient` adds a constant ambient
 //! term instead of indirect light (thesis Fig. 5.10a and b).
 
 use crate::accel::Query;
 
 use crate::bsdf::{Bsdf, Material};
+use crate::hair_bsdf::HairBsdf;
 use crate::light::Lights;
 use crate::math::{Frame, Vec2, Vec3, offset_origin, power_heuristic};
 use crate::prepare::RenderScene;
@@ -113,6 +118,61 @@ struct Hit<'a> {
     material: &'a Material,
     /// The sphere light hit, if any.
     light: Option<usize>,
+    /// The hair hit, if a curve segment.
+    hair: Option<HairPoint>,
+}
+
+/// Where a ray met a hair: the segment's unit tangent and its axis point and radius at
+/// the hit's axial parameter.
+#[derive(Debug, Clone, Copy)]
+struct HairPoint {
+    tangent: Vec3,
+    axis: Vec3,
+    radius: f32,
+}
+
+impl HairPoint {
+    /// The shading point of a hit at distance `t` along (o, d) with axial parameter `u`:
+    /// the hit point, and the normal from the axis to it, without its tangential part
+    /// (a cone's slope does not matter for a hair's shading), facing the ray.
+    fn at(
+        seg: &crate::accel::CurveSegment,
+        o: Vec3,
+        d: Vec3,
+        t: f32,
+        u: f32,
+    ) -> (Self, Vec3, Vec3) {
+        let axis_dir = seg.p1 - seg.p0;
+        let tangent = axis_dir.normalize_or(Vec3::Y);
+        let u = u.clamp(0.0, 1.0);
+        let axis = seg.p0 + axis_dir * u;
+        let radius = seg.r0 + (seg.r1 - seg.r0) * u;
+        let p = o + d * t;
+        let across = |v: Vec3| v - tangent * v.dot(tangent);
+        let mut n = across(p - axis)
+            .try_normalize()
+            .or_else(|| across(-d).try_normalize())
+            .unwrap_or_else(|| tangent.any_orthonormal_vector());
+        if n.dot(d) > 0.0 {
+            n = -n;
+        }
+        let point = HairPoint {
+            tangent,
+            axis,
+            radius,
+        };
+        (point, p, n)
+    }
+
+    /// Where a ray towards `wi` leaves the hair: just outside its surface on the side
+    /// `wi` goes to, so that it cannot hit the segment again (its distance from the axis
+    /// only grows along the ray).
+    fn origin(&self, wi: Vec3, n: Vec3) -> Vec3 {
+        let out = (wi - self.tangent * wi.dot(self.tangent))
+            .try_normalize()
+            .unwrap_or(n);
+        offset_origin(self.axis + out * (self.radius * 1.001), out)
+    }
 }
 
 impl Integrator<'_> {
@@ -142,6 +202,22 @@ impl Integrator<'_> {
                 tri: Some(h.primitive),
                 material: m,
                 light: None,
+                hair: None,
+            });
+        }
+        if let Some((k, seg)) = self.scene.curve(h.primitive) {
+            let (hair, p, n) = HairPoint::at(seg, o, d, h.t, h.u);
+            let m = self.scene.curve_materials.get(k).copied().unwrap_or(0);
+            return Some(Hit {
+                p,
+                ng: n,
+                ns: n,
+                uv: Vec2::ZERO,
+                front: true,
+                tri: None,
+                material: self.scene.materials.get(m as usize)?,
+                light: None,
+                hair: Some(hair),
             });
         }
         let s = self.scene.spheres.get((h.primitive - ntri) as usize)?;
@@ -159,6 +235,7 @@ impl Integrator<'_> {
             tri: None,
             material: &self.scene.materials[s.material as usize],
             light: s.light,
+            hair: None,
         })
     }
 
@@ -185,7 +262,12 @@ impl Integrator<'_> {
             } else {
                 match self.scene.spheres.get((h.primitive - ntri) as usize) {
                     Some(s) if s.light.is_none() => s.material,
-                    _ => return true,
+                    Some(_) => return true,
+                    // Hairs are opaque to shadow rays.
+                    None => {
+                        tr = Vec3::ZERO;
+                        return false;
+                    }
                 }
             };
             tr *= self.scene.materials[m as usize].shadow_pass(path);
@@ -399,7 +481,12 @@ impl Integrator<'_> {
         };
         p.cone += p.spread * distance;
         let resume = std::mem::take(&mut p.resume);
-        let t = h.material.transparency;
+        // Hairs are opaque (their material's transparency is for surfaces).
+        let t = if h.hair.is_some() {
+            0.0
+        } else {
+            h.material.transparency
+        };
         if !resume && t > 0.0 && u_tr < t {
             return self.pass_through(p, &h);
         }
@@ -416,6 +503,11 @@ impl Integrator<'_> {
         if h.light.is_some() || p.depth >= self.max_depth {
             p.alive = false;
             return None;
+        }
+        if let Some(hair) = h.hair {
+            p.scattered = true;
+            let u = [u_pick, u_l1, u_l2, u_lobe, u_b1, u_b2, u_rr];
+            return self.scatter_hair(p, &h, &hair, u);
         }
         let bsdf = self.bsdf(&h, 0.5 * p.cone);
         if !resume && bsdf.straight > 0.0 && mis {
@@ -505,20 +597,101 @@ impl Integrator<'_> {
             p.alive = false;
             return shadow;
         };
-        p.beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
-        p.prev_pdf = bs.pdf;
-        p.prev_p = h.p;
-        p.o = offset_origin(h.p, side(wi));
+        let weight = bs.f * (bs.wi.z.abs() / bs.pdf);
+        self.bounce(
+            p,
+            h.p,
+            offset_origin(h.p, side(wi)),
+            wi,
+            weight,
+            bs.pdf,
+            u_rr,
+        );
+        shadow
+    }
+
+    /// The path goes on from `origin` (leaving the scattering point `from`) towards `wi`,
+    /// its throughput times `weight` (f · cos / pdf); Russian roulette from [`RR_DEPTH`].
+    #[allow(clippy::too_many_arguments)]
+    fn bounce(
+        &self,
+        p: &mut Path,
+        from: Vec3,
+        origin: Vec3,
+        wi: Vec3,
+        weight: Vec3,
+        pdf: f32,
+        u_rr: f32,
+    ) {
+        p.beta *= weight;
+        p.prev_pdf = pdf;
+        p.prev_p = from;
+        p.o = origin;
         p.d = wi;
         p.depth += 1;
         if p.depth >= RR_DEPTH {
             let q = p.beta.max_element().min(0.95);
             if u_rr >= q {
                 p.alive = false;
-                return shadow;
+                return;
             }
             p.beta /= q;
         }
+    }
+
+    /// Scattering at a hair (thesis §7.4): next-event estimation and the next direction
+    /// by [`HairBsdf`], weighted by the projected width |sin θi| where surfaces use cos θ.
+    /// `u`: the light pick and point, the BSDF's lobe and direction, Russian roulette.
+    fn scatter_hair(
+        &self,
+        p: &mut Path,
+        h: &Hit,
+        hair: &HairPoint,
+        [u_pick, u_l1, u_l2, u_lobe, u_b1, u_b2, u_rr]: [f32; 7],
+    ) -> Option<Shadow> {
+        let mis = self.mode == Mode::Path;
+        let bsdf = HairBsdf::new(hair.tangent, h.material.hair_params());
+        let wo = -p.d;
+        let mut shadow = None;
+        if let Some(ls) = self.lights.sample(h.p, u_pick, Vec2::new(u_l1, u_l2)) {
+            let f = bsdf.eval(wo, ls.wi) * bsdf.sin_theta(ls.wi);
+            if f.max_element() > 0.0 {
+                let w = if mis {
+                    power_heuristic(ls.pdf, bsdf.pdf(wo, ls.wi))
+                } else {
+                    1.0
+                };
+                let origin = hair.origin(ls.wi, h.ng);
+                shadow = Some(Shadow {
+                    origin,
+                    dir: ls.wi,
+                    // The light's distance from the new origin (a hair's width nearer
+                    // or farther).
+                    distance: ls.distance - (origin - h.p).dot(ls.wi),
+                    contribution: self
+                        .clamped(p.beta * f * ls.radiance * (w / ls.pdf), p.depth + 1),
+                });
+            }
+        }
+        match self.mode {
+            Mode::Direct => {
+                p.alive = false;
+                return shadow;
+            }
+            Mode::Ambient(a) => {
+                p.l += p.beta * a * bsdf.params().diffuse;
+                p.alive = false;
+                return shadow;
+            }
+            Mode::Path => {}
+        }
+        let Some(bs) = bsdf.sample(wo, u_lobe, Vec2::new(u_b1, u_b2)) else {
+            p.alive = false;
+            return shadow;
+        };
+        let weight = bs.f * (bsdf.sin_theta(bs.wi) / bs.pdf);
+        let origin = hair.origin(bs.wi, h.ng);
+        self.bounce(p, h.p, origin, bs.wi, weight, bs.pdf, u_rr);
         shadow
     }
 

@@ -1,15 +1,16 @@
 //! From a [`Scene`] to what the path tracer traces: triangles (meshes, placed surfaces,
-//! lines as tubes, discs) with their shading data, spheres, materials resolved from the
-//! colour table, textures loaded, an optional ground plane, and the accelerator.
+//! lines as tubes, discs) with their shading data, spheres, hairs as curve segments,
+//! materials resolved from the colour table, textures loaded, an optional ground plane,
+//! and the accelerator.
 
-use crate::accel::{self, Accelerator, Backend, Geometry};
+use crate::accel::{self, Accelerator, Backend, CurveSegment, Geometry};
 use crate::bsdf::Material;
 use crate::camera::RayCamera;
 use crate::math::{Vec2, Vec3};
 use crate::texture::Texture;
 use crate::venation::TextureSource;
 use sprig_scene::tessellate::{self, Vertex};
-use sprig_scene::{Appearance, AppearanceId, LineStyle, MaterialColor, Scene, Side};
+use sprig_scene::{Appearance, AppearanceId, HairTemplate, LineStyle, MaterialColor, Scene, Side};
 use std::collections::HashMap;
 
 /// Shading data of one triangle (in the order of the accelerator's primitive ids).
@@ -49,6 +50,13 @@ pub struct RenderScene {
     pub backend: Backend,
     pub tris: Vec<TriInfo>,
     pub spheres: Vec<SphereInfo>,
+    /// Hair segments (thesis Ch. 7), in the order of the accelerator's curve ids (after
+    /// triangles and spheres): the geometry the shading point's tangent and normal come
+    /// from. 32 bytes each.
+    pub curves: Vec<CurveSegment>,
+    /// The material of each curve segment (4 bytes each; the hair BSDF comes from it at
+    /// the hit, [`Material::hair_params`]).
+    pub curve_materials: Vec<u32>,
     pub materials: Vec<Material>,
     pub textures: Vec<Texture>,
     pub any_transparent: bool,
@@ -63,6 +71,16 @@ pub struct RenderScene {
 impl RenderScene {
     pub fn triangle_count(&self) -> usize {
         self.tris.len()
+    }
+
+    pub fn hair_segment_count(&self) -> usize {
+        self.curves.len()
+    }
+
+    /// The curve segment a primitive id names, with its index, if it is one.
+    pub fn curve(&self, primitive: u32) -> Option<(usize, &CurveSegment)> {
+        let k = (primitive as usize).checked_sub(self.tris.len() + self.spheres.len())?;
+        self.curves.get(k).map(|c| (k, c))
     }
 }
 
@@ -248,6 +266,17 @@ pub fn prepare(
             light: None,
         });
     }
+    let straight = HairTemplate::straight();
+    let mut curve_materials = Vec::new();
+    for hair in &scene.hairs {
+        let template = scene
+            .hair_templates
+            .get(hair.template as usize)
+            .unwrap_or(&straight);
+        let material = b.look(hair.appearance).0;
+        hair_segments(hair.vertices(template), &mut b.geometry.curves);
+        curve_materials.resize(b.geometry.curves.len(), material);
+    }
     let mut lo = Vec3::splat(f32::INFINITY);
     let mut hi = Vec3::splat(f32::NEG_INFINITY);
     for t in &b.geometry.triangles {
@@ -259,6 +288,11 @@ pub fn prepare(
     for &(c, r) in &b.geometry.spheres {
         lo = lo.min(c - r);
         hi = hi.max(c + r);
+    }
+    for s in &b.geometry.curves {
+        let r = s.r0.max(s.r1);
+        lo = lo.min(s.p0.min(s.p1) - r);
+        hi = hi.max(s.p0.max(s.p1) + r);
     }
     if let Some(g) = ground.filter(|_| lo.x.is_finite()) {
         let size = (hi - lo).length().max(1e-3) * 50.0;
@@ -300,6 +334,8 @@ pub fn prepare(
         backend,
         tris: b.tris,
         spheres,
+        curves: b.geometry.curves,
+        curve_materials,
         materials: b.materials,
         textures,
         any_transparent,
@@ -307,6 +343,29 @@ pub fn prepare(
         bounds: (lo, hi),
         warnings,
     })
+}
+
+/// Appends a hair's segments: one cone frustum per pair of consecutive vertices (radius
+/// per vertex, thesis §7.2). Vertices that are not finite, with a negative or non-finite
+/// radius, and segments of zero length are skipped (a hair with a bad vertex loses only
+/// the segments at it).
+fn hair_segments(vertices: impl Iterator<Item = (Vec3, f32)>, out: &mut Vec<CurveSegment>) {
+    let mut prev: Option<(Vec3, f32)> = None;
+    for (p, r) in vertices {
+        let ok = p.is_finite() && r.is_finite() && r >= 0.0;
+        if let (Some((p0, r0)), true) = (prev, ok)
+            && p != p0
+            && (r0 > 0.0 || r > 0.0)
+        {
+            out.push(CurveSegment {
+                p0,
+                p1: p,
+                r0,
+                r1: r,
+            });
+        }
+        prev = ok.then_some((p, r));
+    }
 }
 
 /// Adds emissive spheres for sphere lights (so that rays see them) and returns the scene
@@ -321,7 +380,7 @@ pub fn add_sphere_lights(
     let mut g = Geometry {
         triangles: rs.tris.iter().map(|t| t.p).collect(),
         spheres: rs.spheres.iter().map(|s| (s.center, s.radius)).collect(),
-        curves: Vec::new(),
+        curves: rs.curves.clone(),
     };
     for (k, l) in lights.iter().enumerate() {
         let mut m = Material::lambert(Vec3::ZERO);

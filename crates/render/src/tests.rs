@@ -376,4 +376,5 @@ fn clamping_touches_only_indirect_light() {
     assert!(c.x > 0.8 * d.x, "clamped {c:?}, direct {d:?}");
 }
 
+mod hair;
 mod leaf;

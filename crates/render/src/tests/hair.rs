@@ -1,0 +1,256 @@
+//! Hairs in whole renders (thesis Ch. 7, §7.4): rays hit them at the analytic distance,
+//! a tuft casts a shadow, white hairs in a white sky converge to white (the hair BSDF in
+//! the path tracer), and a tuft shows where it stands in a small image (saved as a PNG
+//! under `$SPRIG_TEST_IMAGES` when that is set, to look at).
+
+use super::*;
+use glam::Quat;
+use sprig_material::{Node, Value};
+use sprig_scene::{Hair, HairSite, HairTemplate};
+
+/// A hair of the scene's template 0 at `base`, its template's +y turned onto `dir`.
+fn hair(base: [f32; 3], dir: Vec3, length: f32, radius: f32) -> Hair {
+    Hair {
+        base,
+        rotation: Quat::from_rotation_arc(Vec3::Y, dir.normalize()).to_array(),
+        length,
+        radius,
+        template: 0,
+        site: HairSite::Front,
+        appearance: 0,
+    }
+}
+
+/// A curved template: three segments bending towards +x, tapering to a third.
+fn curl() -> HairTemplate {
+    HairTemplate {
+        vertices: vec![
+            [0.0, 0.0, 0.0],
+            [0.0, 0.4, 0.0],
+            [0.15, 0.75, 0.0],
+            [0.4, 1.0, 0.0],
+        ],
+        radius_scales: vec![1.0, 0.8, 0.6, 0.33],
+    }
+}
+
+/// A white floor quad in y = 0, 6 × 6 about the origin, its front facing up.
+fn floor(s: &mut Scene) {
+    let mut m = Mesh::new(MeshKind::Polygon);
+    quad(
+        &mut m,
+        [
+            [-3.0, 0.0, 3.0],
+            [3.0, 0.0, 3.0],
+            [3.0, 0.0, -3.0],
+            [-3.0, 0.0, -3.0],
+        ],
+        [0.0, 1.0, 0.0],
+    );
+    s.meshes.push(m);
+}
+
+#[test]
+fn rays_hit_hairs_at_the_analytic_distance() {
+    let mut s = base(0.5);
+    s.hair_templates.push(curl());
+    // Along +y from the origin, length 2, radius 0.1: the first segment runs from y = 0
+    // to 0.8, its radius from 0.1 to 0.08.
+    s.hairs.push(hair([0.0; 3], Vec3::Y, 2.0, 0.1));
+    // Along +x from (0, 0, 3), template 1 (straight), length 4, radius 0.05.
+    s.hair_templates.push(HairTemplate::straight());
+    s.hairs.push(Hair {
+        template: 1,
+        ..hair([0.0, 0.0, 3.0], Vec3::X, 4.0, 0.05)
+    });
+    s.camera = camera([0.0, 1.0, 8.0], [0.0, 1.0, 0.0], 30.0);
+    let p = prepare(&s, &RenderSettings::default()).unwrap();
+    let rs = &p.scene;
+    assert_eq!(rs.hair_segment_count(), 3 + 1);
+    assert_eq!(rs.curve_materials.len(), 4);
+    // Halfway up the first segment the radius is 0.09.
+    let h = rs
+        .accel
+        .intersect(Vec3::new(0.0, 0.4, -5.0), Vec3::Z, f32::INFINITY)
+        .expect("the hair is hit");
+    assert!((h.t - (5.0 - 0.09)).abs() < 1e-4, "t {}", h.t);
+    let (k, seg) = rs.curve(h.primitive).expect("a curve segment");
+    assert_eq!(k, 0);
+    assert!((h.u - 0.5).abs() < 1e-3 && (seg.p1 - Vec3::new(0.0, 0.8, 0.0)).length() < 1e-5);
+    // The straight hair, from above at x = 1.
+    let h = rs
+        .accel
+        .intersect(Vec3::new(1.0, 2.0, 3.0), -Vec3::Y, f32::INFINITY)
+        .expect("the second hair is hit");
+    assert!((h.t - 1.95).abs() < 1e-4, "t {}", h.t);
+    assert_eq!(rs.curve(h.primitive).map(|c| c.0), Some(3));
+    // Past the tip: nothing.
+    assert!(
+        rs.accel
+            .intersect(Vec3::new(4.5, 2.0, 3.0), -Vec3::Y, f32::INFINITY)
+            .is_none()
+    );
+    // Shadow rays are blocked by hairs.
+    assert!(rs.accel.occluded(Vec3::new(0.0, 0.4, -5.0), Vec3::Z, 10.0));
+}
+
+/// A point light above a floor, a dense layer of horizontal hairs between; a camera low
+/// over the floor (below the hairs) sees the floor under them. Direct light only.
+fn shadow_scene(with_hairs: bool) -> (Scene, RenderSettings) {
+    let mut s = base(1.0);
+    floor(&mut s);
+    s.hair_templates.push(HairTemplate::straight());
+    if with_hairs {
+        // 41 hairs along x, 0.05 apart in z, radius 0.02: 80 % of the light blocked.
+        for i in 0..41 {
+            let z = -1.0 + 0.05 * i as f32;
+            s.hairs.push(hair([-1.0, 1.5, z], Vec3::X, 2.0, 0.02));
+        }
+    }
+    s.lights.push(sprig_scene::Light {
+        kind: LightKind::Point {
+            position: [0.0, 3.0, 0.0],
+        },
+        ambient: [0.0; 3],
+        diffuse: [1.0; 3],
+        specular: [0.0; 3],
+        attenuation: [1.0, 0.0, 0.0],
+    });
+    s.camera = camera([0.0, 0.6, 4.0], [0.0, 0.0, 0.0], 6.0);
+    let settings = RenderSettings {
+        width: 16,
+        height: 16,
+        spp: 16,
+        mode: Mode::Direct,
+        lights: LightSettings {
+            sun: SunSetting::FromView,
+            sky: SkySetting::Off,
+            ..LightSettings::default()
+        },
+        ..RenderSettings::default()
+    };
+    (s, settings)
+}
+
+#[test]
+fn a_tuft_casts_a_shadow() {
+    let (lit, settings) = shadow_scene(false);
+    let (shaded, _) = shadow_scene(true);
+    let (a, b) = (
+        mean(&run(&lit, &settings)).x,
+        mean(&run(&shaded, &settings)).x,
+    );
+    assert!(a > 0.0, "{a}");
+    // Light passes between the hairs (20 %), a little more through the penumbra.
+    assert!(b < 0.4 * a && b > 0.05 * a, "lit {a}, under the hairs {b}");
+}
+
+/// A tuft of white diffuse hairs in a uniform white sky (the furnace): whatever light
+/// bounces between the hairs, every pixel converges to 1 (the hair BSDF's albedo is 1
+/// and the integrator weighs it by |sin θ| and its pdf consistently).
+#[test]
+fn white_hairs_in_a_white_furnace() {
+    let mut s = base(1.0);
+    s.hair_templates.push(curl());
+    for i in 0..7 {
+        for j in 0..7 {
+            let (x, z) = (i as f32 * 0.12 - 0.36, j as f32 * 0.12 - 0.36);
+            let dir = Vec3::new(x, 1.0, z);
+            s.hairs.push(hair([x, -0.5, z], dir, 1.0, 0.04));
+        }
+    }
+    s.camera = camera([0.0, 0.0, 3.0], [0.0, 0.0, 0.0], 40.0);
+    let settings = RenderSettings {
+        width: 16,
+        height: 16,
+        spp: 128,
+        max_depth: 64,
+        background: Some(Background::Sky),
+        lights: LightSettings {
+            sun: SunSetting::Off,
+            sky: SkySetting::Uniform(Vec3::ONE),
+            ..LightSettings::default()
+        },
+        ..RenderSettings::default()
+    };
+    let film = run(&s, &settings);
+    let m = mean(&film);
+    assert!((m - Vec3::ONE).abs().max_element() < 0.01, "mean {m:?}");
+    let mut worst = 0.0f32;
+    for y in 0..film.height {
+        for x in 0..film.width {
+            worst = worst.max((film.pixel(x, y) - Vec3::ONE).abs().max_element());
+        }
+    }
+    assert!(worst < 0.1, "worst pixel off by {worst}");
+}
+
+/// A tuft of curled, brownish hairs with a `hair` shade node, lit by the sun and sky
+/// against black: pixels over the tuft are lit, pixels beside it stay black.
+#[test]
+fn a_tuft_shows_where_it_stands() {
+    let mut s = base(0.5);
+    let n = Node::new(
+        "hair",
+        [
+            ("diffuse", Value::linear([0.5, 0.3, 0.15])),
+            ("specular", Value::linear([0.3, 0.3, 0.3])),
+            ("specular_power", Value::Float(30.0)),
+            ("backscatter", Value::Float(0.3)),
+        ],
+    );
+    let root = s.materials.intern(n);
+    s.materials.add_material(root);
+    s.appearances[0].material = Some(root.0);
+    s.hair_templates.push(curl());
+    // 200 hairs from a disc of radius 0.3 about the origin, leaning outwards, twisted.
+    for k in 0..200u32 {
+        let (u, v) = (sobol_burley::sample(k, 0, 1), sobol_burley::sample(k, 1, 1));
+        let (r, a) = (0.3 * u.sqrt(), std::f32::consts::TAU * v);
+        let (x, z) = (r * a.cos(), r * a.sin());
+        let dir = Vec3::new(x, 0.6, z);
+        let twist = Quat::from_axis_angle(Vec3::Y, a);
+        let mut h = hair([x, -0.6, z], dir, 1.0, 0.01);
+        h.rotation = (Quat::from_array(h.rotation) * twist).to_array();
+        s.hairs.push(h);
+    }
+    s.background = [0.0; 3];
+    s.camera = camera([0.0, 0.0, 3.5], [0.0, 0.0, 0.0], 40.0);
+    let settings = RenderSettings {
+        width: 96,
+        height: 96,
+        spp: 32,
+        lights: LightSettings {
+            sun: SunSetting::Direction(Vec3::new(-0.5, 0.6, 0.6)),
+            ..LightSettings::default()
+        },
+        ..RenderSettings::default()
+    };
+    let p = prepare(&s, &settings).unwrap();
+    assert!(p.warnings.is_empty(), "{:?}", p.warnings);
+    assert!(p.scene.materials[0].hair.is_some());
+    let film = render(&p, &settings, &AtomicBool::new(false), &mut |_| {});
+    if let Some(dir) = std::env::var_os("SPRIG_TEST_IMAGES") {
+        let dir = std::path::PathBuf::from(dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let img = film.to_rgb8(1.0);
+        img.save(dir.join("hair_tuft.png")).unwrap();
+        let big = image::imageops::resize(&img, 384, 384, image::imageops::FilterType::Nearest);
+        big.save(dir.join("hair_tuft_x4.png")).unwrap();
+    }
+    // The tuft spans about x ∈ [−0.7, 0.7], y ∈ [−0.6, 0.4] at z = 0; the view is
+    // 2·3.5·tan 20° ≈ 2.55 wide: columns ~22 to ~74, rows ~30 to ~70 of 96.
+    let lit = |x0: u32, x1: u32, y0: u32, y1: u32| {
+        let mut n = 0;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                n += (film.pixel(x, y).max_element() > 0.02) as u32;
+            }
+        }
+        n as f32 / ((x1 - x0) * (y1 - y0)) as f32
+    };
+    let centre = lit(40, 56, 40, 60);
+    let corners = lit(0, 12, 0, 12) + lit(84, 96, 84, 96);
+    assert!(centre > 0.3, "centre {centre}");
+    assert_eq!(corners, 0.0);
+}
