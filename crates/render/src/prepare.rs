@@ -77,6 +77,24 @@ impl RenderScene {
         self.curves.len()
     }
 
+    /// A line for `--stats`-like reports: primitives by kind and the accelerator's size.
+    pub fn stats(&self) -> String {
+        let mut line = format!(
+            "{} triangles, {} spheres, {} hair segments",
+            self.tris.len(),
+            self.spheres.len(),
+            self.curves.len()
+        );
+        if let Some(b) = self.accel.memory_bytes() {
+            line += &format!(
+                ", {} {:.1} MiB",
+                self.accel.name(),
+                b as f64 / (1 << 20) as f64
+            );
+        }
+        line
+    }
+
     /// The curve segment a primitive id names, with its index, if it is one.
     pub fn curve(&self, primitive: u32) -> Option<(usize, &CurveSegment)> {
         let k = (primitive as usize).checked_sub(self.tris.len() + self.spheres.len())?;

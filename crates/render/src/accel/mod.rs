@@ -73,6 +73,10 @@ pub trait Accelerator: Send + Sync {
     fn build_time(&self) -> Duration;
     /// The backend's name, for messages.
     fn name(&self) -> &'static str;
+    /// Bytes the structure holds (nodes, primitives, id maps), where the backend knows.
+    fn memory_bytes(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// Which ray-tracing backend to build.
@@ -397,6 +401,16 @@ impl Accelerator for Bvh {
 
     fn name(&self) -> &'static str {
         "BVH"
+    }
+
+    fn memory_bytes(&self) -> Option<usize> {
+        use std::mem::size_of_val;
+        Some(
+            size_of_val(self.bvh.nodes.as_slice())
+                + size_of_val(self.bvh.primitive_indices.as_slice())
+                + size_of_val(self.prims.as_slice())
+                + size_of_val(self.ids.as_slice()),
+        )
     }
 
     fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {

@@ -96,15 +96,28 @@ fn rays_hit_hairs_at_the_analytic_distance() {
 
 /// A point light above a floor, a dense layer of horizontal hairs between; a camera low
 /// over the floor (below the hairs) sees the floor under them. Direct light only.
-fn shadow_scene(with_hairs: bool) -> (Scene, RenderSettings) {
+/// `see_through`: the hairs' colour has transparency 0.5 (which hairs ignore), so shadow
+/// rays go through the path that collects every hit (`all_hits`).
+fn shadow_scene(with_hairs: bool, see_through: bool) -> (Scene, RenderSettings) {
     let mut s = base(1.0);
+    let mut entries = vec![MaterialColor::flat([1.0; 3]); 300];
+    entries[258].transparency = 0.5;
+    s.colors = ColorTable::new(false, entries);
+    s.appearances.push(Appearance {
+        color: 258,
+        back_color: 258,
+        ..Appearance::default()
+    });
     floor(&mut s);
     s.hair_templates.push(HairTemplate::straight());
     if with_hairs {
         // 41 hairs along x, 0.05 apart in z, radius 0.02: 80 % of the light blocked.
         for i in 0..41 {
             let z = -1.0 + 0.05 * i as f32;
-            s.hairs.push(hair([-1.0, 1.5, z], Vec3::X, 2.0, 0.02));
+            s.hairs.push(Hair {
+                appearance: if see_through { 1 } else { 0 },
+                ..hair([-1.0, 1.5, z], Vec3::X, 2.0, 0.02)
+            });
         }
     }
     s.lights.push(sprig_scene::Light {
@@ -134,15 +147,27 @@ fn shadow_scene(with_hairs: bool) -> (Scene, RenderSettings) {
 
 #[test]
 fn a_tuft_casts_a_shadow() {
-    let (lit, settings) = shadow_scene(false);
-    let (shaded, _) = shadow_scene(true);
-    let (a, b) = (
-        mean(&run(&lit, &settings)).x,
-        mean(&run(&shaded, &settings)).x,
-    );
+    // The view file's point light is made to give the same irradiance at the scene's
+    // centre, which the hairs move: the same radiance for all.
+    let floor_light = |s: &Scene, settings: &RenderSettings| {
+        let mut p = prepare(s, settings).unwrap();
+        p.lights.spheres[0].radiance = Vec3::splat(300.0);
+        let m = mean(&render(&p, settings, &AtomicBool::new(false), &mut |_| {})).x;
+        (m, p.scene.any_transparent)
+    };
+    let (lit, settings) = shadow_scene(false, false);
+    let (a, _) = floor_light(&lit, &settings);
     assert!(a > 0.0, "{a}");
-    // Light passes between the hairs (20 %), a little more through the penumbra.
-    assert!(b < 0.4 * a && b > 0.05 * a, "lit {a}, under the hairs {b}");
+    for see_through in [false, true] {
+        let (b, any_transparent) = floor_light(&shadow_scene(true, see_through).0, &settings);
+        assert_eq!(any_transparent, see_through);
+        // Light passes between the hairs: 20 % straight down, about 22 % from the
+        // floor's points to the whole light (traced: 21 to 24 %).
+        assert!(
+            (b / a - 0.22).abs() < 0.04,
+            "lit {a}, under the hairs {b} ({see_through})"
+        );
+    }
 }
 
 /// A tuft of white diffuse hairs in a uniform white sky (the furnace): whatever light
@@ -253,4 +278,36 @@ fn a_tuft_shows_where_it_stands() {
     let corners = lit(0, 12, 0, 12) + lit(84, 96, 84, 96);
     assert!(centre > 0.3, "centre {centre}");
     assert_eq!(corners, 0.0);
+}
+
+/// 10⁵ hair segments: what each costs in the render scene (curve, material) and the
+/// accelerator (primitive, id maps, nodes). Printed with `--nocapture`.
+#[test]
+fn hair_segments_are_compact() {
+    let mut s = base(0.5);
+    s.hair_templates.push(curl());
+    for k in 0..100_000u32 / 3 + 1 {
+        let (u, v) = (
+            sobol_burley::sample(k & 0xffff, 0, 2 + (k >> 16)),
+            sobol_burley::sample(k & 0xffff, 1, 2 + (k >> 16)),
+        );
+        s.hairs
+            .push(hair([u * 10.0, 0.0, v * 10.0], Vec3::Y, 0.2, 0.002));
+    }
+    s.camera = camera([5.0, 2.0, 20.0], [5.0, 0.0, 5.0], 40.0);
+    let p = prepare(&s, &RenderSettings::default()).unwrap();
+    let rs = &p.scene;
+    let n = rs.hair_segment_count();
+    assert_eq!(n, 3 * s.hairs.len());
+    let scene_bytes = std::mem::size_of_val(rs.curves.as_slice())
+        + std::mem::size_of_val(rs.curve_materials.as_slice());
+    let accel_bytes = rs.accel.memory_bytes().unwrap_or(0);
+    let (a, b) = (scene_bytes as f64 / n as f64, accel_bytes as f64 / n as f64);
+    eprintln!(
+        "{}: {a:.1} bytes/segment in the scene, {b:.1} in the accelerator",
+        rs.stats()
+    );
+    assert!(rs.stats().contains(&format!("{n} hair segments")));
+    assert_eq!(a, 36.0);
+    assert!(b < 160.0, "{b} bytes per segment in the accelerator");
 }
