@@ -1,8 +1,9 @@
 //! The built-in renderer (thesis Ch. 3, §5.4): a parallel, progressive, unidirectional Monte
 //! Carlo path tracer with a spherical sun and a hemispherical sky.
 //!
-//! [`prepare`] turns a [`Scene`] into what is traced (triangles, spheres, materials,
-//! textures, lights, camera, the accelerator); [`render`] runs passes of samples into a
+//! [`prepare`] turns a [`Scene`] into what is traced (triangles, spheres, hairs as curve
+//! segments shaded by [`hair_bsdf`], materials, textures, lights, camera, the
+//! accelerator); [`render`] runs passes of samples into a
 //! [`Film`] until the sample count, a time limit or a cancel flag stops it. [`mitsuba`]
 //! writes the same prepared scene as a Mitsuba 3 scene, so that both renderers can be
 //! compared on the same triangles and lights.

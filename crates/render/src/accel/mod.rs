@@ -239,7 +239,10 @@ fn sphere(ray: &Ray, c: Vec3A, r: f32) -> f32 {
 }
 
 /// A cone frustum along p0 → p1 without caps: the quadratic of the infinite cone, then
-/// the axial range. Returns (t, axial parameter, 0).
+/// the axial range. Only hits where the ray enters the surface count (the quadratic's
+/// f(t) = distance² − radius² falling, f' = 2at + b < 0): rays leaving a hair start
+/// outside it, and a ray that starts inside a neighbouring segment of a bent hair (at a
+/// joint) must not hit that segment's inner wall. Returns (t, axial parameter, 0).
 #[inline]
 fn curve(ray: &Ray, s: &CurveSegment) -> (f32, f32, f32) {
     const MISS: (f32, f32, f32) = (f32::INFINITY, 0.0, 0.0);
@@ -271,7 +274,7 @@ fn curve(ray: &Ray, s: &CurveSegment) -> (f32, f32, f32) {
         std::mem::swap(&mut t0, &mut t1);
     }
     for t in [t0, t1] {
-        if t > ray.tmin && t < ray.tmax {
+        if t > ray.tmin && t < ray.tmax && 2.0 * a * t + b < 0.0 {
             let h = ow + t * dw;
             if (0.0..=len).contains(&h) && s.r0 + k * h >= 0.0 {
                 return (t, h / len, 0.0);
@@ -511,6 +514,28 @@ mod tests {
                 .is_none()
         );
         assert!(b.intersect(o, -Vec3::Z, f32::INFINITY).is_none());
+    }
+
+    /// Curves are hit from outside only: a ray from inside a segment passes it.
+    #[test]
+    fn curves_are_entered_not_left() {
+        let seg = CurveSegment {
+            p0: Vec3::new(0.0, -1.0, 0.0),
+            p1: Vec3::new(0.0, 1.0, 0.0),
+            r0: 0.5,
+            r1: 0.25,
+        };
+        let b = Bvh::build(&Geometry {
+            curves: vec![seg],
+            ..Geometry::default()
+        });
+        // (Oblique rays from below would enter through the open end and meet only the
+        // inner wall: hairs are closed by their neighbours, not by caps.)
+        for d in [Vec3::Z, -Vec3::X, Vec3::new(0.8, 0.3, 0.5).normalize()] {
+            assert!(b.intersect(Vec3::ZERO, d, f32::INFINITY).is_none(), "{d}");
+            let h = b.intersect(-d * 3.0, d, f32::INFINITY).expect("entered");
+            assert!(h.t < 3.0);
+        }
     }
 
     /// Directions with −0.0 components (`-Vec3::Y` is (−0, −1, −0)) find what (0, −1, 0)

@@ -311,3 +311,50 @@ fn hair_segments_are_compact() {
     assert_eq!(a, 36.0);
     assert!(b < 160.0, "{b} bytes per segment in the accelerator");
 }
+
+/// Backlit hairs (thesis §7.4, Fig. 7.7's halo) glow when they scatter forward
+/// (Goldman's κ < 0) and hardly when they scatter back (κ > 0); lit from the front, the
+/// other way round.
+#[test]
+fn backscatter_decides_the_backlit_halo() {
+    let glow = |kappa: f32, towards_sun: Vec3| {
+        let mut s = base(0.5);
+        let n = Node::new(
+            "hair",
+            [
+                ("diffuse", Value::linear([0.8; 3])),
+                ("specular", Value::linear([0.0; 3])),
+                ("backscatter", Value::Float(kappa)),
+            ],
+        );
+        let root = s.materials.intern(n);
+        s.materials.add_material(root);
+        s.appearances[0].material = Some(root.0);
+        s.hair_templates.push(HairTemplate::straight());
+        for i in 0..9 {
+            let x = -0.8 + 0.2 * i as f32;
+            s.hairs.push(hair([x, -1.0, 0.0], Vec3::Y, 2.0, 0.03));
+        }
+        s.background = [0.0; 3];
+        s.camera = camera([0.0, 0.0, 4.0], [0.0, 0.0, 0.0], 40.0);
+        let settings = RenderSettings {
+            width: 24,
+            height: 24,
+            spp: 16,
+            mode: Mode::Direct,
+            lights: LightSettings {
+                sun: SunSetting::Direction(towards_sun),
+                sky: SkySetting::Off,
+                ..LightSettings::default()
+            },
+            ..RenderSettings::default()
+        };
+        mean(&run(&s, &settings)).x
+    };
+    let behind = Vec3::new(0.0, 0.2, -1.0).normalize();
+    let (forward, back) = (glow(-0.8, behind), glow(0.8, behind));
+    assert!(forward > 5.0 * back && back > 0.0, "{forward} vs {back}");
+    let front = Vec3::new(0.0, 0.2, 1.0).normalize();
+    let (forward, back) = (glow(-0.8, front), glow(0.8, front));
+    assert!(back > 5.0 * forward, "{back} vs {forward}");
+}
