@@ -73,6 +73,10 @@ pub trait Accelerator: Send + Sync {
     fn build_time(&self) -> Duration;
     /// The backend's name, for messages.
     fn name(&self) -> &'static str;
+    /// Bytes the structure holds (nodes, primitives, id maps), where the backend knows.
+    fn memory_bytes(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// Which ray-tracing backend to build.
@@ -235,7 +239,10 @@ fn sphere(ray: &Ray, c: Vec3A, r: f32) -> f32 {
 }
 
 /// A cone frustum along p0 → p1 without caps: the quadratic of the infinite cone, then
-/// the axial range. Returns (t, axial parameter, 0).
+/// the axial range. Only hits where the ray enters the surface count (the quadratic's
+/// f(t) = distance² − radius² falling, f' = 2at + b < 0): rays leaving a hair start
+/// outside it, and a ray that starts inside a neighbouring segment of a bent hair (at a
+/// joint) must not hit that segment's inner wall. Returns (t, axial parameter, 0).
 #[inline]
 fn curve(ray: &Ray, s: &CurveSegment) -> (f32, f32, f32) {
     const MISS: (f32, f32, f32) = (f32::INFINITY, 0.0, 0.0);
@@ -267,7 +274,7 @@ fn curve(ray: &Ray, s: &CurveSegment) -> (f32, f32, f32) {
         std::mem::swap(&mut t0, &mut t1);
     }
     for t in [t0, t1] {
-        if t > ray.tmin && t < ray.tmax {
+        if t > ray.tmin && t < ray.tmax && 2.0 * a * t + b < 0.0 {
             let h = ow + t * dw;
             if (0.0..=len).contains(&h) && s.r0 + k * h >= 0.0 {
                 return (t, h / len, 0.0);
@@ -333,8 +340,21 @@ impl Bvh {
     }
 
     fn ray(origin: Vec3, dir: Vec3, tmax: f32) -> Ray {
-        Ray::new(Vec3A::from(origin), Vec3A::from(dir), 0.0, tmax)
+        Ray::new(
+            Vec3A::from(origin),
+            positive_zeros(Vec3A::from(dir)),
+            0.0,
+            tmax,
+        )
     }
+}
+
+/// `d` with −0.0 components made +0.0 (x + 0 = +0 for x = ±0, x otherwise): the node
+/// test picks a box's near and far planes by `d < 0` but multiplies by 1/d = −∞ for −0,
+/// and missed whole subtrees for rays such as `-Vec3::Y`.
+#[inline]
+pub(crate) fn positive_zeros(d: Vec3A) -> Vec3A {
+    d + Vec3A::ZERO
 }
 
 /// A query of a batch: a ray and its answer.
@@ -384,6 +404,16 @@ impl Accelerator for Bvh {
 
     fn name(&self) -> &'static str {
         "BVH"
+    }
+
+    fn memory_bytes(&self) -> Option<usize> {
+        use std::mem::size_of_val;
+        Some(
+            size_of_val(self.bvh.nodes.as_slice())
+                + size_of_val(self.bvh.primitive_indices.as_slice())
+                + size_of_val(self.prims.as_slice())
+                + size_of_val(self.ids.as_slice()),
+        )
     }
 
     fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
@@ -484,6 +514,54 @@ mod tests {
                 .is_none()
         );
         assert!(b.intersect(o, -Vec3::Z, f32::INFINITY).is_none());
+    }
+
+    /// Curves are hit from outside only: a ray from inside a segment passes it.
+    #[test]
+    fn curves_are_entered_not_left() {
+        let seg = CurveSegment {
+            p0: Vec3::new(0.0, -1.0, 0.0),
+            p1: Vec3::new(0.0, 1.0, 0.0),
+            r0: 0.5,
+            r1: 0.25,
+        };
+        let b = Bvh::build(&Geometry {
+            curves: vec![seg],
+            ..Geometry::default()
+        });
+        // (Oblique rays from below would enter through the open end and meet only the
+        // inner wall: hairs are closed by their neighbours, not by caps.)
+        for d in [Vec3::Z, -Vec3::X, Vec3::new(0.8, 0.3, 0.5).normalize()] {
+            assert!(b.intersect(Vec3::ZERO, d, f32::INFINITY).is_none(), "{d}");
+            let h = b.intersect(-d * 3.0, d, f32::INFINITY).expect("entered");
+            assert!(h.t < 3.0);
+        }
+    }
+
+    /// Directions with −0.0 components (`-Vec3::Y` is (−0, −1, −0)) find what (0, −1, 0)
+    /// finds.
+    #[test]
+    fn negative_zero_directions_hit() {
+        let seg = CurveSegment {
+            p0: Vec3::new(0.0, 0.0, 3.0),
+            p1: Vec3::new(4.0, 0.0, 3.0),
+            r0: 0.05,
+            r1: 0.05,
+        };
+        let b = Bvh::build(&Geometry {
+            curves: vec![seg],
+            ..Geometry::default()
+        });
+        let o = Vec3::new(1.0, 2.0, 3.0);
+        let h = b.intersect(o, -Vec3::Y, f32::INFINITY).expect("hit");
+        assert!((h.t - 1.95).abs() < 1e-4);
+        assert!(b.occluded(o, -Vec3::Y, 10.0));
+        let mut n = 0;
+        b.all_hits(o, -Vec3::Y, 10.0, &mut |_| {
+            n += 1;
+            true
+        });
+        assert_eq!(n, 1);
     }
 
     /// The interleaved batch traversal answers as the traversal of `obvhs` does, on a
