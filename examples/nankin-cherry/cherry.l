@@ -37,7 +37,7 @@ homomorphism
 maximum depth: 2
 
 /* The hairs' material (taken by `@Hm`), then the surface's. */
-Fuzz --> @Mt("hair", 0.85, 0.82, 0.75)
+Fuzz --> @Mt("hair", 0.9, 0.88, 0.8, backscatter = -0.6)
 Bark --> @Mt("leaf_bdf", 0.22, 0.12, 0.08, specular = (0.03, 0.03, 0.03), translucency = 0)
 Green --> @Mt("leaf_bdf", 0.10, 0.24, 0.05, specular = (0.03, 0.03, 0.03),
 	translucency = 0.7, value = 0.8)
