@@ -205,6 +205,47 @@ fn write_material(mtl: &mut dyn Write, name: &str, m: &MaterialColor) -> io::Res
     writeln!(mtl)
 }
 
+/// Hairs (thesis Ch. 7) as one OBJ polyline (`l`) each, base first, in the object
+/// `hairs`, grouped by material. OBJ has no radius: the polylines carry the axes only.
+fn write_hairs(
+    scene: &Scene,
+    obj: &mut dyn Write,
+    n: &mut Counter,
+    used: &mut BTreeSet<(AppearanceId, bool)>,
+) -> std::io::Result<()> {
+    if scene.hairs.is_empty() {
+        return Ok(());
+    }
+    writeln!(obj, "o hairs")?;
+    let mut order: Vec<usize> = (0..scene.hairs.len()).collect();
+    order.sort_by_key(|&i| scene.hairs[i].appearance);
+    let mut current = None;
+    for i in order {
+        let h = &scene.hairs[i];
+        let Some(t) = scene.hair_templates.get(h.template as usize) else {
+            continue;
+        };
+        if current != Some(h.appearance) {
+            writeln!(obj, "usemtl {}", material_name(h.appearance, Side::Front))?;
+            used.insert((h.appearance, false));
+            current = Some(h.appearance);
+        }
+        let first = n.v + 1;
+        let mut count = 0;
+        for (p, _) in h.vertices(t) {
+            writeln!(obj, "v {} {} {}", p.x, p.y, p.z)?;
+            count += 1;
+        }
+        write!(obj, "l")?;
+        for k in 0..count {
+            write!(obj, " {}", first + k)?;
+        }
+        writeln!(obj)?;
+        n.v += count;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -266,45 +307,4 @@ mod tests {
         assert!(mtl.contains(&format!("Kd {} 0.5 0.25", 257.0f32 / 300.0)));
         assert!(mtl.contains(&format!("Kd {} 0.5 0.25", 258.0f32 / 300.0)));
     }
-}
-
-/// Hairs (thesis Ch. 7) as one OBJ polyline (`l`) each, base first, in the object
-/// `hairs`, grouped by material. OBJ has no radius: the polylines carry the axes only.
-fn write_hairs(
-    scene: &Scene,
-    obj: &mut dyn Write,
-    n: &mut Counter,
-    used: &mut BTreeSet<(AppearanceId, bool)>,
-) -> std::io::Result<()> {
-    if scene.hairs.is_empty() {
-        return Ok(());
-    }
-    writeln!(obj, "o hairs")?;
-    let mut order: Vec<usize> = (0..scene.hairs.len()).collect();
-    order.sort_by_key(|&i| scene.hairs[i].appearance);
-    let mut current = None;
-    for i in order {
-        let h = &scene.hairs[i];
-        let Some(t) = scene.hair_templates.get(h.template as usize) else {
-            continue;
-        };
-        if current != Some(h.appearance) {
-            writeln!(obj, "usemtl {}", material_name(h.appearance, Side::Front))?;
-            used.insert((h.appearance, false));
-            current = Some(h.appearance);
-        }
-        let first = n.v + 1;
-        let mut count = 0;
-        for (p, _) in h.vertices(t) {
-            writeln!(obj, "v {} {} {}", p.x, p.y, p.z)?;
-            count += 1;
-        }
-        write!(obj, "l")?;
-        for k in 0..count {
-            write!(obj, " {}", first + k)?;
-        }
-        writeln!(obj)?;
-        n.v += count;
-    }
-    Ok(())
 }

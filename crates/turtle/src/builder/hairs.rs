@@ -292,7 +292,7 @@ impl SceneBuilder {
             None => self.geometry.hair_probabilities.clone(),
         };
         let total: f64 = weights.iter().take(n).sum();
-        if !(total > 0.0) {
+        if total.is_nan() || total <= 0.0 {
             return 0;
         }
         let mut x = xi as f64 * total;
