@@ -1,0 +1,7 @@
+/* A long silky crocus hair. Written for sprig's examples:
+   `sprig hair-template examples/prairie-crocus/hairs/straight.l -o examples/prairie-crocus/straight.hair` */
+Lsystem: 1
+derivation length: 1
+Axiom: !(1) H
+H --> F(0.4) ^(5) !(0.8) F(0.35) ^(8) !(0.5) F(0.25)
+endlsystem
