@@ -198,9 +198,8 @@ pub fn prepared(
             eprintln!("warning: {w}");
         }
         eprintln!(
-            "{} triangles, {} built in {:.2} s",
-            prepared.scene.triangle_count(),
-            prepared.scene.accel.name(),
+            "{}, built in {:.2} s",
+            prepared.scene.stats(),
             prepared.scene.accel.build_time().as_secs_f64()
         );
     }
