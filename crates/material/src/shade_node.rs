@@ -383,12 +383,17 @@ shade_nodes! {
         vein_color: Rgb,
         bump_scale: f32,
     }
-    /// Hair shading (§7.4: Kajiya–Kay with backscattering); provisional parameters.
+    /// Hair shading (§7.4: Kajiya–Kay with backscattering, or with `model` 1 Chiang et
+    /// al. 2016); provisional parameters.
     Hair(Hair) = "hair" {
         diffuse: Input<Rgb>,
         specular: Input<Rgb>,
         specular_power: f32,
         backscatter: f32,
+        model: i32,
+        roughness: f32,
+        eta: f32,
+        tilt: f32,
     }
 }
 

@@ -56,6 +56,17 @@ pub struct HairParams {
     pub power: f32,
     /// Goldman's κ in [−1, 1].
     pub backscatter: f32,
+    /// Which model hairs shade with (the `hair` node's `model`).
+    pub model: HairModel,
+}
+
+/// The `hair` node's `model`: 0, this module's Kajiya–Kay with backscatter (the
+/// default), or 1, Chiang et al. 2016 ([`crate::hair_chiang`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum HairModel {
+    #[default]
+    KajiyaKay,
+    Chiang(crate::hair_chiang::ChiangParams),
 }
 
 impl HairParams {
@@ -77,7 +88,13 @@ impl HairParams {
             } else {
                 backscatter.clamp(-1.0, 1.0)
             },
+            model: HairModel::KajiyaKay,
         }
+    }
+
+    /// The same colours, shaded by `model`.
+    pub fn with_model(self, model: HairModel) -> HairParams {
+        HairParams { model, ..self }
     }
 }
 

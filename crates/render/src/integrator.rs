@@ -6,7 +6,8 @@
 //! geometric normal the ray arrives from, and directions below the geometric surface are
 //! rejected (the usual guard against light leaking through the terminator).
 //!
-//! Hairs (curve segments, thesis §7.4) scatter by [`HairBsdf`] about their tangent, into
+//! Hairs (curve segments, thesis §7.4) scatter by [`HairBsdf`] (or, with the `hair` node's
+//! `model` 1, [`ChiangBsdf`] at the offset h where the ray met them) about their tangent, into
 //! the whole sphere: no shading frame, no terminator guard; rays leave them from outside
 //! the hair on the side they go to, and they block shadow rays.
 //!
@@ -16,7 +17,8 @@
 use crate::accel::Query;
 
 use crate::bsdf::{Bsdf, Material};
-use crate::hair_bsdf::HairBsdf;
+use crate::hair_bsdf::{HairBsdf, HairModel, HairParams, HairSample};
+use crate::hair_chiang::ChiangBsdf;
 use crate::light::Lights;
 use crate::math::{Frame, Vec2, Vec3, offset_origin, power_heuristic};
 use crate::prepare::RenderScene;
@@ -172,6 +174,63 @@ impl HairPoint {
             .try_normalize()
             .unwrap_or(n);
         offset_origin(self.axis + out * (self.radius * 1.001), out)
+    }
+}
+
+/// A hair's BSDF by its material's model (the `hair` node's `model`).
+enum HairShading {
+    KajiyaKay(HairBsdf),
+    Chiang(ChiangBsdf),
+}
+
+impl HairShading {
+    /// At a hit `p` on `hair` seen from `wo`: Chiang's model takes the offset h across
+    /// the hair from where the ray met it ([`crate::hair_chiang::offset`]).
+    fn new(hair: &HairPoint, p: Vec3, wo: Vec3, params: HairParams) -> HairShading {
+        match params.model {
+            HairModel::KajiyaKay => HairShading::KajiyaKay(HairBsdf::new(hair.tangent, params)),
+            HairModel::Chiang(c) => {
+                let h = crate::hair_chiang::offset(hair.tangent, hair.axis, hair.radius, p, wo);
+                HairShading::Chiang(ChiangBsdf::new(hair.tangent, h, c))
+            }
+        }
+    }
+
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        match self {
+            HairShading::KajiyaKay(b) => b.eval(wo, wi),
+            HairShading::Chiang(b) => b.eval(wo, wi),
+        }
+    }
+
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        match self {
+            HairShading::KajiyaKay(b) => b.pdf(wo, wi),
+            HairShading::Chiang(b) => b.pdf(wo, wi),
+        }
+    }
+
+    fn sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<HairSample> {
+        match self {
+            HairShading::KajiyaKay(b) => b.sample(wo, u_lobe, u),
+            HairShading::Chiang(b) => b.sample(wo, u_lobe, u),
+        }
+    }
+
+    /// The projected-width factor |sin∠(w, T)| (the same for both models).
+    fn sin_theta(&self, w: Vec3) -> f32 {
+        match self {
+            HairShading::KajiyaKay(b) => b.sin_theta(w),
+            HairShading::Chiang(b) => b.sin_theta(w),
+        }
+    }
+
+    /// The colour the ambient mode lights a hair with.
+    fn color(&self) -> Vec3 {
+        match self {
+            HairShading::KajiyaKay(b) => b.params().diffuse,
+            HairShading::Chiang(b) => b.params().color,
+        }
     }
 }
 
@@ -650,8 +709,8 @@ impl Integrator<'_> {
         [u_pick, u_l1, u_l2, u_lobe, u_b1, u_b2, u_rr]: [f32; 7],
     ) -> Option<Shadow> {
         let mis = self.mode == Mode::Path;
-        let bsdf = HairBsdf::new(hair.tangent, h.material.hair_params());
         let wo = -p.d;
+        let bsdf = HairShading::new(hair, h.p, wo, h.material.hair_params());
         let mut shadow = None;
         if let Some(ls) = self.lights.sample(h.p, u_pick, Vec2::new(u_l1, u_l2)) {
             let f = bsdf.eval(wo, ls.wi) * bsdf.sin_theta(ls.wi);
@@ -679,7 +738,7 @@ impl Integrator<'_> {
                 return shadow;
             }
             Mode::Ambient(a) => {
-                p.l += p.beta * a * bsdf.params().diffuse;
+                p.l += p.beta * a * bsdf.color();
                 p.alive = false;
                 return shadow;
             }

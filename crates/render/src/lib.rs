@@ -17,6 +17,7 @@ pub mod bsdf;
 pub mod camera;
 pub mod film;
 pub mod hair_bsdf;
+pub mod hair_chiang;
 pub mod integrator;
 pub mod light;
 pub mod math;

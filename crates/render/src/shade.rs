@@ -11,7 +11,8 @@
 //! (§5.3.1). Node types the path tracer lacks are reported once and shade neutral grey.
 
 use crate::bsdf::{Bsdf, Leaf, Material};
-use crate::hair_bsdf::HairParams;
+use crate::hair_bsdf::{HairModel, HairParams};
+use crate::hair_chiang::ChiangParams;
 use crate::math::{Vec2, Vec3};
 use crate::texture::Texture;
 use crate::venation::{Channel, TextureSource, VenationJob};
@@ -83,6 +84,13 @@ pub enum Op {
         specular: u32,
         power: f32,
         backscatter: f32,
+        /// 0 Kajiya–Kay with backscatter, 1 Chiang et al. 2016 (others are 0).
+        model: i32,
+        /// Chiang's β_m = β_n.
+        roughness: f32,
+        eta: f32,
+        /// The cuticle scales' tilt α, degrees.
+        tilt: f32,
     },
 }
 
@@ -216,6 +224,10 @@ impl ShadeTree {
             specular,
             power,
             backscatter,
+            model,
+            roughness,
+            eta,
+            tilt,
         }) = self.ops.get(self.root as usize)
         else {
             return None;
@@ -230,12 +242,15 @@ impl ShadeTree {
             },
             textures: &[],
         };
-        Some(HairParams::new(
-            self.color(diffuse, &at, 1),
-            self.color(specular, &at, 1),
-            power,
-            backscatter,
-        ))
+        let color = self.color(diffuse, &at, 1);
+        let params = HairParams::new(color, self.color(specular, &at, 1), power, backscatter);
+        Some(match model {
+            // Chiang's hair takes its colour from `diffuse`, unscaled by `specular`.
+            1 => params.with_model(HairModel::Chiang(ChiangParams::from_color(
+                color, roughness, eta, tilt,
+            ))),
+            _ => params,
+        })
     }
 
     /// The blade's width at the point: from the width function, else the geometry's.
@@ -598,6 +613,10 @@ impl Compiler<'_> {
                         specular,
                         power: h.specular_power,
                         backscatter: h.backscatter,
+                        model: h.model,
+                        roughness: h.roughness,
+                        eta: h.eta,
+                        tilt: h.tilt,
                     },
                 )
             }
@@ -1257,5 +1276,25 @@ mod tests {
         assert_eq!(tree.hair(), m.hair);
         // On a surface it is Phong of its colours.
         assert!(m.diffuse.x > 0.5 && m.specular.x > 0.0);
+        assert_eq!(h.model, HairModel::KajiyaKay);
+        // `model` 1 is Chiang et al.'s hair, its colour the diffuse one.
+        let hair = lib.intern(node(
+            "hair",
+            vec![
+                ("model", Value::Int(1)),
+                ("roughness", Value::Float(0.5)),
+                ("tilt", Value::Float(3.0)),
+            ],
+        ));
+        let root = lib.intern(node("material", vec![("surface", Value::Node(hair))]));
+        let mut c = Compiler::new(&lib, PathBuf::new(), 0);
+        let (m, _) = c.create_material(root);
+        assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+        let Some(HairModel::Chiang(p)) = m.hair.map(|h| h.model) else {
+            panic!("Chiang's hair expected: {:?}", m.hair);
+        };
+        assert_eq!((p.beta_m, p.beta_n, p.eta), (0.5, 0.5, 1.55));
+        assert!((p.alpha - 3f32.to_radians()).abs() < 1e-6);
+        assert!(p.color.x > 0.5 && p.sigma_a.z > p.sigma_a.x, "{p:?}");
     }
 }

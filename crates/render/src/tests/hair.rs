@@ -358,3 +358,113 @@ fn backscatter_decides_the_backlit_halo() {
     let (forward, back) = (glow(-0.8, front), glow(0.8, front));
     assert!(back > 5.0 * forward, "{back} vs {forward}");
 }
+
+/// Chiang et al.'s hair (`model` 1) in the white furnace: a white hair (no absorption)
+/// loses no energy, so a tuft in a white sky converges to white as the Kajiya–Kay one
+/// does (the integrator's h, |sin θ| weight and pdf agree with the BSDF's).
+#[test]
+fn white_chiang_hairs_in_a_white_furnace() {
+    let mut s = base(1.0);
+    let root = s.materials.intern(chiang_node([1.0; 3], 0.3));
+    s.materials.add_material(root);
+    s.appearances[0].material = Some(root.0);
+    s.hair_templates.push(curl());
+    for i in 0..7 {
+        for j in 0..7 {
+            let (x, z) = (i as f32 * 0.12 - 0.36, j as f32 * 0.12 - 0.36);
+            s.hairs
+                .push(hair([x, -0.5, z], Vec3::new(x, 1.0, z), 1.0, 0.04));
+        }
+    }
+    s.camera = camera([0.0, 0.0, 3.0], [0.0, 0.0, 0.0], 40.0);
+    let settings = RenderSettings {
+        width: 16,
+        height: 16,
+        spp: 128,
+        max_depth: 64,
+        background: Some(Background::Sky),
+        lights: LightSettings {
+            sun: SunSetting::Off,
+            sky: SkySetting::Uniform(Vec3::ONE),
+            ..LightSettings::default()
+        },
+        ..RenderSettings::default()
+    };
+    let p = prepare(&s, &settings).unwrap();
+    assert!(matches!(
+        p.scene.materials[0].hair.map(|h| h.model),
+        Some(crate::hair_bsdf::HairModel::Chiang(_))
+    ));
+    let m = mean(&render(&p, &settings, &AtomicBool::new(false), &mut |_| {}));
+    assert!((m - Vec3::ONE).abs().max_element() < 0.01, "mean {m:?}");
+}
+
+/// A `hair` node with `model` 1 (Chiang et al. 2016), colour `diffuse`.
+fn chiang_node(diffuse: [f32; 3], roughness: f32) -> Node {
+    Node::new(
+        "hair",
+        [
+            ("diffuse", Value::linear(diffuse)),
+            ("model", Value::Int(1)),
+            ("roughness", Value::Float(roughness)),
+        ],
+    )
+}
+
+/// A sunlit tuft of brownish hairs rendered with Chiang's model: every pixel finite and
+/// non-negative, and the image's mean within a factor of 3 of Kajiya–Kay's with the same
+/// colour (the models differ in lobes, not in how much light a brown tuft returns).
+#[test]
+fn a_chiang_tuft_is_finite_and_comparable() {
+    let render_tuft = |n: Node| {
+        let mut s = base(0.5);
+        let root = s.materials.intern(n);
+        s.materials.add_material(root);
+        s.appearances[0].material = Some(root.0);
+        s.hair_templates.push(curl());
+        for k in 0..200u32 {
+            let (u, v) = (sobol_burley::sample(k, 0, 1), sobol_burley::sample(k, 1, 1));
+            let (r, a) = (0.3 * u.sqrt(), std::f32::consts::TAU * v);
+            let (x, z) = (r * a.cos(), r * a.sin());
+            s.hairs
+                .push(hair([x, -0.6, z], Vec3::new(x, 0.6, z), 1.0, 0.01));
+        }
+        s.background = [0.0; 3];
+        s.camera = camera([0.0, 0.0, 3.5], [0.0, 0.0, 0.0], 40.0);
+        let settings = RenderSettings {
+            width: 32,
+            height: 32,
+            spp: 32,
+            lights: LightSettings {
+                sun: SunSetting::Direction(Vec3::new(-0.5, 0.6, 0.6)),
+                ..LightSettings::default()
+            },
+            ..RenderSettings::default()
+        };
+        run(&s, &settings)
+    };
+    let brown = [0.5, 0.3, 0.15];
+    let chiang = render_tuft(chiang_node(brown, 0.3));
+    for y in 0..chiang.height {
+        for x in 0..chiang.width {
+            let c = chiang.pixel(x, y);
+            assert!(
+                c.is_finite() && c.min_element() >= 0.0,
+                "pixel ({x}, {y}) {c}"
+            );
+        }
+    }
+    let kk = render_tuft(Node::new("hair", [("diffuse", Value::linear(brown))]));
+    if let Some(dir) = std::env::var_os("SPRIG_TEST_IMAGES") {
+        let dir = std::path::PathBuf::from(dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        for (film, name) in [(&chiang, "hair_tuft_chiang"), (&kk, "hair_tuft_kk")] {
+            let img = film.to_rgb8(1.0);
+            let big = image::imageops::resize(&img, 256, 256, image::imageops::FilterType::Nearest);
+            big.save(dir.join(format!("{name}_x8.png"))).unwrap();
+        }
+    }
+    let (a, b) = (mean(&chiang).x, mean(&kk).x);
+    eprintln!("tuft mean red: Chiang {a}, Kajiya–Kay {b}");
+    assert!(a > b / 3.0 && a < 3.0 * b, "Chiang {a} vs Kajiya–Kay {b}");
+}
