@@ -11,6 +11,10 @@
 //!   `sky.exr` for an `envmap`, dark below the horizon.
 //! * Camera: `perspective` (vertical field of view) or `orthographic`, `tent` filter, the
 //!   `path` integrator with the same depth.
+//! * Hairs: `linearcurve` shapes (one text file of `x y z radius` lines per material, a
+//!   blank line between hairs) with Mitsuba's `hair` BSDF, Chiang et al. 2016, the model
+//!   of sprig's `hair` node with `model = 1`; Kajiya–Kay hairs go as that model of their
+//!   colour, with a warning.
 
 use crate::light::Sky;
 use crate::math::Vec3;
@@ -59,6 +63,7 @@ pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Vec
     );
     write_sensor(&mut out, p, s);
     write_materials_and_meshes(&mut out, p, dir, &mesh_dir, &mut warnings)?;
+    write_hairs(&mut out, p, dir, &mesh_dir, &mut warnings)?;
     write_lights(&mut out, p, dir, &stem, &mut warnings)?;
     if let Background::Color(c) = p.background
         && c != Vec3::ZERO
@@ -200,6 +205,56 @@ fn write_materials_and_meshes(
             v3(s.center),
             s.radius,
             v3(diffuse(s.material))
+        );
+    }
+    Ok(())
+}
+
+/// Hairs as `linearcurve` shapes, one per material: segments that continue each other
+/// (as a hair's do, in order) are joined into one polyline.
+fn write_hairs(
+    out: &mut String,
+    p: &Prepared,
+    dir: &Path,
+    mesh_dir: &str,
+    warnings: &mut Vec<String>,
+) -> Result<(), String> {
+    use crate::hair_bsdf::HairModel;
+    let rs = &p.scene;
+    let mut groups: BTreeMap<u32, String> = BTreeMap::new();
+    let mut last: Option<(u32, Vec3)> = None;
+    for (seg, &m) in rs.curves.iter().zip(&rs.curve_materials) {
+        let text = groups.entry(m).or_default();
+        let continues = last.is_some_and(|(lm, end)| lm == m && end == seg.p0);
+        if !continues {
+            if !text.is_empty() {
+                text.push('\n');
+            }
+            let _ = writeln!(text, "{} {} {} {}", seg.p0.x, seg.p0.y, seg.p0.z, seg.r0);
+        }
+        let _ = writeln!(text, "{} {} {} {}", seg.p1.x, seg.p1.y, seg.p1.z, seg.r1);
+        last = Some((m, seg.p1));
+    }
+    for (k, (m, text)) in groups.iter().enumerate() {
+        let name = format!("{mesh_dir}/hairs{k}.txt");
+        std::fs::write(dir.join(&name), text)
+            .map_err(|e| format!("cannot write `{}`: {e}", dir.join(&name).display()))?;
+        let params = rs.materials[*m as usize].hair_params();
+        let c = match params.model {
+            HairModel::Chiang(c) => c,
+            HairModel::KajiyaKay => {
+                warnings.push("Kajiya–Kay hairs are exported as Mitsuba's `hair` (Chiang et al. 2016) of the same colour".into());
+                crate::hair_chiang::ChiangParams::from_color(params.diffuse, 0.3, 1.55, 2.0)
+            }
+        };
+        let _ = writeln!(
+            out,
+            "  <shape type=\"linearcurve\">\n    <string name=\"filename\" value=\"{name}\"/>\n    <bsdf type=\"hair\">\n      <float name=\"longitudinal_roughness\" value=\"{}\"/>\n      <float name=\"azimuthal_roughness\" value=\"{}\"/>\n      <float name=\"scale_tilt\" value=\"{}\"/>\n      <float name=\"int_ior\" value=\"{}\"/>\n      <rgb name=\"sigma_a\" value=\"{}\"/>\n    </bsdf>\n  </shape>",
+            c.beta_m,
+            c.beta_n,
+            c.alpha.to_degrees(),
+            c.eta,
+            v3(c.sigma_a)
         );
     }
     Ok(())
