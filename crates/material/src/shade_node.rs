@@ -429,6 +429,27 @@ impl ShadeNode {
                 }
                 file(&o.width_function, "width function")
             }
+            ShadeNode::Hair(h) => {
+                if !matches!(h.model, 0 | 1) {
+                    return Err(format!(
+                        "`model` of `hair` is {}; it takes 0 (Kajiya–Kay with backscatter) or 1 (Chiang et al. 2016)",
+                        h.model
+                    ));
+                }
+                if !(h.roughness > 0.0 && h.roughness <= 1.0) {
+                    return Err(format!(
+                        "`roughness` of `hair` is {}; it takes a value in (0, 1]",
+                        h.roughness
+                    ));
+                }
+                if !(h.eta > 1.0 && h.eta.is_finite()) {
+                    return Err(format!(
+                        "`eta` of `hair` is {}; a hair's index of refraction is above 1",
+                        h.eta
+                    ));
+                }
+                Ok(())
+            }
             ShadeNode::Venation(v) => {
                 v.checked()?;
                 v.output()?;
@@ -728,6 +749,21 @@ mod tests {
         // Without a folder to look in, files are not checked.
         let f = vec![("width_function", Value::String("gone.func".into()))];
         assert!(outline(f).check(None).is_ok());
+    }
+
+    #[test]
+    fn impossible_hair_values_are_refused() {
+        let hair =
+            |params: Vec<(&str, Value)>| ShadeNode::from_node(&Node::new("hair", params)).unwrap();
+        assert!(hair(vec![]).check(None).is_ok());
+        for (params, want) in [
+            (vec![("model", Value::Int(2))], "`model` of `hair` is 2"),
+            (vec![("roughness", Value::Float(0.0))], "`roughness`"),
+            (vec![("eta", Value::Float(0.9))], "`eta`"),
+        ] {
+            let e = hair(params).check(None).unwrap_err();
+            assert!(e.contains(want), "{e}");
+        }
     }
 
     #[test]
