@@ -69,3 +69,29 @@ fn a_hair_lsystem_without_moves_is_an_error() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("draws no hair"), "{}", stderr(&o));
 }
+
+#[test]
+fn a_malformed_hair_axis_file_is_an_error_at_its_line() {
+    let dir = scratch("hair-bad-axis");
+    std::fs::write(
+        dir.join("h.l"),
+        "Lsystem: 1\nderivation length: 0\nAxiom: @Hf(1) !(1) @Gs F(1) @Ge(2)\nendlsystem\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("h.v"), "hair: bad.hair\nline style: cylinder\n").unwrap();
+    std::fs::write(dir.join("bad.hair"), "3\n0 0 0 1\n0 1 zero 1\n0 2 0 1\n").unwrap();
+    std::fs::write(dir.join("specifications"), "h.l\nh.v\nbad.hair\n").unwrap();
+    let o = sprig(&[
+        "mesh",
+        &dir.to_string_lossy(),
+        "-o",
+        &dir.join("x.obj").to_string_lossy(),
+    ]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("bad.hair:3") && e.contains("not a number"),
+        "{e}"
+    );
+    assert!(!e.contains("panicked"), "{e}");
+}

@@ -126,4 +126,23 @@ mod tests {
             [0.1, 0.05, 0.025]
         );
     }
+
+    #[test]
+    fn the_scene_bounds_hold_its_hairs() {
+        let s = crate::Scene {
+            hairs: vec![Hair {
+                base: [0.0; 3],
+                rotation: Quat::IDENTITY.to_array(),
+                length: 3.0,
+                radius: 0.1,
+                template: 0,
+                site: HairSite::Front,
+                appearance: 0,
+            }],
+            hair_templates: vec![HairTemplate::straight()],
+            ..crate::Scene::default()
+        };
+        let b = s.bounds();
+        assert!(b.max[1] >= 3.0 && b.min[0] <= -0.1, "{b:?}");
+    }
 }

@@ -191,6 +191,13 @@ impl Scene {
         for d in &self.discs {
             b.extend_sphere(d.center, d.radius);
         }
+        for h in &self.hairs {
+            if let Some(t) = self.hair_templates.get(h.template as usize) {
+                for (p, r) in h.vertices(t) {
+                    b.extend_sphere(p.into(), r);
+                }
+            }
+        }
         b
     }
 }
