@@ -283,22 +283,7 @@ fn ln_gamma(mut x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Owen-scrambled Sobol' points, 2^16 per seed (the crate's limit), seeds
-    /// changing every 2^16 indices.
-    fn r(i: u32, d: u32, seed: u32) -> f32 {
-        sobol_burley::sample(i & 0xffff, d, seed.wrapping_mul(977) + (i >> 16))
-    }
-
-    fn sphere(u: f32, v: f32) -> Vec3 {
-        let z = 2.0 * u - 1.0;
-        let s = (1.0 - z * z).max(0.0).sqrt();
-        Vec3::new(s * (TAU * v).cos(), s * (TAU * v).sin(), z)
-    }
-
-    fn tangent() -> Vec3 {
-        Vec3::new(0.3, 0.9, -0.2).normalize()
-    }
+    use crate::test_sampling::{sobol as r, sphere, tangent};
 
     fn white(kappa: f32) -> HairBsdf {
         HairBsdf::new(

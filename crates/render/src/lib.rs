@@ -306,4 +306,6 @@ pub fn render(
 }
 
 #[cfg(test)]
+mod test_sampling;
+#[cfg(test)]
 mod tests;
