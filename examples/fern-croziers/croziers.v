@@ -2,6 +2,7 @@
 material modules: on
 function: girth.func
 hair: scale.hair
+antialiasing: on
 contour sides: 12
 line style: cylinder
 viewpoint: 1.1,1.15,-2.1

@@ -1,6 +1,7 @@
 /* The two stems from the front. */
 material modules: on
 hair: straight.hair:0.5 curly.hair:0.5
+antialiasing: on
 contour sides: 16
 line style: cylinder
 viewpoint: 0,1.5,-5.2

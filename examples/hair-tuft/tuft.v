@@ -1,6 +1,7 @@
 /* The tuft from the side, lit by a light above and in front. */
 material modules: on
 hair: bent.hair
+antialiasing: on
 contour sides: 16
 line style: cylinder
 viewpoint: 0,0.7,-2.6

@@ -4,6 +4,7 @@ function: wrap.func
 contour: 1 leaf.con
 contour sides: 16
 hair: straight.hair
+antialiasing: on
 line style: cylinder
 viewpoint: 0,0.35,-3.6
 view reference point: 0,0,0

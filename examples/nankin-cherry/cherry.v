@@ -4,6 +4,7 @@ function: leafWidth.func
 contour: 1 leaf.con
 contour sides: 10
 hair: fuzz.hair
+antialiasing: on
 texture: F: space.png I: T: 1
 line style: cylinder
 viewpoint: 0.1,1.6,-4.6

@@ -6,6 +6,7 @@ function: wrap.func
 contour: 1 leaflet.con
 contour sides: 12
 hair: straight.hair:0.6 curved.hair:0.4
+antialiasing: on
 texture: F: space.png I: T: 1
 line style: cylinder
 viewpoint: 0.4,2.6,-3.6

@@ -4,6 +4,7 @@ function: tepalWidth.func
 contour: 1 tepal.con
 contour sides: 10
 hair: straight.hair:0.5 wavy.hair:0.3 curly.hair:0.2
+antialiasing: on
 texture: F: space.png I: T: 1
 line style: cylinder
 viewpoint: 0.6,2.2,-3.4

@@ -25,21 +25,25 @@ pub struct Args {
     /// (interpolated normals); by default as the view file's `render mode:` says.
     #[arg(long)]
     shading: Option<Shading>,
-    /// Samples per pixel along each axis (antialiasing; 1 to 4).
-    #[arg(long, default_value_t = 2)]
-    supersample: u32,
+    /// Samples per pixel along each axis (antialiasing; 1 to 4); default 2, or 4 where
+    /// the view file says `antialiasing: on` (cpfg's soft lines and hairs, thesis App. B).
+    #[arg(long)]
+    supersample: Option<u32>,
 }
 
 pub fn run(mut args: Args) -> Result<(), String> {
     args.model.seed = args.seed.seed;
     let t0 = Instant::now();
-    let (_, built) = args.model.scene(sprig_material::Renderer::OpenGl)?;
+    let (model, built) = args.model.scene(sprig_material::Renderer::OpenGl)?;
+    let supersample = args
+        .supersample
+        .unwrap_or(if model.settings.antialiasing { 4 } else { 2 });
     let opts = Options {
         width: args.size.width,
         height: args.size.height,
         shading: args.shading,
         wireframe: args.wireframe,
-        supersample: args.supersample.clamp(1, 4),
+        supersample: supersample.clamp(1, 4),
     };
     let image = sprig_preview::render(&built.scene, &opts);
     image
@@ -47,12 +51,13 @@ pub fn run(mut args: Args) -> Result<(), String> {
         .map_err(|e| format!("error: cannot write `{}`: {e}", args.output.display()))?;
     if !args.model.quiet {
         eprintln!(
-            "{}: {}x{}, {} triangles, {} lines ({} modules, {:.2} s)",
+            "{}: {}x{}, {} triangles, {} lines, {} hairs ({} modules, {:.2} s)",
             args.output.display(),
             args.size.width,
             args.size.height,
             built.scene.triangle_count(),
             built.scene.lines.len(),
+            built.scene.hairs.len(),
             built.modules,
             t0.elapsed().as_secs_f64()
         );
