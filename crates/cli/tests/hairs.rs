@@ -95,3 +95,38 @@ fn a_malformed_hair_axis_file_is_an_error_at_its_line() {
     );
     assert!(!e.contains("panicked"), "{e}");
 }
+
+/// Beyond the thesis: hairs on bicubic surfaces too, front and back.
+#[test]
+fn bicubic_surfaces_grow_hairs() {
+    let dir = scratch("hair-surface");
+    std::fs::copy("../../examples/flowering-stem/petal.s", dir.join("petal.s")).unwrap();
+    let axiom = |hairs: &str| {
+        format!("Lsystem: 1\nderivation length: 0\nAxiom: {hairs} ~p(2)\nendlsystem\n")
+    };
+    std::fs::write(dir.join("h.v"), "surface: p petal.s 1\n").unwrap();
+    let count = |hairs: &str| {
+        std::fs::write(dir.join("h.l"), axiom(hairs)).unwrap();
+        let out = dir.join("h.obj");
+        let o = sprig(&[
+            "mesh",
+            &dir.join("h.l").to_string_lossy(),
+            "--view",
+            &dir.join("h.v").to_string_lossy(),
+            "-o",
+            &out.to_string_lossy(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let obj = std::fs::read_to_string(&out).unwrap();
+        obj.lines().filter(|l| l.starts_with("l ")).count()
+    };
+    let front = count("@Hf(1) @Hd(400) @Hl(0.1)");
+    let both = count("@Hf(1) @Hb(1) @Hd(400) @Hl(0.1)");
+    assert!(front > 20, "{front} hairs on the petal");
+    // The back carries as many as the front, within the noise of where rows fall.
+    assert!(
+        (both as f64 / front as f64 - 2.0).abs() < 0.1,
+        "{front} front, {both} both"
+    );
+    assert_eq!(count("@Hd(400)"), 0);
+}

@@ -62,7 +62,7 @@ pub(super) struct ControlPoint {
 }
 
 impl ControlPoint {
-    fn new(s: &State, module: u32) -> Self {
+    pub(super) fn new(s: &State, module: u32) -> Self {
         ControlPoint {
             p: s.position,
             h: s.heading,

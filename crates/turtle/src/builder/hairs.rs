@@ -305,6 +305,79 @@ impl SceneBuilder {
         n - 1
     }
 
+    /// Hairs on a placed bicubic surface (beyond the thesis, which placed them on
+    /// generalized cylinders only): each patch's grid of `(s + 1) × (t + 1)` vertices, in
+    /// world space, is tiled row by row as a cylinder's strips are, front and back.
+    pub(super) fn place_surface_hairs(
+        &mut self,
+        instance: usize,
+        (sp, tp, patches): (u32, u32, usize),
+        origin: u32,
+    ) {
+        let st = self.turtle.state;
+        if !(st.hair.on[Site::Front as usize] || st.hair.on[Site::Back as usize]) {
+            return;
+        }
+        let cp = ControlPoint::new(&st, origin);
+        let inst = &self.scene.instances[instance];
+        let linear = Mat3::from_cols(
+            Vec3::from(inst.linear[0]),
+            Vec3::from(inst.linear[1]),
+            Vec3::from(inst.linear[2]),
+        );
+        let normal_matrix = linear.inverse().transpose();
+        let translation = Vec3::from(inst.translation);
+        let mesh = &self.scene.prototypes[inst.prototype];
+        let (sp, tp) = (sp.max(1) as usize, tp.max(1) as usize);
+        let per_patch = (sp + 1) * (tp + 1);
+        if mesh.positions.len() < per_patch * patches {
+            return;
+        }
+        let world = |v: usize| {
+            let p = linear * Vec3::from(mesh.positions[v]) + translation;
+            let n = (normal_matrix * Vec3::from(mesh.normals[v])).normalize_or(Vec3::Y);
+            (p.as_dvec3(), n.as_dvec3())
+        };
+        let mut strips = Vec::new();
+        for patch in 0..patches {
+            for a in 0..sp {
+                let row = |a: usize| -> Vec<(DVec3, DVec3)> {
+                    (0..=tp)
+                        .map(|b| world(patch * per_patch + a * (tp + 1) + b))
+                        .collect()
+                };
+                strips.push((
+                    patch,
+                    Strip {
+                        near: row(a),
+                        far: row(a + 1),
+                    },
+                ));
+            }
+        }
+        // One seed space per instance, apart from the cylinders' meshes.
+        let id = (1usize << 40) + instance;
+        let mut along = vec![0.0; patches];
+        for (patch, strip) in strips {
+            let length = strip.length();
+            if length > 0.0 {
+                for site in [Site::Front, Site::Back] {
+                    if st.hair.on[site as usize] {
+                        self.place_site(
+                            &strip,
+                            site,
+                            (&cp, &cp),
+                            (0.0, 1.0),
+                            along[patch],
+                            id + (patch << 20),
+                        );
+                    }
+                }
+            }
+            along[patch] += length;
+        }
+    }
+
     /// The point-diffusion texture every cylinder tiles (made once).
     fn hair_texture(&mut self) -> std::rc::Rc<PointDiffusion> {
         self.hair_texture

@@ -81,6 +81,9 @@ impl SceneBuilder {
             part_appearances,
             module: origin,
         });
+        let (sp, tp) = self.geometry.surfaces[k].precision;
+        let patches = self.geometry.surfaces[k].surface.patches.len();
+        self.place_surface_hairs(self.scene.instances.len() - 1, (sp, tp, patches), origin);
     }
 
     /// The prototype mesh of surface `k`, tessellated on first use.
