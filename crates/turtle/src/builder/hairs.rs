@@ -21,6 +21,8 @@ const FILL: f32 = 0.1;
 /// More hairs than this on one strip is a mistake in units, not fuzz (a density meant
 /// per square millimetre on a model in metres); the strip gets none and a warning.
 const MAX_HAIRS_PER_STRIP: f64 = 1e6;
+/// Hairs in a whole scene at most: 5·10⁷ take 2.2 GB before any renderer's copy.
+const MAX_HAIRS: usize = 50_000_000;
 
 /// The placement state of a cylinder (saved by `[` with it): how far along it rows run.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -147,6 +149,12 @@ impl SceneBuilder {
         let length = strip.length();
         let circumference =
             0.5 * (Strip::circumference(&strip.near) + Strip::circumference(&strip.far));
+        if self.scene.hairs.len() >= MAX_HAIRS {
+            self.warn(format!(
+                "the scene holds {MAX_HAIRS} hairs, the most sprig places; the rest are left out"
+            ));
+            return;
+        }
         let spacing = (FILL as f64 / density).sqrt();
         // Edge hairs: a row of elements along each edge, spaced as the surface's.
         let expected = if site == Site::Edge {
