@@ -88,7 +88,7 @@ impl Args {
     /// Everything checked before anything is grown or written.
     fn setup(&self) -> Result<(Blade, VenationParams, TextureParams), String> {
         let width = read_function(&self.width_function, "width function")?;
-        let blade = Blade::from_fn(self.length, 257, |v| width.value(v as f64) as f32)
+        let blade = Blade::new(width.sampled(257), self.length)
             .map_err(|e| format!("`{}`: {e}", self.width_function.display()))?;
         let kill = self.kill_distance.unwrap_or(self.length / 250.0);
         let birth = self.birth_distance.unwrap_or(4.0 * kill);
@@ -134,11 +134,7 @@ impl Args {
                     Path::new(file),
                     "growth profile (or uniform, basipetal, acropetal)",
                 )?;
-                Growth::Profile(
-                    (0..=256)
-                        .map(|i| f.value(i as f64 / 256.0) as f32)
-                        .collect(),
-                )
+                Growth::Profile(f.sampled(257))
             }
         })
     }

@@ -31,6 +31,15 @@ impl Function {
         f
     }
 
+    /// `n` values (at least 2) at uniform x from 0 to 1, in single precision: the tables
+    /// width functions and growth profiles are read from.
+    pub fn sampled(&self, n: usize) -> Vec<f32> {
+        let n = n.max(2);
+        (0..n)
+            .map(|i| self.value(i as f64 / (n - 1) as f64) as f32)
+            .collect()
+    }
+
     /// `func(id, x)`: x is clamped to [0, 1].
     pub fn value(&self, x: f64) -> f64 {
         let x = x.clamp(0.0, 1.0);

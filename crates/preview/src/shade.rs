@@ -303,10 +303,7 @@ impl<'a> GlMaterials<'a> {
     fn venation(&mut self, v: &sprig_material::shade_node::Venation) -> Option<Arc<VeinTextures>> {
         let path = self.asset_dir.join(v.width_function.as_deref()?);
         let f = sprig_companion::read_function(&path, None).ok()?;
-        let widths: Vec<f32> = (0..=256)
-            .map(|i| f.value(i as f64 / 256.0) as f32)
-            .collect();
-        let job = v.job(&widths).ok()?;
+        let job = v.job(&f.sampled(257)).ok()?;
         self.venations
             .entry(job.key.clone())
             .or_insert_with(|| job.run().ok().map(Arc::new))

@@ -119,9 +119,7 @@ impl WidthTable {
     const STEPS: usize = 256;
 
     pub fn new(f: &sprig_companion::Function) -> WidthTable {
-        let samples = (0..=Self::STEPS)
-            .map(|i| f.value(i as f64 / Self::STEPS as f64) as f32)
-            .collect();
+        let samples = f.sampled(Self::STEPS + 1);
         WidthTable { samples }
     }
 
@@ -930,9 +928,12 @@ impl Compiler<'_> {
         let table = match sprig_companion::read_function(&path, None) {
             Ok(f) => Some(Arc::new(WidthTable::new(&f))),
             Err(e) => {
+                // Shared by outlines, parallel veins and venation: say what each does.
                 self.warn(format!(
-                    "{e}; `{}` takes the blade's width from its geometry instead",
-                    OutlineNode::SHADER
+                    "{e}; `{}` and `{}` take the blade's width from its geometry instead, `{}` draws no veins",
+                    OutlineNode::SHADER,
+                    sprig_material::shade_node::ParallelVeins::SHADER,
+                    VenationNode::SHADER
                 ));
                 None
             }

@@ -174,6 +174,18 @@ impl SceneBuilder {
                 "hairs are on but the view file names no templates (`hair: file1 … fileN`): they are drawn as straight hairs of length 1".into(),
             );
         }
+        let known = self.geometry.functions.len();
+        let all = [pa, pb].map(|p| [p.density, p.length, p.radius, p.incline, p.twist, p.wrap]);
+        if let Some(f) = all
+            .iter()
+            .flatten()
+            .map(|x| x.function)
+            .find(|&f| f as usize > known)
+        {
+            self.warn(format!(
+                "a hair property names function {f}, but the view file has {known} `function:`s: the property is not modulated"
+            ));
+        }
         let texture = self.hair_texture();
         let rows_from = (along / spacing - 0.5).ceil().max(0.0) as u64;
         let rows_to = ((along + length) / spacing - 0.5).ceil().max(0.0) as u64;
@@ -221,18 +233,6 @@ impl SceneBuilder {
     ) -> Option<Hair> {
         let mut rng = SplitMix64::new(seed);
         let (p, n, h) = strip.at(u, s);
-        let known = self.geometry.functions.len();
-        let all = [pa, pb].map(|p| [p.density, p.length, p.radius, p.incline, p.twist, p.wrap]);
-        if let Some(f) = all
-            .iter()
-            .flatten()
-            .map(|x| x.function)
-            .find(|&f| f as usize > known)
-        {
-            self.warn(format!(
-                "a hair property names function {f}, but the view file has {known} `function:`s: the property is not modulated"
-            ));
-        }
         let girth = |f: u16| {
             (f > 0).then(|| {
                 self.geometry

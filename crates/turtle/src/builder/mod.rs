@@ -333,9 +333,8 @@ impl SceneBuilder {
                 }
             }
             (b'o' | b'c' | b'O', _) => self.round(f, origin),
-            (b'H', Some(letter)) => {
-                // Set by `@H` above: the letter module carries the parameters.
-                let m = sub.expect("the letter module");
+            (b'H', Some(letter)) if let Some(m) = sub => {
+                // `@H` and its letter module, which carries the parameters.
                 let params: Vec<f32> = (0..m.param_count()).map(|i| m.param(i)).collect();
                 let st = &mut self.turtle.state;
                 let (n, material) = (self.turtle.settings.hair_templates, st.drawing.material);
