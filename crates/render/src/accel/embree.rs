@@ -1,25 +1,41 @@
-//! The Embree backend (the `embree` feature): triangles in Intel's Embree 3, through the
-//! `embree3` crate and Debian's `libembree-dev`. Embree has no uncapped cone frustums,
-//! so spheres and curve segments stay in sprig's own [`Bvh`] beside it; each query
-//! asks both and keeps the nearer hit, so primitive ids and answers are those of the
-//! built-in backend.
+//! The Embree backend (the `embree` feature): Intel's Embree 3, through the `embree3`
+//! crate and Debian's `libembree-dev`. Every primitive is Embree's own: triangles,
+//! spheres (`SPHERE_POINT`) and hair segments as cone linear curves
+//! (`CONE_LINEAR_CURVE`). Primitive ids, distances and (u, v) are those of the
+//! built-in [`super::Bvh`], so the two backends give the same hits:
+//!
+//! - Hair segments are sprig's uncapped cone frusta: every segment is flagged as having
+//!   a left and a right neighbour, so Embree draws no end discs (its round curves would
+//!   add spheres at the joints; sprig's frusta meet at joints without them).
+//! - A curve counts only where a ray enters it (a filter drops hits whose geometric
+//!   normal faces along the ray), as in `super::curve`: a ray leaving a bent hair at a
+//!   joint must not meet the neighbouring segment's inner wall.
+//! - Embree's u of a cone curve is the axial parameter, as sprig's; spheres report
+//!   u = v = 0.
 
-use super::{Accelerator, Bvh, Geometry, Hit, Query};
+use super::{Accelerator, CurveSegment, Geometry, Hit, Query};
 use crate::math::Vec3;
-use embree3::{BufferUsage, Device, Format, GeometryKind, IntersectContext, Ray, RayHit, Scene};
+use embree3::{
+    BufferUsage, Device, Format, GeometryKind, IntersectContext, Ray, RayHit, Scene, SoAHit, SoARay,
+};
 use std::time::{Duration, Instant};
 
 pub struct EmbreeAccel {
     scene: Scene<'static>,
-    triangles: u32,
-    /// Spheres and curve segments, with their ids counted after the triangles.
-    rest: Option<Bvh>,
+    /// The first primitive id of each attached geometry, by Embree geometry id
+    /// (triangles, then spheres, then curves, as [`Geometry`] counts them).
+    first_id: Vec<u32>,
+    /// The range of sphere ids.
+    spheres: (u32, u32),
     build_time: Duration,
 }
 
 fn err(what: &str, e: impl std::fmt::Debug) -> String {
     format!("Embree could not {what}: {e:?}")
 }
+
+/// Both neighbour flags: no end discs (`RTC_CURVE_FLAG_NEIGHBOR_LEFT | _RIGHT`).
+const NO_CAPS: u32 = 0b11;
 
 impl EmbreeAccel {
     pub fn build(g: &Geometry) -> Result<EmbreeAccel, String> {
@@ -28,63 +44,140 @@ impl EmbreeAccel {
         let mut scene = device
             .create_scene()
             .map_err(|e| err("create a scene", e))?;
-        let n = g.triangles.len();
-        if n > 0 {
-            let mut mesh = device
-                .create_geometry(GeometryKind::TRIANGLE)
-                .map_err(|e| err("create a triangle mesh", e))?;
-            let mut v = mesh
-                .set_new_buffer::<[f32; 3]>(BufferUsage::VERTEX, 0, Format::FLOAT3, 12, 3 * n)
-                .map_err(|e| err("allocate vertices", e))?;
-            for (corners, t) in v.chunks_exact_mut(3).zip(&g.triangles) {
-                for (c, p) in corners.iter_mut().zip(t) {
-                    *c = p.to_array();
-                }
-            }
-            let mut ix = mesh
-                .set_new_buffer::<[u32; 3]>(BufferUsage::INDEX, 0, Format::UINT3, 12, n)
-                .map_err(|e| err("allocate indices", e))?;
-            for (i, t) in ix.iter_mut().enumerate() {
-                let k = 3 * i as u32;
-                *t = [k, k + 1, k + 2];
-            }
-            let mesh = mesh.commit();
-            scene.attach_geometry(&mesh);
+        let mut first_id = Vec::new();
+        let mut attach = |geometry: embree3::Geometry<'static>, first: usize| {
+            let id = scene.attach_geometry(&geometry) as usize;
+            first_id.resize(first_id.len().max(id + 1), 0);
+            first_id[id] = first as u32;
+        };
+        if !g.triangles.is_empty() {
+            attach(triangles(&device, g)?, 0);
+        }
+        if !g.spheres.is_empty() {
+            attach(spheres(&device, g)?, g.triangles.len());
+        }
+        if !g.curves.is_empty() {
+            attach(
+                curves(&device, &g.curves)?,
+                g.triangles.len() + g.spheres.len(),
+            );
         }
         scene.commit();
-        let rest = Geometry {
-            triangles: Vec::new(),
-            spheres: g.spheres.clone(),
-            curves: g.curves.clone(),
-        };
-        let rest = (!rest.spheres.is_empty() || !rest.curves.is_empty()).then(|| Bvh::build(&rest));
         Ok(EmbreeAccel {
             scene,
-            triangles: n as u32,
-            rest,
+            first_id,
+            spheres: (
+                g.triangles.len() as u32,
+                (g.triangles.len() + g.spheres.len()) as u32,
+            ),
             build_time: t0.elapsed(),
         })
     }
 
-    fn triangle_hit(&self, origin: Vec3, dir: Vec3, tnear: f32, tmax: f32) -> Option<Hit> {
-        let mut ctx = IntersectContext::incoherent();
-        let mut rh = RayHit::from(Ray::segment(origin.to_array(), dir.to_array(), tnear, tmax));
-        self.scene.intersect(&mut ctx, &mut rh);
-        rh.hit.is_valid().then_some(Hit {
-            primitive: rh.hit.primID,
-            t: rh.ray.tfar,
-            u: rh.hit.u,
-            v: rh.hit.v,
+    /// sprig's hit of an Embree hit: the primitive id counted over all geometries.
+    fn hit(&self, h: &embree3::Hit, t: f32) -> Option<Hit> {
+        h.is_valid().then(|| Hit {
+            primitive: self.first_id[h.geomID as usize] + h.primID,
+            t,
+            u: h.u,
+            v: h.v,
         })
     }
 
-    fn rest_hit(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
-        let r = self.rest.as_ref()?;
-        r.intersect(origin, dir, tmax).map(|h| Hit {
-            primitive: h.primitive + self.triangles,
-            ..h
-        })
+    fn is_sphere(&self, primitive: u32) -> bool {
+        (self.spheres.0..self.spheres.1).contains(&primitive)
     }
+
+    fn closest(&self, origin: Vec3, dir: Vec3, tnear: f32, tmax: f32) -> Option<Hit> {
+        let mut ctx = IntersectContext::incoherent();
+        let (ray, len) = unit_ray(origin, dir, tnear, tmax);
+        let mut rh = RayHit::from(ray);
+        self.scene.intersect(&mut ctx, &mut rh);
+        self.hit(&rh.hit, rh.ray.tfar / len)
+    }
+}
+
+fn triangles(device: &Device, g: &Geometry) -> Result<embree3::Geometry<'static>, String> {
+    let n = g.triangles.len();
+    let mut mesh = device
+        .create_geometry(GeometryKind::TRIANGLE)
+        .map_err(|e| err("create a triangle mesh", e))?;
+    let mut v = mesh
+        .set_new_buffer::<[f32; 3]>(BufferUsage::VERTEX, 0, Format::FLOAT3, 12, 3 * n)
+        .map_err(|e| err("allocate vertices", e))?;
+    for (corners, t) in v.chunks_exact_mut(3).zip(&g.triangles) {
+        for (c, p) in corners.iter_mut().zip(t) {
+            *c = p.to_array();
+        }
+    }
+    let mut ix = mesh
+        .set_new_buffer::<[u32; 3]>(BufferUsage::INDEX, 0, Format::UINT3, 12, n)
+        .map_err(|e| err("allocate indices", e))?;
+    for (i, t) in ix.iter_mut().enumerate() {
+        let k = 3 * i as u32;
+        *t = [k, k + 1, k + 2];
+    }
+    Ok(mesh.commit())
+}
+
+fn spheres(device: &Device, g: &Geometry) -> Result<embree3::Geometry<'static>, String> {
+    let mut geometry = device
+        .create_geometry(GeometryKind::SPHERE_POINT)
+        .map_err(|e| err("create spheres", e))?;
+    let mut v = geometry
+        .set_new_buffer::<[f32; 4]>(BufferUsage::VERTEX, 0, Format::FLOAT4, 16, g.spheres.len())
+        .map_err(|e| err("allocate spheres", e))?;
+    for (v, &(c, r)) in v.iter_mut().zip(&g.spheres) {
+        *v = [c.x, c.y, c.z, r];
+    }
+    Ok(geometry.commit())
+}
+
+/// Hair segments as cone linear curves. Consecutive segments of a hair (one's end is
+/// the next one's start) share their vertex; a padding vertex at each end of the buffer
+/// keeps the neighbours the flags announce inside it.
+fn curves(device: &Device, segs: &[CurveSegment]) -> Result<embree3::Geometry<'static>, String> {
+    let mut vertices: Vec<[f32; 4]> = Vec::with_capacity(segs.len() + 2);
+    let mut starts: Vec<u32> = Vec::with_capacity(segs.len());
+    let vertex = |p: Vec3, r: f32| [p.x, p.y, p.z, r];
+    vertices.push(vertex(segs[0].p0, segs[0].r0));
+    let mut last: Option<&CurveSegment> = None;
+    for s in segs {
+        if !last.is_some_and(|l| l.p1 == s.p0 && l.r1 == s.r0) {
+            vertices.push(vertex(s.p0, s.r0));
+        }
+        starts.push(vertices.len() as u32 - 1);
+        vertices.push(vertex(s.p1, s.r1));
+        last = Some(s);
+    }
+    vertices.push(*vertices.last().unwrap_or(&[0.0; 4]));
+    let mut geometry = device
+        .create_geometry(GeometryKind::CONE_LINEAR_CURVE)
+        .map_err(|e| err("create curves", e))?;
+    geometry
+        .set_new_buffer::<[f32; 4]>(BufferUsage::VERTEX, 0, Format::FLOAT4, 16, vertices.len())
+        .map_err(|e| err("allocate curve vertices", e))?
+        .copy_from_slice(&vertices);
+    geometry
+        .set_new_buffer::<u32>(BufferUsage::INDEX, 0, Format::UINT, 4, starts.len())
+        .map_err(|e| err("allocate curve indices", e))?
+        .copy_from_slice(&starts);
+    // One flag byte per segment, at a stride of 4 (the crate's buffers are 4-aligned).
+    geometry
+        .set_new_buffer::<u32>(BufferUsage::FLAGS, 0, Format::UCHAR, 4, starts.len())
+        .map_err(|e| err("allocate curve flags", e))?
+        .fill(NO_CAPS);
+    let entering = |rays: embree3::RayN, hits: embree3::HitN, mut valid: embree3::ValidityN| {
+        for i in 0..valid.len() {
+            let d = Vec3::from(rays.dir(i));
+            if valid[i] != 0 && Vec3::from(hits.normal(i)).dot(d) >= 0.0 {
+                valid[i] = 0;
+            }
+        }
+    };
+    geometry.set_intersect_filter_function::<_, ()>(move |r, h, v, _, _| entering(r, h, v));
+    geometry.set_occluded_filter_function::<_, ()>(move |r, h, v, _, _| entering(r, h, v));
+    Ok(geometry.commit())
 }
 
 fn valid(origin: Vec3, dir: Vec3, tmax: f32) -> bool {
@@ -92,50 +185,52 @@ fn valid(origin: Vec3, dir: Vec3, tmax: f32) -> bool {
 }
 
 /// The query as a ray of a stream; an invalid one gets tnear > tfar, which Embree skips.
-fn stream_ray(q: &Query) -> Ray {
-    let (tnear, tfar) = if valid(q.origin, q.dir, q.tmax) {
-        (0.0, q.tmax)
+fn stream_ray(q: &Query) -> (Ray, f32) {
+    if valid(q.origin, q.dir, q.tmax) {
+        unit_ray(q.origin, q.dir, 0.0, q.tmax)
     } else {
-        (1.0, 0.0)
-    };
-    Ray::segment(q.origin.to_array(), q.dir.to_array(), tnear, tfar)
+        (
+            Ray::segment(q.origin.to_array(), q.dir.to_array(), 1.0, 0.0),
+            1.0,
+        )
+    }
+}
+
+/// Embree's ray along the unit direction, with the distances scaled to it, and the
+/// direction's length (to divide Embree's t by). Embree 3.13.5 meets cone curves where
+/// it should only for unit directions (its quadratic leaves out |d|²; test
+/// `embree_takes_directions_of_any_length`).
+fn unit_ray(origin: Vec3, dir: Vec3, tnear: f32, tmax: f32) -> (Ray, f32) {
+    let len = dir.length();
+    let ray = Ray::segment(
+        origin.to_array(),
+        (dir / len).to_array(),
+        tnear * len,
+        tmax * len,
+    );
+    (ray, len)
 }
 
 impl Accelerator for EmbreeAccel {
     /// One `rtcIntersect1M` stream for the whole batch.
     fn intersect_batch(&self, queries: &mut [Query]) {
-        if self.rest.is_some() {
-            // Spheres and curves are in the BVH beside: one query at a time.
-            for q in queries {
-                q.hit = self.intersect(q.origin, q.dir, q.tmax);
-            }
-            return;
-        }
-        let mut rays: Vec<RayHit> = queries
+        let (mut rays, lengths): (Vec<RayHit>, Vec<f32>) = queries
             .iter()
-            .map(|q| RayHit::from(stream_ray(q)))
-            .collect();
+            .map(|q| {
+                let (ray, len) = stream_ray(q);
+                (RayHit::from(ray), len)
+            })
+            .unzip();
         let mut ctx = IntersectContext::incoherent();
         self.scene.intersect_stream_aos(&mut ctx, &mut rays);
-        for (q, rh) in queries.iter_mut().zip(&rays) {
-            q.hit = rh.hit.is_valid().then_some(Hit {
-                primitive: rh.hit.primID,
-                t: rh.ray.tfar,
-                u: rh.hit.u,
-                v: rh.hit.v,
-            });
+        for ((q, rh), len) in queries.iter_mut().zip(&rays).zip(lengths) {
+            q.hit = self.hit(&rh.hit, rh.ray.tfar / len);
         }
     }
 
     /// One `rtcOccluded1M` stream for the whole batch.
     fn occluded_batch(&self, queries: &mut [Query]) {
-        if self.rest.is_some() {
-            for q in queries {
-                q.hit = self.occluded(q.origin, q.dir, q.tmax).then(|| q.blocked());
-            }
-            return;
-        }
-        let mut rays: Vec<Ray> = queries.iter().map(stream_ray).collect();
+        let mut rays: Vec<Ray> = queries.iter().map(|q| stream_ray(q).0).collect();
         let mut ctx = IntersectContext::incoherent();
         self.scene.occluded_stream_aos(&mut ctx, &mut rays);
         for (q, r) in queries.iter_mut().zip(&rays) {
@@ -148,9 +243,7 @@ impl Accelerator for EmbreeAccel {
         if !valid(origin, dir, tmax) {
             return None;
         }
-        let tri = self.triangle_hit(origin, dir, 0.0, tmax);
-        let t = tri.map_or(tmax, |h| h.t);
-        self.rest_hit(origin, dir, t).or(tri)
+        self.closest(origin, dir, 0.0, tmax)
     }
 
     fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32) -> bool {
@@ -158,23 +251,21 @@ impl Accelerator for EmbreeAccel {
             return false;
         }
         let mut ctx = IntersectContext::incoherent();
-        let mut ray = Ray::segment(origin.to_array(), dir.to_array(), 0.0, tmax);
+        let mut ray = unit_ray(origin, dir, 0.0, tmax).0;
         self.scene.occluded(&mut ctx, &mut ray)
-            || self
-                .rest
-                .as_ref()
-                .is_some_and(|r| r.occluded(origin, dir, tmax))
     }
 
-    /// Triangles: one closest-hit query after another, each starting just past the last
-    /// hit (so two triangles at exactly the same distance count once).
+    /// One closest-hit query after another, each starting just past the last hit (so
+    /// two primitives at exactly the same distance count once). A sphere counts once,
+    /// as in the built-in backend, though the ray meets it going in and coming out.
     fn all_hits(&self, origin: Vec3, dir: Vec3, tmax: f32, visit: &mut dyn FnMut(&Hit) -> bool) {
         if !valid(origin, dir, tmax) {
             return;
         }
         let mut tnear = 0.0f32;
         let mut last: Option<(u32, f32)> = None;
-        while let Some(h) = self.triangle_hit(origin, dir, tnear, tmax) {
+        let mut spheres_met: Vec<u32> = Vec::new();
+        while let Some(h) = self.closest(origin, dir, tnear, tmax) {
             // Embree may find the hit just visited again for a tnear one ulp past it (it
             // rounds t its own way): then step on by a relative epsilon rather than
             // visiting it again, which looped forever.
@@ -182,19 +273,17 @@ impl Accelerator for EmbreeAccel {
                 tnear = h.t.max(tnear) + h.t.abs().max(1.0) * 1e-6;
                 continue;
             }
+            last = Some((h.primitive, h.t));
+            tnear = h.t.next_up();
+            if self.is_sphere(h.primitive) {
+                if spheres_met.contains(&h.primitive) {
+                    continue;
+                }
+                spheres_met.push(h.primitive);
+            }
             if !visit(&h) {
                 return;
             }
-            last = Some((h.primitive, h.t));
-            tnear = h.t.next_up();
-        }
-        if let Some(r) = &self.rest {
-            r.all_hits(origin, dir, tmax, &mut |h| {
-                visit(&Hit {
-                    primitive: h.primitive + self.triangles,
-                    ..*h
-                })
-            });
         }
     }
 

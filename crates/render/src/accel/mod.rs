@@ -254,8 +254,11 @@ fn curve(ray: &Ray, s: &CurveSegment) -> (f32, f32, f32) {
     }
     let w = axis / len;
     let k = (s.r1 - s.r0) / len;
-    let o = ray.origin - p0;
     let d = ray.direction;
+    // Solve from the ray's point nearest the segment's middle: from a far origin the
+    // quadratic's constant term |op|² − r² would lose a thin hair's r² to rounding.
+    let shift = (p0 + 0.5 * axis - ray.origin).dot(d) / d.dot(d);
+    let o = ray.origin + shift * d - p0;
     let (dw, ow) = (d.dot(w), o.dot(w));
     let (dp, op) = (d - dw * w, o - ow * w);
     // |op + t dp|² = (r0 + k (ow + t dw))²
@@ -274,10 +277,10 @@ fn curve(ray: &Ray, s: &CurveSegment) -> (f32, f32, f32) {
         std::mem::swap(&mut t0, &mut t1);
     }
     for t in [t0, t1] {
-        if t > ray.tmin && t < ray.tmax && 2.0 * a * t + b < 0.0 {
+        if t + shift > ray.tmin && t + shift < ray.tmax && 2.0 * a * t + b < 0.0 {
             let h = ow + t * dw;
             if (0.0..=len).contains(&h) && s.r0 + k * h >= 0.0 {
-                return (t, h / len, 0.0);
+                return (t + shift, h / len, 0.0);
             }
         }
     }
@@ -616,14 +619,19 @@ mod tests {
 }
 
 /// The Embree backend answers as the built-in one: same primitive ids, distances and
-/// barycentrics, spheres and curves included, for closest, any and all hits.
+/// (u, v), spheres and hair curves included, for closest, any and all hits, one at a
+/// time and in streams.
 #[cfg(all(test, feature = "embree"))]
 mod embree_tests {
     use super::*;
 
-    #[test]
-    fn embree_agrees_with_the_bvh() {
-        let r = |i: u32, d: u32| sobol_burley::sample(i, d, 5);
+    fn r(i: u32, d: u32) -> f32 {
+        sobol_burley::sample(i, d, 5)
+    }
+
+    /// Triangles, spheres and bent tapering hairs (polylines whose segments share
+    /// their joints) in a 10³ box.
+    fn geometry() -> Geometry {
         let mut g = Geometry::default();
         for i in 0..2000 {
             let c = Vec3::new(r(i, 0), r(i, 1), r(i, 2)) * 10.0;
@@ -634,29 +642,85 @@ mod embree_tests {
             ]);
         }
         g.spheres.push((Vec3::new(5.0, 5.0, 5.0), 1.0));
-        g.curves.push(CurveSegment {
-            p0: Vec3::new(2.0, 0.0, 2.0),
-            p1: Vec3::new(2.0, 10.0, 2.0),
-            r0: 0.3,
-            r1: 0.1,
-        });
+        g.spheres.push((Vec3::new(2.0, 8.0, 3.0), 0.5));
+        for h in 0..300 {
+            let mut p = Vec3::new(r(h, 9), r(h, 10), r(h, 11)) * 10.0;
+            let mut dir = Vec3::new(r(h, 12), r(h, 13), r(h, 14)) * 2.0 - Vec3::ONE;
+            let (mut rad, n) = (0.05 + 0.1 * r(h, 15), 4);
+            for k in 0..n {
+                dir = (dir + Vec3::new(0.3, 0.2 * k as f32, -0.1)).normalize();
+                let q = p + dir * 0.8;
+                let r1 = rad * 0.8;
+                g.curves.push(CurveSegment {
+                    p0: p,
+                    p1: q,
+                    r0: rad,
+                    r1,
+                });
+                (p, rad) = (q, r1);
+            }
+        }
+        g
+    }
+
+    /// Rays from random places in random directions, and rays that start on the axis
+    /// of a hair at a joint (inside two segments at once) going out sideways.
+    fn rays(g: &Geometry) -> Vec<Query> {
+        let mut qs: Vec<Query> = (0..3000)
+            .map(|i| {
+                let o = Vec3::new(r(i, 3), r(i, 4), r(i, 5)) * 10.0;
+                let z = 2.0 * r(i, 6) - 1.0;
+                let phi = std::f32::consts::TAU * r(i, 7);
+                let s = (1.0 - z * z).sqrt();
+                let d = Vec3::new(s * phi.cos(), z, s * phi.sin());
+                Query::new(o, d, if i % 4 == 0 { 1.5 } else { f32::INFINITY })
+            })
+            .collect();
+        for (k, c) in g.curves.iter().enumerate().step_by(4) {
+            let side = (c.p1 - c.p0).normalize().any_orthonormal_vector();
+            // Just short of the joint (exactly on its plane is a tie of the two
+            // backends' inclusive and exclusive ends).
+            let near_joint = c.p1 - (c.p1 - c.p0) * 0.02;
+            qs.push(Query::new(near_joint, side, f32::INFINITY));
+            let tmax = if k % 8 == 0 { 3.0 } else { 10.0 };
+            qs.push(Query::new(near_joint - side * 3.0, side, tmax));
+        }
+        qs
+    }
+
+    /// How deep the ray goes into the segment, over its radius there (f64, sampled):
+    /// near 0 for a ray that grazes it, where the two backends' rounding may disagree.
+    fn depth(c: &CurveSegment, q: &Query) -> f64 {
+        let (o, d) = (q.origin.as_dvec3(), q.dir.as_dvec3());
+        let (p0, ax) = (c.p0.as_dvec3(), (c.p1 - c.p0).as_dvec3());
+        let mid = (p0 + 0.5 * ax - o).dot(d);
+        let reach = ax.length() + 2.0 * c.r0.max(c.r1) as f64;
+        (0..=4000)
+            .map(|i| {
+                let t = mid + reach * (i as f64 / 2000.0 - 1.0);
+                let p = o + d * t;
+                let h = (p - p0).dot(ax) / ax.length_squared();
+                let r = c.r0 as f64 + (c.r1 - c.r0) as f64 * h;
+                let inside = (0.0..=1.0).contains(&h) && t > 0.0 && t < q.tmax as f64;
+                if inside {
+                    (r - (p - p0 - ax * h).length()) / r
+                } else {
+                    -1.0
+                }
+            })
+            .fold(-1.0, f64::max)
+    }
+
+    #[test]
+    fn embree_agrees_with_the_bvh() {
+        let g = geometry();
         let bvh = build(&g, Backend::Bvh).unwrap();
         let emb = build(&g, Backend::Embree).unwrap();
-        let mut hits = 0;
-        for i in 0..2000 {
-            let o = Vec3::new(r(i, 3), r(i, 4), r(i, 5)) * 10.0;
-            let z = 2.0 * r(i, 6) - 1.0;
-            let phi = std::f32::consts::TAU * r(i, 7);
-            let s = (1.0 - z * z).sqrt();
-            let d = Vec3::new(s * phi.cos(), z, s * phi.sin());
-            let tmax = if i % 4 == 0 { 1.5 } else { f32::INFINITY };
-            let (a, b) = (bvh.intersect(o, d, tmax), emb.intersect(o, d, tmax));
-            assert_eq!(a.map(|h| h.primitive), b.map(|h| h.primitive), "ray {i}");
-            if let (Some(a), Some(b)) = (a, b) {
-                hits += 1;
-                assert!((a.t - b.t).abs() < 1e-4 && (a.u - b.u).abs() < 1e-3);
-            }
-            assert_eq!(bvh.occluded(o, d, tmax), emb.occluded(o, d, tmax));
+        let qs = rays(&g);
+        let first_curve = g.triangles.len() + g.spheres.len();
+        let (mut hits, mut hair_hits, mut grazes) = (0, 0, 0);
+        for (i, q) in qs.iter().enumerate() {
+            let (o, d, tmax) = (q.origin, q.dir, q.tmax);
             let all = |acc: &dyn Accelerator| {
                 let mut v = Vec::new();
                 acc.all_hits(o, d, tmax, &mut |h| {
@@ -666,35 +730,122 @@ mod embree_tests {
                 v.sort();
                 v
             };
-            assert_eq!(all(bvh.as_ref()), all(emb.as_ref()), "ray {i}");
+            let (all_a, all_b) = (all(bvh.as_ref()), all(emb.as_ref()));
+            let differ: Vec<u32> = all_a
+                .iter()
+                .filter(|p| !all_b.contains(p))
+                .chain(all_b.iter().filter(|p| !all_a.contains(p)))
+                .copied()
+                .collect();
+            // Only hairs that the ray grazes may be found by one backend alone.
+            for &p in &differ {
+                let c = (p as usize).checked_sub(first_curve).map(|k| &g.curves[k]);
+                let depth = c.map_or(1.0, |c| depth(c, q));
+                assert!(depth < 1e-3, "ray {i}: {all_a:?} {all_b:?} (depth {depth})");
+            }
+            grazes += !differ.is_empty() as u32;
+            let (a, b) = (bvh.intersect(o, d, tmax), emb.intersect(o, d, tmax));
+            let (pa, pb) = (a.map(|h| h.primitive), b.map(|h| h.primitive));
+            if !differ.is_empty() && pa != pb {
+                assert!(
+                    [pa, pb].iter().flatten().any(|p| differ.contains(p)),
+                    "ray {i}"
+                );
+                continue;
+            }
+            assert_eq!(pa, pb, "ray {i}");
+            if let (Some(a), Some(b)) = (a, b) {
+                hits += 1;
+                hair_hits += (a.primitive as usize >= first_curve) as u32;
+                assert!(
+                    (a.t - b.t).abs() < 1e-3 * a.t.max(1.0),
+                    "ray {i}: {a:?} {b:?}"
+                );
+                assert!(
+                    (a.u - b.u).abs() < 1e-3 && (a.v - b.v).abs() < 1e-3,
+                    "ray {i}"
+                );
+            }
+            if differ.is_empty() {
+                assert_eq!(
+                    bvh.occluded(o, d, tmax),
+                    emb.occluded(o, d, tmax),
+                    "ray {i}"
+                );
+            }
         }
-        assert!(hits > 500, "{hits}");
-        // Batches (Embree's ray streams, with triangles only), invalid rays among them.
-        g.spheres.clear();
-        g.curves.clear();
+        assert!(hits > 800 && hair_hits > 100, "{hits} {hair_hits}");
+        assert!(grazes <= qs.len() as u32 / 500, "{grazes} grazing rays");
+    }
+
+    /// Directions need not be unit vectors: t is in their units, in both backends.
+    #[test]
+    fn embree_takes_directions_of_any_length() {
+        let g = geometry();
         let (bvh, emb) = (
             build(&g, Backend::Bvh).unwrap(),
             build(&g, Backend::Embree).unwrap(),
         );
-        let mut qs: Vec<Query> = (0..1000)
-            .map(|i| {
-                let o = Vec3::new(r(i, 3), r(i, 4), r(i, 5)) * 10.0;
-                let d = Vec3::new(r(i, 6), r(i, 7), r(i, 8)) * 2.0 - Vec3::ONE;
-                let d = if i == 7 { Vec3::ZERO } else { d };
-                Query::new(o, d, if i % 3 == 0 { 2.0 } else { f32::INFINITY })
-            })
-            .collect();
+        let mut hairs = 0;
+        for q in rays(&g).iter().take(1500) {
+            let (a, b) = (
+                bvh.intersect(q.origin, q.dir, q.tmax),
+                emb.intersect(q.origin, q.dir, q.tmax),
+            );
+            for scale in [0.5f32, 3.0] {
+                let d = q.dir * scale;
+                let (sa, sb) = (
+                    bvh.intersect(q.origin, d, q.tmax / scale),
+                    emb.intersect(q.origin, d, q.tmax / scale),
+                );
+                for (which, x, y) in [("bvh", a, sa), ("embree", b, sb)] {
+                    assert_eq!(
+                        x.map(|h| h.primitive),
+                        y.map(|h| h.primitive),
+                        "{which}: {q:?} × {scale}"
+                    );
+                    if let (Some(x), Some(y)) = (x, y) {
+                        assert!(
+                            (x.t - y.t * scale).abs() < 1e-3 * x.t.max(1.0),
+                            "{which}: {x:?} {y:?} × {scale}"
+                        );
+                        hairs += (x.primitive as usize >= g.triangles.len() + 2) as u32;
+                    }
+                }
+            }
+        }
+        assert!(hairs > 50, "{hairs}");
+    }
+
+    /// Embree's ray streams answer as its single queries, and so as the built-in
+    /// backend (but for grazing rays), invalid rays among them.
+    #[test]
+    fn embree_streams_agree_with_the_bvh() {
+        let g = geometry();
+        let (bvh, emb) = (
+            build(&g, Backend::Bvh).unwrap(),
+            build(&g, Backend::Embree).unwrap(),
+        );
+        let mut qs = rays(&g);
+        qs[7].dir = Vec3::ZERO;
         let mut shadows = qs.clone();
         emb.intersect_batch(&mut qs);
         emb.occluded_batch(&mut shadows);
         let mut hits = 0;
+        let mut agree = 0;
         for (q, s) in qs.iter().zip(&shadows) {
-            let want = bvh.intersect(q.origin, q.dir, q.tmax);
-            assert_eq!(q.hit.map(|h| h.primitive), want.map(|h| h.primitive));
+            let want = emb.intersect(q.origin, q.dir, q.tmax);
+            assert_eq!(
+                q.hit.map(|h| h.primitive),
+                want.map(|h| h.primitive),
+                "{q:?}"
+            );
             assert_eq!(s.hit.is_some(), want.is_some());
             hits += want.is_some() as u32;
+            let bvh_hit = bvh.intersect(q.origin, q.dir, q.tmax);
+            agree += (bvh_hit.map(|h| h.primitive) == want.map(|h| h.primitive)) as usize;
         }
-        assert!(hits > 200, "{hits}");
+        assert!(hits > 800 && agree + 10 > qs.len(), "{hits} {agree}");
         assert!(qs[7].hit.is_none() && shadows[7].hit.is_none());
     }
 }
