@@ -1,12 +1,13 @@
 //! Ray traversal speed through fur (thesis Ch. 7: plants with up to a million hairs):
 //! 25 000 curled hairs of four segments each (10⁵ curve segments) on a 10 × 10 patch,
-//! traced by the built-in BVH on one core. Two sets of rays: incoherent rays from inside
+//! traced on one core by the built-in BVH and, where built with `--features embree`,
+//! by Embree's cone curves. Two sets of rays: incoherent rays from inside
 //! the fur layer (the bounces between hairs) and rays from above into it (camera and
 //! sky directions), closest hit and shadow (any hit), batched as the path tracer traces.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::Quat;
-use sprig_render::accel::Query;
+use sprig_render::accel::{Backend, Query};
 use sprig_render::math::Vec3;
 use sprig_scene::{Hair, HairSite, HairTemplate, Scene};
 use std::time::Duration;
@@ -56,11 +57,19 @@ fn direction(u: f32, v: f32) -> Vec3 {
 
 fn bench(c: &mut Criterion) {
     let scene = fur();
+    for backend in [Backend::Bvh, Backend::Embree] {
+        if backend.available() {
+            bench_backend(c, &scene, backend);
+        }
+    }
+}
+
+fn bench_backend(c: &mut Criterion, scene: &Scene, backend: Backend) {
     let settings = sprig_render::RenderSettings {
-        accel: sprig_render::accel::Backend::Bvh,
+        accel: backend,
         ..Default::default()
     };
-    let p = sprig_render::prepare(&scene, &settings).expect("the fur prepares");
+    let p = sprig_render::prepare(scene, &settings).expect("the fur prepares");
     let accel = &p.scene.accel;
     eprintln!(
         "fur: {}, built in {:.3} s",
@@ -93,7 +102,7 @@ fn bench(c: &mut Criterion) {
         .num_threads(1)
         .build()
         .unwrap();
-    let mut group = c.benchmark_group("hairs/BVH");
+    let mut group = c.benchmark_group(format!("hairs/{}", accel.name()));
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(4));
     group.throughput(Throughput::Elements(n as u64));
