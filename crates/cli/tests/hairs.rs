@@ -51,6 +51,42 @@ fn mesh_writes_each_hair_as_a_polyline_and_counts_them() {
     assert_eq!(sizes.into_iter().collect::<Vec<_>>(), [4, 9]);
 }
 
+/// `sprig export` writes hairs as Mitsuba `bsplinecurve`s whose control points come in
+/// threes (the polyline itself), one curve per hair, the same vertices as `sprig mesh`.
+#[test]
+fn export_writes_each_hair_as_a_bspline_with_tripled_vertices() {
+    let dir = scratch("hair-export");
+    let (xml, obj) = (dir.join("h.xml"), dir.join("h.obj"));
+    let o = sprig(&["export", "examples/hair-tuft", "-o", &xml.to_string_lossy()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = sprig(&["mesh", "examples/hair-tuft", "-o", &obj.to_string_lossy()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&xml).unwrap();
+    assert!(text.contains("<shape type=\"bsplinecurve\">") && !text.contains("linearcurve"));
+    let curves = std::fs::read_to_string(dir.join("h-meshes/hairs0.txt")).unwrap();
+    let obj = std::fs::read_to_string(&obj).unwrap();
+    let polylines: Vec<usize> = obj
+        .lines()
+        .filter(|l| l.starts_with("l "))
+        .map(|l| l.split_whitespace().count() - 1)
+        .collect();
+    let hairs: Vec<Vec<&str>> = curves
+        .split("\n\n")
+        .map(|c| c.lines().filter(|l| !l.is_empty()).collect())
+        .collect();
+    assert_eq!(hairs.len(), polylines.len());
+    for (h, &n) in hairs.iter().zip(&polylines) {
+        assert_eq!(h.len(), 3 * n);
+        for triple in h.chunks(3) {
+            assert!(
+                triple[0] == triple[1] && triple[1] == triple[2],
+                "{triple:?}"
+            );
+            assert_eq!(triple[0].split_whitespace().count(), 4);
+        }
+    }
+}
+
 #[test]
 fn a_hair_lsystem_without_moves_is_an_error() {
     let dir = scratch("hair-none");

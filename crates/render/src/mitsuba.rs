@@ -11,10 +11,17 @@
 //!   `sky.exr` for an `envmap`, dark below the horizon.
 //! * Camera: `perspective` (vertical field of view) or `orthographic`, `tent` filter, the
 //!   `path` integrator with the same depth.
-//! * Hairs: `linearcurve` shapes (one text file of `x y z radius` lines per material, a
+//! * Hairs: `bsplinecurve` shapes (one text file of `x y z radius` lines per material, a
 //!   blank line between hairs) with Mitsuba's `hair` BSDF, Chiang et al. 2016, the model
 //!   of sprig's `hair` node with `model = 1`; Kajiya–Kay hairs go as that model of their
-//!   colour, with a warning.
+//!   colour, with a warning. Each vertex of a hair's polyline is written three times: a
+//!   uniform cubic B-spline whose control points come in threes is the polyline itself
+//!   (each piece blends two vertices with the same weights for place and radius, so the
+//!   radius stays linear along each segment). Not `linearcurve`: Mitsuba 3.9 gives its
+//!   hits no tangent (dp/du = 0) and an arbitrary shading frame, and its `hair` BSDF
+//!   takes the frame's t as the fibre's direction, so hairs that do not run along y shade
+//!   wrongly (a tuft of straight hairs was 7 % too bright, twice too bright in sun light
+//!   alone).
 
 use crate::light::Sky;
 use crate::math::Vec3;
@@ -210,8 +217,9 @@ fn write_materials_and_meshes(
     Ok(())
 }
 
-/// Hairs as `linearcurve` shapes, one per material: segments that continue each other
-/// (as a hair's do, in order) are joined into one polyline.
+/// Hairs as `bsplinecurve` shapes, one per material: segments that continue each other
+/// (as a hair's do, in order) are joined into one polyline, each vertex written three
+/// times (see the module doc).
 fn write_hairs(
     out: &mut String,
     p: &Prepared,
@@ -230,9 +238,9 @@ fn write_hairs(
             if !text.is_empty() {
                 text.push('\n');
             }
-            let _ = writeln!(text, "{} {} {} {}", seg.p0.x, seg.p0.y, seg.p0.z, seg.r0);
+            control_point(text, seg.p0, seg.r0);
         }
-        let _ = writeln!(text, "{} {} {} {}", seg.p1.x, seg.p1.y, seg.p1.z, seg.r1);
+        control_point(text, seg.p1, seg.r1);
         last = Some((m, seg.p1));
     }
     for (k, (m, text)) in groups.iter().enumerate() {
@@ -249,7 +257,7 @@ fn write_hairs(
         };
         let _ = writeln!(
             out,
-            "  <shape type=\"linearcurve\">\n    <string name=\"filename\" value=\"{name}\"/>\n    <bsdf type=\"hair\">\n      <float name=\"longitudinal_roughness\" value=\"{}\"/>\n      <float name=\"azimuthal_roughness\" value=\"{}\"/>\n      <float name=\"scale_tilt\" value=\"{}\"/>\n      <float name=\"int_ior\" value=\"{}\"/>\n      <rgb name=\"sigma_a\" value=\"{}\"/>\n    </bsdf>\n  </shape>",
+            "  <shape type=\"bsplinecurve\">\n    <string name=\"filename\" value=\"{name}\"/>\n    <bsdf type=\"hair\">\n      <float name=\"longitudinal_roughness\" value=\"{}\"/>\n      <float name=\"azimuthal_roughness\" value=\"{}\"/>\n      <float name=\"scale_tilt\" value=\"{}\"/>\n      <float name=\"int_ior\" value=\"{}\"/>\n      <rgb name=\"sigma_a\" value=\"{}\"/>\n    </bsdf>\n  </shape>",
             c.beta_m,
             c.beta_n,
             c.alpha.to_degrees(),
@@ -258,6 +266,13 @@ fn write_hairs(
         );
     }
     Ok(())
+}
+
+/// A polyline vertex as three equal B-spline control points.
+fn control_point(text: &mut String, p: Vec3, r: f32) {
+    for _ in 0..3 {
+        let _ = writeln!(text, "{} {} {} {}", p.x, p.y, p.z, r);
+    }
 }
 
 fn emitting_sphere(out: &mut String, c: Vec3, r: f32, radiance: Vec3) {

@@ -123,6 +123,76 @@ fn white_furnace() {
     assert!(worst < 0.1, "worst pixel off by {worst}");
 }
 
+/// A fur of lossless hairs (bent, tapering, crossing each other) in a uniform white sky:
+/// light bounces between hairs as long as it likes and every pixel still converges to
+/// 1, for both hair models (the integrator's hair vertices, spawn points and shadow
+/// rays neither lose nor make light).
+#[test]
+fn hairs_in_a_white_furnace() {
+    use crate::hair_bsdf::{HairModel, HairParams};
+    use crate::hair_chiang::ChiangParams;
+    let mut s = base(1.0);
+    s.hair_templates.push(sprig_scene::HairTemplate {
+        vertices: vec![
+            [0.0, 0.0, 0.0],
+            [0.0, 0.4, 0.0],
+            [0.15, 0.7, 0.0],
+            [0.4, 0.9, 0.1],
+        ],
+        radius_scales: vec![1.0, 0.8, 0.6, 0.4],
+    });
+    for k in 0..1500u32 {
+        let [a, b, c, d] = sobol_burley::sample_4d(k, 0, 7);
+        let lean = glam::Quat::from_rotation_arc(
+            glam::Vec3::Y,
+            glam::Vec3::new(c - 0.5, 1.0, d - 0.5).normalize(),
+        );
+        let twist = glam::Quat::from_axis_angle(glam::Vec3::Y, std::f32::consts::TAU * c);
+        s.hairs.push(sprig_scene::Hair {
+            base: [a - 0.5, -0.4, b - 0.5],
+            rotation: (lean * twist).to_array(),
+            length: 0.8,
+            radius: 0.004,
+            template: 0,
+            site: sprig_scene::HairSite::Front,
+            appearance: 0,
+        });
+    }
+    s.camera = camera([0.0, 0.0, 1.6], [0.0, 0.0, 0.0], 40.0);
+    let settings = RenderSettings {
+        width: 16,
+        height: 16,
+        spp: 256,
+        max_depth: 1000,
+        background: Some(Background::Sky),
+        lights: LightSettings {
+            sun: SunSetting::Off,
+            sky: SkySetting::Uniform(Vec3::ONE),
+            ..LightSettings::default()
+        },
+        ..RenderSettings::default()
+    };
+    let kajiya_kay = HairParams::new(Vec3::ONE, Vec3::ZERO, 20.0, 0.0);
+    let chiang = HairParams {
+        model: HairModel::Chiang(ChiangParams::from_color(Vec3::ONE, 0.3, 1.55, 2.0)),
+        ..kajiya_kay
+    };
+    for (params, tolerance) in [(chiang, 0.01), (kajiya_kay, 0.03)] {
+        let mut p = prepare(&s, &settings).unwrap();
+        assert!(p.scene.hair_segment_count() == 4500);
+        for m in &p.scene.curve_materials {
+            p.scene.materials[*m as usize].hair = Some(params);
+        }
+        let film = render(&p, &settings, &AtomicBool::new(false), &mut |_| {});
+        let m = mean(&film);
+        assert!(
+            (m - Vec3::ONE).abs().max_element() < tolerance,
+            "{:?}: furnace mean {m:?}",
+            params.model
+        );
+    }
+}
+
 /// A white plane lit by a sphere light straight above: radiance (1/π) · E with
 /// E = π L (r/d)².
 #[test]
