@@ -1,8 +1,13 @@
-//! `sprig export`: the scene the path tracer renders, for another renderer.
+//! `sprig export`: the scene for another renderer or tool, the format chosen by the
+//! output's extension: `.glb`/`.gltf` (glTF 2.0), `.obj` (with `.mtl`), `.xml` (Mitsuba 3,
+//! the path tracer's prepared scene).
 
 use crate::common::ModelArgs;
 use crate::render::{RenderArgs, prepared};
-use std::path::PathBuf;
+use sprig_export::{Format, GltfOptions, HairStyle, Metadata};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -10,32 +15,142 @@ pub struct Args {
     model: ModelArgs,
     #[command(flatten)]
     render: RenderArgs,
-    /// The file to write: a Mitsuba 3 scene (`.xml`, meshes as PLY files beside it).
+    /// The file to write: `.glb` or `.gltf` (glTF 2.0), `.obj` (materials in `.mtl`
+    /// beside it), `.xml` (a Mitsuba 3 scene, meshes as PLY files beside it).
     #[arg(short, long)]
     output: PathBuf,
+    /// How glTF files draw hairs: `tubes` (instanced), `lines`, or `off`.
+    #[arg(long, default_value = "tubes", value_parser = parse_hairs)]
+    hairs: HairStyle,
+    /// Sides of a hair's tube in glTF.
+    #[arg(long, default_value_t = 4)]
+    hair_sides: usize,
+    /// Sides of the tubes, discs and spheres that lines and round primitives become
+    /// (glTF, OBJ).
+    #[arg(long, default_value_t = 8)]
+    round_sides: usize,
+}
+
+fn parse_hairs(s: &str) -> Result<HairStyle, String> {
+    match s {
+        "tubes" => Ok(HairStyle::Tubes),
+        "lines" => Ok(HairStyle::Lines),
+        "off" => Ok(HairStyle::Off),
+        _ => Err(format!("`{s}`: expected tubes, lines or off")),
+    }
 }
 
 pub fn run(mut args: Args) -> Result<(), String> {
+    let ext = args
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if ext.as_deref() == Some("xml") {
+        return mitsuba(args);
+    }
+    let Some(format) = Format::of(&args.output) else {
+        return Err(format!(
+            "error: `{}`: the format is chosen by the extension: .glb, .gltf (glTF 2.0), .obj (Wavefront OBJ) or .xml (Mitsuba 3)",
+            args.output.display()
+        ));
+    };
+    let t0 = Instant::now();
+    args.model.seed = args.render.lsystem_seed();
+    let renderer = match format {
+        Format::Glb | Format::Gltf => sprig_material::Renderer::Gltf,
+        Format::Obj => sprig_material::Renderer::Sprig,
+    };
+    let (_, mut built) = args.model.scene(renderer)?;
+    if args.render.no_hairs() {
+        built.scene.hairs.clear();
+    }
+    let scene = &built.scene;
+    let summary = match format {
+        Format::Obj => {
+            write_obj(scene, &args.output, args.round_sides)?;
+            format!(
+                "{} triangles, {} hairs",
+                scene.triangle_count(),
+                scene.hairs.len()
+            )
+        }
+        Format::Glb | Format::Gltf => {
+            let opts = GltfOptions {
+                binary: format == Format::Glb,
+                round_sides: args.round_sides,
+                hairs: args.hairs,
+                hair_sides: args.hair_sides,
+                metadata: Metadata {
+                    name: args.model.path.display().to_string(),
+                    seed: args.model.seed.map(|s| s as u64),
+                    modules: built.modules,
+                    steps: built.steps,
+                },
+            };
+            let w = sprig_export::write_gltf(scene, &args.output, &opts)
+                .map_err(|e| format!("error: {e}"))?;
+            if !args.model.quiet {
+                for warning in &w.warnings {
+                    eprintln!("warning: {warning}");
+                }
+            }
+            format!(
+                "glTF 2.0, {} triangles, {} materials, {} hairs",
+                w.triangles, w.materials, w.hairs
+            )
+        }
+    };
+    if !args.model.quiet {
+        eprintln!(
+            "{}: {summary} ({:.2} s)",
+            args.output.display(),
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+/// OBJ with its MTL beside it (as `sprig mesh` writes them).
+pub fn write_obj(
+    scene: &sprig_scene::Scene,
+    output: &Path,
+    round_sides: usize,
+) -> Result<(), String> {
+    let mtl = output.with_extension("mtl");
+    let mtl_name = mtl
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene.mtl".into());
+    let opts = sprig_export::ObjOptions {
+        mtl_name,
+        round_sides: round_sides.clamp(3, 256),
+    };
+    let create = |p: &Path| {
+        std::fs::File::create(p)
+            .map(|f| std::io::BufWriter::with_capacity(1 << 20, f))
+            .map_err(|e| format!("error: cannot write `{}`: {e}", p.display()))
+    };
+    let (mut obj, mut m) = (create(output)?, create(&mtl)?);
+    sprig_export::write_obj(scene, &opts, &mut obj, &mut m)
+        .and_then(|_| obj.flush())
+        .and_then(|_| m.flush())
+        .map_err(|e| format!("error: cannot write `{}`: {e}", output.display()))
+}
+
+fn mitsuba(mut args: Args) -> Result<(), String> {
     let settings = args.render.settings(None)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .build()
         .map_err(|e| format!("error: cannot start the worker threads: {e}"))?;
     let p = prepared(&mut args.model, &args.render, &settings, &pool)?;
-    match args.output.extension().and_then(|e| e.to_str()) {
-        Some("xml") => {
-            let warnings = sprig_render::mitsuba::write_mitsuba(&p, &settings, &args.output)
-                .map_err(|e| format!("error: {e}"))?;
-            if !args.model.quiet {
-                for w in warnings {
-                    eprintln!("warning: {w}");
-                }
-                eprintln!("{}: Mitsuba 3 scene", args.output.display());
-            }
-            Ok(())
+    let warnings = sprig_render::mitsuba::write_mitsuba(&p, &settings, &args.output)
+        .map_err(|e| format!("error: {e}"))?;
+    if !args.model.quiet {
+        for w in warnings {
+            eprintln!("warning: {w}");
         }
-        _ => Err(format!(
-            "error: `{}`: the format is chosen by the extension; `.xml` writes a Mitsuba 3 scene (use `sprig mesh` for OBJ)",
-            args.output.display()
-        )),
+        eprintln!("{}: Mitsuba 3 scene", args.output.display());
     }
+    Ok(())
 }

@@ -179,6 +179,18 @@ impl RenderArgs {
 }
 
 /// Loads the model, builds its scene and prepares it for `settings`.
+impl RenderArgs {
+    /// The L-system's seed (`--lsystem-seed`).
+    pub fn lsystem_seed(&self) -> Option<i64> {
+        self.lsystem_seed
+    }
+
+    /// Whether hairs are left out (`--no-hairs`).
+    pub fn no_hairs(&self) -> bool {
+        self.no_hairs
+    }
+}
+
 pub fn prepared(
     model: &mut ModelArgs,
     render: &RenderArgs,

@@ -1,8 +1,40 @@
 //! Scene exporters: formats other renderers and modelling tools read, written from the plain
-//! [`sprig_scene::Scene`]. OBJ + MTL (the scene's meshes) now; glTF, USD and pbrt come with
-//! the exporter issue. (The Mitsuba 3 writer lives in `sprig_render::mitsuba`: it writes the
-//! path tracer's prepared scene, not the plain one.)
+//! [`sprig_scene::Scene`] (thesis Fig. 4.9: one L-system, several renderers). OBJ + MTL and
+//! glTF 2.0, chosen by the output's extension ([`Format::of`]). (The Mitsuba 3 writer
+//! lives in `sprig_render::mitsuba`: it writes the path tracer's prepared scene, not the
+//! plain one.)
 
+pub mod gltf;
 pub mod obj;
 
+pub use gltf::{GltfOptions, HairStyle, Metadata, Written, write_gltf};
 pub use obj::{ObjOptions, write_obj};
+
+use std::path::Path;
+
+/// The formats of this crate, by file extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// `.obj` with its `.mtl` beside it.
+    Obj,
+    /// `.glb`.
+    Glb,
+    /// `.gltf` with its `.bin` beside it.
+    Gltf,
+}
+
+impl Format {
+    /// The extensions this crate writes, for messages.
+    pub const EXTENSIONS: &'static [&'static str] = &["obj", "glb", "gltf"];
+
+    /// The format a path's extension names, if this crate writes it.
+    pub fn of(path: &Path) -> Option<Format> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "obj" => Some(Format::Obj),
+            "glb" => Some(Format::Glb),
+            "gltf" => Some(Format::Gltf),
+            _ => None,
+        }
+    }
+}

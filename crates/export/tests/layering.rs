@@ -1,10 +1,11 @@
-//! sprig-export writes the plain `Scene`: of sprig's crates it depends on `sprig-scene` only
-//! (an exporter that needs the path tracer's prepared scene lives in `sprig-render`, as
+//! sprig-export writes the plain `Scene`: of sprig's crates it depends on `sprig-scene` and
+//! `sprig-material` (whose shade trees its material backends read) only (an exporter that
+//! needs the path tracer's prepared scene lives in `sprig-render`, as
 //! `sprig_render::mitsuba` does). Read from the manifest, so that adding such a dependency
 //! fails here rather than silently coupling the exporters to the path tracer.
 
 #[test]
-fn depends_on_no_sprig_crate_but_the_scene() {
+fn depends_on_no_sprig_crate_but_the_scene_and_materials() {
     let manifest = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml"))
         .expect("the crate's Cargo.toml");
     let mut section = String::new();
@@ -39,7 +40,7 @@ fn depends_on_no_sprig_crate_but_the_scene() {
     }
     assert_eq!(
         sprig,
-        ["sprig-scene"],
+        ["sprig-scene", "sprig-material"],
         "sprig-export's dependencies on sprig crates"
     );
 }

@@ -64,6 +64,28 @@ impl From<[f32; 3]> for Rgb {
     }
 }
 
+/// Algorithm 3's colour adjustment (thesis §5.5, lines 4–5): the colour's HSV saturation
+/// and value scaled by `saturation` and `value`, its hue kept. Channels are clamped to
+/// [0, 1] first.
+pub fn adjust_saturation_value(c: [f32; 3], saturation: f32, value: f32) -> [f32; 3] {
+    let c = c.map(|x| x.clamp(0.0, 1.0));
+    let max = c[0].max(c[1]).max(c[2]);
+    if max <= 0.0 {
+        return [0.0; 3];
+    }
+    let min = c[0].min(c[1]).min(c[2]);
+    let s = (max - min) / max;
+    let (s2, v2) = (
+        (s * saturation).clamp(0.0, 1.0),
+        (max * value).clamp(0.0, 1.0),
+    );
+    if s <= 0.0 {
+        return [v2; 3];
+    }
+    // Each channel is v·(1 − s·(1 − h)) for its hue weight h ∈ [0, 1]; the weights stay.
+    c.map(|x| (1.0 - (1.0 - (x - min) / (max - min)) * s2) * v2)
+}
+
 /// The sRGB transfer function, decoded (IEC 61966-2-1), of a display value clamped to
 /// 0..1. Computed in f64 so that a byte value /255 decodes to the nearest f32 of its
 /// exact value.

@@ -164,23 +164,11 @@ pub struct Leaf {
 /// `adjust(saturation, value)` of Algorithm 3: the colour's HSV saturation and value
 /// scaled by these factors (hue kept), clamped to [0, 1].
 pub fn adjust(c: Vec3, saturation: f32, value: f32) -> Vec3 {
-    let c = c.clamp(Vec3::ZERO, Vec3::ONE);
-    let max = c.max_element();
-    if max <= 0.0 {
-        return Vec3::ZERO;
-    }
-    let min = c.min_element();
-    let s = (max - min) / max;
-    let (s2, v2) = (
-        (s * saturation).clamp(0.0, 1.0),
-        (max * value).clamp(0.0, 1.0),
-    );
-    if s <= 0.0 {
-        return Vec3::splat(v2);
-    }
-    // Each channel is v·(1 − s·(1 − h)) for its hue weight h ∈ [0, 1]; the weights stay.
-    let h = (c - Vec3::splat(min)) / (max - min);
-    (Vec3::ONE - (Vec3::ONE - h) * s2) * v2
+    Vec3::from(sprig_material::color::adjust_saturation_value(
+        c.to_array(),
+        saturation,
+        value,
+    ))
 }
 
 /// A leaf's reflection, specular, transmission and see-through shares.

@@ -1,0 +1,236 @@
+//! `sprig export` to glTF end to end (issue 14): every bundled example passes the Khronos
+//! glTF-Validator (where `.ci/run` installed it), counts survive the round trip, bad
+//! output paths are clear errors.
+
+mod common;
+
+use common::{root, scratch, sprig, stderr};
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+/// The JSON of a `.glb` or `.gltf`.
+fn gltf_json(path: &Path) -> Value {
+    let bytes = std::fs::read(path).unwrap();
+    let text = if bytes.starts_with(b"glTF") {
+        let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+        assert_eq!(&bytes[16..20], b"JSON");
+        bytes[20..20 + len].to_vec()
+    } else {
+        bytes
+    };
+    serde_json::from_slice(&text).unwrap()
+}
+
+/// Runs the validator on the files, or says why it cannot (None).
+fn validate(files: &[std::path::PathBuf]) -> Option<Vec<Value>> {
+    let modules = root().join("target/gltf-validator/node_modules");
+    if !modules.join("gltf-validator").is_dir() {
+        // CI installs it (.ci/run): there a missing validator is a failure, not a skip.
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but the glTF validator is not installed in target/gltf-validator"
+        );
+        eprintln!(
+            "skipped: the glTF validator is not installed (`npm install --prefix target/gltf-validator gltf-validator@2.0.0-dev.3.10`, as .ci/run does)"
+        );
+        return None;
+    }
+    let out = Command::new("node")
+        .arg(root().join("scripts/gltf-validate.js"))
+        .args(files)
+        .env("NODE_PATH", &modules)
+        .output();
+    let Ok(out) = out else {
+        eprintln!("skipped: node is not installed");
+        return None;
+    };
+    let text = String::from_utf8_lossy(&out.stdout);
+    Some(
+        text.lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect(),
+    )
+}
+
+#[test]
+fn every_example_exports_to_gltf_that_the_validator_passes() {
+    let dir = scratch("gltf-examples");
+    let mut files = Vec::new();
+    let mut examples: Vec<_> = std::fs::read_dir(root().join("examples"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().join("specifications").is_file())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    examples.sort();
+    assert!(examples.len() >= 20, "{examples:?}");
+    for (k, name) in examples.iter().enumerate() {
+        // One as `.gltf` + `.bin`, the rest as `.glb`.
+        let ext = if k == 0 { "gltf" } else { "glb" };
+        let out = dir.join(format!("{name}.{ext}"));
+        let o = sprig(&[
+            "export",
+            &format!("examples/{name}"),
+            "-o",
+            &out.to_string_lossy(),
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert!(stderr(&o).contains("glTF 2.0"), "{name}: {}", stderr(&o));
+        files.push(out);
+    }
+    let Some(reports) = validate(&files) else {
+        return;
+    };
+    assert_eq!(reports.len(), files.len());
+    for r in &reports {
+        assert_eq!(r["errors"], 0, "{r}");
+        assert_eq!(r["warnings"], 0, "{r}");
+    }
+}
+
+/// Triangles of the meshes the nodes place, hair tubes left out, and the hairs the
+/// instancing nodes place.
+fn counts(j: &Value) -> (u64, u64) {
+    let tris = |mesh: &Value| -> u64 {
+        mesh["primitives"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| p["mode"].as_u64().unwrap_or(4) == 4)
+            .map(|p| {
+                j["accessors"][p["indices"].as_u64().unwrap() as usize]["count"]
+                    .as_u64()
+                    .unwrap()
+                    / 3
+            })
+            .sum()
+    };
+    let (mut triangles, mut hairs) = (0, 0);
+    for node in j["nodes"].as_array().unwrap() {
+        let Some(m) = node["mesh"].as_u64() else {
+            continue;
+        };
+        match node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"]["TRANSLATION"].as_u64() {
+            Some(a) => hairs += j["accessors"][a as usize]["count"].as_u64().unwrap(),
+            None => triangles += tris(&j["meshes"][m as usize]),
+        }
+    }
+    (triangles, hairs)
+}
+
+#[test]
+fn counts_survive_the_round_trip() {
+    let dir = scratch("gltf-counts");
+    for name in ["hair-tuft", "lupine-leaves", "backlit-leaf"] {
+        let out = dir.join(format!("{name}.glb"));
+        let o = sprig(&[
+            "export",
+            &format!("examples/{name}"),
+            "-o",
+            &out.to_string_lossy(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let summary = stderr(&o);
+        let obj = dir.join(format!("{name}.obj"));
+        let m = sprig(&[
+            "mesh",
+            &format!("examples/{name}"),
+            "-o",
+            &obj.to_string_lossy(),
+        ]);
+        let mesh_summary = stderr(&m);
+        let number_before = |s: &str, what: &str| -> u64 {
+            let i = s.find(what).unwrap_or_else(|| panic!("`{what}` in {s}"));
+            s[..i].split_whitespace().last().unwrap().parse().unwrap()
+        };
+        let j = gltf_json(&out);
+        let (triangles, hairs) = counts(&j);
+        assert_eq!(
+            triangles,
+            number_before(&summary, " triangles"),
+            "{summary}"
+        );
+        assert_eq!(
+            hairs,
+            number_before(&mesh_summary, " hairs"),
+            "{mesh_summary}"
+        );
+        assert_eq!(hairs, number_before(&summary, " hairs"), "{summary}");
+        assert_eq!(
+            j["materials"].as_array().unwrap().len() as u64,
+            number_before(&summary, " materials")
+        );
+        // Two-sided surfaces are written once: no more triangles than the scene's.
+        assert!(triangles <= number_before(&mesh_summary, " triangles"));
+        assert!(triangles > 0);
+        assert!(
+            j["asset"]["extras"]["lsystem"]
+                .as_str()
+                .unwrap()
+                .contains(name)
+        );
+        assert!(j["asset"]["extras"]["modules"].as_u64().unwrap() > 0);
+    }
+}
+
+#[test]
+fn translucent_leaves_carry_diffuse_transmission() {
+    let dir = scratch("gltf-leaf");
+    let out = dir.join("leaf.gltf");
+    let o = sprig(&[
+        "export",
+        "examples/backlit-leaf",
+        "-o",
+        &out.to_string_lossy(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("leaf.bin").is_file());
+    let j = gltf_json(&out);
+    let used: Vec<&str> = j["extensionsUsed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e.as_str().unwrap())
+        .collect();
+    assert!(
+        used.contains(&"KHR_materials_diffuse_transmission"),
+        "{used:?}"
+    );
+    let t = j["materials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find_map(|m| m["extensions"]["KHR_materials_diffuse_transmission"].as_object())
+        .expect("a material with diffuse transmission");
+    let f = t["diffuseTransmissionFactor"].as_f64().unwrap();
+    assert!(f > 0.1 && f <= 1.0, "{f}");
+}
+
+#[test]
+fn bad_output_paths_are_clear_errors() {
+    let o = sprig(&["export", "examples/signal", "-o", "/tmp/plant.fbx"]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains(".glb") && e.contains(".obj") && e.contains(".xml"),
+        "{e}"
+    );
+    let o = sprig(&[
+        "export",
+        "examples/signal",
+        "-o",
+        "/nonexistent-folder/plant.glb",
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("cannot write `/nonexistent-folder/plant.glb`"),
+        "{}",
+        stderr(&o)
+    );
+    let dir = scratch("gltf-obj");
+    let obj = dir.join("s.obj");
+    let o = sprig(&["export", "examples/signal", "-o", &obj.to_string_lossy()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("s.mtl").is_file());
+}

@@ -1,0 +1,341 @@
+//! Shade trees as glTF's metallic-roughness materials: the `GLTF` backend of the
+//! thesis's material dispatcher (§4.4, [`CreateMaterial`]). Each built-in shader maps to
+//! what glTF can say of it; what it cannot is a warning naming the node and the
+//! fallback used.
+//!
+//! | node | glTF |
+//! |---|---|
+//! | `lambert`, `GL` | base colour, roughness 1 |
+//! | `phong` | base colour, `KHR_materials_specular` colour, roughness (2/(n+2))^¼ (Blinn–Phong's exponent n as a Beckmann/GGX width α = √(2/(n+2)), glTF's roughness being √α) |
+//! | `leaf_bdf` | as `phong` (adjusted colour, Algorithm 3 lines 4–5), `KHR_materials_diffuse_transmission` of the translucency, the back's diffuse colour on back faces |
+//! | `transmission` | `KHR_materials_diffuse_transmission` of its colour and strength |
+//! | `texture_rgb` | base colour texture |
+//! | `material` | its surface shader |
+//! | `blend` of constants | the mix |
+//! | `hair` | the hair's diffuse colour |
+//!
+//! Procedural nodes (outlines, veins, venation) and blends by them are not baked yet:
+//! they fall back to their first colour, with a warning.
+
+use sprig_material::color::adjust_saturation_value;
+use sprig_material::shade_node::{LeafBdf, Phong};
+use sprig_material::{CreateMaterial, Input, MaterialLibrary, NodeId, Renderer, Rgb, ShadeNode};
+use std::path::{Path, PathBuf};
+
+/// A material as glTF's core model and the extensions sprig writes can say it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pbr {
+    /// Linear RGB and alpha.
+    pub base_color: [f32; 4],
+    /// An image for the base colour (PNG or JPEG), multiplied by `base_color`.
+    pub texture: Option<PathBuf>,
+    pub roughness: f32,
+    /// `KHR_materials_specular`'s colour, where the shader has a specular colour.
+    pub specular: Option<[f32; 3]>,
+    pub emissive: [f32; 3],
+    /// `KHR_materials_diffuse_transmission`: factor and colour.
+    pub transmission: Option<(f32, [f32; 3])>,
+    /// Drawn with alpha blending (`base_color[3]` < 1).
+    pub blend: bool,
+}
+
+impl Default for Pbr {
+    fn default() -> Pbr {
+        Pbr {
+            base_color: [0.7, 0.7, 0.7, 1.0],
+            texture: None,
+            roughness: 1.0,
+            specular: None,
+            emissive: [0.0; 3],
+            transmission: None,
+            blend: false,
+        }
+    }
+}
+
+impl Pbr {
+    /// Lambert of a linear colour.
+    pub fn diffuse(rgb: [f32; 3]) -> Pbr {
+        Pbr {
+            base_color: [rgb[0], rgb[1], rgb[2], 1.0],
+            ..Pbr::default()
+        }
+    }
+
+    /// A colour-table entry (linear): diffuse, specular and shininess, emission,
+    /// transparency as alpha.
+    pub fn from_color(c: &sprig_material::MaterialColor) -> Pbr {
+        let alpha = 1.0 - c.transparency.clamp(0.0, 1.0);
+        let has_specular = c.shininess > 0.0 && c.specular.iter().any(|&s| s > 0.0);
+        Pbr {
+            base_color: [c.diffuse[0], c.diffuse[1], c.diffuse[2], alpha],
+            roughness: if has_specular {
+                roughness_of_exponent(c.shininess)
+            } else {
+                1.0
+            },
+            specular: has_specular.then_some(c.specular),
+            emissive: c.emission.map(|e| e.clamp(0.0, 1.0)),
+            blend: alpha < 1.0,
+            ..Pbr::default()
+        }
+    }
+}
+
+/// glTF's roughness for a Phong exponent n: α = √(2/(n+2)) (Walter et al. 2007's
+/// Blinn–Phong ↔ Beckmann width), roughness = √α.
+pub fn roughness_of_exponent(n: f32) -> f32 {
+    (2.0 / (n.max(0.0) + 2.0)).sqrt().sqrt().clamp(0.0, 1.0)
+}
+
+/// A material's two sides (the back where a shader colours it differently).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sided {
+    pub front: Pbr,
+    pub back: Option<Pbr>,
+}
+
+/// The `GLTF` backend: materials of one library, with the warnings met.
+pub struct GltfMaterials<'a> {
+    lib: &'a MaterialLibrary,
+    asset_dir: &'a Path,
+    pub warnings: Vec<String>,
+}
+
+impl<'a> GltfMaterials<'a> {
+    pub fn new(lib: &'a MaterialLibrary, asset_dir: &'a Path) -> Self {
+        GltfMaterials {
+            lib,
+            asset_dir,
+            warnings: Vec::new(),
+        }
+    }
+
+    fn warn(&mut self, shader: &str, fallback: &str) {
+        let w = format!("glTF cannot express the `{shader}` node: {fallback}");
+        if !self.warnings.contains(&w) {
+            self.warnings.push(w);
+        }
+    }
+
+    fn node(&mut self, id: NodeId) -> Option<ShadeNode> {
+        match ShadeNode::from_node(self.lib.node(id)) {
+            Ok(n) => Some(n),
+            Err(e) => {
+                self.warnings
+                    .push(format!("a shade node is not what its shader takes: {e}"));
+                None
+            }
+        }
+    }
+
+    /// A colour input: the value, or the colour a child node gives (its base colour).
+    fn color(&mut self, input: &Input<Rgb>, depth: u32) -> [f32; 3] {
+        match input {
+            Input::Value(c) => c.to_linear(),
+            Input::Node(n) => {
+                let p = self.surface(*n, depth + 1).front;
+                [p.base_color[0], p.base_color[1], p.base_color[2]]
+            }
+        }
+    }
+
+    /// The material of a surface shader node.
+    fn surface(&mut self, id: NodeId, depth: u32) -> Sided {
+        let one = |front| Sided { front, back: None };
+        if depth > 16 {
+            return one(Pbr::default());
+        }
+        let Some(node) = self.node(id) else {
+            return one(Pbr::default());
+        };
+        match node {
+            ShadeNode::Material(m) => match m.surface {
+                Some(s) => self.surface(s, depth + 1),
+                None => one(Pbr::default()),
+            },
+            ShadeNode::Lambert(l) => one(Pbr::diffuse(self.color(&l.diffuse, depth))),
+            ShadeNode::Gl(g) => {
+                let d = self.color(&g.diffuse, depth);
+                let s = self.color(&g.specular, depth);
+                one(specular_pbr(d, s, g.coefficient))
+            }
+            ShadeNode::Phong(p) => one(self.phong(&p, depth)),
+            ShadeNode::LeafBdf(l) => self.leaf(&l, depth),
+            ShadeNode::Transmission(t) => {
+                let c = self.color(&t.color, depth);
+                one(Pbr {
+                    base_color: [0.0, 0.0, 0.0, 1.0],
+                    transmission: Some((t.strength.clamp(0.0, 1.0), c)),
+                    ..Pbr::default()
+                })
+            }
+            ShadeNode::TextureRgb(t) => match t.texture {
+                Some(file) => one(Pbr {
+                    base_color: [1.0; 4],
+                    texture: Some(self.asset_dir.join(file)),
+                    ..Pbr::default()
+                }),
+                None => one(Pbr::default()),
+            },
+            ShadeNode::Blend(b) => {
+                let (a, c) = (self.color(&b.a, depth), self.color(&b.b, depth));
+                let w = match b.weight {
+                    Input::Value(w) => w.clamp(0.0, 1.0),
+                    Input::Node(n) => {
+                        let shader = self.lib.node(n).shader.clone();
+                        self.warn(
+                            &shader,
+                            "a blend by it is not baked yet; its first colour is used",
+                        );
+                        0.0
+                    }
+                };
+                one(Pbr::diffuse([0, 1, 2].map(|k| a[k] + w * (c[k] - a[k]))))
+            }
+            ShadeNode::Bumpmap(b) => {
+                self.warn("bumpmap", "no normal map yet; the shader without its bumps");
+                match b.shader {
+                    Some(s) => self.surface(s, depth + 1),
+                    None => one(Pbr::default()),
+                }
+            }
+            ShadeNode::Hair(h) => one(Pbr::diffuse(self.color(&h.diffuse, depth))),
+            ShadeNode::ShadowScale(_) => one(Pbr::default()),
+            n @ (ShadeNode::TextureBumpmapNormal(_)
+            | ShadeNode::Outline(_)
+            | ShadeNode::ParallelVeins(_)
+            | ShadeNode::Venation(_)) => {
+                self.warn(n.shader(), "not baked yet; a grey surface instead");
+                one(Pbr::default())
+            }
+            ShadeNode::User(name) => {
+                self.warn(&name, "a shader of the model's own; a grey surface instead");
+                one(Pbr::default())
+            }
+        }
+    }
+
+    fn phong(&mut self, p: &Phong, depth: u32) -> Pbr {
+        let d = self.color(&p.diffuse, depth);
+        let s = self
+            .color(&p.specular, depth)
+            .map(|x| x * p.specular_scale.max(0.0));
+        specular_pbr(d, s, p.coefficient)
+    }
+
+    /// Algorithm 3's reflection (the adjusted diffuse colour, lines 4–5, and the Phong
+    /// lobe) and its diffuse transmission (line 8): the fraction `translucency` of what
+    /// is not transparent.
+    fn leaf(&mut self, l: &LeafBdf, depth: u32) -> Sided {
+        let adjust = |c: [f32; 3]| adjust_saturation_value(c, l.saturation, l.value);
+        let opaque = 1.0 - l.transparency.clamp(0.0, 1.0);
+        let d = adjust(self.color(&l.diffuse, depth));
+        let s = self.color(&l.specular, depth);
+        let translucency = (l.translucency * opaque).clamp(0.0, 1.0);
+        let side = |d: [f32; 3]| Pbr {
+            transmission: (translucency > 0.0).then_some((translucency, d)),
+            ..specular_pbr(d, s, l.specular_power)
+        };
+        let front = side(d);
+        let back = l
+            .back_diffuse
+            .as_ref()
+            .map(|b| side(adjust(self.color(b, depth))));
+        if l.transparency > 0.0 {
+            self.warn(
+                "leaf_bdf",
+                "its transparency (fuzzy translucency) is left out; the translucent rest is kept",
+            );
+        }
+        Sided { front, back }
+    }
+}
+
+/// A diffuse colour with a Phong lobe of colour `s` and exponent `n`.
+fn specular_pbr(d: [f32; 3], s: [f32; 3], n: f32) -> Pbr {
+    let has = s.iter().any(|&x| x > 0.0);
+    Pbr {
+        roughness: if has { roughness_of_exponent(n) } else { 1.0 },
+        specular: has.then_some(s.map(|x| x.clamp(0.0, 1.0))),
+        ..Pbr::diffuse(d)
+    }
+}
+
+impl CreateMaterial for GltfMaterials<'_> {
+    type Material = Sided;
+
+    fn renderer(&self) -> Renderer {
+        Renderer::Gltf
+    }
+
+    fn create_material(&mut self, root: NodeId) -> Sided {
+        self.surface(root, 0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sprig_material::{Node, Value};
+
+    fn node(lib: &mut MaterialLibrary, shader: &str, params: Vec<(&str, Value)>) -> NodeId {
+        lib.intern(Node::new(shader, params))
+    }
+
+    #[test]
+    fn phong_and_leaves_map_to_pbr() {
+        let mut lib = MaterialLibrary::default();
+        let phong = node(
+            &mut lib,
+            "phong",
+            vec![
+                ("diffuse", Value::linear([0.2, 0.5, 0.1])),
+                ("specular", Value::linear([0.3, 0.3, 0.3])),
+                ("coefficient", Value::Float(30.0)),
+            ],
+        );
+        let leaf = node(
+            &mut lib,
+            "leaf_bdf",
+            vec![
+                ("diffuse", Value::linear([0.1, 0.4, 0.05])),
+                ("translucency", Value::Float(0.5)),
+                ("back_diffuse", Value::linear([0.3, 0.5, 0.2])),
+            ],
+        );
+        let dir = PathBuf::new();
+        let mut m = GltfMaterials::new(&lib, &dir);
+        let p = m.create_material(phong).front;
+        assert_eq!(&p.base_color[..3], &[0.2, 0.5, 0.1]);
+        assert!((p.roughness - (2.0f32 / 32.0).powf(0.25)).abs() < 1e-6);
+        assert!(p.specular.is_some() && p.transmission.is_none());
+        let l = m.create_material(leaf);
+        let (t, _) = l.front.transmission.expect("a translucent leaf transmits");
+        assert!((t - 0.5).abs() < 1e-6);
+        let back = l.back.expect("back_diffuse gives the back");
+        assert!(back.base_color[0] > 2.0 * l.front.base_color[0], "{back:?}");
+        assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+    }
+
+    #[test]
+    fn procedural_nodes_warn_with_the_fallback() {
+        let mut lib = MaterialLibrary::default();
+        let outline = node(&mut lib, "outline", vec![("width", Value::Float(0.05))]);
+        let blend = node(
+            &mut lib,
+            "blend",
+            vec![
+                ("weight", Value::Node(outline)),
+                ("a", Value::linear([0.0, 1.0, 0.0])),
+                ("b", Value::linear([1.0, 0.0, 0.0])),
+            ],
+        );
+        let dir = PathBuf::new();
+        let mut m = GltfMaterials::new(&lib, &dir);
+        let p = m.create_material(blend).front;
+        assert_eq!(&p.base_color[..3], &[0.0, 1.0, 0.0]);
+        assert_eq!(m.warnings.len(), 1);
+        assert!(m.warnings[0].contains("`outline`"), "{:?}", m.warnings);
+    }
+}

@@ -1,0 +1,606 @@
+//! glTF 2.0 (`.glb`, or `.gltf` with its `.bin` beside it): the scene for Blender, game
+//! engines and the web.
+//!
+//! - **Meshes** with normals, texture coordinates and tangents, one primitive per
+//!   material. A two-sided surface (back faces in the scene) whose sides look alike is
+//!   written once with a `doubleSided` material; where the back has its own colour the
+//!   back faces are written too, with their normals turned over.
+//! - **Materials** from the colour table or from material modules through
+//!   [`GltfMaterials`], the `GLTF` backend of the material dispatcher.
+//! - **Repeated surfaces** (the prototypes of `~` surfaces) as nodes sharing a mesh.
+//! - **Hairs** as tubes instanced with `EXT_mesh_gpu_instancing`: one tube per template
+//!   and radius-to-length ratio (ratios 5 % apart, so a hair's radius is within 2.5 % of
+//!   its own), placed by translation, rotation and a uniform scale (its length); or, with
+//!   [`HairStyle::Lines`], one line strip per hair.
+//! - **Lines, spheres and discs** tessellated.
+//! - The L-system's name, seed and counts in the asset's `extras`.
+
+mod buffer;
+mod material;
+
+pub use material::{GltfMaterials, Pbr, Sided, roughness_of_exponent};
+
+use buffer::Buffers;
+use gltf_json as json;
+use json::validation::Checked::Valid;
+use sprig_material::CreateMaterial;
+use sprig_scene::tessellate::{self, Vertex};
+use sprig_scene::{AppearanceId, Mesh, Scene, Side};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// How hairs are written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HairStyle {
+    /// Tubes of `hair_sides` sides, instanced.
+    Tubes,
+    /// One line strip per hair (no width).
+    Lines,
+    /// Left out.
+    Off,
+}
+
+/// What the asset's `extras` tell of where the scene came from.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Metadata {
+    /// The L-system file.
+    pub name: String,
+    pub seed: Option<u64>,
+    pub modules: usize,
+    pub steps: u32,
+}
+
+#[derive(Debug, Clone)]
+pub struct GltfOptions {
+    /// `.glb` (one file) rather than `.gltf` + `.bin`.
+    pub binary: bool,
+    /// Sides of tubes, discs and spheres.
+    pub round_sides: usize,
+    pub hairs: HairStyle,
+    pub hair_sides: usize,
+    pub metadata: Metadata,
+}
+
+impl Default for GltfOptions {
+    fn default() -> Self {
+        GltfOptions {
+            binary: true,
+            round_sides: 8,
+            hairs: HairStyle::Tubes,
+            hair_sides: 4,
+            metadata: Metadata::default(),
+        }
+    }
+}
+
+/// What was written.
+#[derive(Debug, Clone, Default)]
+pub struct Written {
+    pub files: Vec<PathBuf>,
+    pub triangles: usize,
+    pub materials: usize,
+    pub hairs: usize,
+    /// What the format could not say, by name.
+    pub warnings: Vec<String>,
+}
+
+/// Writes the scene to `path` (`.glb` or `.gltf` by `opts.binary`).
+pub fn write_gltf(scene: &Scene, path: &Path, opts: &GltfOptions) -> Result<Written, String> {
+    let mut w = Writer::new(scene, opts);
+    w.meshes();
+    w.prototypes();
+    w.primitives();
+    match opts.hairs {
+        HairStyle::Tubes => w.hair_tubes(),
+        HairStyle::Lines => w.hair_lines(),
+        HairStyle::Off => {}
+    }
+    w.finish(path)
+}
+
+/// A material's key: appearance, side, and whether it is drawn from both sides.
+type MaterialKey = (AppearanceId, Side, bool);
+
+struct Writer<'s> {
+    scene: &'s Scene,
+    opts: &'s GltfOptions,
+    root: json::Root,
+    buf: Buffers,
+    gltf_materials: GltfMaterials<'s>,
+    /// Material-module materials by root node.
+    modules: HashMap<u32, Sided>,
+    materials: HashMap<MaterialKey, json::Index<json::Material>>,
+    textures: HashMap<PathBuf, Option<json::Index<json::Texture>>>,
+    nodes: Vec<json::Index<json::Node>>,
+    written: Written,
+    uses_transmission: bool,
+    uses_specular: bool,
+    uses_instancing: bool,
+}
+
+/// One primitive's vertices, gathered from a mesh (each source vertex once).
+#[derive(Default)]
+struct Prim {
+    positions: Vec<[f32; 3]>,
+    normals: Vec<[f32; 3]>,
+    uvs: Vec<[f32; 2]>,
+    tangents: Vec<[f32; 4]>,
+    indices: Vec<u32>,
+    remap: HashMap<u32, u32>,
+}
+
+impl Prim {
+    fn push_triangle(&mut self, mesh: &Mesh, i: usize, has_uv: bool) {
+        let t = mesh.triangles[i];
+        let face = mesh.face_normal(i);
+        if face == [0.0; 3] {
+            return; // degenerate
+        }
+        let flip = mesh.sides[i] == Side::Back;
+        for (k, &v) in t.iter().enumerate() {
+            if let Some(&j) = self.remap.get(&v) {
+                self.indices.push(j);
+                continue;
+            }
+            let j = self.positions.len() as u32;
+            self.remap.insert(v, j);
+            let n = unit_or(mesh.corner_normal(i, k), face);
+            self.positions.push(mesh.positions[v as usize]);
+            self.normals.push(n);
+            if has_uv {
+                self.uvs.push(mesh.uvs[v as usize]);
+                let t4 = mesh.tangents.get(v as usize).copied().unwrap_or([0.0; 4]);
+                self.tangents.push(tangent(t4, n, flip));
+            }
+            self.indices.push(j);
+        }
+    }
+
+    fn from_vertices(tris: &[[Vertex; 3]]) -> Prim {
+        let mut p = Prim::default();
+        for t in tris {
+            let face = face_normal(t.map(|v| v.position));
+            if face == [0.0; 3] {
+                continue;
+            }
+            for v in t {
+                p.indices.push(p.positions.len() as u32);
+                p.positions.push(v.position);
+                p.normals.push(unit_or(v.normal, face));
+            }
+        }
+        p
+    }
+}
+
+fn face_normal(p: [[f32; 3]; 3]) -> [f32; 3] {
+    let [a, b, c] = p.map(glam::Vec3::from);
+    (b - a).cross(c - a).normalize_or_zero().into()
+}
+
+/// `n` made unit length, or `fallback` where it cannot be.
+fn unit_or(n: [f32; 3], fallback: [f32; 3]) -> [f32; 3] {
+    let v = glam::Vec3::from(n);
+    if v.is_finite() && v.length_squared() > 1e-12 {
+        v.normalize().into()
+    } else {
+        fallback
+    }
+}
+
+/// A unit tangent perpendicular to `n` with w = ±1 (glTF's rule): the scene's, where it
+/// has one, else any; turned over with the back faces' normals (so that the bitangent
+/// w·n×t stays the direction of increasing v).
+fn tangent(t: [f32; 4], n: [f32; 3], flip: bool) -> [f32; 4] {
+    let n = glam::Vec3::from(n);
+    let d = glam::Vec3::new(t[0], t[1], t[2]);
+    let d = (d - n * d.dot(n))
+        .try_normalize()
+        .unwrap_or_else(|| n.any_orthonormal_vector());
+    let w = if t[3] < 0.0 { -1.0 } else { 1.0 };
+    let w = if flip { -w } else { w };
+    [d.x, d.y, d.z, w]
+}
+
+impl<'s> Writer<'s> {
+    fn new(scene: &'s Scene, opts: &'s GltfOptions) -> Self {
+        let mut gltf_materials = GltfMaterials::new(&scene.materials, &scene.asset_dir);
+        let modules = scene
+            .materials
+            .materials()
+            .iter()
+            .map(|(root, _)| (root.0, gltf_materials.create_material(*root)))
+            .collect();
+        Writer {
+            scene,
+            opts,
+            root: json::Root::default(),
+            buf: Buffers::default(),
+            gltf_materials,
+            modules,
+            materials: HashMap::new(),
+            textures: HashMap::new(),
+            nodes: Vec::new(),
+            written: Written::default(),
+            uses_transmission: false,
+            uses_specular: false,
+            uses_instancing: false,
+        }
+    }
+
+    /// The material of an appearance's side.
+    fn pbr(&self, a: AppearanceId, side: Side) -> Pbr {
+        let Some(look) = self.scene.appearances.get(a as usize) else {
+            return Pbr::default();
+        };
+        if let Some(m) = look.material.and_then(|r| self.modules.get(&r)) {
+            return match side {
+                Side::Back => m.back.clone().unwrap_or_else(|| m.front.clone()),
+                Side::Front => m.front.clone(),
+            };
+        }
+        let index = match side {
+            Side::Front => look.color,
+            Side::Back => look.back_color,
+        };
+        let mut p = Pbr::from_color(&self.scene.colors.get(index));
+        if let Some(t) = look.texture
+            && let Some(file) = self.scene.textures.get(t as usize - 1)
+        {
+            p.texture = Some(file.clone());
+        }
+        p
+    }
+
+    fn material(&mut self, key: MaterialKey) -> json::Index<json::Material> {
+        if let Some(&m) = self.materials.get(&key) {
+            return m;
+        }
+        let (a, side, double) = key;
+        let pbr = self.pbr(a, side);
+        let m = self.push_material(&pbr, double, format!("a{a}{}", side_suffix(side)));
+        self.materials.insert(key, m);
+        m
+    }
+
+    fn texture(&mut self, file: &Path) -> Option<json::Index<json::Texture>> {
+        if let Some(t) = self.textures.get(file) {
+            return *t;
+        }
+        let t = self.load_texture(file);
+        self.textures.insert(file.to_path_buf(), t);
+        t
+    }
+
+    fn load_texture(&mut self, file: &Path) -> Option<json::Index<json::Texture>> {
+        let ext = file
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        let mime = match ext.as_deref() {
+            Some("png") => "image/png",
+            Some("jpg" | "jpeg") => "image/jpeg",
+            _ => {
+                self.written.warnings.push(format!(
+                    "glTF takes PNG and JPEG textures only: `{}` is left out",
+                    file.display()
+                ));
+                return None;
+            }
+        };
+        let bytes = match std::fs::read(file) {
+            Ok(b) => b,
+            Err(e) => {
+                self.written
+                    .warnings
+                    .push(format!("cannot read the texture `{}`: {e}", file.display()));
+                return None;
+            }
+        };
+        let view = self.buf.view(&mut self.root, &bytes, None);
+        let image = self.root.push(json::Image {
+            buffer_view: Some(view),
+            mime_type: Some(json::image::MimeType(mime.into())),
+            name: file.file_name().map(|n| n.to_string_lossy().into_owned()),
+            uri: None,
+            extensions: None,
+            extras: None,
+        });
+        let sampler = self.root.push(json::texture::Sampler {
+            mag_filter: Some(Valid(json::texture::MagFilter::Linear)),
+            min_filter: Some(Valid(json::texture::MinFilter::LinearMipmapLinear)),
+            wrap_s: Valid(json::texture::WrappingMode::Repeat),
+            wrap_t: Valid(json::texture::WrappingMode::Repeat),
+            ..Default::default()
+        });
+        Some(self.root.push(json::Texture {
+            name: None,
+            sampler: Some(sampler),
+            source: image,
+            extensions: None,
+            extras: None,
+        }))
+    }
+
+    fn push_material(
+        &mut self,
+        p: &Pbr,
+        double: bool,
+        name: String,
+    ) -> json::Index<json::Material> {
+        let texture = p.texture.clone().and_then(|f| self.texture(&f));
+        let mut ext = json::extensions::material::Material::default();
+        if let Some(s) = p.specular {
+            self.uses_specular = true;
+            ext.specular = Some(json::extensions::material::Specular {
+                specular_factor: json::extensions::material::SpecularFactor(1.0),
+                specular_texture: None,
+                specular_color_factor: json::extensions::material::SpecularColorFactor(s),
+                specular_color_texture: None,
+                extras: None,
+            });
+        }
+        if let Some((factor, color)) = p.transmission {
+            self.uses_transmission = true;
+            ext.others.insert(
+                DIFFUSE_TRANSMISSION.into(),
+                serde_json::json!({
+                    "diffuseTransmissionFactor": factor,
+                    "diffuseTransmissionColorFactor": color,
+                }),
+            );
+        }
+        let has_ext = ext.specular.is_some() || !ext.others.is_empty();
+        self.root.push(json::Material {
+            alpha_mode: Valid(if p.blend {
+                json::material::AlphaMode::Blend
+            } else {
+                json::material::AlphaMode::Opaque
+            }),
+            double_sided: double,
+            name: Some(name),
+            pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+                base_color_factor: json::material::PbrBaseColorFactor(
+                    p.base_color.map(|c| c.clamp(0.0, 1.0)),
+                ),
+                base_color_texture: texture.map(|index| json::texture::Info {
+                    index,
+                    tex_coord: 0,
+                    extensions: None,
+                    extras: None,
+                }),
+                metallic_factor: json::material::StrengthFactor(0.0),
+                roughness_factor: json::material::StrengthFactor(p.roughness.clamp(0.0, 1.0)),
+                ..Default::default()
+            },
+            emissive_factor: json::material::EmissiveFactor(p.emissive),
+            extensions: has_ext.then_some(ext),
+            ..Default::default()
+        })
+    }
+
+    /// A glTF mesh of one scene mesh, a primitive per material.
+    fn mesh(&mut self, mesh: &Mesh, name: String) -> Option<json::Index<json::Mesh>> {
+        let has_uv = mesh.uvs.len() == mesh.positions.len();
+        let two_sided = mesh.sides.contains(&Side::Back);
+        let mut groups: Vec<(MaterialKey, Prim)> = Vec::new();
+        let mut index: HashMap<MaterialKey, usize> = HashMap::new();
+        let mut alike: HashMap<AppearanceId, bool> = HashMap::new();
+        for i in 0..mesh.triangles.len() {
+            let (a, side) = (mesh.appearances[i], mesh.sides[i]);
+            let double = two_sided
+                && *alike
+                    .entry(a)
+                    .or_insert_with(|| self.pbr(a, Side::Front) == self.pbr(a, Side::Back));
+            if double && side == Side::Back {
+                continue;
+            }
+            let key = (a, side, double);
+            let g = *index.entry(key).or_insert_with(|| {
+                groups.push((key, Prim::default()));
+                groups.len() - 1
+            });
+            groups[g].1.push_triangle(mesh, i, has_uv);
+        }
+        let prims: Vec<(json::Index<json::Material>, Prim)> = groups
+            .into_iter()
+            .filter(|(_, p)| !p.indices.is_empty())
+            .map(|(key, p)| (self.material(key), p))
+            .collect();
+        self.push_mesh(prims, name, true)
+    }
+
+    /// A mesh of these primitives; `count`: its triangles are the scene's (not a hair
+    /// tube's, written once for many hairs).
+    fn push_mesh(
+        &mut self,
+        prims: Vec<(json::Index<json::Material>, Prim)>,
+        name: String,
+        count: bool,
+    ) -> Option<json::Index<json::Mesh>> {
+        if prims.is_empty() {
+            return None;
+        }
+        let mut primitives = Vec::new();
+        for (material, p) in prims {
+            if count {
+                self.written.triangles += p.indices.len() / 3;
+            }
+            primitives.push(self.buf.primitive(
+                &mut self.root,
+                &p,
+                material,
+                json::mesh::Mode::Triangles,
+            ));
+        }
+        Some(self.root.push(json::Mesh {
+            extensions: None,
+            extras: None,
+            name: Some(name),
+            primitives,
+            weights: None,
+        }))
+    }
+
+    fn node(&mut self, node: json::Node) {
+        let n = self.root.push(node);
+        self.nodes.push(n);
+    }
+
+    fn meshes(&mut self) {
+        for k in 0..self.scene.meshes.len() {
+            let mesh = &self.scene.meshes[k];
+            if let Some(m) = self.mesh(mesh, format!("mesh{k}")) {
+                self.node(plain_node(m, format!("mesh{k}")));
+            }
+        }
+    }
+
+    /// Placed surfaces: one mesh per prototype and set of appearances, one node per
+    /// placement.
+    fn prototypes(&mut self) {
+        let mut made: HashMap<(usize, AppearanceId, Vec<AppearanceId>), json::Index<json::Mesh>> =
+            HashMap::new();
+        for (k, inst) in self.scene.instances.iter().enumerate() {
+            let Some(proto) = self.scene.prototypes.get(inst.prototype) else {
+                continue;
+            };
+            let key = (
+                inst.prototype,
+                inst.appearance,
+                inst.part_appearances.clone(),
+            );
+            let mesh = match made.get(&key) {
+                Some(&m) => m,
+                None => {
+                    let mut local = proto.clone();
+                    for a in &mut local.appearances {
+                        *a = inst
+                            .part_appearances
+                            .get(*a as usize)
+                            .copied()
+                            .unwrap_or(inst.appearance);
+                    }
+                    let Some(m) = self.mesh(&local, format!("surface{}", inst.prototype)) else {
+                        continue;
+                    };
+                    made.insert(key, m);
+                    m
+                }
+            };
+            let [a, b, c] = inst.linear;
+            let t = inst.translation;
+            let matrix = [
+                a[0], a[1], a[2], 0.0, b[0], b[1], b[2], 0.0, c[0], c[1], c[2], 0.0, t[0], t[1],
+                t[2], 1.0,
+            ];
+            self.node(json::Node {
+                matrix: Some(matrix),
+                ..plain_node(mesh, format!("surface{k}"))
+            });
+        }
+    }
+
+    /// Lines, spheres and discs, tessellated, one mesh.
+    fn primitives(&mut self) {
+        let sides = self.opts.round_sides.clamp(3, 256);
+        let mut by_look: Vec<(AppearanceId, Vec<[Vertex; 3]>)> = Vec::new();
+        let mut add = |a: AppearanceId, tris: Vec<[Vertex; 3]>| match by_look
+            .iter_mut()
+            .find(|(x, _)| *x == a)
+        {
+            Some((_, v)) => v.extend(tris),
+            None => by_look.push((a, tris)),
+        };
+        for l in &self.scene.lines {
+            let mut t = Vec::new();
+            let (r0, r1) = (l.width_start / 2.0, l.width_end / 2.0);
+            tessellate::cylinder(l.start, l.end, r0, r1, sides, &mut t);
+            add(l.appearance, t);
+        }
+        for s in &self.scene.spheres {
+            let mut t = Vec::new();
+            tessellate::sphere(s.center, s.radius, sides / 2 + 1, sides, &mut t);
+            add(s.appearance, t);
+        }
+        for d in &self.scene.discs {
+            let mut t = Vec::new();
+            tessellate::disc(d.center, d.normal, d.radius, sides * 2, &mut t);
+            add(d.appearance, t);
+        }
+        let prims: Vec<_> = by_look
+            .into_iter()
+            .map(|(a, tris)| {
+                (
+                    self.material((a, Side::Front, true)),
+                    Prim::from_vertices(&tris),
+                )
+            })
+            .filter(|(_, p)| !p.indices.is_empty())
+            .collect();
+        if let Some(m) = self.push_mesh(prims, "primitives".into(), true) {
+            self.node(plain_node(m, "primitives".into()));
+        }
+    }
+
+    fn finish(mut self, path: &Path) -> Result<Written, String> {
+        let scene = self.root.push(json::Scene {
+            extensions: None,
+            extras: None,
+            name: Some("sprig".into()),
+            nodes: std::mem::take(&mut self.nodes),
+        });
+        self.root.scene = Some(scene);
+        let mut used = Vec::new();
+        if self.uses_specular {
+            used.push("KHR_materials_specular".to_string());
+        }
+        if self.uses_transmission {
+            used.push(DIFFUSE_TRANSMISSION.to_string());
+        }
+        if self.uses_instancing {
+            used.push(INSTANCING.to_string());
+        }
+        self.root.extensions_used = used;
+        let meta = &self.opts.metadata;
+        self.root.asset = json::Asset {
+            generator: Some(format!("sprig {}", env!("CARGO_PKG_VERSION"))),
+            extras: serde_json::value::to_raw_value(&serde_json::json!({
+                "lsystem": meta.name,
+                "seed": meta.seed,
+                "modules": meta.modules,
+                "steps": meta.steps,
+                "hairs": self.written.hairs,
+            }))
+            .ok(),
+            ..Default::default()
+        };
+        self.written.materials = self.root.materials.len();
+        self.written
+            .warnings
+            .append(&mut self.gltf_materials.warnings);
+        let files = self.buf.write(self.root, path, self.opts.binary)?;
+        self.written.files = files;
+        Ok(self.written)
+    }
+}
+
+fn side_suffix(side: Side) -> &'static str {
+    match side {
+        Side::Front => "",
+        Side::Back => "_back",
+    }
+}
+
+fn plain_node(mesh: json::Index<json::Mesh>, name: String) -> json::Node {
+    json::Node {
+        mesh: Some(mesh),
+        name: Some(name),
+        ..Default::default()
+    }
+}
+
+const DIFFUSE_TRANSMISSION: &str = "KHR_materials_diffuse_transmission";
+const INSTANCING: &str = "EXT_mesh_gpu_instancing";
+
+mod hairs;
