@@ -1,5 +1,5 @@
 //! `sprig export`: the scene for another renderer or tool, the format chosen by the
-//! output's extension: `.glb`/`.gltf` (glTF 2.0), `.obj` (with `.mtl`), `.xml` (Mitsuba 3,
+//! output's extension: `.glb`/`.gltf` (glTF 2.0), `.usda` (OpenUSD), `.obj` (with `.mtl`), `.xml` (Mitsuba 3,
 //! the path tracer's prepared scene).
 
 use crate::common::ModelArgs;
@@ -15,7 +15,7 @@ pub struct Args {
     model: ModelArgs,
     #[command(flatten)]
     render: RenderArgs,
-    /// The file to write: `.glb` or `.gltf` (glTF 2.0), `.obj` (materials in `.mtl`
+    /// The file to write: `.glb` or `.gltf` (glTF 2.0), `.usda` (OpenUSD), `.obj` (materials in `.mtl`
     /// beside it), `.xml` (a Mitsuba 3 scene, meshes as PLY files beside it).
     #[arg(short, long)]
     output: PathBuf,
@@ -51,7 +51,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
     }
     let Some(format) = Format::of(&args.output) else {
         return Err(format!(
-            "error: `{}`: the format is chosen by the extension: .glb, .gltf (glTF 2.0), .obj (Wavefront OBJ) or .xml (Mitsuba 3)",
+            "error: `{}`: the format is chosen by the extension: .glb, .gltf (glTF 2.0), .usda (OpenUSD), .obj (Wavefront OBJ) or .xml (Mitsuba 3)",
             args.output.display()
         ));
     };
@@ -60,6 +60,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
     let renderer = match format {
         Format::Glb | Format::Gltf => sprig_material::Renderer::Gltf,
         Format::Obj => sprig_material::Renderer::Sprig,
+        Format::Usda => sprig_material::Renderer::Usd,
     };
     let (_, mut built) = args.model.scene(renderer)?;
     if args.render.no_hairs() {
@@ -75,18 +76,30 @@ pub fn run(mut args: Args) -> Result<(), String> {
                 scene.hairs.len()
             )
         }
+        Format::Usda => {
+            let opts = sprig_export::UsdOptions {
+                round_sides: args.round_sides,
+                metadata: metadata(&args.model, &built),
+            };
+            let w = sprig_export::write_usda(scene, &args.output, &opts)
+                .map_err(|e| format!("error: {e}"))?;
+            if !args.model.quiet {
+                for warning in &w.warnings {
+                    eprintln!("warning: {warning}");
+                }
+            }
+            format!(
+                "OpenUSD, {} triangles, {} materials, {} hairs",
+                w.triangles, w.materials, w.hairs
+            )
+        }
         Format::Glb | Format::Gltf => {
             let opts = GltfOptions {
                 binary: format == Format::Glb,
                 round_sides: args.round_sides,
                 hairs: args.hairs,
                 hair_sides: args.hair_sides,
-                metadata: Metadata {
-                    name: args.model.path.display().to_string(),
-                    seed: args.model.seed.map(|s| s as u64),
-                    modules: built.modules,
-                    steps: built.steps,
-                },
+                metadata: metadata(&args.model, &built),
             };
             let w = sprig_export::write_gltf(scene, &args.output, &opts)
                 .map_err(|e| format!("error: {e}"))?;
@@ -109,6 +122,16 @@ pub fn run(mut args: Args) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// Where the scene came from, for the files' metadata.
+fn metadata(model: &ModelArgs, built: &sprig_model::Built) -> Metadata {
+    Metadata {
+        name: model.path.display().to_string(),
+        seed: model.seed.map(|s| s as u64),
+        modules: built.modules,
+        steps: built.steps,
+    }
 }
 
 /// OBJ with its MTL beside it (as `sprig mesh` writes them).

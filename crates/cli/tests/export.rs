@@ -1,6 +1,6 @@
-//! `sprig export` to glTF end to end (issue 14): every bundled example passes the Khronos
-//! glTF-Validator (where `.ci/run` installed it), counts survive the round trip, bad
-//! output paths are clear errors.
+//! `sprig export` to glTF and OpenUSD end to end (issue 14): every bundled example passes
+//! the Khronos glTF-Validator and usd-core's validators (where `.ci/run` installed them),
+//! counts survive the round trip, bad output paths are clear errors.
 
 mod common;
 
@@ -53,10 +53,7 @@ fn validate(files: &[std::path::PathBuf]) -> Option<Vec<Value>> {
     )
 }
 
-#[test]
-fn every_example_exports_to_gltf_that_the_validator_passes() {
-    let dir = scratch("gltf-examples");
-    let mut files = Vec::new();
+fn examples() -> Vec<String> {
     let mut examples: Vec<_> = std::fs::read_dir(root().join("examples"))
         .unwrap()
         .filter_map(|e| e.ok())
@@ -65,6 +62,88 @@ fn every_example_exports_to_gltf_that_the_validator_passes() {
         .collect();
     examples.sort();
     assert!(examples.len() >= 20, "{examples:?}");
+    examples
+}
+
+/// usd-core's validators on the files (`scripts/usd-validate.py`), or None where
+/// usd-core is not installed.
+fn validate_usd(files: &[std::path::PathBuf]) -> Option<Vec<Value>> {
+    let python = root().join("target/usd-venv/bin/python");
+    let has = Command::new(&python)
+        .args(["-c", "import pxr.UsdValidation"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !has {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but usd-core is not installed in target/usd-venv"
+        );
+        eprintln!(
+            "skipped: usd-core is not installed (`python3 -m venv target/usd-venv && target/usd-venv/bin/pip install usd-core`, as .ci/run does)"
+        );
+        return None;
+    }
+    let out = Command::new(&python)
+        .arg(root().join("scripts/usd-validate.py"))
+        .args(files)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    Some(
+        text.lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect(),
+    )
+}
+
+#[test]
+fn every_example_exports_to_usd_that_usd_core_validates() {
+    let dir = scratch("usd-examples");
+    let mut files = Vec::new();
+    let mut hairs = Vec::new();
+    for name in examples() {
+        let out = dir.join(format!("{name}.usda"));
+        let o = sprig(&[
+            "export",
+            &format!("examples/{name}"),
+            "-o",
+            &out.to_string_lossy(),
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let summary = stderr(&o);
+        assert!(summary.contains("OpenUSD"), "{name}: {summary}");
+        let before = summary.find(" hairs").expect("a hair count");
+        let n: u64 = summary[..before]
+            .split_whitespace()
+            .last()
+            .unwrap()
+            .parse()
+            .unwrap();
+        hairs.push(n);
+        files.push(out);
+    }
+    let Some(reports) = validate_usd(&files) else {
+        return;
+    };
+    assert_eq!(reports.len(), files.len());
+    for (r, n) in reports.iter().zip(&hairs) {
+        assert_eq!(r["errors"], 0, "{r}");
+        assert_eq!(r["warnings"], 0, "{r}");
+        assert_eq!(r["hair_curves"].as_u64(), Some(*n), "{r}");
+        assert!(r["meshes"].as_u64().unwrap() > 0, "{r}");
+    }
+    // The hairy examples have hairs: the counts are not all zero.
+    assert!(
+        hairs.iter().filter(|&&n| n > 1000).count() >= 5,
+        "{hairs:?}"
+    );
+}
+
+#[test]
+fn every_example_exports_to_gltf_that_the_validator_passes() {
+    let dir = scratch("gltf-examples");
+    let mut files = Vec::new();
+    let examples = examples();
     for (k, name) in examples.iter().enumerate() {
         // One as `.gltf` + `.bin`, the rest as `.glb`.
         let ext = if k == 0 { "gltf" } else { "glb" };

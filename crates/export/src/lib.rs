@@ -1,14 +1,18 @@
 //! Scene exporters: formats other renderers and modelling tools read, written from the plain
-//! [`sprig_scene::Scene`] (thesis Fig. 4.9: one L-system, several renderers). OBJ + MTL and
-//! glTF 2.0, chosen by the output's extension ([`Format::of`]). (The Mitsuba 3 writer
+//! [`sprig_scene::Scene`] (thesis Fig. 4.9: one L-system, several renderers). OBJ + MTL, glTF 2.0
+//! and OpenUSD text, chosen by the output's extension ([`Format::of`]). (The Mitsuba 3 writer
 //! lives in `sprig_render::mitsuba`: it writes the path tracer's prepared scene, not the
 //! plain one.)
 
 pub mod gltf;
 pub mod obj;
+pub mod pbr;
+mod surfaces;
+pub mod usd;
 
 pub use gltf::{GltfOptions, HairStyle, Metadata, Written, write_gltf};
 pub use obj::{ObjOptions, write_obj};
+pub use usd::{UsdOptions, write_usda};
 
 use std::path::Path;
 
@@ -21,11 +25,13 @@ pub enum Format {
     Glb,
     /// `.gltf` with its `.bin` beside it.
     Gltf,
+    /// `.usda`: OpenUSD as text.
+    Usda,
 }
 
 impl Format {
     /// The extensions this crate writes, for messages.
-    pub const EXTENSIONS: &'static [&'static str] = &["obj", "glb", "gltf"];
+    pub const EXTENSIONS: &'static [&'static str] = &["obj", "glb", "gltf", "usda"];
 
     /// The format a path's extension names, if this crate writes it.
     pub fn of(path: &Path) -> Option<Format> {
@@ -34,6 +40,7 @@ impl Format {
             "obj" => Some(Format::Obj),
             "glb" => Some(Format::Glb),
             "gltf" => Some(Format::Gltf),
+            "usda" => Some(Format::Usda),
             _ => None,
         }
     }

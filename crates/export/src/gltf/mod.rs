@@ -6,7 +6,7 @@
 //!   written once with a `doubleSided` material; where the back has its own colour the
 //!   back faces are written too, with their normals turned over.
 //! - **Materials** from the colour table or from material modules through
-//!   [`GltfMaterials`], the `GLTF` backend of the material dispatcher.
+//!   [`crate::pbr::PbrMaterials`], the `GLTF` backend of the material dispatcher.
 //! - **Repeated surfaces** (the prototypes of `~` surfaces) as nodes sharing a mesh.
 //! - **Hairs** as tubes instanced with `EXT_mesh_gpu_instancing`: one tube per template
 //!   and radius-to-length ratio (ratios 5 % apart, so a hair's radius is within 2.5 % of
@@ -16,14 +16,13 @@
 //! - The L-system's name, seed and counts in the asset's `extras`.
 
 mod buffer;
-mod material;
 
-pub use material::{GltfMaterials, Pbr, Sided, roughness_of_exponent};
-
+use crate::pbr::Pbr;
+use crate::surfaces::{Looks, MaterialKey, Prim, split};
 use buffer::Buffers;
 use gltf_json as json;
 use json::validation::Checked::Valid;
-use sprig_material::CreateMaterial;
+use sprig_material::Renderer;
 use sprig_scene::tessellate::{self, Vertex};
 use sprig_scene::{AppearanceId, Mesh, Scene, Side};
 use std::collections::HashMap;
@@ -98,17 +97,12 @@ pub fn write_gltf(scene: &Scene, path: &Path, opts: &GltfOptions) -> Result<Writ
     w.finish(path)
 }
 
-/// A material's key: appearance, side, and whether it is drawn from both sides.
-type MaterialKey = (AppearanceId, Side, bool);
-
 struct Writer<'s> {
     scene: &'s Scene,
     opts: &'s GltfOptions,
     root: json::Root,
     buf: Buffers,
-    gltf_materials: GltfMaterials<'s>,
-    /// Material-module materials by root node.
-    modules: HashMap<u32, Sided>,
+    looks: Looks<'s>,
     materials: HashMap<MaterialKey, json::Index<json::Material>>,
     textures: HashMap<PathBuf, Option<json::Index<json::Texture>>>,
     nodes: Vec<json::Index<json::Node>>,
@@ -118,106 +112,14 @@ struct Writer<'s> {
     uses_instancing: bool,
 }
 
-/// One primitive's vertices, gathered from a mesh (each source vertex once).
-#[derive(Default)]
-struct Prim {
-    positions: Vec<[f32; 3]>,
-    normals: Vec<[f32; 3]>,
-    uvs: Vec<[f32; 2]>,
-    tangents: Vec<[f32; 4]>,
-    indices: Vec<u32>,
-    remap: HashMap<u32, u32>,
-}
-
-impl Prim {
-    fn push_triangle(&mut self, mesh: &Mesh, i: usize, has_uv: bool) {
-        let t = mesh.triangles[i];
-        let face = mesh.face_normal(i);
-        if face == [0.0; 3] {
-            return; // degenerate
-        }
-        let flip = mesh.sides[i] == Side::Back;
-        for (k, &v) in t.iter().enumerate() {
-            if let Some(&j) = self.remap.get(&v) {
-                self.indices.push(j);
-                continue;
-            }
-            let j = self.positions.len() as u32;
-            self.remap.insert(v, j);
-            let n = unit_or(mesh.corner_normal(i, k), face);
-            self.positions.push(mesh.positions[v as usize]);
-            self.normals.push(n);
-            if has_uv {
-                self.uvs.push(mesh.uvs[v as usize]);
-                let t4 = mesh.tangents.get(v as usize).copied().unwrap_or([0.0; 4]);
-                self.tangents.push(tangent(t4, n, flip));
-            }
-            self.indices.push(j);
-        }
-    }
-
-    fn from_vertices(tris: &[[Vertex; 3]]) -> Prim {
-        let mut p = Prim::default();
-        for t in tris {
-            let face = face_normal(t.map(|v| v.position));
-            if face == [0.0; 3] {
-                continue;
-            }
-            for v in t {
-                p.indices.push(p.positions.len() as u32);
-                p.positions.push(v.position);
-                p.normals.push(unit_or(v.normal, face));
-            }
-        }
-        p
-    }
-}
-
-fn face_normal(p: [[f32; 3]; 3]) -> [f32; 3] {
-    let [a, b, c] = p.map(glam::Vec3::from);
-    (b - a).cross(c - a).normalize_or_zero().into()
-}
-
-/// `n` made unit length, or `fallback` where it cannot be.
-fn unit_or(n: [f32; 3], fallback: [f32; 3]) -> [f32; 3] {
-    let v = glam::Vec3::from(n);
-    if v.is_finite() && v.length_squared() > 1e-12 {
-        v.normalize().into()
-    } else {
-        fallback
-    }
-}
-
-/// A unit tangent perpendicular to `n` with w = ±1 (glTF's rule): the scene's, where it
-/// has one, else any; turned over with the back faces' normals (so that the bitangent
-/// w·n×t stays the direction of increasing v).
-fn tangent(t: [f32; 4], n: [f32; 3], flip: bool) -> [f32; 4] {
-    let n = glam::Vec3::from(n);
-    let d = glam::Vec3::new(t[0], t[1], t[2]);
-    let d = (d - n * d.dot(n))
-        .try_normalize()
-        .unwrap_or_else(|| n.any_orthonormal_vector());
-    let w = if t[3] < 0.0 { -1.0 } else { 1.0 };
-    let w = if flip { -w } else { w };
-    [d.x, d.y, d.z, w]
-}
-
 impl<'s> Writer<'s> {
     fn new(scene: &'s Scene, opts: &'s GltfOptions) -> Self {
-        let mut gltf_materials = GltfMaterials::new(&scene.materials, &scene.asset_dir);
-        let modules = scene
-            .materials
-            .materials()
-            .iter()
-            .map(|(root, _)| (root.0, gltf_materials.create_material(*root)))
-            .collect();
         Writer {
             scene,
             opts,
             root: json::Root::default(),
             buf: Buffers::default(),
-            gltf_materials,
-            modules,
+            looks: Looks::new(scene, Renderer::Gltf),
             materials: HashMap::new(),
             textures: HashMap::new(),
             nodes: Vec::new(),
@@ -228,36 +130,12 @@ impl<'s> Writer<'s> {
         }
     }
 
-    /// The material of an appearance's side.
-    fn pbr(&self, a: AppearanceId, side: Side) -> Pbr {
-        let Some(look) = self.scene.appearances.get(a as usize) else {
-            return Pbr::default();
-        };
-        if let Some(m) = look.material.and_then(|r| self.modules.get(&r)) {
-            return match side {
-                Side::Back => m.back.clone().unwrap_or_else(|| m.front.clone()),
-                Side::Front => m.front.clone(),
-            };
-        }
-        let index = match side {
-            Side::Front => look.color,
-            Side::Back => look.back_color,
-        };
-        let mut p = Pbr::from_color(&self.scene.colors.get(index));
-        if let Some(t) = look.texture
-            && let Some(file) = self.scene.textures.get(t as usize - 1)
-        {
-            p.texture = Some(file.clone());
-        }
-        p
-    }
-
     fn material(&mut self, key: MaterialKey) -> json::Index<json::Material> {
         if let Some(&m) = self.materials.get(&key) {
             return m;
         }
         let (a, side, double) = key;
-        let pbr = self.pbr(a, side);
+        let pbr = self.looks.pbr(a, side);
         let m = self.push_material(&pbr, double, format!("a{a}{}", side_suffix(side)));
         self.materials.insert(key, m);
         m
@@ -381,30 +259,8 @@ impl<'s> Writer<'s> {
 
     /// A glTF mesh of one scene mesh, a primitive per material.
     fn mesh(&mut self, mesh: &Mesh, name: String) -> Option<json::Index<json::Mesh>> {
-        let has_uv = mesh.uvs.len() == mesh.positions.len();
-        let two_sided = mesh.sides.contains(&Side::Back);
-        let mut groups: Vec<(MaterialKey, Prim)> = Vec::new();
-        let mut index: HashMap<MaterialKey, usize> = HashMap::new();
-        let mut alike: HashMap<AppearanceId, bool> = HashMap::new();
-        for i in 0..mesh.triangles.len() {
-            let (a, side) = (mesh.appearances[i], mesh.sides[i]);
-            let double = two_sided
-                && *alike
-                    .entry(a)
-                    .or_insert_with(|| self.pbr(a, Side::Front) == self.pbr(a, Side::Back));
-            if double && side == Side::Back {
-                continue;
-            }
-            let key = (a, side, double);
-            let g = *index.entry(key).or_insert_with(|| {
-                groups.push((key, Prim::default()));
-                groups.len() - 1
-            });
-            groups[g].1.push_triangle(mesh, i, has_uv);
-        }
-        let prims: Vec<(json::Index<json::Material>, Prim)> = groups
+        let prims: Vec<(json::Index<json::Material>, Prim)> = split(mesh, &self.looks)
             .into_iter()
-            .filter(|(_, p)| !p.indices.is_empty())
             .map(|(key, p)| (self.material(key), p))
             .collect();
         self.push_mesh(prims, name, true)
@@ -576,9 +432,7 @@ impl<'s> Writer<'s> {
             ..Default::default()
         };
         self.written.materials = self.root.materials.len();
-        self.written
-            .warnings
-            .append(&mut self.gltf_materials.warnings);
+        self.written.warnings.append(&mut self.looks.warnings);
         let files = self.buf.write(self.root, path, self.opts.binary)?;
         self.written.files = files;
         Ok(self.written)

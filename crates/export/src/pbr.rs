@@ -1,9 +1,10 @@
-//! Shade trees as glTF's metallic-roughness materials: the `GLTF` backend of the
-//! thesis's material dispatcher (§4.4, [`CreateMaterial`]). Each built-in shader maps to
-//! what glTF can say of it; what it cannot is a warning naming the node and the
+//! Shade trees as metallic-roughness (PBR) materials, what glTF's core model and USD's
+//! `UsdPreviewSurface` both say: the `GLTF` and `USD` backends of the thesis's material
+//! dispatcher (§4.4, [`CreateMaterial`]). Each built-in shader maps to what the formats
+//! can say of it; what they cannot is a warning naming the node, the format and the
 //! fallback used.
 //!
-//! | node | glTF |
+//! | node | PBR (glTF extension) |
 //! |---|---|
 //! | `lambert`, `GL` | base colour, roughness 1 |
 //! | `phong` | base colour, `KHR_materials_specular` colour, roughness (2/(n+2))^¼ (Blinn–Phong's exponent n as a Beckmann/GGX width α = √(2/(n+2)), glTF's roughness being √α) |
@@ -22,7 +23,8 @@ use sprig_material::shade_node::{LeafBdf, Phong};
 use sprig_material::{CreateMaterial, Input, MaterialLibrary, NodeId, Renderer, Rgb, ShadeNode};
 use std::path::{Path, PathBuf};
 
-/// A material as glTF's core model and the extensions sprig writes can say it.
+/// A material as glTF's core model with the extensions sprig writes, and USD's preview
+/// surface, can say it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pbr {
     /// Linear RGB and alpha.
@@ -95,24 +97,31 @@ pub struct Sided {
     pub back: Option<Pbr>,
 }
 
-/// The `GLTF` backend: materials of one library, with the warnings met.
-pub struct GltfMaterials<'a> {
+/// The `GLTF` or `USD` backend: materials of one library, with the warnings met.
+pub struct PbrMaterials<'a> {
     lib: &'a MaterialLibrary,
     asset_dir: &'a Path,
+    renderer: Renderer,
     pub warnings: Vec<String>,
 }
 
-impl<'a> GltfMaterials<'a> {
-    pub fn new(lib: &'a MaterialLibrary, asset_dir: &'a Path) -> Self {
-        GltfMaterials {
+impl<'a> PbrMaterials<'a> {
+    /// The backend for `renderer` (whose name the warnings give).
+    pub fn new(lib: &'a MaterialLibrary, asset_dir: &'a Path, renderer: Renderer) -> Self {
+        PbrMaterials {
             lib,
             asset_dir,
+            renderer,
             warnings: Vec::new(),
         }
     }
 
     fn warn(&mut self, shader: &str, fallback: &str) {
-        let w = format!("glTF cannot express the `{shader}` node: {fallback}");
+        let format = match self.renderer {
+            Renderer::Usd => "USD",
+            _ => "glTF",
+        };
+        let w = format!("{format} cannot express the `{shader}` node: {fallback}");
         if !self.warnings.contains(&w) {
             self.warnings.push(w);
         }
@@ -262,11 +271,11 @@ fn specular_pbr(d: [f32; 3], s: [f32; 3], n: f32) -> Pbr {
     }
 }
 
-impl CreateMaterial for GltfMaterials<'_> {
+impl CreateMaterial for PbrMaterials<'_> {
     type Material = Sided;
 
     fn renderer(&self) -> Renderer {
-        Renderer::Gltf
+        self.renderer
     }
 
     fn create_material(&mut self, root: NodeId) -> Sided {
@@ -305,7 +314,7 @@ mod tests {
             ],
         );
         let dir = PathBuf::new();
-        let mut m = GltfMaterials::new(&lib, &dir);
+        let mut m = PbrMaterials::new(&lib, &dir, Renderer::Gltf);
         let p = m.create_material(phong).front;
         assert_eq!(&p.base_color[..3], &[0.2, 0.5, 0.1]);
         assert!((p.roughness - (2.0f32 / 32.0).powf(0.25)).abs() < 1e-6);
@@ -332,7 +341,7 @@ mod tests {
             ],
         );
         let dir = PathBuf::new();
-        let mut m = GltfMaterials::new(&lib, &dir);
+        let mut m = PbrMaterials::new(&lib, &dir, Renderer::Gltf);
         let p = m.create_material(blend).front;
         assert_eq!(&p.base_color[..3], &[0.0, 1.0, 0.0]);
         assert_eq!(m.warnings.len(), 1);

@@ -1,0 +1,47 @@
+#!/usr/bin/env python3
+"""Opens USD files with usd-core (PyPI) and runs every validator of its UsdValidation
+registry on each; prints one JSON line per file (errors, warnings, messages, the number of
+hair curves) and exits 1 when any file has errors or does not open. `.ci/run` installs
+usd-core into target/usd-venv; the tests run this script with that Python.
+
+  target/usd-venv/bin/python scripts/usd-validate.py A.usda B.usda
+"""
+
+import json
+import sys
+
+from pxr import Usd, UsdGeom, UsdValidation
+
+
+def main():
+    failed = 0
+    registry = UsdValidation.ValidationRegistry()
+    names = [m.name for m in registry.GetAllValidatorMetadata()]
+    validators = registry.GetOrLoadValidatorsByName(names)
+    for path in sys.argv[1:]:
+        stage = Usd.Stage.Open(path)
+        if stage is None:
+            print(json.dumps({"file": path, "errors": 1, "warnings": 0, "messages": ["does not open"]}))
+            failed += 1
+            continue
+        context = UsdValidation.ValidationContext(validators)
+        found = context.Validate(stage)
+        errors = [e for e in found if e.GetType() == UsdValidation.ValidationErrorType.Error]
+        warnings = [e for e in found if e.GetType() == UsdValidation.ValidationErrorType.Warn]
+        curves = 0
+        meshes = 0
+        for prim in stage.Traverse():
+            if prim.IsA(UsdGeom.BasisCurves):
+                curves += len(UsdGeom.BasisCurves(prim).GetCurveVertexCountsAttr().Get() or [])
+            if prim.IsA(UsdGeom.Mesh):
+                meshes += 1
+        messages = [f"{e.GetName()}: {e.GetMessage()}" for e in errors + warnings][:10]
+        print(json.dumps({"file": path, "errors": len(errors), "warnings": len(warnings),
+                          "hair_curves": curves, "meshes": meshes, "messages": messages}))
+        if errors:
+            failed += 1
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()
