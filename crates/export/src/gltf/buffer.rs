@@ -139,16 +139,24 @@ impl Buffers {
                 self.floats(root, &p.normals, Some(ArrayBuffer), false),
             );
         }
+        // sprig's v runs up the image (OpenGL's convention, as USD's st); glTF's runs
+        // down: v becomes 1 − v, which turns the bitangent over (w negated).
         if !p.uvs.is_empty() {
+            let uvs: Vec<[f32; 2]> = p.uvs.iter().map(|&[u, v]| [u, 1.0 - v]).collect();
             attributes.insert(
                 Valid(Semantic::TexCoords(0)),
-                self.floats(root, &p.uvs, Some(ArrayBuffer), false),
+                self.floats(root, &uvs, Some(ArrayBuffer), false),
             );
         }
         if !p.tangents.is_empty() {
+            let tangents: Vec<[f32; 4]> = p
+                .tangents
+                .iter()
+                .map(|&[x, y, z, w]| [x, y, z, -w])
+                .collect();
             attributes.insert(
                 Valid(Semantic::Tangents),
-                self.floats(root, &p.tangents, Some(ArrayBuffer), false),
+                self.floats(root, &tangents, Some(ArrayBuffer), false),
             );
         }
         json::mesh::Primitive {

@@ -458,3 +458,80 @@ const DIFFUSE_TRANSMISSION: &str = "KHR_materials_diffuse_transmission";
 const INSTANCING: &str = "EXT_mesh_gpu_instancing";
 
 mod hairs;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sprig_scene::MeshKind;
+
+    /// A square in the xy plane whose uv runs with x and y (v up, sprig's convention).
+    fn square() -> Scene {
+        let mut s = Scene::default();
+        s.appearances.push(Default::default());
+        let mut m = Mesh::new(MeshKind::Polygon);
+        let t = [1.0, 0.0, 0.0, 1.0];
+        for (p, uv) in [
+            ([0.0, 0.0, 0.0], [0.0, 0.0]),
+            ([1.0, 0.0, 0.0], [1.0, 0.0]),
+            ([1.0, 1.0, 0.0], [1.0, 1.0]),
+            ([0.0, 1.0, 0.0], [0.0, 1.0]),
+        ] {
+            m.vertex(p, [0.0, 0.0, 1.0], uv, t);
+        }
+        m.triangle([0, 1, 2], Side::Front, 0, 0);
+        m.triangle([0, 2, 3], Side::Front, 0, 0);
+        s.meshes.push(m);
+        s
+    }
+
+    fn floats(bin: &[u8], j: &serde_json::Value, accessor: u64, n: usize) -> Vec<Vec<f32>> {
+        let a = &j["accessors"][accessor as usize];
+        let view = &j["bufferViews"][a["bufferView"].as_u64().unwrap() as usize];
+        let offset = view["byteOffset"].as_u64().unwrap_or(0) as usize;
+        let count = a["count"].as_u64().unwrap() as usize;
+        (0..count)
+            .map(|i| {
+                (0..n)
+                    .map(|k| {
+                        let at = offset + 4 * (i * n + k);
+                        f32::from_le_bytes(bin[at..at + 4].try_into().unwrap())
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// v turns over (glTF's images run down), and with it the tangent's w.
+    #[test]
+    fn texture_coordinates_follow_gltf_convention() {
+        let dir = std::env::temp_dir().join(format!("sprig-gltf-uv-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("square.gltf");
+        let w = write_gltf(
+            &square(),
+            &path,
+            &GltfOptions {
+                binary: false,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(w.triangles, 2);
+        let j: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        let bin = std::fs::read(dir.join("square.bin")).unwrap();
+        let attrs = &j["meshes"][0]["primitives"][0]["attributes"];
+        let pos = floats(&bin, &j, attrs["POSITION"].as_u64().unwrap(), 3);
+        let uv = floats(&bin, &j, attrs["TEXCOORD_0"].as_u64().unwrap(), 2);
+        let tan = floats(&bin, &j, attrs["TANGENT"].as_u64().unwrap(), 4);
+        for ((p, uv), t) in pos.iter().zip(&uv).zip(&tan) {
+            assert_eq!(uv[0], p[0]);
+            assert_eq!(
+                uv[1],
+                1.0 - p[1],
+                "the top of the square is the image's top row"
+            );
+            assert_eq!(t[3], -1.0);
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
