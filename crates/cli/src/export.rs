@@ -25,6 +25,11 @@ pub struct Args {
     /// Sides of a hair's tube in glTF.
     #[arg(long, default_value_t = 4)]
     hair_sides: usize,
+    /// Texels on a side of the textures that materials varying over texture space
+    /// (outlines, veins, venation, image textures and blends of them) are baked into for
+    /// glTF and USD; 0: not baked (a colour instead).
+    #[arg(long, default_value_t = 512)]
+    bake_size: u32,
     /// Sides of the tubes, discs and spheres that lines and round primitives become
     /// (glTF, OBJ).
     #[arg(long, default_value_t = 8)]
@@ -67,6 +72,16 @@ pub fn run(mut args: Args) -> Result<(), String> {
         built.scene.hairs.clear();
     }
     let scene = &built.scene;
+    let baker = (args.bake_size > 0 && format != Format::Obj).then(|| {
+        let b = ShadeBaker(sprig_render::bake::ShadeBaker::new(scene));
+        if !args.model.quiet {
+            for w in &b.0.warnings {
+                eprintln!("warning: {w}");
+            }
+        }
+        b
+    });
+    let baker = baker.as_ref().map(|b| b as &dyn sprig_export::Baker);
     let summary = match format {
         Format::Obj => {
             write_obj(scene, &args.output, args.round_sides)?;
@@ -79,9 +94,10 @@ pub fn run(mut args: Args) -> Result<(), String> {
         Format::Usda => {
             let opts = sprig_export::UsdOptions {
                 round_sides: args.round_sides,
+                bake_size: args.bake_size,
                 metadata: metadata(&args.model, &built),
             };
-            let w = sprig_export::write_usda(scene, &args.output, &opts)
+            let w = sprig_export::write_usda(scene, &args.output, &opts, baker)
                 .map_err(|e| format!("error: {e}"))?;
             if !args.model.quiet {
                 for warning in &w.warnings {
@@ -99,9 +115,10 @@ pub fn run(mut args: Args) -> Result<(), String> {
                 round_sides: args.round_sides,
                 hairs: args.hairs,
                 hair_sides: args.hair_sides,
+                bake_size: args.bake_size,
                 metadata: metadata(&args.model, &built),
             };
-            let w = sprig_export::write_gltf(scene, &args.output, &opts)
+            let w = sprig_export::write_gltf(scene, &args.output, &opts, baker)
                 .map_err(|e| format!("error: {e}"))?;
             if !args.model.quiet {
                 for warning in &w.warnings {
@@ -122,6 +139,29 @@ pub fn run(mut args: Args) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// The path tracer's shading baking textures for the exporters.
+struct ShadeBaker(sprig_render::bake::ShadeBaker);
+
+impl sprig_export::Baker for ShadeBaker {
+    fn varies(&self, root: u32) -> bool {
+        self.0.varies(root)
+    }
+
+    fn per_mesh(&self, root: u32) -> bool {
+        self.0.per_mesh(root)
+    }
+
+    fn bake(
+        &self,
+        root: u32,
+        mesh: &sprig_scene::Mesh,
+        side: sprig_scene::Side,
+        size: u32,
+    ) -> Option<(u32, Vec<[f32; 3]>)> {
+        self.0.bake(root, mesh, side, size).map(|b| (b.size, b.rgb))
+    }
 }
 
 /// Where the scene came from, for the files' metadata.

@@ -313,3 +313,61 @@ fn bad_output_paths_are_clear_errors() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(dir.join("s.mtl").is_file());
 }
+
+/// Outlines, parallel veins, venation and image textures are baked into textures (no
+/// fallback warnings), in glTF and in USD; `--bake-size 0` falls back with warnings.
+#[test]
+fn procedural_materials_are_baked() {
+    let dir = scratch("gltf-bake");
+    let glb = dir.join("leaves.glb");
+    let o = sprig(&[
+        "export",
+        "examples/leaf-textures",
+        "-o",
+        &glb.to_string_lossy(),
+        "--bake-size",
+        "64",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("cannot express"), "{}", stderr(&o));
+    let j = gltf_json(&glb);
+    let images = j["images"].as_array().map_or(0, Vec::len);
+    assert!(images >= 5, "{images} images");
+    let textured = j["materials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| m["pbrMetallicRoughness"]["baseColorTexture"].is_object())
+        .count();
+    assert!(textured >= 5, "{textured}");
+    let usda = dir.join("leaves.usda");
+    let o = sprig(&[
+        "export",
+        "examples/trillium",
+        "-o",
+        &usda.to_string_lossy(),
+        "--bake-size",
+        "64",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&usda).unwrap();
+    assert!(text.contains("UsdUVTexture") && text.contains("leaves-textures/"));
+    let pngs = std::fs::read_dir(dir.join("leaves-textures"))
+        .unwrap()
+        .count();
+    assert!(pngs >= 1);
+    let o = sprig(&[
+        "export",
+        "examples/leaf-textures",
+        "-o",
+        &glb.to_string_lossy(),
+        "--bake-size",
+        "0",
+    ]);
+    assert!(o.status.success());
+    assert!(
+        stderr(&o).contains("cannot express the `outline` node"),
+        "{}",
+        stderr(&o)
+    );
+}

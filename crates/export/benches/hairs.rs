@@ -51,14 +51,14 @@ fn bench(c: &mut Criterion) {
     group.measurement_time(Duration::from_secs(20));
     group.bench_function("glTF, 10^6 hairs as instanced tubes", |b| {
         b.iter(|| {
-            write_gltf(&s, &dir.join("hairs.glb"), &GltfOptions::default())
+            write_gltf(&s, &dir.join("hairs.glb"), &GltfOptions::default(), None)
                 .expect("the glTF is written")
                 .hairs
         })
     });
     group.bench_function("USD text, 10^6 hairs as curves", |b| {
         b.iter(|| {
-            write_usda(&s, &dir.join("hairs.usda"), &UsdOptions::default())
+            write_usda(&s, &dir.join("hairs.usda"), &UsdOptions::default(), None)
                 .expect("the USD is written")
                 .hairs
         })

@@ -7,6 +7,7 @@
 pub mod gltf;
 pub mod obj;
 pub mod pbr;
+mod png;
 mod surfaces;
 pub mod usd;
 
@@ -15,6 +16,25 @@ pub use obj::{ObjOptions, write_obj};
 pub use usd::{UsdOptions, write_usda};
 
 use std::path::Path;
+
+/// Bakes materials that vary over texture space (outlines, veins, venation, image
+/// textures, blends of them) into images: the path tracer's shading does
+/// (`sprig_render::bake`), which this crate does not depend on.
+pub trait Baker {
+    /// Whether the material rooted at `root` varies over texture space.
+    fn varies(&self, root: u32) -> bool;
+    /// Whether its bake depends on the mesh it is on (the blade's size).
+    fn per_mesh(&self, root: u32) -> bool;
+    /// Its diffuse colour on `mesh`'s `side`: the image's size and `size`² linear RGB
+    /// texels, row 0 at v = 1.
+    fn bake(
+        &self,
+        root: u32,
+        mesh: &sprig_scene::Mesh,
+        side: sprig_scene::Side,
+        size: u32,
+    ) -> Option<(u32, Vec<[f32; 3]>)>;
+}
 
 /// The formats of this crate, by file extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -15,8 +15,8 @@
 //! | `blend` of constants | the mix |
 //! | `hair` | the hair's diffuse colour |
 //!
-//! Procedural nodes (outlines, veins, venation) and blends by them are not baked yet:
-//! they fall back to their first colour, with a warning.
+//! Procedural nodes (outlines, veins, venation) and blends by them fall back to their
+//! first colour, with a warning, unless the exporter bakes them (a [`crate::Baker`]).
 
 use sprig_material::color::adjust_saturation_value;
 use sprig_material::shade_node::{LeafBdf, Phong};
@@ -31,6 +31,8 @@ pub struct Pbr {
     pub base_color: [f32; 4],
     /// An image for the base colour (PNG or JPEG), multiplied by `base_color`.
     pub texture: Option<PathBuf>,
+    /// A baked base-colour texture (PNG, sRGB), in place of `texture`.
+    pub baked: Option<std::sync::Arc<Vec<u8>>>,
     pub roughness: f32,
     /// `KHR_materials_specular`'s colour, where the shader has a specular colour.
     pub specular: Option<[f32; 3]>,
@@ -46,6 +48,7 @@ impl Default for Pbr {
         Pbr {
             base_color: [0.7, 0.7, 0.7, 1.0],
             texture: None,
+            baked: None,
             roughness: 1.0,
             specular: None,
             emissive: [0.0; 3],
@@ -193,10 +196,7 @@ impl<'a> PbrMaterials<'a> {
                     Input::Value(w) => w.clamp(0.0, 1.0),
                     Input::Node(n) => {
                         let shader = self.lib.node(n).shader.clone();
-                        self.warn(
-                            &shader,
-                            "a blend by it is not baked yet; its first colour is used",
-                        );
+                        self.warn(&shader, "a blend by it, not baked, takes its first colour");
                         0.0
                     }
                 };
@@ -215,7 +215,7 @@ impl<'a> PbrMaterials<'a> {
             | ShadeNode::Outline(_)
             | ShadeNode::ParallelVeins(_)
             | ShadeNode::Venation(_)) => {
-                self.warn(n.shader(), "not baked yet; a grey surface instead");
+                self.warn(n.shader(), "not baked, a grey surface instead");
                 one(Pbr::default())
             }
             ShadeNode::User(name) => {

@@ -2,14 +2,18 @@
 //! source vertex once per part, normals turned over on back faces), and the PBR
 //! material of every appearance's side.
 
+use crate::Baker;
 use crate::pbr::{Pbr, PbrMaterials, Sided};
 use sprig_material::{CreateMaterial, Renderer};
 use sprig_scene::tessellate::Vertex;
 use sprig_scene::{AppearanceId, Mesh, Scene, Side};
+use std::cell::RefCell;
 use std::collections::HashMap;
+use std::sync::Arc;
 
-/// A material's key: appearance, side, and whether it is drawn from both sides.
-pub type MaterialKey = (AppearanceId, Side, bool);
+/// A material's key: appearance, side, whether it is drawn from both sides, and its
+/// baked texture (0: none; else [`Looks::bake`]'s number).
+pub type MaterialKey = (AppearanceId, Side, bool, u32);
 
 /// One primitive's vertices, gathered from a mesh (each source vertex once).
 #[derive(Default)]
@@ -95,28 +99,103 @@ fn tangent(t: [f32; 4], n: [f32; 3], flip: bool) -> [f32; 4] {
     [d.x, d.y, d.z, w]
 }
 
-/// The PBR materials of a scene's appearances (material modules compiled once).
+/// The PBR materials of a scene's appearances (material modules compiled once), with the
+/// textures baked for those that vary over texture space.
 pub struct Looks<'s> {
     scene: &'s Scene,
     modules: HashMap<u32, Sided>,
+    baker: Option<&'s dyn Baker>,
+    bake_size: u32,
+    /// Baked textures as PNG, numbered from 1 in [`MaterialKey`]s.
+    bakes: RefCell<Vec<Arc<Vec<u8>>>>,
+    /// By material root, side and mesh (`usize::MAX` where the bake is the same on any).
+    bake_index: RefCell<HashMap<(u32, Side, usize), u32>>,
     /// What the format could not say of the material modules.
     pub warnings: Vec<String>,
 }
 
 impl<'s> Looks<'s> {
-    pub fn new(scene: &'s Scene, renderer: Renderer) -> Self {
+    /// `baker`: bakes materials that vary over texture space into `bake_size`² textures
+    /// (without one, they fall back to what [`PbrMaterials`] says of them).
+    pub fn with_baker(
+        scene: &'s Scene,
+        renderer: Renderer,
+        baker: Option<&'s dyn Baker>,
+        bake_size: u32,
+    ) -> Self {
         let mut backend = PbrMaterials::new(&scene.materials, &scene.asset_dir, renderer);
-        let modules = scene
-            .materials
-            .materials()
-            .iter()
-            .map(|(root, _)| (root.0, backend.create_material(*root)))
-            .collect();
+        let mut modules = HashMap::new();
+        let mut warnings = Vec::new();
+        for (root, _) in scene.materials.materials() {
+            modules.insert(root.0, backend.create_material(*root));
+            // What the PBR mapping left out of a material that is baked is in its bake.
+            let baked = baker.is_some_and(|b| b.varies(root.0));
+            for w in backend.warnings.drain(..) {
+                if !baked && !warnings.contains(&w) {
+                    warnings.push(w);
+                }
+            }
+        }
         Looks {
             scene,
             modules,
-            warnings: backend.warnings,
+            baker,
+            bake_size,
+            bakes: RefCell::new(Vec::new()),
+            bake_index: RefCell::new(HashMap::new()),
+            warnings,
         }
+    }
+
+    /// The baked texture for an appearance's side on `mesh` (number `mesh_id`), 0 where
+    /// its material does not vary or there is no baker.
+    pub fn bake(&self, a: AppearanceId, side: Side, mesh: &Mesh, mesh_id: usize) -> u32 {
+        let Some(baker) = self.baker else { return 0 };
+        let Some(root) = self
+            .scene
+            .appearances
+            .get(a as usize)
+            .and_then(|l| l.material)
+        else {
+            return 0;
+        };
+        if !baker.varies(root) {
+            return 0;
+        }
+        let on = if baker.per_mesh(root) {
+            mesh_id
+        } else {
+            usize::MAX
+        };
+        if let Some(&id) = self.bake_index.borrow().get(&(root, side, on)) {
+            return id;
+        }
+        let png = baker
+            .bake(root, mesh, side, self.bake_size)
+            .and_then(|(size, rgb)| crate::png::encode_srgb(size, &rgb).ok());
+        let id = match png {
+            Some(png) => {
+                let mut bakes = self.bakes.borrow_mut();
+                bakes.push(Arc::new(png));
+                bakes.len() as u32
+            }
+            None => 0,
+        };
+        self.bake_index.borrow_mut().insert((root, side, on), id);
+        id
+    }
+
+    /// The material of a key: the appearance's side, with its baked texture.
+    pub fn of(&self, (a, side, _, bake): MaterialKey) -> Pbr {
+        let mut p = self.pbr(a, side);
+        if bake > 0
+            && let Some(png) = self.bakes.borrow().get(bake as usize - 1)
+        {
+            p.baked = Some(png.clone());
+            p.texture = None;
+            p.base_color = [1.0, 1.0, 1.0, p.base_color[3]];
+        }
+        p
     }
 
     /// The material of an appearance's side.
@@ -145,8 +224,9 @@ impl<'s> Looks<'s> {
 }
 
 /// A mesh's triangles by material: a two-sided surface whose sides look alike is kept
-/// once (its key says double-sided), else each side is a part of its own.
-pub fn split(mesh: &Mesh, looks: &Looks) -> Vec<(MaterialKey, Prim)> {
+/// once (its key says double-sided), else each side is a part of its own. `mesh_id`
+/// tells meshes apart for textures baked per mesh.
+pub fn split(mesh: &Mesh, mesh_id: usize, looks: &Looks) -> Vec<(MaterialKey, Prim)> {
     let has_uv = mesh.uvs.len() == mesh.positions.len();
     let two_sided = mesh.sides.contains(&Side::Back);
     let mut groups: Vec<(MaterialKey, Prim)> = Vec::new();
@@ -155,13 +235,15 @@ pub fn split(mesh: &Mesh, looks: &Looks) -> Vec<(MaterialKey, Prim)> {
     for i in 0..mesh.triangles.len() {
         let (a, side) = (mesh.appearances[i], mesh.sides[i]);
         let double = two_sided
-            && *alike
-                .entry(a)
-                .or_insert_with(|| looks.pbr(a, Side::Front) == looks.pbr(a, Side::Back));
+            && *alike.entry(a).or_insert_with(|| {
+                let front = looks.bake(a, Side::Front, mesh, mesh_id);
+                let back = looks.bake(a, Side::Back, mesh, mesh_id);
+                looks.of((a, Side::Front, true, front)) == looks.of((a, Side::Back, true, back))
+            });
         if double && side == Side::Back {
             continue;
         }
-        let key = (a, side, double);
+        let key = (a, side, double, looks.bake(a, side, mesh, mesh_id));
         let g = *index.entry(key).or_insert_with(|| {
             groups.push((key, Prim::default()));
             groups.len() - 1

@@ -29,6 +29,8 @@ use std::path::{Path, PathBuf};
 pub struct UsdOptions {
     /// Sides of tubes, discs and spheres.
     pub round_sides: usize,
+    /// Baked textures' size (texels on a side).
+    pub bake_size: u32,
     pub metadata: Metadata,
 }
 
@@ -36,20 +38,27 @@ impl Default for UsdOptions {
     fn default() -> Self {
         UsdOptions {
             round_sides: 8,
+            bake_size: 512,
             metadata: Metadata::default(),
         }
     }
 }
 
-/// Writes the scene to `path` as USD text.
-pub fn write_usda(scene: &Scene, path: &Path, opts: &UsdOptions) -> Result<Written, String> {
+/// Writes the scene to `path` as USD text; `baker` bakes the materials that vary over
+/// texture space (without one they fall back to a colour).
+pub fn write_usda(
+    scene: &Scene,
+    path: &Path,
+    opts: &UsdOptions,
+    baker: Option<&dyn crate::Baker>,
+) -> Result<Written, String> {
     let file = std::fs::File::create(path)
         .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
     let mut out = std::io::BufWriter::with_capacity(1 << 20, file);
     let mut w = UsdWriter {
         scene,
         opts,
-        looks: Looks::new(scene, Renderer::Usd),
+        looks: Looks::with_baker(scene, Renderer::Usd, baker, opts.bake_size),
         materials: Vec::new(),
         material_index: HashMap::new(),
         textures: HashMap::new(),
@@ -286,10 +295,11 @@ impl UsdWriter<'_> {
         &mut self,
         out: &mut impl Write,
         mesh: &Mesh,
+        mesh_id: usize,
         name: &str,
         indent: &str,
     ) -> std::io::Result<usize> {
-        let parts = split(mesh, &self.looks);
+        let parts = split(mesh, mesh_id, &self.looks);
         let (double, single): (Vec<_>, Vec<_>) = parts.into_iter().partition(|(k, _)| k.2);
         let a = self.mesh_prim(out, &format!("{name}_two_sided"), &double, true, indent)?;
         let b = self.mesh_prim(out, name, &single, false, indent)?;
@@ -299,7 +309,7 @@ impl UsdWriter<'_> {
     fn meshes(&mut self, out: &mut impl Write) -> std::io::Result<()> {
         let scene = self.scene;
         for (k, mesh) in scene.meshes.iter().enumerate() {
-            self.written.triangles += self.mesh(out, mesh, &format!("mesh{k}"), "    ")?;
+            self.written.triangles += self.mesh(out, mesh, k, &format!("mesh{k}"), "    ")?;
         }
         Ok(())
     }
@@ -335,7 +345,8 @@ impl UsdWriter<'_> {
             }
             writeln!(out, "        def Xform \"prototype{k}\"")?;
             writeln!(out, "        {{")?;
-            tris.push(self.mesh(out, &local, "surface", "            ")?);
+            let id = scene.meshes.len() + k;
+            tris.push(self.mesh(out, &local, id, "surface", "            ")?);
             writeln!(out, "        }}")?;
         }
         for &k in &index {
@@ -401,7 +412,7 @@ impl UsdWriter<'_> {
         }
         let parts: Vec<(MaterialKey, Prim)> = by_look
             .into_iter()
-            .map(|(a, t)| ((a, Side::Front, true), Prim::from_vertices(&t)))
+            .map(|(a, t)| ((a, Side::Front, true, 0), Prim::from_vertices(&t)))
             .filter(|(_, p)| !p.indices.is_empty())
             .collect();
         self.written.triangles += self.mesh_prim(out, "primitives", &parts, true, "    ")?;
@@ -419,7 +430,7 @@ impl UsdWriter<'_> {
             }
         }
         for (appearance, hairs) in groups {
-            let material = self.material((appearance, Side::Front, true));
+            let material = self.material((appearance, Side::Front, true, 0));
             let mut points: Vec<[f32; 3]> = Vec::new();
             let mut widths: Vec<f32> = Vec::new();
             let mut counts: Vec<usize> = Vec::with_capacity(hairs.len());
@@ -491,6 +502,30 @@ impl UsdWriter<'_> {
         t
     }
 
+    /// A baked texture written beside the file (`STEM-textures/NAME.png`).
+    fn baked_texture(&mut self, name: &str, png: &[u8]) -> Option<String> {
+        let rel = format!("{}-textures/{name}.png", self.stem);
+        let dest = self.dir.join(&rel);
+        let written = dest
+            .parent()
+            .map(std::fs::create_dir_all)
+            .transpose()
+            .and_then(|_| std::fs::write(&dest, png));
+        match written {
+            Ok(()) => {
+                self.written.files.push(dest);
+                Some(rel)
+            }
+            Err(e) => {
+                self.written.warnings.push(format!(
+                    "cannot write the baked texture `{}`: {e}",
+                    dest.display()
+                ));
+                None
+            }
+        }
+    }
+
     fn write_materials(&mut self, out: &mut impl Write) -> std::io::Result<()> {
         let keys = self.materials.clone();
         if keys.is_empty() {
@@ -498,8 +533,8 @@ impl UsdWriter<'_> {
         }
         writeln!(out, "    def Scope \"Materials\"")?;
         writeln!(out, "    {{")?;
-        for ((a, side, _), name) in keys {
-            let pbr = self.looks.pbr(a, side);
+        for (key, name) in keys {
+            let pbr = self.looks.of(key);
             let text = self.preview_surface(&name, &pbr);
             write!(out, "{text}")?;
         }
@@ -514,7 +549,10 @@ impl UsdWriter<'_> {
             );
         }
         let path = format!("/plant/Materials/{name}");
-        let texture = p.texture.clone().and_then(|f| self.texture(&f));
+        let texture = match &p.baked {
+            Some(png) => self.baked_texture(name, png),
+            None => p.texture.clone().and_then(|f| self.texture(&f)),
+        };
         let mut s = String::new();
         let c = p.base_color;
         let _ = writeln!(s, "        def Material \"{name}\"");

@@ -13,6 +13,7 @@
 //! about 1 (white) in the image.
 
 pub mod accel;
+pub mod bake;
 pub mod bsdf;
 pub mod camera;
 pub mod film;

@@ -48,7 +48,7 @@ impl Writer<'_> {
         for ((template, step, appearance), hairs) in groups {
             let ratio = RATIO_STEP.powi(step) as f32;
             let prim = tube(&scene.hair_templates[template as usize], ratio, sides);
-            let material = self.material((appearance, Side::Front, true));
+            let material = self.material((appearance, Side::Front, true, 0));
             let name = format!("hair{template}_{step}_a{appearance}");
             let Some(mesh) = self.push_mesh(vec![(material, prim)], name.clone(), false) else {
                 continue;
@@ -101,7 +101,7 @@ impl Writer<'_> {
         let prims: Vec<_> = groups
             .into_iter()
             .filter(|(_, p)| !p.indices.is_empty())
-            .map(|(a, p)| (self.material((a, Side::Front, true)), p))
+            .map(|(a, p)| (self.material((a, Side::Front, true, 0)), p))
             .collect();
         if prims.is_empty() {
             return;

@@ -57,6 +57,8 @@ pub struct GltfOptions {
     pub round_sides: usize,
     pub hairs: HairStyle,
     pub hair_sides: usize,
+    /// Baked textures' size (texels on a side).
+    pub bake_size: u32,
     pub metadata: Metadata,
 }
 
@@ -67,6 +69,7 @@ impl Default for GltfOptions {
             round_sides: 8,
             hairs: HairStyle::Tubes,
             hair_sides: 4,
+            bake_size: 512,
             metadata: Metadata::default(),
         }
     }
@@ -83,9 +86,15 @@ pub struct Written {
     pub warnings: Vec<String>,
 }
 
-/// Writes the scene to `path` (`.glb` or `.gltf` by `opts.binary`).
-pub fn write_gltf(scene: &Scene, path: &Path, opts: &GltfOptions) -> Result<Written, String> {
-    let mut w = Writer::new(scene, opts);
+/// Writes the scene to `path` (`.glb` or `.gltf` by `opts.binary`); `baker` bakes the
+/// materials that vary over texture space (without one they fall back to a colour).
+pub fn write_gltf(
+    scene: &Scene,
+    path: &Path,
+    opts: &GltfOptions,
+    baker: Option<&dyn crate::Baker>,
+) -> Result<Written, String> {
+    let mut w = Writer::new(scene, opts, baker);
     w.meshes();
     w.prototypes();
     w.primitives();
@@ -113,13 +122,13 @@ struct Writer<'s> {
 }
 
 impl<'s> Writer<'s> {
-    fn new(scene: &'s Scene, opts: &'s GltfOptions) -> Self {
+    fn new(scene: &'s Scene, opts: &'s GltfOptions, baker: Option<&'s dyn crate::Baker>) -> Self {
         Writer {
             scene,
             opts,
             root: json::Root::default(),
             buf: Buffers::default(),
-            looks: Looks::new(scene, Renderer::Gltf),
+            looks: Looks::with_baker(scene, Renderer::Gltf, baker, opts.bake_size),
             materials: HashMap::new(),
             textures: HashMap::new(),
             nodes: Vec::new(),
@@ -134,9 +143,14 @@ impl<'s> Writer<'s> {
         if let Some(&m) = self.materials.get(&key) {
             return m;
         }
-        let (a, side, double) = key;
-        let pbr = self.looks.pbr(a, side);
-        let m = self.push_material(&pbr, double, format!("a{a}{}", side_suffix(side)));
+        let (a, side, double, bake) = key;
+        let pbr = self.looks.of(key);
+        let baked = if bake > 0 {
+            format!("_baked{bake}")
+        } else {
+            String::new()
+        };
+        let m = self.push_material(&pbr, double, format!("a{a}{}{baked}", side_suffix(side)));
         self.materials.insert(key, m);
         m
     }
@@ -148,6 +162,42 @@ impl<'s> Writer<'s> {
         let t = self.load_texture(file);
         self.textures.insert(file.to_path_buf(), t);
         t
+    }
+
+    /// A baked texture, embedded.
+    fn png_texture(&mut self, png: &[u8]) -> json::Index<json::Texture> {
+        let view = self.buf.view(&mut self.root, png, None);
+        self.image_texture(view, "image/png", None)
+    }
+
+    fn image_texture(
+        &mut self,
+        view: json::Index<json::buffer::View>,
+        mime: &str,
+        name: Option<String>,
+    ) -> json::Index<json::Texture> {
+        let image = self.root.push(json::Image {
+            buffer_view: Some(view),
+            mime_type: Some(json::image::MimeType(mime.into())),
+            name,
+            uri: None,
+            extensions: None,
+            extras: None,
+        });
+        let sampler = self.root.push(json::texture::Sampler {
+            mag_filter: Some(Valid(json::texture::MagFilter::Linear)),
+            min_filter: Some(Valid(json::texture::MinFilter::LinearMipmapLinear)),
+            wrap_s: Valid(json::texture::WrappingMode::Repeat),
+            wrap_t: Valid(json::texture::WrappingMode::Repeat),
+            ..Default::default()
+        });
+        self.root.push(json::Texture {
+            name: None,
+            sampler: Some(sampler),
+            source: image,
+            extensions: None,
+            extras: None,
+        })
     }
 
     fn load_texture(&mut self, file: &Path) -> Option<json::Index<json::Texture>> {
@@ -176,28 +226,8 @@ impl<'s> Writer<'s> {
             }
         };
         let view = self.buf.view(&mut self.root, &bytes, None);
-        let image = self.root.push(json::Image {
-            buffer_view: Some(view),
-            mime_type: Some(json::image::MimeType(mime.into())),
-            name: file.file_name().map(|n| n.to_string_lossy().into_owned()),
-            uri: None,
-            extensions: None,
-            extras: None,
-        });
-        let sampler = self.root.push(json::texture::Sampler {
-            mag_filter: Some(Valid(json::texture::MagFilter::Linear)),
-            min_filter: Some(Valid(json::texture::MinFilter::LinearMipmapLinear)),
-            wrap_s: Valid(json::texture::WrappingMode::Repeat),
-            wrap_t: Valid(json::texture::WrappingMode::Repeat),
-            ..Default::default()
-        });
-        Some(self.root.push(json::Texture {
-            name: None,
-            sampler: Some(sampler),
-            source: image,
-            extensions: None,
-            extras: None,
-        }))
+        let name = file.file_name().map(|n| n.to_string_lossy().into_owned());
+        Some(self.image_texture(view, mime, name))
     }
 
     fn push_material(
@@ -206,7 +236,10 @@ impl<'s> Writer<'s> {
         double: bool,
         name: String,
     ) -> json::Index<json::Material> {
-        let texture = p.texture.clone().and_then(|f| self.texture(&f));
+        let texture = match &p.baked {
+            Some(png) => Some(self.png_texture(png)),
+            None => p.texture.clone().and_then(|f| self.texture(&f)),
+        };
         let mut ext = json::extensions::material::Material::default();
         if let Some(s) = p.specular {
             self.uses_specular = true;
@@ -258,8 +291,13 @@ impl<'s> Writer<'s> {
     }
 
     /// A glTF mesh of one scene mesh, a primitive per material.
-    fn mesh(&mut self, mesh: &Mesh, name: String) -> Option<json::Index<json::Mesh>> {
-        let prims: Vec<(json::Index<json::Material>, Prim)> = split(mesh, &self.looks)
+    fn mesh(
+        &mut self,
+        mesh: &Mesh,
+        mesh_id: usize,
+        name: String,
+    ) -> Option<json::Index<json::Mesh>> {
+        let prims: Vec<(json::Index<json::Material>, Prim)> = split(mesh, mesh_id, &self.looks)
             .into_iter()
             .map(|(key, p)| (self.material(key), p))
             .collect();
@@ -306,7 +344,7 @@ impl<'s> Writer<'s> {
     fn meshes(&mut self) {
         for k in 0..self.scene.meshes.len() {
             let mesh = &self.scene.meshes[k];
-            if let Some(m) = self.mesh(mesh, format!("mesh{k}")) {
+            if let Some(m) = self.mesh(mesh, k, format!("mesh{k}")) {
                 self.node(plain_node(m, format!("mesh{k}")));
             }
         }
@@ -337,7 +375,9 @@ impl<'s> Writer<'s> {
                             .copied()
                             .unwrap_or(inst.appearance);
                     }
-                    let Some(m) = self.mesh(&local, format!("surface{}", inst.prototype)) else {
+                    let id = self.scene.meshes.len() + k;
+                    let Some(m) = self.mesh(&local, id, format!("surface{}", inst.prototype))
+                    else {
                         continue;
                     };
                     made.insert(key, m);
@@ -388,7 +428,7 @@ impl<'s> Writer<'s> {
             .into_iter()
             .map(|(a, tris)| {
                 (
-                    self.material((a, Side::Front, true)),
+                    self.material((a, Side::Front, true, 0)),
                     Prim::from_vertices(&tris),
                 )
             })
@@ -514,6 +554,7 @@ mod tests {
                 binary: false,
                 ..Default::default()
             },
+            None,
         )
         .unwrap();
         assert_eq!(w.triangles, 2);

@@ -1,0 +1,181 @@
+//! Shade trees baked into images over texture space, for the exporters (glTF and USD
+//! have no procedural textures): the path tracer's own compiled trees ([`ShadeTree`])
+//! evaluated at every texel, so an exported leaf shows the outline, veins, venation and
+//! image textures the path tracer renders (thesis Ch. 6).
+//!
+//! A tree that reads the surface's size (an outline or veins without a width function
+//! take the blade's width from |∂p/∂u|) is baked per mesh: each triangle is rasterized in
+//! texture space and its texels evaluated with its derivatives; texels no triangle
+//! covers take the mesh's mean derivatives. Other trees are baked once. Row 0 of an image
+//! is v = 1 (image files' top row, as [`crate::texture::Texture`] reads them).
+
+use crate::math::{Vec2, Vec3};
+use crate::shade::{Compiler, Op, ShadeTree};
+use crate::texture::Texture;
+use crate::venation::TextureSource;
+use rayon::prelude::*;
+use sprig_material::CreateMaterial;
+use sprig_scene::{Mesh, Scene, Side};
+use std::collections::HashMap;
+
+/// A baked image: `size`² linear RGB texels, row by row from v = 1 down.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Baked {
+    pub size: u32,
+    pub rgb: Vec<[f32; 3]>,
+}
+
+/// The scene's material-module trees whose colour varies over texture space, compiled
+/// once, with the textures they read (venation patterns grown).
+pub struct ShadeBaker {
+    trees: HashMap<u32, ShadeTree>,
+    textures: Vec<Texture>,
+    /// Problems met (textures that could not be read, patterns that could not grow).
+    pub warnings: Vec<String>,
+}
+
+impl ShadeBaker {
+    pub fn new(scene: &Scene) -> ShadeBaker {
+        let base = scene.textures.len() as u32;
+        let mut c = Compiler::new(&scene.materials, scene.asset_dir.clone(), base);
+        let mut trees = HashMap::new();
+        for (root, _) in scene.materials.materials() {
+            let (_, tree) = c.create_material(*root);
+            if varies(&tree) {
+                trees.insert(root.0, tree);
+            }
+        }
+        let mut warnings = std::mem::take(&mut c.warnings);
+        let sources: Vec<TextureSource> = scene
+            .textures
+            .iter()
+            .map(|p| TextureSource::File(p.clone()))
+            .chain(c.textures.iter().cloned())
+            .collect();
+        let textures = crate::venation::textures(&c.venations, &sources, &mut warnings);
+        ShadeBaker {
+            trees,
+            textures,
+            warnings,
+        }
+    }
+
+    /// Whether the material rooted at `root` varies over texture space (needs baking).
+    pub fn varies(&self, root: u32) -> bool {
+        self.trees.contains_key(&root)
+    }
+
+    /// Whether its bake depends on the surface it is on (one bake per mesh).
+    pub fn per_mesh(&self, root: u32) -> bool {
+        self.trees.get(&root).is_some_and(|t| t.geometry)
+    }
+
+    /// The diffuse colour of `root` over texture space on `mesh`'s side `side`, `size`²
+    /// texels; None where the material does not vary.
+    pub fn bake(&self, root: u32, mesh: &Mesh, side: Side, size: u32) -> Option<Baked> {
+        let tree = self.trees.get(&root)?;
+        let size = size.clamp(1, 8192);
+        let back = side == Side::Back;
+        let n = size as usize;
+        let uv_of = |x: usize, y: usize| {
+            Vec2::new(
+                (x as f32 + 0.5) / size as f32,
+                1.0 - (y as f32 + 0.5) / size as f32,
+            )
+        };
+        let derivs = if tree.geometry {
+            derivatives(mesh, size)
+        } else {
+            vec![None; n * n]
+        };
+        let mean = mean_derivatives(mesh);
+        let mut rgb = vec![[0.0f32; 3]; n * n];
+        rgb.par_chunks_mut(n).enumerate().for_each(|(y, row)| {
+            for (x, texel) in row.iter_mut().enumerate() {
+                let d = derivs[y * n + x].unwrap_or(mean);
+                let b = tree.eval_on(uv_of(x, y), back, d, &self.textures);
+                *texel = b.diffuse.to_array();
+            }
+        });
+        Some(Baked { size, rgb })
+    }
+}
+
+/// A tree varies over texture space where it reads a texture, an outline or veins.
+fn varies(tree: &ShadeTree) -> bool {
+    tree.ops
+        .iter()
+        .any(|op| matches!(op, Op::Texture(..) | Op::Outline { .. } | Op::Veins { .. }))
+}
+
+/// Each texel's (∂p/∂u, ∂p/∂v) from the front triangle covering its centre.
+fn derivatives(mesh: &Mesh, size: u32) -> Vec<Option<(Vec3, Vec3)>> {
+    let n = size as usize;
+    let mut out = vec![None; n * n];
+    if mesh.uvs.len() != mesh.positions.len() {
+        return out;
+    }
+    for (i, t) in mesh.triangles.iter().enumerate() {
+        if mesh.sides[i] != Side::Front {
+            continue;
+        }
+        let p = t.map(|k| Vec3::from(mesh.positions[k as usize]));
+        let uv = t.map(|k| Vec2::from(mesh.uvs[k as usize]));
+        let d = sprig_scene::vector::uv_derivatives(&p, &uv);
+        // Texel rows run down from v = 1.
+        let texel = |q: Vec2| Vec2::new(q.x * size as f32, (1.0 - q.y) * size as f32);
+        let q = uv.map(texel);
+        let lo = q[0].min(q[1]).min(q[2]).floor().max(Vec2::ZERO);
+        let hi = q[0]
+            .max(q[1])
+            .max(q[2])
+            .ceil()
+            .min(Vec2::splat(size as f32));
+        let area = cross(q[1] - q[0], q[2] - q[0]);
+        if area.abs() < 1e-12 {
+            continue;
+        }
+        for y in lo.y as usize..hi.y as usize {
+            for x in lo.x as usize..hi.x as usize {
+                let c = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+                let w0 = cross(q[1] - c, q[2] - c) / area;
+                let w1 = cross(q[2] - c, q[0] - c) / area;
+                let w2 = 1.0 - w0 - w1;
+                if w0 >= -1e-6 && w1 >= -1e-6 && w2 >= -1e-6 {
+                    out[y * n + x] = Some(d);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn cross(a: Vec2, b: Vec2) -> f32 {
+    a.x * b.y - a.y * b.x
+}
+
+/// The mean derivatives over the mesh's front triangles (for texels outside them).
+fn mean_derivatives(mesh: &Mesh) -> (Vec3, Vec3) {
+    if mesh.uvs.len() != mesh.positions.len() {
+        return (Vec3::ZERO, Vec3::ZERO);
+    }
+    let (mut su, mut sv, mut k) = (Vec3::ZERO, Vec3::ZERO, 0.0f32);
+    for (i, t) in mesh.triangles.iter().enumerate() {
+        if mesh.sides[i] != Side::Front {
+            continue;
+        }
+        let p = t.map(|k| Vec3::from(mesh.positions[k as usize]));
+        let uv = t.map(|k| Vec2::from(mesh.uvs[k as usize]));
+        let (du, dv) = sprig_scene::vector::uv_derivatives(&p, &uv);
+        if du.is_finite() && dv.is_finite() {
+            su += du;
+            sv += dv;
+            k += 1.0;
+        }
+    }
+    if k > 0.0 {
+        (su / k, sv / k)
+    } else {
+        (Vec3::ZERO, Vec3::ZERO)
+    }
+}
