@@ -12,7 +12,7 @@
 //! | `transmission` | `KHR_materials_diffuse_transmission` of its colour and strength |
 //! | `texture_rgb` | base colour texture |
 //! | `material` | its surface shader |
-//! | `blend` of constants | the mix |
+//! | `blend` of constants | the mix (weight 1: a, 0: b) |
 //! | `hair` | the hair's diffuse colour |
 //!
 //! Procedural nodes (outlines, veins, venation) and blends by them fall back to their
@@ -194,13 +194,15 @@ impl<'a> PbrMaterials<'a> {
                 let (a, c) = (self.color(&b.a, depth), self.color(&b.b, depth));
                 let w = match b.weight {
                     Input::Value(w) => w.clamp(0.0, 1.0),
+                    // Not baked: the first colour, a.
                     Input::Node(n) => {
                         let shader = self.lib.node(n).shader.clone();
                         self.warn(&shader, "a blend by it, not baked, takes its first colour");
-                        0.0
+                        1.0
                     }
                 };
-                one(Pbr::diffuse([0, 1, 2].map(|k| a[k] + w * (c[k] - a[k]))))
+                // Weight 1 takes a, 0 takes b (as the path tracer's mix).
+                one(Pbr::diffuse([0, 1, 2].map(|k| c[k] + w * (a[k] - c[k]))))
             }
             ShadeNode::Bumpmap(b) => {
                 self.warn("bumpmap", "no normal map yet; the shader without its bumps");

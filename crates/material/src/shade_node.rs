@@ -260,7 +260,8 @@ shade_nodes! {
         shadow: Option<NodeId>,
         displacement: Option<NodeId>,
     }
-    /// Two shaders or colours blended by a weight (0: a, 1: b).
+    /// Two shaders or colours blended by a weight (1: a, 0: b; thesis Fig. 6.9, where an
+    /// outline's rim, weight 1, takes a).
     Blend(Blend) = "blend" {
         weight: Input<f32>,
         a: Input<Rgb>,

@@ -179,3 +179,72 @@ fn mean_derivatives(mesh: &Mesh) -> (Vec3, Vec3) {
         (Vec3::ZERO, Vec3::ZERO)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sprig_material::{Node, Value};
+    use sprig_scene::{Appearance, MeshKind};
+
+    /// A 1 × 1 square with uv along x and y, its material a blend of red and green by an
+    /// outline 0.1 wide (weight 1 on the rim takes a, red).
+    fn scene() -> (Scene, u32) {
+        let mut s = Scene::default();
+        let lib = &mut s.materials;
+        let mut node =
+            |shader: &str, params: Vec<(&str, Value)>| lib.intern(Node::new(shader, params));
+        let outline = node("outline", vec![("width", Value::Float(0.1))]);
+        let green = node("lambert", vec![("diffuse", Value::linear([0.0, 1.0, 0.0]))]);
+        let red = node("lambert", vec![("diffuse", Value::linear([1.0, 0.0, 0.0]))]);
+        let root = node(
+            "blend",
+            vec![
+                ("weight", Value::Node(outline)),
+                ("a", Value::Node(red)),
+                ("b", Value::Node(green)),
+            ],
+        );
+        s.materials.add_material(root);
+        s.appearances.push(Appearance {
+            material: Some(root.0),
+            ..Appearance::default()
+        });
+        let mut m = Mesh::new(MeshKind::Polygon);
+        for (p, uv) in [
+            ([0.0, 0.0, 0.0], [0.0, 0.0]),
+            ([1.0, 0.0, 0.0], [1.0, 0.0]),
+            ([1.0, 1.0, 0.0], [1.0, 1.0]),
+            ([0.0, 1.0, 0.0], [0.0, 1.0]),
+        ] {
+            m.vertex(p, [0.0, 0.0, 1.0], uv, [1.0, 0.0, 0.0, 1.0]);
+        }
+        m.triangle([0, 1, 2], Side::Front, 0, 0);
+        m.triangle([0, 2, 3], Side::Front, 0, 0);
+        s.meshes.push(m);
+        (s, root.0)
+    }
+
+    #[test]
+    fn an_outline_bakes_a_red_rim_round_a_green_blade() {
+        let (s, root) = scene();
+        let b = ShadeBaker::new(&s);
+        assert!(
+            b.varies(root) && b.per_mesh(root),
+            "an outline without a width function reads the blade"
+        );
+        let baked = b.bake(root, &s.meshes[0], Side::Front, 40).expect("baked");
+        assert_eq!((baked.size, baked.rgb.len()), (40, 1600));
+        let at = |x: usize, y: usize| baked.rgb[y * 40 + x];
+        let centre = at(20, 20);
+        assert!(centre[1] > 0.9 && centre[0] < 0.1, "{centre:?}");
+        // The rim runs along the blade's sides (across u): the first and last columns.
+        for y in [5, 20, 35] {
+            for x in [0, 39] {
+                let rim = at(x, y);
+                assert!(rim[0] > 0.5 && rim[1] < 0.5, "({x}, {y}): {rim:?}");
+            }
+        }
+        // A material that does not vary is not baked.
+        assert!(b.bake(root + 1000, &s.meshes[0], Side::Front, 8).is_none());
+    }
+}
