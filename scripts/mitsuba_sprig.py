@@ -2,7 +2,8 @@
 
 `sprig_translucent`: Lambert reflection plus Lambert transmission on both sides of a
 surface (sprig's leaf BDF with transparency 0, and its `transmission` node). Mitsuba 3 has
-no diffuse transmitter of its own. Parameters: `reflectance` and `transmittance` (RGB).
+no diffuse transmitter of its own. Parameters: `reflectance` (RGB, or a texture: a baked
+leaf) and `transmittance` (RGB).
 
     import mitsuba as mi
     mi.set_variant("llvm_ad_rgb")   # a JIT variant: Python plugins run vectorized
@@ -21,15 +22,27 @@ def _luminance(c):
 class SprigTranslucent(mi.BSDF):
     def __init__(self, props):
         mi.BSDF.__init__(self, props)
-        self.reflectance = mi.Color3f(props["reflectance"])
+        reflectance = props["reflectance"]
+        if isinstance(reflectance, mi.Texture):
+            self.texture = reflectance
+            r = float(reflectance.mean())
+        else:
+            self.texture = None
+            self.constant = mi.Color3f(reflectance)
+            r = _luminance(reflectance)
         self.transmittance = mi.Color3f(props["transmittance"])
-        r, t = _luminance(props["reflectance"]), _luminance(props["transmittance"])
+        t = _luminance(props["transmittance"])
         self.p_reflect = r / (r + t) if r + t > 0 else 1.0
         sides = mi.BSDFFlags.FrontSide | mi.BSDFFlags.BackSide
         reflection = mi.BSDFFlags.DiffuseReflection | sides
         transmission = mi.BSDFFlags.DiffuseTransmission | sides
         self.m_components = [reflection, transmission]
         self.m_flags = reflection | transmission
+
+    def _reflectance(self, si, active):
+        if self.texture is None:
+            return self.constant
+        return mi.Color3f(self.texture.eval(si, active))
 
     def sample(self, ctx, si, sample1, sample2, active=True):
         cos_i = mi.Frame3f.cos_theta(si.wi)
@@ -47,7 +60,7 @@ class SprigTranslucent(mi.BSDF):
             dr.select(reflect, int(mi.BSDFFlags.DiffuseReflection), int(mi.BSDFFlags.DiffuseTransmission))
         )
         bs.sampled_component = dr.select(reflect, mi.UInt32(0), mi.UInt32(1))
-        weight = dr.select(reflect, self.reflectance, self.transmittance) / p_lobe
+        weight = dr.select(reflect, self._reflectance(si, active), self.transmittance) / p_lobe
         ok = active & (bs.pdf > 0) & (cos_i != 0)
         return bs, dr.select(ok, weight, mi.Color3f(0.0))
 
@@ -55,7 +68,7 @@ class SprigTranslucent(mi.BSDF):
         cos_i = mi.Frame3f.cos_theta(si.wi)
         cos_o = mi.Frame3f.cos_theta(wo)
         same = cos_i * cos_o > 0
-        f = dr.select(same, self.reflectance, self.transmittance) * dr.inv_pi * dr.abs(cos_o)
+        f = dr.select(same, self._reflectance(si, active), self.transmittance) * dr.inv_pi * dr.abs(cos_o)
         return dr.select(active & (cos_i != 0), f, mi.Color3f(0.0))
 
     def pdf(self, ctx, si, wo, active=True):
@@ -69,7 +82,8 @@ class SprigTranslucent(mi.BSDF):
         return self.eval(ctx, si, wo, active), self.pdf(ctx, si, wo, active)
 
     def to_string(self):
-        return f"SprigTranslucent[reflectance={self.reflectance}, transmittance={self.transmittance}]"
+        reflectance = self.texture if self.texture is not None else self.constant
+        return f"SprigTranslucent[reflectance={reflectance}, transmittance={self.transmittance}]"
 
 
 mi.register_bsdf("sprig_translucent", lambda props: SprigTranslucent(props))

@@ -177,3 +177,29 @@ fn export_writes_a_mitsuba_scene_with_ply_meshes() {
     }
     assert_eq!(faces, 3952);
 }
+
+/// Mitsuba scenes carry baked textures (as EXR bitmaps) for materials that vary over
+/// texture space, and Phong materials as `roughplastic`.
+#[test]
+fn export_writes_textures_and_rough_plastic_for_mitsuba() {
+    let d = scratch("export-mitsuba-textures");
+    let xml = d.join("leaves.xml");
+    let o = sprig(&["export", "examples/leaf-textures", "-o", path(&xml)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&xml).expect("the XML");
+    let bitmaps: Vec<&str> = text
+        .split("<texture type=\"bitmap\" name=\"reflectance\"><string name=\"filename\" value=\"")
+        .skip(1)
+        .map(|s| &s[..s.find('"').unwrap()])
+        .collect();
+    assert!(bitmaps.len() >= 5, "{text}");
+    for b in bitmaps {
+        assert!(b.ends_with(".exr") && d.join(b).is_file(), "{b}");
+    }
+    let xml = d.join("lupine.xml");
+    let o = sprig(&["export", "examples/lupine-leaves", "-o", path(&xml)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&xml).expect("the XML");
+    assert!(text.contains("<bsdf type=\"roughplastic\">"), "{text}");
+    assert!(stderr(&o).contains("roughplastic"), "{}", stderr(&o));
+}

@@ -102,7 +102,7 @@ impl ShadeBaker {
 }
 
 /// A tree varies over texture space where it reads a texture, an outline or veins.
-fn varies(tree: &ShadeTree) -> bool {
+pub(crate) fn varies(tree: &ShadeTree) -> bool {
     tree.ops
         .iter()
         .any(|op| matches!(op, Op::Texture(..) | Op::Outline { .. } | Op::Veins { .. }))
@@ -154,29 +154,37 @@ fn cross(a: Vec2, b: Vec2) -> f32 {
     a.x * b.y - a.y * b.x
 }
 
-/// The mean derivatives over the mesh's front triangles (for texels outside them).
+/// The derivatives typical of the mesh's front triangles (for texels outside them).
 fn mean_derivatives(mesh: &Mesh) -> (Vec3, Vec3) {
     if mesh.uvs.len() != mesh.positions.len() {
         return (Vec3::ZERO, Vec3::ZERO);
     }
-    let (mut su, mut sv, mut k) = (Vec3::ZERO, Vec3::ZERO, 0.0f32);
-    for (i, t) in mesh.triangles.iter().enumerate() {
-        if mesh.sides[i] != Side::Front {
-            continue;
-        }
-        let p = t.map(|k| Vec3::from(mesh.positions[k as usize]));
-        let uv = t.map(|k| Vec2::from(mesh.uvs[k as usize]));
-        let (du, dv) = sprig_scene::vector::uv_derivatives(&p, &uv);
-        if du.is_finite() && dv.is_finite() {
-            su += du;
-            sv += dv;
-            k += 1.0;
+    typical_derivatives(mesh.triangles.iter().enumerate().filter_map(|(i, t)| {
+        (mesh.sides[i] == Side::Front).then(|| {
+            let p = t.map(|k| Vec3::from(mesh.positions[k as usize]));
+            let uv = t.map(|k| Vec2::from(mesh.uvs[k as usize]));
+            sprig_scene::vector::uv_derivatives(&p, &uv)
+        })
+    }))
+}
+
+/// Derivatives as long as the triangles' on average, in the first one's directions:
+/// what outlines and veins read is their length, and surfaces turned every way (leaves
+/// mirrored left and right) would cancel in a mean of the vectors.
+pub(crate) fn typical_derivatives(d: impl Iterator<Item = (Vec3, Vec3)>) -> (Vec3, Vec3) {
+    let (mut lu, mut lv, mut n) = (0.0f32, 0.0f32, 0.0f32);
+    let mut dir: Option<(Vec3, Vec3)> = None;
+    for (a, b) in d.filter(|(a, b)| a.is_finite() && b.is_finite()) {
+        lu += a.length();
+        lv += b.length();
+        n += 1.0;
+        if dir.is_none() && a != Vec3::ZERO && b != Vec3::ZERO {
+            dir = Some((a.normalize(), b.normalize()));
         }
     }
-    if k > 0.0 {
-        (su / k, sv / k)
-    } else {
-        (Vec3::ZERO, Vec3::ZERO)
+    match dir {
+        Some((a, b)) if n > 0.0 => (a * (lu / n), b * (lv / n)),
+        _ => (Vec3::ZERO, Vec3::ZERO),
     }
 }
 

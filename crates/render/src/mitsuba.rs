@@ -116,6 +116,67 @@ fn write_sensor(out: &mut String, p: &Prepared, s: &RenderSettings) {
     }
 }
 
+/// One side's BSDF: Lambert, or `roughplastic` where the material has a Phong lobe
+/// (Walter et al. 2007's Beckmann width for exponent n).
+fn side_bsdf(m: &crate::bsdf::Material, reflectance: &str) -> String {
+    if m.specular == Vec3::ZERO {
+        return format!("<bsdf type=\"diffuse\">{reflectance}</bsdf>");
+    }
+    let alpha = (2.0 / (m.exponent.max(0.0) + 2.0)).sqrt();
+    let reflectance = reflectance.replace("name=\"reflectance\"", "name=\"diffuse_reflectance\"");
+    format!(
+        "<bsdf type=\"roughplastic\"><string name=\"distribution\" value=\"beckmann\"/><float name=\"alpha\" value=\"{alpha}\"/><float name=\"int_ior\" value=\"1.5\"/>{reflectance}<rgb name=\"specular_reflectance\" value=\"{}\"/></bsdf>",
+        v3(m.specular.min(Vec3::ONE))
+    )
+}
+
+/// Texels on a side of the textures baked for Mitsuba.
+const BAKE_SIZE: usize = 512;
+
+/// Bakes `material`'s diffuse colour over texture space into an EXR at `path` where it
+/// varies (a view-file texture, or a shade tree reading textures, outlines or veins),
+/// with the group's mean surface derivatives; false where it does not vary.
+fn bake_diffuse(
+    rs: &crate::prepare::RenderScene,
+    material: u32,
+    corners: &[Corner],
+    path: &Path,
+    back: bool,
+) -> Result<bool, String> {
+    use crate::math::Vec2;
+    let m = &rs.materials[material as usize];
+    let tree = m.tree.and_then(|t| rs.trees.get(t as usize));
+    let varies = tree.is_some_and(crate::bake::varies);
+    let texture = m.texture.and_then(|t| rs.textures.get(t as usize));
+    if !varies && texture.is_none() {
+        return Ok(false);
+    }
+    let d = crate::bake::typical_derivatives(corners.chunks_exact(3).map(|c| {
+        let p = [0, 1, 2].map(|k| Vec3::from(c[k].0));
+        let uv = [0, 1, 2].map(|k| Vec2::from(c[k].2));
+        crate::prepare::uv_derivatives(&p, &uv)
+    }));
+    let n = BAKE_SIZE;
+    let texel = |x: usize, y: usize| {
+        // Mitsuba's bitmaps put v = 0 on their first row (with the PLY's uv as written).
+        let uv = Vec2::new((x as f32 + 0.5) / n as f32, (y as f32 + 0.5) / n as f32);
+        let mut c = match (varies, tree) {
+            (true, Some(t)) => t.eval_on(uv, back, d, &rs.textures).diffuse,
+            _ => m.diffuse,
+        };
+        if let Some(t) = texture {
+            c *= t.lookup(uv);
+        }
+        c
+    };
+    exr::prelude::write_rgb_file(path, n, n, |x, y| {
+        let c = texel(x, y);
+        (c.x, c.y, c.z)
+    })
+    .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    Ok(true)
+}
+
 /// One mesh corner: position, normal, uv.
 type Corner = ([f32; 3], [f32; 3], [f32; 2]);
 
@@ -162,12 +223,10 @@ fn write_materials_and_meshes(
         }
     }
     if rs.materials.iter().any(|m| m.specular != Vec3::ZERO) {
-        warnings.push("specular parts of Phong materials are not exported to Mitsuba".into());
+        warnings.push(
+            "Phong materials go to Mitsuba as `roughplastic` (Beckmann α = √(2/(n+2)), index 1.5): their highlights are close, not equal".into(),
+        );
     }
-    if rs.materials.iter().any(|m| m.texture.is_some()) {
-        warnings.push("textures are not exported to Mitsuba".into());
-    }
-    let diffuse = |m: u32| rs.materials[m as usize].diffuse;
     if rs
         .materials
         .iter()
@@ -186,18 +245,32 @@ fn write_materials_and_meshes(
         let name = format!("{mesh_dir}/m{k}.ply");
         write_ply(&dir.join(&name), corners)?;
         let m = &rs.materials[*front as usize];
+        // A material that varies over texture space: its diffuse colour baked per side.
+        let reflectance = |material: u32, side: &str| -> Result<String, String> {
+            let texture = format!("{mesh_dir}/m{k}{side}.exr");
+            match bake_diffuse(rs, material, corners, &dir.join(&texture), side == "_back")? {
+                true => Ok(format!(
+                    "<texture type=\"bitmap\" name=\"reflectance\"><string name=\"filename\" value=\"{texture}\"/></texture>"
+                )),
+                false => Ok(format!(
+                    "<rgb name=\"reflectance\" value=\"{}\"/>",
+                    v3(rs.materials[material as usize].diffuse)
+                )),
+            }
+        };
         let bsdf = if m.transmission != Vec3::ZERO {
             // Lambert reflection and transmission on both sides (the front's values).
             format!(
-                "    <bsdf type=\"{TRANSLUCENT}\">\n      <rgb name=\"reflectance\" value=\"{}\"/>\n      <rgb name=\"transmittance\" value=\"{}\"/>\n    </bsdf>",
-                v3(m.diffuse),
+                "    <bsdf type=\"{TRANSLUCENT}\">\n      {}\n      <rgb name=\"transmittance\" value=\"{}\"/>\n    </bsdf>",
+                reflectance(*front, "")?,
                 v3(m.transmission)
             )
         } else {
+            let (f, b) = (reflectance(*front, "")?, reflectance(*back, "_back")?);
             format!(
-                "    <bsdf type=\"twosided\">\n      <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>\n      <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>\n    </bsdf>",
-                v3(diffuse(*front)),
-                v3(diffuse(*back))
+                "    <bsdf type=\"twosided\">\n      {}\n      {}\n    </bsdf>",
+                side_bsdf(&rs.materials[*front as usize], &f),
+                side_bsdf(&rs.materials[*back as usize], &b)
             )
         };
         let _ = writeln!(
@@ -211,7 +284,7 @@ fn write_materials_and_meshes(
             "  <shape type=\"sphere\">\n    <point name=\"center\" value=\"{}\"/>\n    <float name=\"radius\" value=\"{}\"/>\n    <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>\n  </shape>",
             v3(s.center),
             s.radius,
-            v3(diffuse(s.material))
+            v3(rs.materials[s.material as usize].diffuse)
         );
     }
     Ok(())
