@@ -159,13 +159,17 @@ fn mean_derivatives(mesh: &Mesh) -> (Vec3, Vec3) {
     if mesh.uvs.len() != mesh.positions.len() {
         return (Vec3::ZERO, Vec3::ZERO);
     }
-    typical_derivatives(mesh.triangles.iter().enumerate().filter_map(|(i, t)| {
-        (mesh.sides[i] == Side::Front).then(|| {
-            let p = t.map(|k| Vec3::from(mesh.positions[k as usize]));
-            let uv = t.map(|k| Vec2::from(mesh.uvs[k as usize]));
-            sprig_scene::vector::uv_derivatives(&p, &uv)
-        })
-    }))
+    typical_derivatives(
+        mesh.triangles
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| mesh.sides[*i] == Side::Front)
+            .map(|(_, t)| {
+                let p = t.map(|k| Vec3::from(mesh.positions[k as usize]));
+                let uv = t.map(|k| Vec2::from(mesh.uvs[k as usize]));
+                sprig_scene::vector::uv_derivatives(&p, &uv)
+            }),
+    )
 }
 
 /// Derivatives as long as the triangles' on average, in the first one's directions:
