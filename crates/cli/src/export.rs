@@ -97,17 +97,8 @@ pub fn run(mut args: Args) -> Result<(), String> {
                 bake_size: args.bake_size,
                 metadata: metadata(&args.model, &built),
             };
-            let w = sprig_export::write_usda(scene, &args.output, &opts, baker)
-                .map_err(|e| format!("error: {e}"))?;
-            if !args.model.quiet {
-                for warning in &w.warnings {
-                    eprintln!("warning: {warning}");
-                }
-            }
-            format!(
-                "OpenUSD, {} triangles, {} materials, {} hairs",
-                w.triangles, w.materials, w.hairs
-            )
+            let w = sprig_export::write_usda(scene, &args.output, &opts, baker);
+            report("OpenUSD", w, args.model.quiet)?
         }
         Format::Glb | Format::Gltf => {
             let opts = GltfOptions {
@@ -118,17 +109,8 @@ pub fn run(mut args: Args) -> Result<(), String> {
                 bake_size: args.bake_size,
                 metadata: metadata(&args.model, &built),
             };
-            let w = sprig_export::write_gltf(scene, &args.output, &opts, baker)
-                .map_err(|e| format!("error: {e}"))?;
-            if !args.model.quiet {
-                for warning in &w.warnings {
-                    eprintln!("warning: {warning}");
-                }
-            }
-            format!(
-                "glTF 2.0, {} triangles, {} materials, {} hairs",
-                w.triangles, w.materials, w.hairs
-            )
+            let w = sprig_export::write_gltf(scene, &args.output, &opts, baker);
+            report("glTF 2.0", w, args.model.quiet)?
         }
     };
     if !args.model.quiet {
@@ -139,6 +121,24 @@ pub fn run(mut args: Args) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// An exporter's warnings printed and its summary: `FORMAT, N triangles, …`.
+fn report(
+    format: &str,
+    written: Result<sprig_export::Written, String>,
+    quiet: bool,
+) -> Result<String, String> {
+    let w = written.map_err(|e| format!("error: {e}"))?;
+    if !quiet {
+        for warning in &w.warnings {
+            eprintln!("warning: {warning}");
+        }
+    }
+    Ok(format!(
+        "{format}, {} triangles, {} materials, {} hairs",
+        w.triangles, w.materials, w.hairs
+    ))
 }
 
 /// The path tracer's shading baking textures for the exporters.

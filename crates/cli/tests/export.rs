@@ -9,6 +9,17 @@ use serde_json::Value;
 use std::path::Path;
 use std::process::Command;
 
+/// `sprig export examples/NAME -o OUT [EXTRA…]`, which must succeed; its summary line.
+fn export(name: &str, out: &Path, extra: &[&str]) -> String {
+    let model = format!("examples/{name}");
+    let out = out.to_string_lossy();
+    let mut args = vec!["export", model.as_str(), "-o", &out];
+    args.extend_from_slice(extra);
+    let o = sprig(&args);
+    assert!(o.status.success(), "{name}: {}", stderr(&o));
+    stderr(&o)
+}
+
 /// The JSON of a `.glb` or `.gltf`.
 fn gltf_json(path: &Path) -> Value {
     let bytes = std::fs::read(path).unwrap();
@@ -103,14 +114,7 @@ fn every_example_exports_to_usd_that_usd_core_validates() {
     let mut hairs = Vec::new();
     for name in examples() {
         let out = dir.join(format!("{name}.usda"));
-        let o = sprig(&[
-            "export",
-            &format!("examples/{name}"),
-            "-o",
-            &out.to_string_lossy(),
-        ]);
-        assert!(o.status.success(), "{name}: {}", stderr(&o));
-        let summary = stderr(&o);
+        let summary = export(&name, &out, &["--bake-size", "32"]);
         assert!(summary.contains("OpenUSD"), "{name}: {summary}");
         let before = summary.find(" hairs").expect("a hair count");
         let n: u64 = summary[..before]
@@ -148,14 +152,8 @@ fn every_example_exports_to_gltf_that_the_validator_passes() {
         // One as `.gltf` + `.bin`, the rest as `.glb`.
         let ext = if k == 0 { "gltf" } else { "glb" };
         let out = dir.join(format!("{name}.{ext}"));
-        let o = sprig(&[
-            "export",
-            &format!("examples/{name}"),
-            "-o",
-            &out.to_string_lossy(),
-        ]);
-        assert!(o.status.success(), "{name}: {}", stderr(&o));
-        assert!(stderr(&o).contains("glTF 2.0"), "{name}: {}", stderr(&o));
+        let summary = export(name, &out, &["--bake-size", "32"]);
+        assert!(summary.contains("glTF 2.0"), "{name}: {summary}");
         files.push(out);
     }
     let Some(reports) = validate(&files) else {
@@ -203,14 +201,7 @@ fn counts_survive_the_round_trip() {
     let dir = scratch("gltf-counts");
     for name in ["hair-tuft", "lupine-leaves", "backlit-leaf"] {
         let out = dir.join(format!("{name}.glb"));
-        let o = sprig(&[
-            "export",
-            &format!("examples/{name}"),
-            "-o",
-            &out.to_string_lossy(),
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let summary = stderr(&o);
+        let summary = export(name, &out, &[]);
         let obj = dir.join(format!("{name}.obj"));
         let m = sprig(&[
             "mesh",
@@ -257,13 +248,7 @@ fn counts_survive_the_round_trip() {
 fn translucent_leaves_carry_diffuse_transmission() {
     let dir = scratch("gltf-leaf");
     let out = dir.join("leaf.gltf");
-    let o = sprig(&[
-        "export",
-        "examples/backlit-leaf",
-        "-o",
-        &out.to_string_lossy(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    export("backlit-leaf", &out, &[]);
     assert!(dir.join("leaf.bin").is_file());
     let j = gltf_json(&out);
     let used: Vec<&str> = j["extensionsUsed"]
@@ -320,16 +305,8 @@ fn bad_output_paths_are_clear_errors() {
 fn procedural_materials_are_baked() {
     let dir = scratch("gltf-bake");
     let glb = dir.join("leaves.glb");
-    let o = sprig(&[
-        "export",
-        "examples/leaf-textures",
-        "-o",
-        &glb.to_string_lossy(),
-        "--bake-size",
-        "64",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(!stderr(&o).contains("cannot express"), "{}", stderr(&o));
+    let summary = export("leaf-textures", &glb, &["--bake-size", "64"]);
+    assert!(!summary.contains("cannot express"), "{summary}");
     let j = gltf_json(&glb);
     let images = j["images"].as_array().map_or(0, Vec::len);
     assert!(images >= 5, "{images} images");
@@ -341,33 +318,16 @@ fn procedural_materials_are_baked() {
         .count();
     assert!(textured >= 5, "{textured}");
     let usda = dir.join("leaves.usda");
-    let o = sprig(&[
-        "export",
-        "examples/trillium",
-        "-o",
-        &usda.to_string_lossy(),
-        "--bake-size",
-        "64",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    export("trillium", &usda, &["--bake-size", "64"]);
     let text = std::fs::read_to_string(&usda).unwrap();
     assert!(text.contains("UsdUVTexture") && text.contains("leaves-textures/"));
     let pngs = std::fs::read_dir(dir.join("leaves-textures"))
         .unwrap()
         .count();
     assert!(pngs >= 1);
-    let o = sprig(&[
-        "export",
-        "examples/leaf-textures",
-        "-o",
-        &glb.to_string_lossy(),
-        "--bake-size",
-        "0",
-    ]);
-    assert!(o.status.success());
+    let summary = export("leaf-textures", &glb, &["--bake-size", "0"]);
     assert!(
-        stderr(&o).contains("cannot express the `outline` node"),
-        "{}",
-        stderr(&o)
+        summary.contains("cannot express the `outline` node"),
+        "{summary}"
     );
 }
