@@ -42,6 +42,24 @@ fn camera(eye: [f32; 3], target: [f32; 3], fov: f32) -> Camera {
     }
 }
 
+/// A white furnace: a uniform white sky from every direction, no sun, the sky as the
+/// background; `size`² pixels.
+fn furnace(size: u32, spp: u32, max_depth: u32) -> RenderSettings {
+    RenderSettings {
+        width: size,
+        height: size,
+        spp,
+        max_depth,
+        background: Some(Background::Sky),
+        lights: LightSettings {
+            sun: SunSetting::Off,
+            sky: SkySetting::Uniform(Vec3::ONE),
+            ..LightSettings::default()
+        },
+        ..RenderSettings::default()
+    }
+}
+
 fn run(scene: &Scene, s: &RenderSettings) -> Film {
     let p = prepare(scene, s).unwrap();
     render(&p, s, &AtomicBool::new(false), &mut |_| {})
@@ -95,19 +113,7 @@ fn white_furnace() {
     }
     s.meshes.push(m);
     s.camera = camera([0.0, 0.0, 4.0], [0.0, 0.0, 0.0], 40.0);
-    let settings = RenderSettings {
-        width: 24,
-        height: 24,
-        spp: 256,
-        max_depth: 64,
-        background: Some(Background::Sky),
-        lights: LightSettings {
-            sun: SunSetting::Off,
-            sky: SkySetting::Uniform(Vec3::ONE),
-            ..LightSettings::default()
-        },
-        ..RenderSettings::default()
-    };
+    let settings = furnace(24, 256, 64);
     let film = run(&s, &settings);
     let m = mean(&film);
     assert!(
@@ -159,19 +165,7 @@ fn hairs_in_a_white_furnace() {
         });
     }
     s.camera = camera([0.0, 0.0, 1.6], [0.0, 0.0, 0.0], 40.0);
-    let settings = RenderSettings {
-        width: 16,
-        height: 16,
-        spp: 256,
-        max_depth: 1000,
-        background: Some(Background::Sky),
-        lights: LightSettings {
-            sun: SunSetting::Off,
-            sky: SkySetting::Uniform(Vec3::ONE),
-            ..LightSettings::default()
-        },
-        ..RenderSettings::default()
-    };
+    let settings = furnace(16, 256, 1000);
     let kajiya_kay = HairParams::new(Vec3::ONE, Vec3::ZERO, 20.0, 0.0);
     let chiang = HairParams {
         model: HairModel::Chiang(ChiangParams::from_color(Vec3::ONE, 0.3, 1.55, 2.0)),

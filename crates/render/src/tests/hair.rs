@@ -185,19 +185,7 @@ fn white_hairs_in_a_white_furnace() {
         }
     }
     s.camera = camera([0.0, 0.0, 3.0], [0.0, 0.0, 0.0], 40.0);
-    let settings = RenderSettings {
-        width: 16,
-        height: 16,
-        spp: 128,
-        max_depth: 64,
-        background: Some(Background::Sky),
-        lights: LightSettings {
-            sun: SunSetting::Off,
-            sky: SkySetting::Uniform(Vec3::ONE),
-            ..LightSettings::default()
-        },
-        ..RenderSettings::default()
-    };
+    let settings = furnace(16, 128, 64);
     let film = run(&s, &settings);
     let m = mean(&film);
     assert!((m - Vec3::ONE).abs().max_element() < 0.01, "mean {m:?}");
@@ -377,19 +365,7 @@ fn white_chiang_hairs_in_a_white_furnace() {
         }
     }
     s.camera = camera([0.0, 0.0, 3.0], [0.0, 0.0, 0.0], 40.0);
-    let settings = RenderSettings {
-        width: 16,
-        height: 16,
-        spp: 128,
-        max_depth: 64,
-        background: Some(Background::Sky),
-        lights: LightSettings {
-            sun: SunSetting::Off,
-            sky: SkySetting::Uniform(Vec3::ONE),
-            ..LightSettings::default()
-        },
-        ..RenderSettings::default()
-    };
+    let settings = furnace(16, 128, 64);
     let p = prepare(&s, &settings).unwrap();
     assert!(matches!(
         p.scene.materials[0].hair.map(|h| h.model),
