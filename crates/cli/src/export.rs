@@ -1,5 +1,5 @@
 //! `sprig export`: the scene for another renderer or tool, the format chosen by the
-//! output's extension: `.glb`/`.gltf` (glTF 2.0), `.usda` (OpenUSD), `.obj` (with `.mtl`), `.xml` (Mitsuba 3,
+//! output's extension: `.glb`/`.gltf` (glTF 2.0), `.usda`/`.usdz` (OpenUSD), `.obj` (with `.mtl`), `.xml` (Mitsuba 3,
 //! the path tracer's prepared scene).
 
 use crate::common::ModelArgs;
@@ -15,7 +15,7 @@ pub struct Args {
     model: ModelArgs,
     #[command(flatten)]
     render: RenderArgs,
-    /// The file to write: `.glb` or `.gltf` (glTF 2.0), `.usda` (OpenUSD), `.obj` (materials in `.mtl`
+    /// The file to write: `.glb` or `.gltf` (glTF 2.0), `.usda` or `.usdz` (OpenUSD), `.obj` (materials in `.mtl`
     /// beside it), `.xml` (a Mitsuba 3 scene, meshes as PLY files beside it).
     #[arg(short, long)]
     output: PathBuf,
@@ -56,7 +56,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
     }
     let Some(format) = Format::of(&args.output) else {
         return Err(format!(
-            "error: `{}`: the format is chosen by the extension: .glb, .gltf (glTF 2.0), .usda (OpenUSD), .obj (Wavefront OBJ) or .xml (Mitsuba 3)",
+            "error: `{}`: the format is chosen by the extension: .glb, .gltf (glTF 2.0), .usda or .usdz (OpenUSD), .obj (Wavefront OBJ) or .xml (Mitsuba 3)",
             args.output.display()
         ));
     };
@@ -65,7 +65,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
     let renderer = match format {
         Format::Glb | Format::Gltf => sprig_material::Renderer::Gltf,
         Format::Obj => sprig_material::Renderer::Sprig,
-        Format::Usda => sprig_material::Renderer::Usd,
+        Format::Usda | Format::Usdz => sprig_material::Renderer::Usd,
     };
     let (_, mut built) = args.model.scene(renderer)?;
     if args.render.no_hairs() {
@@ -91,13 +91,17 @@ pub fn run(mut args: Args) -> Result<(), String> {
                 scene.hairs.len()
             )
         }
-        Format::Usda => {
+        Format::Usda | Format::Usdz => {
             let opts = sprig_export::UsdOptions {
                 round_sides: args.round_sides,
                 bake_size: args.bake_size,
                 metadata: metadata(&args.model, &built),
             };
-            let w = sprig_export::write_usda(scene, &args.output, &opts, baker);
+            let w = if format == Format::Usdz {
+                sprig_export::write_usdz(scene, &args.output, &opts, baker)
+            } else {
+                sprig_export::write_usda(scene, &args.output, &opts, baker)
+            };
             report("OpenUSD", w, args.model.quiet)?
         }
         Format::Glb | Format::Gltf => {

@@ -331,3 +331,37 @@ fn procedural_materials_are_baked() {
         "{summary}"
     );
 }
+
+/// `.usdz` packages the text and its baked textures (stored, 64-byte aligned), which
+/// usd-core's validators, its package rules among them, pass.
+#[test]
+fn usdz_packages_validate() {
+    let dir = scratch("usdz");
+    let (mut files, mut hairs) = (Vec::new(), Vec::new());
+    for name in ["trillium", "hair-tuft"] {
+        let out = dir.join(format!("{name}.usdz"));
+        let summary = export(name, &out, &["--bake-size", "32"]);
+        assert!(summary.contains("OpenUSD"), "{summary}");
+        let before = summary.find(" hairs").expect("a hair count");
+        hairs.push(
+            summary[..before]
+                .split_whitespace()
+                .last()
+                .unwrap()
+                .to_string(),
+        );
+        let bytes = std::fs::read(&out).unwrap();
+        assert!(bytes.starts_with(b"PK\x03\x04"));
+        assert!(!dir.join(format!("{name}.usdz-parts")).exists());
+        files.push(out);
+    }
+    let Some(reports) = validate_usd(&files) else {
+        return;
+    };
+    for r in &reports {
+        assert_eq!(r["errors"], 0, "{r}");
+        assert_eq!(r["warnings"], 0, "{r}");
+    }
+    assert_eq!(reports[1]["hair_curves"].to_string(), hairs[1]);
+    assert_ne!(hairs[1], "0");
+}

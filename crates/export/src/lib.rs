@@ -13,7 +13,7 @@ pub mod usd;
 
 pub use gltf::{GltfOptions, HairStyle, Metadata, Written, write_gltf};
 pub use obj::{ObjOptions, write_obj};
-pub use usd::{UsdOptions, write_usda};
+pub use usd::{UsdOptions, write_usda, write_usdz};
 
 use std::path::Path;
 
@@ -47,11 +47,13 @@ pub enum Format {
     Gltf,
     /// `.usda`: OpenUSD as text.
     Usda,
+    /// `.usdz`: the text and its textures packaged.
+    Usdz,
 }
 
 impl Format {
     /// The extensions this crate writes, for messages.
-    pub const EXTENSIONS: &'static [&'static str] = &["obj", "glb", "gltf", "usda"];
+    pub const EXTENSIONS: &'static [&'static str] = &["obj", "glb", "gltf", "usda", "usdz"];
 
     /// The format a path's extension names, if this crate writes it.
     pub fn of(path: &Path) -> Option<Format> {
@@ -61,6 +63,7 @@ impl Format {
             "glb" => Some(Format::Glb),
             "gltf" => Some(Format::Gltf),
             "usda" => Some(Format::Usda),
+            "usdz" => Some(Format::Usdz),
             _ => None,
         }
     }

@@ -85,6 +85,49 @@ pub fn write_usda(
     Ok(w.written)
 }
 
+/// Writes the scene to `path` as `.usdz`: the USD text and its textures in a zip whose
+/// files are stored uncompressed and start at 64-byte boundaries, the layer first (the
+/// package rules usd-core's `UsdzPackageValidator` checks).
+pub fn write_usdz(
+    scene: &Scene,
+    path: &Path,
+    opts: &UsdOptions,
+    baker: Option<&dyn crate::Baker>,
+) -> Result<Written, String> {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene".into());
+    let parts = path.with_extension("usdz-parts");
+    let cannot =
+        |p: &Path, e: &dyn std::fmt::Display| format!("cannot write `{}`: {e}", p.display());
+    std::fs::create_dir_all(&parts).map_err(|e| cannot(&parts, &e))?;
+    let packed = (|| {
+        let mut w = write_usda(scene, &parts.join(format!("{stem}.usda")), opts, baker)?;
+        let file = std::fs::File::create(path).map_err(|e| cannot(path, &e))?;
+        let mut zip = zip::ZipWriter::new(std::io::BufWriter::new(file));
+        let options = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Stored)
+            .with_alignment(64);
+        for f in &w.files {
+            let name = f
+                .strip_prefix(&parts)
+                .unwrap_or(f)
+                .to_string_lossy()
+                .replace('\\', "/");
+            zip.start_file(name, options)
+                .map_err(|e| cannot(path, &e))?;
+            let mut src = std::fs::File::open(f).map_err(|e| cannot(f, &e))?;
+            std::io::copy(&mut src, &mut zip).map_err(|e| cannot(path, &e))?;
+        }
+        zip.finish().map_err(|e| cannot(path, &e))?;
+        w.files = vec![path.to_path_buf()];
+        Ok(w)
+    })();
+    let _ = std::fs::remove_dir_all(&parts);
+    packed
+}
+
 struct UsdWriter<'s> {
     scene: &'s Scene,
     opts: &'s UsdOptions,
