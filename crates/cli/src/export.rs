@@ -166,6 +166,17 @@ impl sprig_export::Baker for ShadeBaker {
     ) -> Option<(u32, Vec<[f32; 3]>)> {
         self.0.bake(root, mesh, side, size).map(|b| (b.size, b.rgb))
     }
+
+    fn bake_normals(
+        &self,
+        root: u32,
+        mesh: &sprig_scene::Mesh,
+        size: u32,
+    ) -> Option<(u32, Vec<[f32; 3]>)> {
+        self.0
+            .bake_normals(root, mesh, size)
+            .map(|b| (b.size, b.rgb))
+    }
 }
 
 /// Where the scene came from, for the files' metadata.

@@ -325,6 +325,23 @@ fn procedural_materials_are_baked() {
         .unwrap()
         .count();
     assert!(pngs >= 1);
+    // Bump maps become normal maps.
+    let lupine = dir.join("lupine.glb");
+    let summary = export("lupine-leaves", &lupine, &["--bake-size", "32"]);
+    assert!(!summary.contains("bumpmap"), "{summary}");
+    let j = gltf_json(&lupine);
+    assert!(
+        j["materials"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m["normalTexture"].is_object()),
+        "a normal map"
+    );
+    let lupine = dir.join("lupine.usda");
+    export("lupine-leaves", &lupine, &["--bake-size", "32"]);
+    let text = std::fs::read_to_string(&lupine).unwrap();
+    assert!(text.contains("inputs:normal.connect") && text.contains("sourceColorSpace = \"raw\""));
     let summary = export("leaf-textures", &glb, &["--bake-size", "0"]);
     assert!(
         summary.contains("cannot express the `outline` node"),

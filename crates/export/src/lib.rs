@@ -34,6 +34,16 @@ pub trait Baker {
         side: sprig_scene::Side,
         size: u32,
     ) -> Option<(u32, Vec<[f32; 3]>)>;
+    /// Its bumps as tangent-space normals on `mesh` (x along +u, y along +v, z out of the
+    /// surface; row 0 at v = 1), where it is bumped.
+    fn bake_normals(
+        &self,
+        _root: u32,
+        _mesh: &sprig_scene::Mesh,
+        _size: u32,
+    ) -> Option<(u32, Vec<[f32; 3]>)> {
+        None
+    }
 }
 
 /// The formats of this crate, by file extension.

@@ -33,6 +33,8 @@ pub struct Pbr {
     pub texture: Option<PathBuf>,
     /// A baked base-colour texture (PNG, sRGB), in place of `texture`.
     pub baked: Option<std::sync::Arc<Vec<u8>>>,
+    /// Baked bumps: the size and tangent-space normals (y along +v, row 0 at v = 1).
+    pub normals: Option<std::sync::Arc<(u32, Vec<[f32; 3]>)>>,
     pub roughness: f32,
     /// `KHR_materials_specular`'s colour, where the shader has a specular colour.
     pub specular: Option<[f32; 3]>,
@@ -49,6 +51,7 @@ impl Default for Pbr {
             base_color: [0.7, 0.7, 0.7, 1.0],
             texture: None,
             baked: None,
+            normals: None,
             roughness: 1.0,
             specular: None,
             emissive: [0.0; 3],
@@ -205,7 +208,10 @@ impl<'a> PbrMaterials<'a> {
                 one(Pbr::diffuse([0, 1, 2].map(|k| c[k] + w * (a[k] - c[k]))))
             }
             ShadeNode::Bumpmap(b) => {
-                self.warn("bumpmap", "no normal map yet; the shader without its bumps");
+                self.warn(
+                    "bumpmap",
+                    "not baked into a normal map; the shader without its bumps",
+                );
                 match b.shader {
                     Some(s) => self.surface(s, depth + 1),
                     None => one(Pbr::default()),

@@ -99,6 +99,13 @@ fn tangent(t: [f32; 4], n: [f32; 3], flip: bool) -> [f32; 4] {
     [d.x, d.y, d.z, w]
 }
 
+/// What was baked for a material on a mesh: its colour (PNG) and its bumps.
+#[derive(Clone)]
+struct Bake {
+    color: Option<Arc<Vec<u8>>>,
+    normals: Option<Arc<(u32, Vec<[f32; 3]>)>>,
+}
+
 /// The PBR materials of a scene's appearances (material modules compiled once), with the
 /// textures baked for those that vary over texture space.
 pub struct Looks<'s> {
@@ -106,8 +113,8 @@ pub struct Looks<'s> {
     modules: HashMap<u32, Sided>,
     baker: Option<&'s dyn Baker>,
     bake_size: u32,
-    /// Baked textures as PNG, numbered from 1 in [`MaterialKey`]s.
-    bakes: RefCell<Vec<Arc<Vec<u8>>>>,
+    /// Baked textures, numbered from 1 in [`MaterialKey`]s.
+    bakes: RefCell<Vec<Bake>>,
     /// By material root, side and mesh (`usize::MAX` where the bake is the same on any).
     bake_index: RefCell<HashMap<(u32, Side, usize), u32>>,
     /// What the format could not say of the material modules.
@@ -170,16 +177,17 @@ impl<'s> Looks<'s> {
         if let Some(&id) = self.bake_index.borrow().get(&(root, side, on)) {
             return id;
         }
-        let png = baker
+        let color = baker
             .bake(root, mesh, side, self.bake_size)
-            .and_then(|(size, rgb)| crate::png::encode_srgb(size, &rgb).ok());
-        let id = match png {
-            Some(png) => {
-                let mut bakes = self.bakes.borrow_mut();
-                bakes.push(Arc::new(png));
-                bakes.len() as u32
-            }
-            None => 0,
+            .and_then(|(size, rgb)| crate::png::encode_srgb(size, &rgb).ok())
+            .map(Arc::new);
+        let normals = baker.bake_normals(root, mesh, self.bake_size).map(Arc::new);
+        let id = if color.is_none() && normals.is_none() {
+            0
+        } else {
+            let mut bakes = self.bakes.borrow_mut();
+            bakes.push(Bake { color, normals });
+            bakes.len() as u32
         };
         self.bake_index.borrow_mut().insert((root, side, on), id);
         id
@@ -189,11 +197,14 @@ impl<'s> Looks<'s> {
     pub fn of(&self, (a, side, _, bake): MaterialKey) -> Pbr {
         let mut p = self.pbr(a, side);
         if bake > 0
-            && let Some(png) = self.bakes.borrow().get(bake as usize - 1)
+            && let Some(b) = self.bakes.borrow().get(bake as usize - 1)
         {
-            p.baked = Some(png.clone());
-            p.texture = None;
-            p.base_color = [1.0, 1.0, 1.0, p.base_color[3]];
+            if let Some(png) = &b.color {
+                p.baked = Some(png.clone());
+                p.texture = None;
+                p.base_color = [1.0, 1.0, 1.0, p.base_color[3]];
+            }
+            p.normals = b.normals.clone();
         }
         p
     }

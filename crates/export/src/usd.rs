@@ -596,6 +596,10 @@ impl UsdWriter<'_> {
             Some(png) => self.baked_texture(name, png),
             None => p.texture.clone().and_then(|f| self.texture(&f)),
         };
+        let normals = p.normals.as_ref().and_then(|n| {
+            let png = crate::png::encode_normals(n.0, &n.1, false).ok()?;
+            self.baked_texture(&format!("{name}_normals"), &png)
+        });
         let mut s = String::new();
         let c = p.base_color;
         let _ = writeln!(s, "        def Material \"{name}\"");
@@ -647,9 +651,33 @@ impl UsdWriter<'_> {
                 e[0], e[1], e[2]
             );
         }
+        if normals.is_some() {
+            let _ = writeln!(
+                s,
+                "                normal3f inputs:normal.connect = <{path}/normals.outputs:rgb>"
+            );
+        }
         let _ = writeln!(s, "                token outputs:surface");
         let _ = writeln!(s, "            }}");
-        if let Some(file) = texture {
+        if let Some(file) = &normals {
+            let _ = writeln!(s, "            def Shader \"normals\"");
+            let _ = writeln!(s, "            {{");
+            let _ = writeln!(
+                s,
+                "                uniform token info:id = \"UsdUVTexture\""
+            );
+            let _ = writeln!(s, "                asset inputs:file = @./{file}@");
+            let _ = writeln!(s, "                token inputs:sourceColorSpace = \"raw\"");
+            let _ = writeln!(
+                s,
+                "                float2 inputs:st.connect = <{path}/st.outputs:result>"
+            );
+            let _ = writeln!(s, "                float4 inputs:scale = (2, 2, 2, 1)");
+            let _ = writeln!(s, "                float4 inputs:bias = (-1, -1, -1, 0)");
+            let _ = writeln!(s, "                float3 outputs:rgb");
+            let _ = writeln!(s, "            }}");
+        }
+        if texture.is_some() || normals.is_some() {
             let _ = writeln!(s, "            def Shader \"st\"");
             let _ = writeln!(s, "            {{");
             let _ = writeln!(
@@ -659,6 +687,8 @@ impl UsdWriter<'_> {
             let _ = writeln!(s, "                string inputs:varname = \"st\"");
             let _ = writeln!(s, "                float2 outputs:result");
             let _ = writeln!(s, "            }}");
+        }
+        if let Some(file) = texture {
             let _ = writeln!(s, "            def Shader \"texture\"");
             let _ = writeln!(s, "            {{");
             let _ = writeln!(

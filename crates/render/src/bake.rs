@@ -41,7 +41,7 @@ impl ShadeBaker {
         let mut trees = HashMap::new();
         for (root, _) in scene.materials.materials() {
             let (_, tree) = c.create_material(*root);
-            if varies(&tree) {
+            if varies(&tree) || tree.bump.is_some() {
                 trees.insert(root.0, tree);
             }
         }
@@ -60,20 +60,48 @@ impl ShadeBaker {
         }
     }
 
-    /// Whether the material rooted at `root` varies over texture space (needs baking).
+    /// Whether the material rooted at `root` varies over texture space or is bumped
+    /// (needs baking).
     pub fn varies(&self, root: u32) -> bool {
         self.trees.contains_key(&root)
     }
 
-    /// Whether its bake depends on the surface it is on (one bake per mesh).
+    /// Whether its bake depends on the surface it is on (one bake per mesh): its colour
+    /// reads the blade's size, or its bumps (whose depth is 1 % of the surface's extent).
     pub fn per_mesh(&self, root: u32) -> bool {
-        self.trees.get(&root).is_some_and(|t| t.geometry)
+        self.trees
+            .get(&root)
+            .is_some_and(|t| t.geometry || t.bump.is_some())
+    }
+
+    /// The tangent-space normals of a bumped material on `mesh`, `size`² texels (x along
+    /// +u, y along +v, z out of the surface; row 0 at v = 1); None where it has no bumps.
+    pub fn bake_normals(&self, root: u32, mesh: &Mesh, size: u32) -> Option<Baked> {
+        let tree = self.trees.get(&root).filter(|t| t.bump.is_some())?;
+        let size = size.clamp(1, 8192);
+        let n = size as usize;
+        let (du, dv) = mean_derivatives(mesh);
+        // The surface as a flat square with the mesh's typical scale along u and v.
+        let (pu, pv) = (Vec3::X * du.length(), Vec3::Y * dv.length());
+        let mut rgb = vec![[0.0f32; 3]; n * n];
+        rgb.par_chunks_mut(n).enumerate().for_each(|(y, row)| {
+            for (x, texel) in row.iter_mut().enumerate() {
+                let uv = Vec2::new(
+                    (x as f32 + 0.5) / size as f32,
+                    1.0 - (y as f32 + 0.5) / size as f32,
+                );
+                *texel = tree
+                    .bump_normal(uv, Vec3::Z, pu, pv, &self.textures)
+                    .to_array();
+            }
+        });
+        Some(Baked { size, rgb })
     }
 
     /// The diffuse colour of `root` over texture space on `mesh`'s side `side`, `size`²
     /// texels; None where the material does not vary.
     pub fn bake(&self, root: u32, mesh: &Mesh, side: Side, size: u32) -> Option<Baked> {
-        let tree = self.trees.get(&root)?;
+        let tree = self.trees.get(&root).filter(|t| varies(t))?;
         let size = size.clamp(1, 8192);
         let back = side == Side::Back;
         let n = size as usize;
@@ -258,5 +286,70 @@ mod tests {
         }
         // A material that does not vary is not baked.
         assert!(b.bake(root + 1000, &s.meshes[0], Side::Front, 8).is_none());
+    }
+}
+
+#[cfg(test)]
+mod normal_tests {
+    use super::*;
+    use sprig_material::{Node, Value};
+    use sprig_scene::{Appearance, MeshKind};
+
+    /// A square bumped by a height that rises along +u: its normals lean towards −u
+    /// (x < 0), not along v, and point out of the surface.
+    #[test]
+    fn bumps_bake_into_tangent_space_normals() {
+        let dir = std::env::temp_dir().join(format!("sprig-bake-bump-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let ramp = image::RgbImage::from_fn(64, 64, |x, _| image::Rgb([(x * 4) as u8; 3]));
+        ramp.save(dir.join("ramp.png")).unwrap();
+        let mut s = Scene {
+            asset_dir: dir.clone(),
+            ..Scene::default()
+        };
+        let lib = &mut s.materials;
+        let mut node =
+            |shader: &str, params: Vec<(&str, Value)>| lib.intern(Node::new(shader, params));
+        let height = node(
+            "texture_bumpmap_normal",
+            vec![
+                ("texture", Value::String("ramp.png".into())),
+                ("bump_scale", Value::Float(20.0)),
+            ],
+        );
+        let green = node("lambert", vec![("diffuse", Value::linear([0.1, 0.5, 0.1]))]);
+        let root = node(
+            "bumpmap",
+            vec![
+                ("bump", Value::Node(height)),
+                ("shader", Value::Node(green)),
+            ],
+        );
+        s.materials.add_material(root);
+        s.appearances.push(Appearance {
+            material: Some(root.0),
+            ..Appearance::default()
+        });
+        let mut m = Mesh::new(MeshKind::Polygon);
+        for (p, uv) in [
+            ([0.0, 0.0, 0.0], [0.0, 0.0]),
+            ([1.0, 0.0, 0.0], [1.0, 0.0]),
+            ([1.0, 1.0, 0.0], [1.0, 1.0]),
+            ([0.0, 1.0, 0.0], [0.0, 1.0]),
+        ] {
+            m.vertex(p, [0.0, 0.0, 1.0], uv, [1.0, 0.0, 0.0, 1.0]);
+        }
+        m.triangle([0, 1, 2], Side::Front, 0, 0);
+        m.triangle([0, 2, 3], Side::Front, 0, 0);
+        let b = ShadeBaker::new(&s);
+        assert!(b.varies(root.0), "{:?}", b.warnings);
+        assert!(
+            b.bake(root.0, &m, Side::Front, 8).is_none(),
+            "its colour does not vary"
+        );
+        let n = b.bake_normals(root.0, &m, 16).expect("bumps");
+        let c = n.rgb[8 * 16 + 8];
+        assert!(c[0] < -0.05 && c[1].abs() < 0.02 && c[2] > 0.9, "{c:?}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

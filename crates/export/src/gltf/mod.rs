@@ -261,6 +261,16 @@ impl<'s> Writer<'s> {
                 }),
             );
         }
+        let normal_texture = p.normals.as_ref().and_then(|n| {
+            let png = crate::png::encode_normals(n.0, &n.1, true).ok()?;
+            Some(json::material::NormalTexture {
+                index: self.png_texture(&png),
+                scale: 1.0,
+                tex_coord: 0,
+                extensions: None,
+                extras: None,
+            })
+        });
         let has_ext = ext.specular.is_some() || !ext.others.is_empty();
         self.root.push(json::Material {
             alpha_mode: Valid(if p.blend {
@@ -285,6 +295,7 @@ impl<'s> Writer<'s> {
                 ..Default::default()
             },
             emissive_factor: json::material::EmissiveFactor(p.emissive),
+            normal_texture,
             extensions: has_ext.then_some(ext),
             ..Default::default()
         })
