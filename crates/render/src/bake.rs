@@ -226,7 +226,23 @@ mod tests {
     use sprig_material::{Node, Value};
     use sprig_scene::{Appearance, MeshKind};
 
-    /// A 1 × 1 square with uv along x and y, its material a blend of red and green by an
+    /// A 1 × 1 square in z = 0 with uv along x and y, in appearance 0.
+    pub(super) fn square() -> Mesh {
+        let mut m = Mesh::new(MeshKind::Polygon);
+        for (p, uv) in [
+            ([0.0, 0.0, 0.0], [0.0, 0.0]),
+            ([1.0, 0.0, 0.0], [1.0, 0.0]),
+            ([1.0, 1.0, 0.0], [1.0, 1.0]),
+            ([0.0, 1.0, 0.0], [0.0, 1.0]),
+        ] {
+            m.vertex(p, [0.0, 0.0, 1.0], uv, [1.0, 0.0, 0.0, 1.0]);
+        }
+        m.triangle([0, 1, 2], Side::Front, 0, 0);
+        m.triangle([0, 2, 3], Side::Front, 0, 0);
+        m
+    }
+
+    /// The square, its material a blend of red and green by an
     /// outline 0.1 wide (weight 1 on the rim takes a, red).
     fn scene() -> (Scene, u32) {
         let mut s = Scene::default();
@@ -249,18 +265,7 @@ mod tests {
             material: Some(root.0),
             ..Appearance::default()
         });
-        let mut m = Mesh::new(MeshKind::Polygon);
-        for (p, uv) in [
-            ([0.0, 0.0, 0.0], [0.0, 0.0]),
-            ([1.0, 0.0, 0.0], [1.0, 0.0]),
-            ([1.0, 1.0, 0.0], [1.0, 1.0]),
-            ([0.0, 1.0, 0.0], [0.0, 1.0]),
-        ] {
-            m.vertex(p, [0.0, 0.0, 1.0], uv, [1.0, 0.0, 0.0, 1.0]);
-        }
-        m.triangle([0, 1, 2], Side::Front, 0, 0);
-        m.triangle([0, 2, 3], Side::Front, 0, 0);
-        s.meshes.push(m);
+        s.meshes.push(square());
         (s, root.0)
     }
 
@@ -291,9 +296,10 @@ mod tests {
 
 #[cfg(test)]
 mod normal_tests {
+    use super::tests::square;
     use super::*;
     use sprig_material::{Node, Value};
-    use sprig_scene::{Appearance, MeshKind};
+    use sprig_scene::Appearance;
 
     /// A square bumped by a height that rises along +u: its normals lean towards −u
     /// (x < 0), not along v, and point out of the surface.
@@ -330,17 +336,7 @@ mod normal_tests {
             material: Some(root.0),
             ..Appearance::default()
         });
-        let mut m = Mesh::new(MeshKind::Polygon);
-        for (p, uv) in [
-            ([0.0, 0.0, 0.0], [0.0, 0.0]),
-            ([1.0, 0.0, 0.0], [1.0, 0.0]),
-            ([1.0, 1.0, 0.0], [1.0, 1.0]),
-            ([0.0, 1.0, 0.0], [0.0, 1.0]),
-        ] {
-            m.vertex(p, [0.0, 0.0, 1.0], uv, [1.0, 0.0, 0.0, 1.0]);
-        }
-        m.triangle([0, 1, 2], Side::Front, 0, 0);
-        m.triangle([0, 2, 3], Side::Front, 0, 0);
+        let m = square();
         let b = ShadeBaker::new(&s);
         assert!(b.varies(root.0), "{:?}", b.warnings);
         assert!(
