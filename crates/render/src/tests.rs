@@ -60,6 +60,36 @@ fn furnace(size: u32, spp: u32, max_depth: u32) -> RenderSettings {
     }
 }
 
+/// A furnace's image: white on average within 1 %, every pixel within 10 %.
+fn assert_white(film: &Film) {
+    let m = mean(film);
+    assert!(
+        (m - Vec3::ONE).abs().max_element() < 0.01,
+        "furnace mean {m:?}"
+    );
+    let mut worst = 0.0f32;
+    for y in 0..film.height {
+        for x in 0..film.width {
+            worst = worst.max((film.pixel(x, y) - Vec3::ONE).abs().max_element());
+        }
+    }
+    assert!(worst < 0.1, "worst pixel off by {worst}");
+}
+
+/// The sun from (−0.5, 0.6, 0.6) and the default sky, `size`² pixels.
+fn sun_lit(size: u32, spp: u32) -> RenderSettings {
+    RenderSettings {
+        width: size,
+        height: size,
+        spp,
+        lights: LightSettings {
+            sun: SunSetting::Direction(Vec3::new(-0.5, 0.6, 0.6)),
+            ..LightSettings::default()
+        },
+        ..RenderSettings::default()
+    }
+}
+
 fn run(scene: &Scene, s: &RenderSettings) -> Film {
     let p = prepare(scene, s).unwrap();
     render(&p, s, &AtomicBool::new(false), &mut |_| {})
@@ -115,18 +145,7 @@ fn white_furnace() {
     s.camera = camera([0.0, 0.0, 4.0], [0.0, 0.0, 0.0], 40.0);
     let settings = furnace(24, 256, 64);
     let film = run(&s, &settings);
-    let m = mean(&film);
-    assert!(
-        (m - Vec3::ONE).abs().max_element() < 0.01,
-        "furnace mean {m:?}"
-    );
-    let mut worst = 0.0f32;
-    for y in 0..film.height {
-        for x in 0..film.width {
-            worst = worst.max((film.pixel(x, y) - Vec3::ONE).abs().max_element());
-        }
-    }
-    assert!(worst < 0.1, "worst pixel off by {worst}");
+    assert_white(&film);
 }
 
 /// A fur of lossless hairs (bent, tapering, crossing each other) in a uniform white sky:

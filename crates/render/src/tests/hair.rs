@@ -186,16 +186,7 @@ fn white_hairs_in_a_white_furnace() {
     }
     s.camera = camera([0.0, 0.0, 3.0], [0.0, 0.0, 0.0], 40.0);
     let settings = furnace(16, 128, 64);
-    let film = run(&s, &settings);
-    let m = mean(&film);
-    assert!((m - Vec3::ONE).abs().max_element() < 0.01, "mean {m:?}");
-    let mut worst = 0.0f32;
-    for y in 0..film.height {
-        for x in 0..film.width {
-            worst = worst.max((film.pixel(x, y) - Vec3::ONE).abs().max_element());
-        }
-    }
-    assert!(worst < 0.1, "worst pixel off by {worst}");
+    assert_white(&run(&s, &settings));
 }
 
 /// A tuft of curled, brownish hairs with a `hair` shade node, lit by the sun and sky
@@ -229,16 +220,7 @@ fn a_tuft_shows_where_it_stands() {
     }
     s.background = [0.0; 3];
     s.camera = camera([0.0, 0.0, 3.5], [0.0, 0.0, 0.0], 40.0);
-    let settings = RenderSettings {
-        width: 96,
-        height: 96,
-        spp: 32,
-        lights: LightSettings {
-            sun: SunSetting::Direction(Vec3::new(-0.5, 0.6, 0.6)),
-            ..LightSettings::default()
-        },
-        ..RenderSettings::default()
-    };
+    let settings = sun_lit(96, 32);
     let p = prepare(&s, &settings).unwrap();
     assert!(p.warnings.is_empty(), "{:?}", p.warnings);
     assert!(p.scene.materials[0].hair.is_some());
@@ -407,16 +389,7 @@ fn a_chiang_tuft_is_finite_and_comparable() {
         }
         s.background = [0.0; 3];
         s.camera = camera([0.0, 0.0, 3.5], [0.0, 0.0, 0.0], 40.0);
-        let settings = RenderSettings {
-            width: 32,
-            height: 32,
-            spp: 32,
-            lights: LightSettings {
-                sun: SunSetting::Direction(Vec3::new(-0.5, 0.6, 0.6)),
-                ..LightSettings::default()
-            },
-            ..RenderSettings::default()
-        };
+        let settings = sun_lit(32, 32);
         run(&s, &settings)
     };
     let brown = [0.5, 0.3, 0.15];
