@@ -103,9 +103,12 @@ mod tests {
     use crate::shade::Compiler;
     use sprig_material::{CreateMaterial, MaterialLibrary, Node, NodeId, Value};
 
-    /// A model folder holding an elliptic blade's width function.
-    fn folder() -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("sprig-venation-{}", std::process::id()));
+    /// A model folder holding an elliptic blade's width function, one per test: tests run
+    /// in parallel threads of one process, and one rewriting the file another is reading
+    /// gave the other an empty function.
+    fn folder(test: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("sprig-venation-{}-{test}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(
             dir.join("w.func"),
@@ -148,7 +151,7 @@ mod tests {
         let other = venation(&mut lib, 2);
         let other = lib.intern(Node::new("lambert", vec![("diffuse", Value::Node(other))]));
 
-        let mut c = Compiler::new(&lib, folder(), 0);
+        let mut c = Compiler::new(&lib, folder("shared"), 0);
         let (_, weighted) = c.create_material(weighted);
         let (_, coloured) = c.create_material(coloured);
         let (_, bumped) = c.create_material(bumped);
@@ -206,7 +209,7 @@ mod tests {
         let mut lib = MaterialLibrary::default();
         let v = lib.intern(Node::new("venation", vec![]));
         let root = lib.intern(Node::new("lambert", vec![("diffuse", Value::Node(v))]));
-        let mut c = Compiler::new(&lib, folder(), 0);
+        let mut c = Compiler::new(&lib, folder("plain"), 0);
         c.create_material(root);
         assert!(c.venations.is_empty() && c.textures.is_empty());
         assert!(
