@@ -280,23 +280,34 @@ fn bad_output_paths_are_clear_errors() {
         e.contains(".glb") && e.contains(".obj") && e.contains(".xml"),
         "{e}"
     );
-    let o = sprig(&[
-        "export",
-        "examples/signal",
-        "-o",
-        "/nonexistent-folder/plant.glb",
-    ]);
-    assert!(!o.status.success());
-    assert!(
-        stderr(&o).contains("cannot write `/nonexistent-folder/plant.glb`"),
-        "{}",
-        stderr(&o)
-    );
-    let dir = scratch("gltf-obj");
-    let obj = dir.join("s.obj");
-    let o = sprig(&["export", "examples/signal", "-o", &obj.to_string_lossy()]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    // Every exporter, one interface: a clear error for a path it cannot write, and its
+    // summary where it can.
+    let dir = scratch("every-format");
+    for (ext, name) in [
+        ("obj", "Wavefront OBJ"),
+        ("glb", "glTF 2.0"),
+        ("gltf", "glTF 2.0"),
+        ("usda", "OpenUSD"),
+        ("usdz", "OpenUSD"),
+        ("xml", "Mitsuba 3"),
+    ] {
+        let bad = format!("/nonexistent-folder/plant.{ext}");
+        let o = sprig(&["export", "examples/signal", "-o", &bad]);
+        assert!(!o.status.success(), "{ext}");
+        let e = stderr(&o);
+        assert!(
+            e.starts_with("error: cannot")
+                && e.contains("/nonexistent-folder/")
+                && !e.contains("panicked"),
+            "{ext}: {e}"
+        );
+        let out = dir.join(format!("s.{ext}"));
+        let summary = export("signal", &out, &["--bake-size", "8"]);
+        assert!(summary.contains(&format!(": {name}, ")), "{ext}: {summary}");
+        assert!(out.is_file(), "{ext}");
+    }
     assert!(dir.join("s.mtl").is_file());
+    assert!(dir.join("s-meshes").is_dir());
 }
 
 /// Outlines, parallel veins, venation and image textures are baked into textures (no

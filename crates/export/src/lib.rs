@@ -1,8 +1,8 @@
 //! Scene exporters: formats other renderers and modelling tools read, written from the plain
-//! [`sprig_scene::Scene`] (thesis Fig. 4.9: one L-system, several renderers). OBJ + MTL, glTF 2.0
-//! and OpenUSD text, chosen by the output's extension ([`Format::of`]). (The Mitsuba 3 writer
-//! lives in `sprig_render::mitsuba`: it writes the path tracer's prepared scene, not the
-//! plain one.)
+//! [`sprig_scene::Scene`] (thesis Fig. 4.9: one L-system, several renderers) through one
+//! [`Exporter`] interface, chosen by the output's extension ([`Format::of`]): OBJ + MTL,
+//! glTF 2.0, OpenUSD. (The Mitsuba 3 exporter is `sprig_render::mitsuba::Mitsuba`: it writes
+//! the path tracer's prepared scene, whose shading it shares.)
 
 pub mod gltf;
 pub mod obj;
@@ -11,11 +11,13 @@ mod png;
 mod surfaces;
 pub mod usd;
 
-pub use gltf::{GltfOptions, HairStyle, Metadata, Written, write_gltf};
-pub use obj::{ObjOptions, write_obj};
-pub use usd::{UsdOptions, write_usda, write_usdz};
+pub use gltf::{Gltf, GltfOptions, HairStyle, Metadata, write_gltf};
+pub use obj::{Obj, ObjOptions, write_obj};
+pub use usd::{Usd, UsdOptions, write_usda, write_usdz};
 
-use std::path::Path;
+use sprig_material::Renderer;
+use sprig_scene::Scene;
+use std::path::{Path, PathBuf};
 
 /// Bakes materials that vary over texture space (outlines, veins, venation, image
 /// textures, blends of them) into images: the path tracer's shading does
@@ -46,7 +48,44 @@ pub trait Baker {
     }
 }
 
-/// The formats of this crate, by file extension.
+/// What every exporter is given besides the scene.
+#[derive(Clone, Copy)]
+pub struct ExportOptions<'a> {
+    /// Sides of the tubes, discs and spheres that lines and round primitives become.
+    pub round_sides: usize,
+    /// How hairs are drawn where the format has no curves (glTF).
+    pub hairs: HairStyle,
+    /// Sides of a hair's tube.
+    pub hair_sides: usize,
+    /// Texels on a side of baked textures; 0: materials that vary are not baked.
+    pub bake_size: u32,
+    /// Where the scene came from.
+    pub metadata: &'a Metadata,
+    /// Bakes materials that vary over texture space; without one they become a colour.
+    pub baker: Option<&'a dyn Baker>,
+}
+
+/// What an exporter wrote.
+#[derive(Debug, Clone, Default)]
+pub struct Written {
+    pub files: Vec<PathBuf>,
+    pub triangles: usize,
+    pub materials: usize,
+    pub hairs: usize,
+    /// What the format could not say, by name, and what was written instead.
+    pub warnings: Vec<String>,
+}
+
+/// One interface for every format (thesis Fig. 4.9: the dispatcher hands one scene to
+/// several renderers): the scene in, files out. Which exporter serves which extension is
+/// [`Format`]'s; a format's materials are bound for [`Format::renderer`] (or the user's
+/// `--renderer`) before the scene reaches it.
+pub trait Exporter {
+    /// Writes `scene` to `path` (and the files it needs beside it).
+    fn export(&self, scene: &Scene, path: &Path, opts: &ExportOptions) -> Result<Written, String>;
+}
+
+/// The formats sprig exports, by file extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     /// `.obj` with its `.mtl` beside it.
@@ -59,22 +98,124 @@ pub enum Format {
     Usda,
     /// `.usdz`: the text and its textures packaged.
     Usdz,
+    /// `.xml`: a Mitsuba 3 scene with PLY meshes beside it, written from the path
+    /// tracer's prepared scene (`sprig_render::mitsuba::Mitsuba`).
+    Mitsuba,
 }
 
 impl Format {
-    /// The extensions this crate writes, for messages.
-    pub const EXTENSIONS: &'static [&'static str] = &["obj", "glb", "gltf", "usda", "usdz"];
+    pub const ALL: [Format; 6] = [
+        Format::Obj,
+        Format::Glb,
+        Format::Gltf,
+        Format::Usda,
+        Format::Usdz,
+        Format::Mitsuba,
+    ];
 
-    /// The format a path's extension names, if this crate writes it.
+    /// The file extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Obj => "obj",
+            Format::Glb => "glb",
+            Format::Gltf => "gltf",
+            Format::Usda => "usda",
+            Format::Usdz => "usdz",
+            Format::Mitsuba => "xml",
+        }
+    }
+
+    /// The format's name, for messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Obj => "Wavefront OBJ",
+            Format::Glb | Format::Gltf => "glTF 2.0",
+            Format::Usda | Format::Usdz => "OpenUSD",
+            Format::Mitsuba => "Mitsuba 3",
+        }
+    }
+
+    /// The renderer whose shader descriptions apply (thesis §4.4).
+    pub fn renderer(self) -> Renderer {
+        match self {
+            Format::Obj => Renderer::Sprig,
+            Format::Glb | Format::Gltf => Renderer::Gltf,
+            Format::Usda | Format::Usdz => Renderer::Usd,
+            Format::Mitsuba => Renderer::Mitsuba,
+        }
+    }
+
+    /// Whether its materials can hold baked textures.
+    pub fn bakes(self) -> bool {
+        !matches!(self, Format::Obj)
+    }
+
+    /// The format a path's extension names, if sprig writes it.
     pub fn of(path: &Path) -> Option<Format> {
         let ext = path.extension()?.to_str()?.to_ascii_lowercase();
-        match ext.as_str() {
-            "obj" => Some(Format::Obj),
-            "glb" => Some(Format::Glb),
-            "gltf" => Some(Format::Gltf),
-            "usda" => Some(Format::Usda),
-            "usdz" => Some(Format::Usdz),
-            _ => None,
+        Format::ALL.into_iter().find(|f| f.extension() == ext)
+    }
+
+    /// `.obj (Wavefront OBJ), .glb, .gltf (glTF 2.0), …`, for messages.
+    pub fn list() -> String {
+        let mut out = String::new();
+        for (i, f) in Format::ALL.iter().enumerate() {
+            let last_of_name = Format::ALL.get(i + 1).is_none_or(|g| g.name() != f.name());
+            if !out.is_empty() {
+                out.push_str(if last_of_name && i + 1 == Format::ALL.len() {
+                    " or "
+                } else {
+                    ", "
+                });
+            }
+            out.push('.');
+            out.push_str(f.extension());
+            if last_of_name {
+                out.push_str(&format!(" ({})", f.name()));
+            }
         }
+        out
+    }
+}
+
+/// The folder `path` goes in, which must exist: exporters that write files beside their
+/// output create folders inside it only.
+pub fn output_folder(path: &Path) -> Result<&Path, String> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if dir.is_dir() {
+        Ok(dir)
+    } else {
+        Err(format!(
+            "cannot write `{}`: there is no folder `{}`",
+            path.display(),
+            dir.display()
+        ))
+    }
+}
+
+/// A buffered file for writing, or a `cannot write` message.
+fn create(path: &Path) -> Result<std::io::BufWriter<std::fs::File>, String> {
+    std::fs::File::create(path)
+        .map(|f| std::io::BufWriter::with_capacity(1 << 20, f))
+        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_by_extension() {
+        assert_eq!(Format::of(Path::new("a/plant.GLB")), Some(Format::Glb));
+        assert_eq!(Format::of(Path::new("scene.xml")), Some(Format::Mitsuba));
+        assert_eq!(Format::of(Path::new("plant.fbx")), None);
+        assert_eq!(Format::of(Path::new("plant")), None);
+        assert_eq!(
+            Format::list(),
+            ".obj (Wavefront OBJ), .glb, .gltf (glTF 2.0), .usda, .usdz (OpenUSD) or .xml (Mitsuba 3)"
+        );
     }
 }

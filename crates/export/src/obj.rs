@@ -8,6 +8,7 @@ use sprig_scene::tessellate::{self, Vertex};
 use sprig_scene::{AppearanceId, MaterialColor, Scene, Side};
 use std::collections::BTreeSet;
 use std::io::{self, Write};
+use std::path::Path;
 
 #[derive(Debug, Clone)]
 pub struct ObjOptions {
@@ -41,13 +42,14 @@ fn material_name(appearance: AppearanceId, side: Side) -> String {
     }
 }
 
-/// Writes the scene as OBJ to `obj` and its materials as MTL to `mtl`.
+/// Writes the scene as OBJ to `obj` and its materials as MTL to `mtl`; returns the number
+/// of materials.
 pub fn write_obj(
     scene: &Scene,
     opts: &ObjOptions,
     obj: &mut dyn Write,
     mtl: &mut dyn Write,
-) -> io::Result<()> {
+) -> io::Result<usize> {
     let mut used: BTreeSet<(AppearanceId, bool)> = BTreeSet::new();
     writeln!(obj, "# sprig scene")?;
     writeln!(obj, "mtllib {}", opts.mtl_name)?;
@@ -165,6 +167,7 @@ pub fn write_obj(
     }
     write_hairs(scene, obj, &mut n, &mut used)?;
     writeln!(mtl, "# sprig materials")?;
+    let materials = used.len();
     for (appearance, back) in used {
         let a = scene
             .appearances
@@ -179,7 +182,41 @@ pub fn write_obj(
             &scene.colors.get(index),
         )?;
     }
-    Ok(())
+    Ok(materials)
+}
+
+/// The OBJ exporter: `path` and its `.mtl` beside it.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Obj;
+
+impl crate::Exporter for Obj {
+    fn export(
+        &self,
+        scene: &Scene,
+        path: &Path,
+        opts: &crate::ExportOptions,
+    ) -> Result<crate::Written, String> {
+        let mtl = path.with_extension("mtl");
+        let mtl_name = mtl
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scene.mtl".into());
+        let obj_opts = ObjOptions {
+            mtl_name,
+            round_sides: opts.round_sides.clamp(3, 256),
+        };
+        let (mut obj, mut m) = (crate::create(path)?, crate::create(&mtl)?);
+        let materials = write_obj(scene, &obj_opts, &mut obj, &mut m)
+            .and_then(|n| obj.flush().and(m.flush()).map(|_| n))
+            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        Ok(crate::Written {
+            files: vec![path.to_path_buf(), mtl],
+            triangles: scene.triangle_count(),
+            materials,
+            hairs: scene.hairs.len(),
+            warnings: Vec::new(),
+        })
+    }
 }
 
 fn write_material(mtl: &mut dyn Write, name: &str, m: &MaterialColor) -> io::Result<()> {

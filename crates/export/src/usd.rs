@@ -44,6 +44,33 @@ impl Default for UsdOptions {
     }
 }
 
+/// The OpenUSD exporter: `.usda` text with its textures beside it, or a `.usdz` package.
+#[derive(Debug, Clone, Copy)]
+pub struct Usd {
+    /// `.usdz` rather than `.usda`.
+    pub package: bool,
+}
+
+impl crate::Exporter for Usd {
+    fn export(
+        &self,
+        scene: &Scene,
+        path: &Path,
+        o: &crate::ExportOptions,
+    ) -> Result<Written, String> {
+        let opts = UsdOptions {
+            round_sides: o.round_sides,
+            bake_size: o.bake_size,
+            metadata: o.metadata.clone(),
+        };
+        if self.package {
+            write_usdz(scene, path, &opts, o.baker)
+        } else {
+            write_usda(scene, path, &opts, o.baker)
+        }
+    }
+}
+
 /// Writes the scene to `path` as USD text; `baker` bakes the materials that vary over
 /// texture space (without one they fall back to a colour).
 pub fn write_usda(
@@ -98,6 +125,7 @@ pub fn write_usdz(
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "scene".into());
+    crate::output_folder(path)?;
     let parts = path.with_extension("usdz-parts");
     let cannot =
         |p: &Path, e: &dyn std::fmt::Display| format!("cannot write `{}`: {e}", p.display());

@@ -349,3 +349,22 @@ mod normal_tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// The exporters' baker (glTF, USD): the path tracer's shading.
+impl sprig_export::Baker for ShadeBaker {
+    fn varies(&self, root: u32) -> bool {
+        ShadeBaker::varies(self, root)
+    }
+
+    fn per_mesh(&self, root: u32) -> bool {
+        ShadeBaker::per_mesh(self, root)
+    }
+
+    fn bake(&self, root: u32, mesh: &Mesh, side: Side, size: u32) -> Option<(u32, Vec<[f32; 3]>)> {
+        ShadeBaker::bake(self, root, mesh, side, size).map(|b| (b.size, b.rgb))
+    }
+
+    fn bake_normals(&self, root: u32, mesh: &Mesh, size: u32) -> Option<(u32, Vec<[f32; 3]>)> {
+        ShadeBaker::bake_normals(self, root, mesh, size).map(|b| (b.size, b.rgb))
+    }
+}

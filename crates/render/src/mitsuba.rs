@@ -26,6 +26,7 @@
 use crate::light::Sky;
 use crate::math::Vec3;
 use crate::{Background, Mode, Prepared, RenderSettings};
+use sprig_export::Written;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::Write;
@@ -39,12 +40,30 @@ fn v3(v: Vec3) -> String {
     format!("{}, {}, {}", v.x, v.y, v.z)
 }
 
-/// Writes `xml` (and its meshes and sky beside it); returns warnings.
-pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Vec<String>, String> {
-    let dir = xml
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+/// The Mitsuba 3 exporter of `sprig export -o scene.xml`: prepares the scene for the path
+/// tracer with `settings` (camera, size, samples, lights) and writes what it would render.
+#[derive(Debug, Clone)]
+pub struct Mitsuba {
+    pub settings: RenderSettings,
+}
+
+impl sprig_export::Exporter for Mitsuba {
+    fn export(
+        &self,
+        scene: &sprig_scene::Scene,
+        path: &Path,
+        _: &sprig_export::ExportOptions,
+    ) -> Result<Written, String> {
+        let p = crate::prepare(scene, &self.settings)?;
+        let mut w = write_mitsuba(&p, &self.settings, path)?;
+        w.warnings.splice(0..0, p.warnings);
+        Ok(w)
+    }
+}
+
+/// Writes `xml` (and its meshes and sky beside it).
+pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Written, String> {
+    let dir = sprig_export::output_folder(xml)?;
     let stem = xml
         .file_stem()
         .map(|x| x.to_string_lossy().into_owned())
@@ -69,8 +88,8 @@ pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Vec
         crate::integrator::RR_DEPTH + 1
     );
     write_sensor(&mut out, p, s);
-    write_materials_and_meshes(&mut out, p, dir, &mesh_dir, &mut warnings)?;
-    write_hairs(&mut out, p, dir, &mesh_dir, &mut warnings)?;
+    let materials = write_materials_and_meshes(&mut out, p, dir, &mesh_dir, &mut warnings)?;
+    let hairs = write_hairs(&mut out, p, dir, &mesh_dir, &mut warnings)?;
     write_lights(&mut out, p, dir, &stem, &mut warnings)?;
     if let Background::Color(c) = p.background
         && c != Vec3::ZERO
@@ -82,7 +101,13 @@ pub fn write_mitsuba(p: &Prepared, s: &RenderSettings, xml: &Path) -> Result<Vec
     }
     let _ = writeln!(out, "</scene>");
     std::fs::write(xml, out).map_err(|e| format!("cannot write `{}`: {e}", xml.display()))?;
-    Ok(warnings)
+    Ok(Written {
+        files: vec![xml.to_path_buf(), dir.join(&mesh_dir)],
+        triangles: p.scene.tris.len(),
+        materials,
+        hairs,
+        warnings,
+    })
 }
 
 fn write_sensor(out: &mut String, p: &Prepared, s: &RenderSettings) {
@@ -213,7 +238,7 @@ fn write_materials_and_meshes(
     dir: &Path,
     mesh_dir: &str,
     warnings: &mut Vec<String>,
-) -> Result<(), String> {
+) -> Result<usize, String> {
     let rs = &p.scene;
     let mut groups: BTreeMap<(u32, u32), Vec<Corner>> = BTreeMap::new();
     for t in &rs.tris {
@@ -287,7 +312,7 @@ fn write_materials_and_meshes(
             v3(rs.materials[s.material as usize].diffuse)
         );
     }
-    Ok(())
+    Ok(groups.len())
 }
 
 /// Hairs as `bsplinecurve` shapes, one per material: segments that continue each other
@@ -299,15 +324,17 @@ fn write_hairs(
     dir: &Path,
     mesh_dir: &str,
     warnings: &mut Vec<String>,
-) -> Result<(), String> {
+) -> Result<usize, String> {
     use crate::hair_bsdf::HairModel;
     let rs = &p.scene;
     let mut groups: BTreeMap<u32, String> = BTreeMap::new();
     let mut last: Option<(u32, Vec3)> = None;
+    let mut hairs = 0;
     for (seg, &m) in rs.curves.iter().zip(&rs.curve_materials) {
         let text = groups.entry(m).or_default();
         let continues = last.is_some_and(|(lm, end)| lm == m && end == seg.p0);
         if !continues {
+            hairs += 1;
             if !text.is_empty() {
                 text.push('\n');
             }
@@ -338,7 +365,7 @@ fn write_hairs(
             v3(c.sigma_a)
         );
     }
-    Ok(())
+    Ok(hairs)
 }
 
 /// A polyline vertex as three equal B-spline control points.

@@ -17,6 +17,7 @@
 
 mod buffer;
 
+use crate::Written;
 use crate::pbr::Pbr;
 use crate::surfaces::{Looks, MaterialKey, Prim, split};
 use buffer::Buffers;
@@ -75,15 +76,29 @@ impl Default for GltfOptions {
     }
 }
 
-/// What was written.
-#[derive(Debug, Clone, Default)]
-pub struct Written {
-    pub files: Vec<PathBuf>,
-    pub triangles: usize,
-    pub materials: usize,
-    pub hairs: usize,
-    /// What the format could not say, by name.
-    pub warnings: Vec<String>,
+/// The glTF 2.0 exporter: `.glb`, or `.gltf` with its `.bin` beside it.
+#[derive(Debug, Clone, Copy)]
+pub struct Gltf {
+    pub binary: bool,
+}
+
+impl crate::Exporter for Gltf {
+    fn export(
+        &self,
+        scene: &Scene,
+        path: &Path,
+        o: &crate::ExportOptions,
+    ) -> Result<Written, String> {
+        let opts = GltfOptions {
+            binary: self.binary,
+            round_sides: o.round_sides,
+            hairs: o.hairs,
+            hair_sides: o.hair_sides,
+            bake_size: o.bake_size,
+            metadata: o.metadata.clone(),
+        };
+        write_gltf(scene, path, &opts, o.baker)
+    }
 }
 
 /// Writes the scene to `path` (`.glb` or `.gltf` by `opts.binary`); `baker` bakes the
