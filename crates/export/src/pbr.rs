@@ -39,8 +39,11 @@ pub struct Pbr {
     /// `KHR_materials_specular`'s colour, where the shader has a specular colour.
     pub specular: Option<[f32; 3]>,
     pub emissive: [f32; 3],
-    /// `KHR_materials_diffuse_transmission`: factor and colour.
-    pub transmission: Option<(f32, [f32; 3])>,
+    /// The Lambert transmittance (linear RGB): the share of light from behind sent out on
+    /// the side seen, as `base_color` is the share reflected. glTF's
+    /// `KHR_materials_diffuse_transmission` splits the two by one factor
+    /// ([`Pbr::diffuse_transmission`]).
+    pub transmission: Option<[f32; 3]>,
     /// Drawn with alpha blending (`base_color[3]` < 1).
     pub blend: bool,
 }
@@ -87,6 +90,38 @@ impl Pbr {
             blend: alpha < 1.0,
             ..Pbr::default()
         }
+    }
+}
+
+impl Pbr {
+    /// `KHR_materials_diffuse_transmission`'s split of this material's diffuse reflectance
+    /// R (`base_color`) and transmittance T: the extension mixes a Lambert reflection of
+    /// the base colour and a Lambert transmission of its colour by one factor f, so
+    /// R = (1 − f)·base and T = f·colour. f is the transmitted share of the two (by
+    /// luminance), moved where needed so that base and colour stay within 0..1. Returns
+    /// (f, base, colour) and the gain 1/(1 − f) that a base-colour texture must carry
+    /// (None without transmission).
+    pub fn diffuse_transmission(&self) -> Option<(f32, [f32; 3], [f32; 3], f32)> {
+        let t = self.transmission?;
+        let r = [self.base_color[0], self.base_color[1], self.base_color[2]];
+        let lum = |c: [f32; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+        let max = |c: [f32; 3]| c[0].max(c[1]).max(c[2]);
+        let (lr, lt) = (lum(r), lum(t));
+        if lt <= 0.0 {
+            return None;
+        }
+        let f = (lt / (lr + lt)).clamp(max(t).min(1.0), (1.0 - max(r)).max(max(t)).min(1.0));
+        let f = f.clamp(1e-4, 1.0);
+        let base = r.map(|c| {
+            if f < 1.0 {
+                (c / (1.0 - f)).min(1.0)
+            } else {
+                0.0
+            }
+        });
+        let color = t.map(|c| (c / f).min(1.0));
+        let gain = if f < 1.0 { 1.0 / (1.0 - f) } else { 1.0 };
+        Some((f, base, color, gain))
     }
 }
 
@@ -179,9 +214,10 @@ impl<'a> PbrMaterials<'a> {
             ShadeNode::LeafBdf(l) => self.leaf(&l, depth),
             ShadeNode::Transmission(t) => {
                 let c = self.color(&t.color, depth);
+                let strength = t.strength.clamp(0.0, 1.0);
                 one(Pbr {
                     base_color: [0.0, 0.0, 0.0, 1.0],
-                    transmission: Some((t.strength.clamp(0.0, 1.0), c)),
+                    transmission: Some(c.map(|x| (x * strength).clamp(0.0, 1.0))),
                     ..Pbr::default()
                 })
             }
@@ -241,24 +277,24 @@ impl<'a> PbrMaterials<'a> {
         specular_pbr(d, s, p.coefficient)
     }
 
-    /// Algorithm 3's reflection (the adjusted diffuse colour, lines 4–5, and the Phong
-    /// lobe) and its diffuse transmission (line 8): the fraction `translucency` of what
-    /// is not transparent.
+    /// Algorithm 3's reflection (the adjusted diffuse colour, lines 4–5, × (1 −
+    /// transparency), and the Phong lobe) and its diffuse transmission (line 8): the
+    /// diffuse colour, not adjusted, × translucency × (1 − transparency), as the path
+    /// tracer's leaf BDF has them.
     fn leaf(&mut self, l: &LeafBdf, depth: u32) -> Sided {
-        let adjust = |c: [f32; 3]| adjust_saturation_value(c, l.saturation, l.value);
         let opaque = 1.0 - l.transparency.clamp(0.0, 1.0);
-        let d = adjust(self.color(&l.diffuse, depth));
-        let s = self.color(&l.specular, depth);
         let translucency = (l.translucency * opaque).clamp(0.0, 1.0);
-        let side = |d: [f32; 3]| Pbr {
-            transmission: (translucency > 0.0).then_some((translucency, d)),
-            ..specular_pbr(d, s, l.specular_power)
+        let s = self.color(&l.specular, depth);
+        let side = |raw: [f32; 3]| {
+            let reflect = adjust_saturation_value(raw, l.saturation, l.value).map(|c| c * opaque);
+            Pbr {
+                transmission: (translucency > 0.0)
+                    .then(|| raw.map(|c| (c * translucency).clamp(0.0, 1.0))),
+                ..specular_pbr(reflect, s, l.specular_power)
+            }
         };
-        let front = side(d);
-        let back = l
-            .back_diffuse
-            .as_ref()
-            .map(|b| side(adjust(self.color(b, depth))));
+        let front = side(self.color(&l.diffuse, depth));
+        let back = l.back_diffuse.as_ref().map(|b| side(self.color(b, depth)));
         if l.transparency > 0.0 {
             self.warn(
                 "leaf_bdf",
@@ -328,8 +364,16 @@ mod tests {
         assert!((p.roughness - (2.0f32 / 32.0).powf(0.25)).abs() < 1e-6);
         assert!(p.specular.is_some() && p.transmission.is_none());
         let l = m.create_material(leaf);
-        let (t, _) = l.front.transmission.expect("a translucent leaf transmits");
-        assert!((t - 0.5).abs() < 1e-6);
+        // The path tracer's leaf: transmittance = diffuse × translucency (not adjusted).
+        let t = l.front.transmission.expect("a translucent leaf transmits");
+        assert!((t[1] - 0.2).abs() < 1e-6, "{t:?}");
+        // glTF's one factor keeps both: (1 − f)·base = R, f·colour = T.
+        let (f, base, color, gain) = l.front.diffuse_transmission().unwrap();
+        for k in 0..3 {
+            assert!(((1.0 - f) * base[k] - l.front.base_color[k]).abs() < 1e-5);
+            assert!((f * color[k] - t[k]).abs() < 1e-5);
+        }
+        assert!((gain * (1.0 - f) - 1.0).abs() < 1e-5);
         let back = l.back.expect("back_diffuse gives the back");
         assert!(back.base_color[0] > 2.0 * l.front.base_color[0], "{back:?}");
         assert!(m.warnings.is_empty(), "{:?}", m.warnings);

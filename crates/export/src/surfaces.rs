@@ -113,6 +113,7 @@ pub struct Looks<'s> {
     modules: HashMap<u32, Sided>,
     baker: Option<&'s dyn Baker>,
     bake_size: u32,
+    renderer: Renderer,
     /// Baked textures, numbered from 1 in [`MaterialKey`]s.
     bakes: RefCell<Vec<Bake>>,
     /// By material root, side and mesh (`usize::MAX` where the bake is the same on any).
@@ -148,6 +149,7 @@ impl<'s> Looks<'s> {
             modules,
             baker,
             bake_size,
+            renderer,
             bakes: RefCell::new(Vec::new()),
             bake_index: RefCell::new(HashMap::new()),
             warnings,
@@ -177,8 +179,25 @@ impl<'s> Looks<'s> {
         if let Some(&id) = self.bake_index.borrow().get(&(root, side, on)) {
             return id;
         }
+        // glTF's diffuse transmission takes its reflection from the base colour × (1 − f):
+        // the texture carries 1/(1 − f) (`Pbr::diffuse_transmission`).
+        let gain = match self.renderer {
+            Renderer::Gltf => self
+                .pbr(a, side)
+                .diffuse_transmission()
+                .map_or(1.0, |(.., gain)| gain),
+            _ => 1.0,
+        };
         let color = baker
             .bake(root, mesh, side, self.bake_size)
+            .map(|(size, rgb)| {
+                (
+                    size,
+                    rgb.into_iter()
+                        .map(|c| c.map(|x| x * gain))
+                        .collect::<Vec<_>>(),
+                )
+            })
             .and_then(|(size, rgb)| crate::png::encode_srgb(size, &rgb).ok())
             .map(Arc::new);
         let normals = baker.bake_normals(root, mesh, self.bake_size).map(Arc::new);

@@ -266,8 +266,21 @@ impl<'s> Writer<'s> {
                 extras: None,
             });
         }
-        if let Some((factor, color)) = p.transmission {
+        let mut base_color = p.base_color;
+        if let Some((factor, base, color, _)) = p.diffuse_transmission() {
             self.uses_transmission = true;
+            // A texture carries the base's gain itself (baked so, `Looks::bake`).
+            if texture.is_none() {
+                base_color[..3].copy_from_slice(&base);
+            } else if p.baked.is_none() {
+                let w = format!(
+                    "glTF: a translucent material's image texture cannot carry KHR_materials_diffuse_transmission's gain; its reflection is {:.0} % darker (bake it: --bake-size)",
+                    factor * 100.0
+                );
+                if !self.written.warnings.contains(&w) {
+                    self.written.warnings.push(w);
+                }
+            }
             ext.others.insert(
                 DIFFUSE_TRANSMISSION.into(),
                 serde_json::json!({
@@ -297,7 +310,7 @@ impl<'s> Writer<'s> {
             name: Some(name),
             pbr_metallic_roughness: json::material::PbrMetallicRoughness {
                 base_color_factor: json::material::PbrBaseColorFactor(
-                    p.base_color.map(|c| c.clamp(0.0, 1.0)),
+                    base_color.map(|c| c.clamp(0.0, 1.0)),
                 ),
                 base_color_texture: texture.map(|index| json::texture::Info {
                     index,
@@ -379,8 +392,9 @@ impl<'s> Writer<'s> {
     /// Placed surfaces: one mesh per prototype and set of appearances, one node per
     /// placement.
     fn prototypes(&mut self) {
-        let mut made: HashMap<(usize, AppearanceId, Vec<AppearanceId>), json::Index<json::Mesh>> =
-            HashMap::new();
+        // Each mesh made with its triangles, counted again for every node that places it.
+        type Made = (json::Index<json::Mesh>, usize);
+        let mut made: HashMap<(usize, AppearanceId, Vec<AppearanceId>), Made> = HashMap::new();
         for (k, inst) in self.scene.instances.iter().enumerate() {
             let Some(proto) = self.scene.prototypes.get(inst.prototype) else {
                 continue;
@@ -391,8 +405,12 @@ impl<'s> Writer<'s> {
                 inst.part_appearances.clone(),
             );
             let mesh = match made.get(&key) {
-                Some(&m) => m,
+                Some(&(m, triangles)) => {
+                    self.written.triangles += triangles;
+                    m
+                }
                 None => {
+                    let before = self.written.triangles;
                     let mut local = proto.clone();
                     for a in &mut local.appearances {
                         *a = inst
@@ -406,7 +424,7 @@ impl<'s> Writer<'s> {
                     else {
                         continue;
                     };
-                    made.insert(key, m);
+                    made.insert(key, (m, self.written.triangles - before));
                     m
                 }
             };
