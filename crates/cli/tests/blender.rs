@@ -2,10 +2,9 @@
 //! own importer finds the triangles, materials and hairs sprig wrote, and a translucent
 //! leaf (KHR_materials_diffuse_transmission, read by `scripts/blender/`'s add-on)
 //! rendered with Cycles is brighter lit from behind than from the front, as in sprig.
-//! Elsewhere the tests skip with a message: `bpy` is a 1 GB install that `.ci/run`
-//! leaves out. Set `SPRIG_BPY_PYTHON` to a Python with `bpy`, or make
-//! `target/bpy-venv` (`python3.11 -m venv target/bpy-venv && target/bpy-venv/bin/pip
-//! install bpy`).
+//! `.ci/run` installs `bpy` (1 GB, Python 3.11 only) into `target/bpy-venv` where it
+//! can; elsewhere set `SPRIG_BPY_PYTHON` to a Python with `bpy`, or the tests skip with
+//! a message.
 
 mod common;
 
