@@ -94,17 +94,37 @@ fn validate_usd(files: &[std::path::PathBuf]) -> Option<Vec<Value>> {
         );
         return None;
     }
-    let out = Command::new(&python)
+    Some(usd_validate_with(&python, files))
+}
+
+/// `scripts/usd-validate.py` run by `python`: a report per file.
+fn usd_validate_with(python: &Path, files: &[std::path::PathBuf]) -> Vec<Value> {
+    let out = Command::new(python)
         .arg(root().join("scripts/usd-validate.py"))
         .args(files)
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
-    Some(
-        text.lines()
-            .map(|l| serde_json::from_str(l).unwrap())
-            .collect(),
-    )
+    text.lines()
+        .filter(|l| l.starts_with('{'))
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+/// A Python with PyPI's `bpy`, whose USD has MaterialX (usd-core's has not), if any.
+fn blender_python() -> Option<std::path::PathBuf> {
+    [
+        std::env::var_os("SPRIG_BPY_PYTHON").map(std::path::PathBuf::from),
+        Some(root().join("target/bpy-venv/bin/python")),
+    ]
+    .into_iter()
+    .flatten()
+    .find(|p| {
+        Command::new(p)
+            .args(["-c", "import bpy"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    })
 }
 
 #[test]
@@ -141,6 +161,24 @@ fn every_example_exports_to_usd_that_usd_core_validates() {
         hairs.iter().filter(|&&n| n > 1000).count() >= 5,
         "{hairs:?}"
     );
+    // Translucent leaves carry a MaterialX standard_surface, which only a USD with
+    // MaterialX checks: Blender's, where bpy is installed.
+    for name in ["backlit-leaf", "poplar", "trillium"] {
+        let text = std::fs::read_to_string(dir.join(format!("{name}.usda"))).unwrap();
+        assert!(text.contains("ND_standard_surface_surfaceshader"), "{name}");
+        assert!(text.contains("bool inputs:thin_walled = 1"), "{name}");
+    }
+    let Some(blender) = blender_python() else {
+        eprintln!("skipped: the MaterialX check needs bpy (Blender's USD has MaterialX)");
+        return;
+    };
+    let reports = usd_validate_with(&blender, &files);
+    assert_eq!(reports.len(), files.len());
+    for r in &reports {
+        assert_eq!(r["materialx"], true, "{r}");
+        assert_eq!(r["errors"], 0, "{r}");
+        assert_eq!(r["warnings"], 0, "{r}");
+    }
 }
 
 #[test]

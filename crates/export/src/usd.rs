@@ -8,7 +8,9 @@
 //!   backend of the material dispatcher, [`crate::pbr::PbrMaterials`]): diffuse colour or
 //!   a `UsdUVTexture` (the image copied beside the file), roughness, the specular colour in
 //!   the specular workflow, opacity, emission. Diffuse transmission has no preview-surface
-//!   input: it is left out with a warning.
+//!   input: translucent materials also get a thin-walled MaterialX `standard_surface`
+//!   (`outputs:mtlx:surface`) that carries it, and a warning says their preview surface
+//!   is opaque.
 //! - Placed surfaces (`~`) as a `PointInstancer` over one prototype per surface and set
 //!   of colours.
 //! - Hairs as `BasisCurves` (linear, one curve per hair, a width per vertex).
@@ -616,7 +618,7 @@ impl UsdWriter<'_> {
         if p.transmission.is_some() && !self.transmission_warned {
             self.transmission_warned = true;
             self.written.warnings.push(
-                "USD's preview surface has no diffuse transmission: translucent leaves are written opaque".into(),
+                "USD's preview surface has no diffuse transmission: translucent leaves carry it in a MaterialX standard_surface (outputs:mtlx:surface); their preview surface is opaque".into(),
             );
         }
         let path = format!("/plant/Materials/{name}");
@@ -636,6 +638,9 @@ impl UsdWriter<'_> {
             s,
             "            token outputs:surface.connect = <{path}/surface.outputs:surface>"
         );
+        if let Some(split) = p.diffuse_transmission() {
+            s.push_str(&standard_surface(&path, p, split, texture.as_deref()));
+        }
         let _ = writeln!(s, "            def Shader \"surface\"");
         let _ = writeln!(s, "            {{");
         let _ = writeln!(
@@ -741,4 +746,110 @@ impl UsdWriter<'_> {
         let _ = writeln!(s, "        }}");
         s
     }
+}
+
+/// A thin-walled MaterialX `standard_surface` for a translucent leaf or petal (the
+/// material's `outputs:mtlx:surface`, beside its preview surface): in thin-walled mode
+/// `subsurface` is a diffuse transmission mixed with the diffuse reflection by its
+/// weight, the split `KHR_materials_diffuse_transmission` makes too
+/// ([`Pbr::diffuse_transmission`]: `subsurface` = f, `base_color` and
+/// `subsurface_color` its base and colour). (`transmission` is the specular, glass-like
+/// kind, not a leaf's.) A texture keeps its colour and `base` carries the 1/(1 − f).
+fn standard_surface(
+    path: &str,
+    p: &Pbr,
+    (f, base, color, gain): (f32, [f32; 3], [f32; 3], f32),
+    texture: Option<&str>,
+) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "            token outputs:mtlx:surface.connect = <{path}/mtlx_surface.outputs:out>"
+    );
+    let _ = writeln!(s, "            def Shader \"mtlx_surface\"");
+    let _ = writeln!(s, "            {{");
+    let _ = writeln!(
+        s,
+        "                uniform token info:id = \"ND_standard_surface_surfaceshader\""
+    );
+    let c3 = |c: [f32; 3]| format!("({}, {}, {})", c[0], c[1], c[2]);
+    match texture {
+        Some(_) => {
+            let _ = writeln!(s, "                float inputs:base = {gain}");
+            let _ = writeln!(
+                s,
+                "                color3f inputs:base_color.connect = <{path}/mtlx_texture.outputs:out>"
+            );
+        }
+        None => {
+            let _ = writeln!(s, "                float inputs:base = 1");
+            let _ = writeln!(
+                s,
+                "                color3f inputs:base_color = {}",
+                c3(base)
+            );
+        }
+    }
+    match p.specular {
+        Some(sp) => {
+            let _ = writeln!(s, "                float inputs:specular = 1");
+            let _ = writeln!(
+                s,
+                "                color3f inputs:specular_color = {}",
+                c3(sp)
+            );
+        }
+        None => {
+            let _ = writeln!(s, "                float inputs:specular = 0");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "                float inputs:specular_roughness = {}",
+        p.roughness
+    );
+    let _ = writeln!(s, "                float inputs:subsurface = {f}");
+    let _ = writeln!(
+        s,
+        "                color3f inputs:subsurface_color = {}",
+        c3(color)
+    );
+    let _ = writeln!(s, "                bool inputs:thin_walled = 1");
+    let a = p.base_color[3];
+    if a < 1.0 {
+        let _ = writeln!(s, "                color3f inputs:opacity = {}", c3([a; 3]));
+    }
+    if p.emissive != [0.0; 3] {
+        let _ = writeln!(s, "                float inputs:emission = 1");
+        let _ = writeln!(
+            s,
+            "                color3f inputs:emission_color = {}",
+            c3(p.emissive)
+        );
+    }
+    let _ = writeln!(s, "                token outputs:out");
+    let _ = writeln!(s, "            }}");
+    if let Some(file) = texture {
+        let _ = writeln!(s, "            def Shader \"mtlx_texture\"");
+        let _ = writeln!(s, "            {{");
+        let _ = writeln!(
+            s,
+            "                uniform token info:id = \"ND_image_color3\""
+        );
+        let _ = writeln!(
+            s,
+            "                asset inputs:file = @./{file}@ (\n                    colorSpace = \"srgb_texture\"\n                )"
+        );
+        let _ = writeln!(
+            s,
+            "                string inputs:uaddressmode = \"periodic\""
+        );
+        let _ = writeln!(
+            s,
+            "                string inputs:vaddressmode = \"periodic\""
+        );
+        let _ = writeln!(s, "                color3f outputs:out");
+        let _ = writeln!(s, "            }}");
+    }
+    s
 }
