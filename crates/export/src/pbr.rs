@@ -31,6 +31,9 @@ pub struct Pbr {
     pub base_color: [f32; 4],
     /// An image for the base colour (PNG or JPEG), multiplied by `base_color`.
     pub texture: Option<PathBuf>,
+    /// Whether `texture` clamps at its edges (`texture_rgb`'s `wrap = 0`) rather than
+    /// repeating.
+    pub clamp: bool,
     /// A baked base-colour texture (PNG, sRGB), in place of `texture`.
     pub baked: Option<std::sync::Arc<Vec<u8>>>,
     /// Baked bumps: the size and tangent-space normals (y along +v, row 0 at v = 1).
@@ -53,6 +56,7 @@ impl Default for Pbr {
         Pbr {
             base_color: [0.7, 0.7, 0.7, 1.0],
             texture: None,
+            clamp: false,
             baked: None,
             normals: None,
             roughness: 1.0,
@@ -94,6 +98,21 @@ impl Pbr {
 }
 
 impl Pbr {
+    /// The specular colour as an index of refraction and a colour: the formats take a
+    /// dielectric's reflectance at normal incidence F0 = ((n − 1)/(n + 1))² × colour,
+    /// and sprig's normalized Phong lobe of colour s reflects about s at normal
+    /// incidence, so n is chosen for F0 = luminance(s) (`KHR_materials_ior`, MaterialX's
+    /// `specular_IOR`) and the colour is s over it (`KHR_materials_specular`'s
+    /// `specularColorFactor`). Left at glTF's n = 1.5 the Phong highlights would be 0.04
+    /// of sprig's. None without a specular colour.
+    pub fn specular_ior(&self) -> Option<(f32, [f32; 3])> {
+        let s = self.specular?;
+        let f0 = (0.2126 * s[0] + 0.7152 * s[1] + 0.0722 * s[2]).clamp(1e-4, 0.9);
+        let r = f0.sqrt();
+        let ior = (1.0 + r) / (1.0 - r);
+        Some((ior, s.map(|c| c / f0)))
+    }
+
     /// `KHR_materials_diffuse_transmission`'s split of this material's diffuse reflectance
     /// R (`base_color`) and transmittance T: the extension mixes a Lambert reflection of
     /// the base colour and a Lambert transmission of its colour by one factor f, so
@@ -225,6 +244,7 @@ impl<'a> PbrMaterials<'a> {
                 Some(file) => one(Pbr {
                     base_color: [1.0; 4],
                     texture: Some(self.asset_dir.join(file)),
+                    clamp: t.wrap == 0,
                     ..Pbr::default()
                 }),
                 None => one(Pbr::default()),
@@ -363,6 +383,10 @@ mod tests {
         assert_eq!(&p.base_color[..3], &[0.2, 0.5, 0.1]);
         assert!((p.roughness - (2.0f32 / 32.0).powf(0.25)).abs() < 1e-6);
         assert!(p.specular.is_some() && p.transmission.is_none());
+        // F0 = ((n − 1)/(n + 1))² × colour gives back the Phong colour 0.3.
+        let (n, c) = p.specular_ior().unwrap();
+        let f0 = ((n - 1.0) / (n + 1.0)).powi(2);
+        assert!(c.iter().all(|&x| (f0 * x - 0.3).abs() < 1e-4), "{n} {c:?}");
         let l = m.create_material(leaf);
         // The path tracer's leaf: transmittance = diffuse × translucency (not adjusted).
         let t = l.front.transmission.expect("a translucent leaf transmits");
@@ -377,6 +401,28 @@ mod tests {
         let back = l.back.expect("back_diffuse gives the back");
         assert!(back.base_color[0] > 2.0 * l.front.base_color[0], "{back:?}");
         assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+    }
+
+    #[test]
+    fn image_textures_repeat_or_clamp_as_their_wrap_says() {
+        let mut lib = MaterialLibrary::default();
+        let tex = |lib: &mut MaterialLibrary, wrap| {
+            node(
+                lib,
+                "texture_rgb",
+                vec![
+                    ("texture", Value::String("bark.png".into())),
+                    ("wrap", Value::Int(wrap)),
+                ],
+            )
+        };
+        let (repeat, clamp) = (tex(&mut lib, 1), tex(&mut lib, 0));
+        let dir = PathBuf::from("model");
+        let mut m = PbrMaterials::new(&lib, &dir, Renderer::Gltf);
+        let r = m.create_material(repeat).front;
+        assert_eq!(r.texture, Some(PathBuf::from("model/bark.png")));
+        assert!(!r.clamp);
+        assert!(m.create_material(clamp).front.clamp);
     }
 
     #[test]

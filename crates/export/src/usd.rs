@@ -733,8 +733,13 @@ impl UsdWriter<'_> {
                 s,
                 "                float2 inputs:st.connect = <{path}/st.outputs:result>"
             );
-            let _ = writeln!(s, "                token inputs:wrapS = \"repeat\"");
-            let _ = writeln!(s, "                token inputs:wrapT = \"repeat\"");
+            let wrap = if p.clamp && p.baked.is_none() {
+                "clamp"
+            } else {
+                "repeat"
+            };
+            let _ = writeln!(s, "                token inputs:wrapS = \"{wrap}\"");
+            let _ = writeln!(s, "                token inputs:wrapT = \"{wrap}\"");
             let _ = writeln!(
                 s,
                 "                float4 inputs:scale = ({}, {}, {}, 1)",
@@ -790,14 +795,15 @@ fn standard_surface(
             );
         }
     }
-    match p.specular {
-        Some(sp) => {
+    match p.specular_ior() {
+        Some((ior, color)) => {
             let _ = writeln!(s, "                float inputs:specular = 1");
             let _ = writeln!(
                 s,
                 "                color3f inputs:specular_color = {}",
-                c3(sp)
+                c3(color)
             );
+            let _ = writeln!(s, "                float inputs:specular_IOR = {ior}");
         }
         None => {
             let _ = writeln!(s, "                float inputs:specular = 0");
@@ -840,14 +846,13 @@ fn standard_surface(
             s,
             "                asset inputs:file = @./{file}@ (\n                    colorSpace = \"srgb_texture\"\n                )"
         );
-        let _ = writeln!(
-            s,
-            "                string inputs:uaddressmode = \"periodic\""
-        );
-        let _ = writeln!(
-            s,
-            "                string inputs:vaddressmode = \"periodic\""
-        );
+        let mode = if p.clamp && p.baked.is_none() {
+            "clamp"
+        } else {
+            "periodic"
+        };
+        let _ = writeln!(s, "                string inputs:uaddressmode = \"{mode}\"");
+        let _ = writeln!(s, "                string inputs:vaddressmode = \"{mode}\"");
         let _ = writeln!(s, "                color3f outputs:out");
         let _ = writeln!(s, "            }}");
     }

@@ -128,7 +128,8 @@ struct Writer<'s> {
     buf: Buffers,
     looks: Looks<'s>,
     materials: HashMap<MaterialKey, json::Index<json::Material>>,
-    textures: HashMap<PathBuf, Option<json::Index<json::Texture>>>,
+    /// Image textures by file and whether they clamp at the edges.
+    textures: HashMap<(PathBuf, bool), Option<json::Index<json::Texture>>>,
     nodes: Vec<json::Index<json::Node>>,
     written: Written,
     uses_transmission: bool,
@@ -170,19 +171,20 @@ impl<'s> Writer<'s> {
         m
     }
 
-    fn texture(&mut self, file: &Path) -> Option<json::Index<json::Texture>> {
-        if let Some(t) = self.textures.get(file) {
+    fn texture(&mut self, file: &Path, clamp: bool) -> Option<json::Index<json::Texture>> {
+        let key = (file.to_path_buf(), clamp);
+        if let Some(t) = self.textures.get(&key) {
             return *t;
         }
-        let t = self.load_texture(file);
-        self.textures.insert(file.to_path_buf(), t);
+        let t = self.load_texture(file, clamp);
+        self.textures.insert(key, t);
         t
     }
 
     /// A baked texture, embedded.
     fn png_texture(&mut self, png: &[u8]) -> json::Index<json::Texture> {
         let view = self.buf.view(&mut self.root, png, None);
-        self.image_texture(view, "image/png", None)
+        self.image_texture(view, "image/png", None, false)
     }
 
     fn image_texture(
@@ -190,7 +192,13 @@ impl<'s> Writer<'s> {
         view: json::Index<json::buffer::View>,
         mime: &str,
         name: Option<String>,
+        clamp: bool,
     ) -> json::Index<json::Texture> {
+        let wrap = if clamp {
+            json::texture::WrappingMode::ClampToEdge
+        } else {
+            json::texture::WrappingMode::Repeat
+        };
         let image = self.root.push(json::Image {
             buffer_view: Some(view),
             mime_type: Some(json::image::MimeType(mime.into())),
@@ -202,8 +210,8 @@ impl<'s> Writer<'s> {
         let sampler = self.root.push(json::texture::Sampler {
             mag_filter: Some(Valid(json::texture::MagFilter::Linear)),
             min_filter: Some(Valid(json::texture::MinFilter::LinearMipmapLinear)),
-            wrap_s: Valid(json::texture::WrappingMode::Repeat),
-            wrap_t: Valid(json::texture::WrappingMode::Repeat),
+            wrap_s: Valid(wrap),
+            wrap_t: Valid(wrap),
             ..Default::default()
         });
         self.root.push(json::Texture {
@@ -215,7 +223,7 @@ impl<'s> Writer<'s> {
         })
     }
 
-    fn load_texture(&mut self, file: &Path) -> Option<json::Index<json::Texture>> {
+    fn load_texture(&mut self, file: &Path, clamp: bool) -> Option<json::Index<json::Texture>> {
         let ext = file
             .extension()
             .and_then(|e| e.to_str())
@@ -242,7 +250,7 @@ impl<'s> Writer<'s> {
         };
         let view = self.buf.view(&mut self.root, &bytes, None);
         let name = file.file_name().map(|n| n.to_string_lossy().into_owned());
-        Some(self.image_texture(view, mime, name))
+        Some(self.image_texture(view, mime, name, clamp))
     }
 
     fn push_material(
@@ -253,16 +261,20 @@ impl<'s> Writer<'s> {
     ) -> json::Index<json::Material> {
         let texture = match &p.baked {
             Some(png) => Some(self.png_texture(png)),
-            None => p.texture.clone().and_then(|f| self.texture(&f)),
+            None => p.texture.clone().and_then(|f| self.texture(&f, p.clamp)),
         };
         let mut ext = json::extensions::material::Material::default();
-        if let Some(s) = p.specular {
+        if let Some((ior, color)) = p.specular_ior() {
             self.uses_specular = true;
             ext.specular = Some(json::extensions::material::Specular {
                 specular_factor: json::extensions::material::SpecularFactor(1.0),
                 specular_texture: None,
-                specular_color_factor: json::extensions::material::SpecularColorFactor(s),
+                specular_color_factor: json::extensions::material::SpecularColorFactor(color),
                 specular_color_texture: None,
+                extras: None,
+            });
+            ext.ior = Some(json::extensions::material::Ior {
+                ior: json::extensions::material::IndexOfRefraction(ior),
                 extras: None,
             });
         }
@@ -299,7 +311,7 @@ impl<'s> Writer<'s> {
                 extras: None,
             })
         });
-        let has_ext = ext.specular.is_some() || !ext.others.is_empty();
+        let has_ext = ext.specular.is_some() || ext.ior.is_some() || !ext.others.is_empty();
         self.root.push(json::Material {
             alpha_mode: Valid(if p.blend {
                 json::material::AlphaMode::Blend
@@ -494,6 +506,7 @@ impl<'s> Writer<'s> {
         let mut used = Vec::new();
         if self.uses_specular {
             used.push("KHR_materials_specular".to_string());
+            used.push("KHR_materials_ior".to_string());
         }
         if self.uses_transmission {
             used.push(DIFFUSE_TRANSMISSION.to_string());
