@@ -2,8 +2,8 @@
 
 `sprig_translucent`: Lambert reflection plus Lambert transmission on both sides of a
 surface (sprig's leaf BDF with transparency 0, and its `transmission` node). Mitsuba 3 has
-no diffuse transmitter of its own. Parameters: `reflectance` (RGB, or a texture: a baked
-leaf) and `transmittance` (RGB).
+no diffuse transmitter of its own. Parameters: `reflectance` and `transmittance`, each an
+RGB value or a texture (a baked leaf).
 
     import mitsuba as mi
     mi.set_variant("llvm_ad_rgb")   # a JIT variant: Python plugins run vectorized
@@ -19,19 +19,25 @@ def _luminance(c):
     return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
 
 
+def _parameter(value):
+    """A texture or a constant colour, with its mean luminance (to choose lobes by)."""
+    if isinstance(value, mi.Texture):
+        mean = value.mean()
+        return value, float(mean[0] if dr.is_array_v(mean) else mean)
+    return mi.Color3f(value), _luminance(value)
+
+
+def _evaluate(parameter, si, active):
+    if isinstance(parameter, mi.Texture):
+        return mi.Color3f(parameter.eval(si, active))
+    return parameter
+
+
 class SprigTranslucent(mi.BSDF):
     def __init__(self, props):
         mi.BSDF.__init__(self, props)
-        reflectance = props["reflectance"]
-        if isinstance(reflectance, mi.Texture):
-            self.texture = reflectance
-            r = float(reflectance.mean())
-        else:
-            self.texture = None
-            self.constant = mi.Color3f(reflectance)
-            r = _luminance(reflectance)
-        self.transmittance = mi.Color3f(props["transmittance"])
-        t = _luminance(props["transmittance"])
+        self.reflectance, r = _parameter(props["reflectance"])
+        self.transmittance, t = _parameter(props["transmittance"])
         self.p_reflect = r / (r + t) if r + t > 0 else 1.0
         sides = mi.BSDFFlags.FrontSide | mi.BSDFFlags.BackSide
         reflection = mi.BSDFFlags.DiffuseReflection | sides
@@ -40,9 +46,10 @@ class SprigTranslucent(mi.BSDF):
         self.m_flags = reflection | transmission
 
     def _reflectance(self, si, active):
-        if self.texture is None:
-            return self.constant
-        return mi.Color3f(self.texture.eval(si, active))
+        return _evaluate(self.reflectance, si, active)
+
+    def _transmittance(self, si, active):
+        return _evaluate(self.transmittance, si, active)
 
     def sample(self, ctx, si, sample1, sample2, active=True):
         cos_i = mi.Frame3f.cos_theta(si.wi)
@@ -60,7 +67,7 @@ class SprigTranslucent(mi.BSDF):
             dr.select(reflect, int(mi.BSDFFlags.DiffuseReflection), int(mi.BSDFFlags.DiffuseTransmission))
         )
         bs.sampled_component = dr.select(reflect, mi.UInt32(0), mi.UInt32(1))
-        weight = dr.select(reflect, self._reflectance(si, active), self.transmittance) / p_lobe
+        weight = dr.select(reflect, self._reflectance(si, active), self._transmittance(si, active)) / p_lobe
         ok = active & (bs.pdf > 0) & (cos_i != 0)
         return bs, dr.select(ok, weight, mi.Color3f(0.0))
 
@@ -68,7 +75,7 @@ class SprigTranslucent(mi.BSDF):
         cos_i = mi.Frame3f.cos_theta(si.wi)
         cos_o = mi.Frame3f.cos_theta(wo)
         same = cos_i * cos_o > 0
-        f = dr.select(same, self._reflectance(si, active), self.transmittance) * dr.inv_pi * dr.abs(cos_o)
+        f = dr.select(same, self._reflectance(si, active), self._transmittance(si, active)) * dr.inv_pi * dr.abs(cos_o)
         return dr.select(active & (cos_i != 0), f, mi.Color3f(0.0))
 
     def pdf(self, ctx, si, wo, active=True):

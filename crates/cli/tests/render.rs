@@ -196,6 +196,29 @@ fn export_writes_textures_and_rough_plastic_for_mitsuba() {
     for b in bitmaps {
         assert!(b.ends_with(".exr") && d.join(b).is_file(), "{b}");
     }
+    // The rims' transparency (fuzzy, 6°) as a mask whose opacity is baked: below 1 on
+    // the rim, 1 in the blade's middle; and said to be approximated.
+    assert!(stderr(&o).contains("`mask`"), "{}", stderr(&o));
+    let opacity = text
+        .split("<texture type=\"bitmap\" name=\"opacity\"><string name=\"filename\" value=\"")
+        .nth(1)
+        .map(|s| &s[..s.find('"').unwrap()])
+        .expect("a baked opacity");
+    let map = exr::prelude::read_first_rgba_layer_from_file(
+        d.join(opacity),
+        |size, _| (size.width(), Vec::new()),
+        |(_, px): &mut (usize, Vec<f32>), _, (r, _g, _b, _a): (f32, f32, f32, f32)| px.push(r),
+    )
+    .expect("an EXR");
+    let (w, px) = &map.layer_data.channel_data.pixels;
+    let at = |u: f32, v: f32| px[(v * *w as f32) as usize * w + (u * *w as f32) as usize];
+    assert!((at(0.5, 0.5) - 1.0).abs() < 1e-6, "{}", at(0.5, 0.5));
+    assert!(px.iter().any(|&o| o < 0.7), "no rim");
+    // A leaf without transparency gets no mask.
+    let xml = d.join("backlit.xml");
+    let o = sprig(&["export", "examples/backlit-leaf", "-o", path(&xml)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!std::fs::read_to_string(&xml).unwrap().contains("mask"));
     let xml = d.join("lupine.xml");
     let o = sprig(&["export", "examples/lupine-leaves", "-o", path(&xml)]);
     assert!(o.status.success(), "{}", stderr(&o));

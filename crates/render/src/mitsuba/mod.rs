@@ -23,6 +23,8 @@
 //!   wrongly (a tuft of straight hairs was 7 % too bright, twice too bright in sun light
 //!   alone).
 
+mod lobes;
+
 use crate::light::Sky;
 use crate::math::Vec3;
 use crate::{Background, Mode, Prepared, RenderSettings};
@@ -143,7 +145,7 @@ fn write_sensor(out: &mut String, p: &Prepared, s: &RenderSettings) {
 
 /// One side's BSDF: Lambert, or `roughplastic` where the material has a Phong lobe
 /// (Walter et al. 2007's Beckmann width for exponent n).
-fn side_bsdf(m: &crate::bsdf::Material, reflectance: &str) -> String {
+fn side_bsdf(m: &crate::bsdf::Material, reflectance: &str, gain: f32) -> String {
     if m.specular == Vec3::ZERO {
         return format!("<bsdf type=\"diffuse\">{reflectance}</bsdf>");
     }
@@ -151,55 +153,8 @@ fn side_bsdf(m: &crate::bsdf::Material, reflectance: &str) -> String {
     let reflectance = reflectance.replace("name=\"reflectance\"", "name=\"diffuse_reflectance\"");
     format!(
         "<bsdf type=\"roughplastic\"><string name=\"distribution\" value=\"beckmann\"/><float name=\"alpha\" value=\"{alpha}\"/><float name=\"int_ior\" value=\"1.5\"/>{reflectance}<rgb name=\"specular_reflectance\" value=\"{}\"/></bsdf>",
-        v3(m.specular.min(Vec3::ONE))
+        v3((m.specular * gain).min(Vec3::ONE))
     )
-}
-
-/// Texels on a side of the textures baked for Mitsuba.
-const BAKE_SIZE: usize = 512;
-
-/// Bakes `material`'s diffuse colour over texture space into an EXR at `path` where it
-/// varies (a view-file texture, or a shade tree reading textures, outlines or veins),
-/// with the group's mean surface derivatives; false where it does not vary.
-fn bake_diffuse(
-    rs: &crate::prepare::RenderScene,
-    material: u32,
-    corners: &[Corner],
-    path: &Path,
-    back: bool,
-) -> Result<bool, String> {
-    use crate::math::Vec2;
-    let m = &rs.materials[material as usize];
-    let tree = m.tree.and_then(|t| rs.trees.get(t as usize));
-    let varies = tree.is_some_and(crate::bake::varies);
-    let texture = m.texture.and_then(|t| rs.textures.get(t as usize));
-    if !varies && texture.is_none() {
-        return Ok(false);
-    }
-    let d = crate::bake::typical_derivatives(corners.chunks_exact(3).map(|c| {
-        let p = [0, 1, 2].map(|k| Vec3::from(c[k].0));
-        let uv = [0, 1, 2].map(|k| Vec2::from(c[k].2));
-        crate::prepare::uv_derivatives(&p, &uv)
-    }));
-    let n = BAKE_SIZE;
-    let texel = |x: usize, y: usize| {
-        // Mitsuba's bitmaps put v = 0 on their first row (with the PLY's uv as written).
-        let uv = Vec2::new((x as f32 + 0.5) / n as f32, (y as f32 + 0.5) / n as f32);
-        let mut c = match (varies, tree) {
-            (true, Some(t)) => t.eval_on(uv, back, d, &rs.textures).diffuse,
-            _ => m.diffuse,
-        };
-        if let Some(t) = texture {
-            c *= t.lookup(uv);
-        }
-        c
-    };
-    exr::prelude::write_rgb_file(path, n, n, |x, y| {
-        let c = texel(x, y);
-        (c.x, c.y, c.z)
-    })
-    .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
-    Ok(true)
 }
 
 /// One mesh corner: position, normal, uv.
@@ -252,51 +207,68 @@ fn write_materials_and_meshes(
             "Phong materials go to Mitsuba as `roughplastic` (Beckmann α = √(2/(n+2)), index 1.5): their highlights are close, not equal".into(),
         );
     }
-    if rs
-        .materials
-        .iter()
-        .any(|m| m.straight > 0.0 || m.translucent != m.transmission)
-    {
-        warnings.push(
-            "leaf transparency (fuzzy translucency) is not exported to Mitsuba: only reflection and diffuse transmission".into(),
-        );
-    }
     if rs.materials.iter().any(|m| m.transmission != Vec3::ZERO) {
         warnings.push(format!(
             "translucent materials use the `{TRANSLUCENT}` BSDF, a Python plugin: run `import mitsuba_sprig` (scripts/mitsuba_sprig.py) after choosing a variant"
         ));
     }
+    let mut masked = false;
     for (k, ((front, back), corners)) in groups.iter().enumerate() {
         let name = format!("{mesh_dir}/m{k}.ply");
         write_ply(&dir.join(&name), corners)?;
         let m = &rs.materials[*front as usize];
-        // A material that varies over texture space: its diffuse colour baked per side.
-        let reflectance = |material: u32, side: &str| -> Result<String, String> {
-            let texture = format!("{mesh_dir}/m{k}{side}.exr");
-            match bake_diffuse(rs, material, corners, &dir.join(&texture), side == "_back")? {
-                true => Ok(format!(
-                    "<texture type=\"bitmap\" name=\"reflectance\"><string name=\"filename\" value=\"{texture}\"/></texture>"
-                )),
-                false => Ok(format!(
-                    "<rgb name=\"reflectance\" value=\"{}\"/>",
-                    v3(rs.materials[material as usize].diffuse)
-                )),
+        let looks = lobes::Looks::new(rs, *front, *back, corners);
+        let texture = |what: &str, side: &str, texels: Vec<Vec3>| -> Result<String, String> {
+            let file = format!("{mesh_dir}/m{k}{side}_{what}.exr");
+            lobes::write_exr(&dir.join(&file), &texels)?;
+            Ok(format!(
+                "<texture type=\"bitmap\" name=\"{what}\"><string name=\"filename\" value=\"{file}\"/></texture>"
+            ))
+        };
+        let rgb = |what: &str, c: Vec3| format!("<rgb name=\"{what}\" value=\"{}\"/>", v3(c));
+        let reflectance = |back: bool| -> Result<String, String> {
+            match looks.reflectance(back) {
+                lobes::Map::Constant(c) => Ok(rgb("reflectance", c)),
+                lobes::Map::Texels(t) => texture("reflectance", if back { "_back" } else { "" }, t),
             }
         };
-        let bsdf = if m.transmission != Vec3::ZERO {
+        let bsdf = if m.transmission != Vec3::ZERO || looks.transmits() {
             // Lambert reflection and transmission on both sides (the front's values).
+            let transmittance = match looks.transmittance() {
+                lobes::Map::Constant(c) => rgb("transmittance", c),
+                lobes::Map::Texels(t) => texture("transmittance", "", t)?,
+            };
             format!(
-                "    <bsdf type=\"{TRANSLUCENT}\">\n      {}\n      <rgb name=\"transmittance\" value=\"{}\"/>\n    </bsdf>",
-                reflectance(*front, "")?,
-                v3(m.transmission)
+                "    <bsdf type=\"{TRANSLUCENT}\">\n      {}\n      {transmittance}\n    </bsdf>",
+                reflectance(false)?
             )
         } else {
-            let (f, b) = (reflectance(*front, "")?, reflectance(*back, "_back")?);
+            let (f, b) = (reflectance(false)?, reflectance(true)?);
             format!(
                 "    <bsdf type=\"twosided\">\n      {}\n      {}\n    </bsdf>",
-                side_bsdf(&rs.materials[*front as usize], &f),
-                side_bsdf(&rs.materials[*back as usize], &b)
+                side_bsdf(&rs.materials[*front as usize], &f, looks.mean_gain()),
+                side_bsdf(&rs.materials[*back as usize], &b, looks.mean_gain())
             )
+        };
+        // Light passing the leaf unscattered goes through a `mask`, which scales what
+        // it wraps by its opacity: the lobes inside carry 1/opacity (`Looks`).
+        let opacity = looks.opacity();
+        if opacity.is_some() && !masked {
+            masked = true;
+            warnings.push(
+                "leaf transparency goes to Mitsuba as a `mask` (light passing straight through): the fuzzy-translucency cone is lost".into(),
+            );
+        }
+        let bsdf = match opacity {
+            None => bsdf,
+            Some(lobes::Map::Constant(o)) => format!(
+                "    <bsdf type=\"mask\">\n      <float name=\"opacity\" value=\"{}\"/>\n{bsdf}\n    </bsdf>",
+                o.x
+            ),
+            Some(lobes::Map::Texels(t)) => format!(
+                "    <bsdf type=\"mask\">\n      {}\n{bsdf}\n    </bsdf>",
+                texture("opacity", "", t)?
+            ),
         };
         let _ = writeln!(
             out,
