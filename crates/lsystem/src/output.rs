@@ -3,7 +3,6 @@
 //! a module once 70 characters were counted on the line (commas are not counted, so lines
 //! run longer).
 
-use crate::cfmt::write_g;
 use crate::string::ModuleString;
 use std::io::{self, Write};
 
@@ -72,7 +71,7 @@ fn write_param(p: f32, out: &mut Vec<u8>) {
         out.extend(digits[..n].iter().rev());
         return;
     }
-    write_g(p as f64, 6, out);
+    crate::cfmt::write_g6(p, out);
 }
 
 pub fn to_text(s: &ModuleString) -> String {

@@ -2,6 +2,10 @@
 //! module parameters with `%g`, and `printf` in L-systems passes its format to C, so matching
 //! glibc digit for digit is what makes strings and messages identical.
 
+mod float32;
+
+pub use float32::write_g6;
+
 /// `%.{precision}g` of `x` (precision 6 is `%g`).
 pub fn format_g(x: f64, precision: usize) -> String {
     let mut out = Vec::with_capacity(16);
