@@ -12,7 +12,7 @@ fn floats() -> Vec<f32> {
     let mut x = 1.0f32;
     (0..100_000)
         .map(|i| {
-            x = if x < 1e-4 { 1.7 } else { x * 0.7071 };
+            x = if x < 1e-4 { 1.7 } else { x * 0.73 };
             if i % 3 == 0 { -x * 137.5 } else { x }
         })
         .collect()
