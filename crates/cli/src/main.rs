@@ -1,5 +1,6 @@
 //! `sprig`: grows plants from cpfg L-system models. A thin layer over the library crates.
 
+mod animate;
 mod common;
 mod derive;
 mod export;
@@ -31,7 +32,10 @@ enum Command {
     /// Build the model's scene and render it with the path tracer (sun, sky, global
     /// illumination) into a PNG and optionally an EXR.
     Render(Box<render::Args>),
-    /// Write the scene the path tracer renders for another renderer (Mitsuba 3 `.xml`).
+    /// Draw a growth animation: the frames an animation file (cpfg's `-a`) picks, one
+    /// image each, with the preview or the path tracer.
+    Animate(Box<animate::Args>),
+    /// Write the scene for another renderer or tool (glTF, OpenUSD, OBJ, Mitsuba 3).
     Export(Box<export::Args>),
     /// Print the materials the model's material modules create, as shade trees.
     Materials(materials::Args),
@@ -51,6 +55,7 @@ fn main() -> ExitCode {
         Command::Preview(args) => preview::run(args),
         Command::Render(args) => render::run(*args),
         Command::Export(args) => export::run(*args),
+        Command::Animate(args) => animate::run(*args),
         Command::Materials(args) => materials::run(args),
         Command::Venation(args) => venation::run(*args),
         Command::HairTemplate(args) => hair_template::run(*args),

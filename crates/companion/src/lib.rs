@@ -1,9 +1,11 @@
 //! cpfg companion files (vlab tools manual, cpfg manual §5.5, §6.7, §8): function files
 //! (`.func`, `.fset`), curves (`curve:`), contours (`.con`, `.cset`), bicubic surfaces (`.s`),
-//! colormaps (`.map`), material tables (`.mat`) and hair axis files (thesis App. B).
+//! colormaps (`.map`), material tables (`.mat`), hair axis files (thesis App. B) and
+//! animation files (`.a`, manual §8.2).
 //!
 //! Every reader reports a wrong file as an error naming the file and line.
 
+pub mod animation;
 pub mod colors;
 pub mod contour;
 pub mod curve;
@@ -11,6 +13,7 @@ pub mod function;
 pub mod hair;
 pub mod surface;
 
+pub use animation::{Animation, Frame, read_animation};
 pub use colors::{read_colormap, read_materials};
 pub use contour::{Contour, CrossSection, read_contour, read_contour_set};
 pub use curve::{Curve, read_curve};
