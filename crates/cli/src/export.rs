@@ -1,6 +1,6 @@
 //! `sprig export`: the scene for another renderer or tool, through the exporter the
 //! output's extension names ([`sprig_export::Format`]): `.glb`/`.gltf` (glTF 2.0),
-//! `.usda`/`.usdz` (OpenUSD), `.obj` (with `.mtl`), `.xml` (Mitsuba 3, the path tracer's
+//! `.usda`/`.usdc`/`.usdz` (OpenUSD), `.obj` (with `.mtl`), `.xml` (Mitsuba 3, the path tracer's
 //! prepared scene).
 
 use crate::common::ModelArgs;
@@ -15,7 +15,7 @@ pub struct Args {
     model: ModelArgs,
     #[command(flatten)]
     render: RenderArgs,
-    /// The file to write: `.glb` or `.gltf` (glTF 2.0), `.usda` or `.usdz` (OpenUSD), `.obj` (materials in `.mtl`
+    /// The file to write: `.glb` or `.gltf` (glTF 2.0), `.usda`, `.usdc` or `.usdz` (OpenUSD), `.obj` (materials in `.mtl`
     /// beside it), `.xml` (a Mitsuba 3 scene, meshes as PLY files beside it).
     #[arg(short, long)]
     output: PathBuf,
@@ -60,9 +60,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
         Format::Glb | Format::Gltf => Box::new(sprig_export::Gltf {
             binary: format == Format::Glb,
         }),
-        Format::Usda | Format::Usdz => Box::new(sprig_export::Usd {
-            package: format == Format::Usdz,
-        }),
+        Format::Usda | Format::Usdc | Format::Usdz => Box::new(sprig_export::Usd { format }),
         Format::Mitsuba => Box::new(sprig_render::mitsuba::Mitsuba {
             settings: args.render.settings(None)?,
         }),

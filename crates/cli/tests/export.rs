@@ -181,6 +181,57 @@ fn every_example_exports_to_usd_that_usd_core_validates() {
     }
 }
 
+/// `.usdc` (the crate file written by hand) for every example: usd-core opens it, its
+/// validators pass it, and its layer is the `.usda`'s: both export the same text.
+#[test]
+fn every_example_exports_to_usdc_that_reads_back_as_its_usda() {
+    let dir = scratch("usdc-examples");
+    let (mut files, mut hairs) = (Vec::new(), Vec::new());
+    for name in examples() {
+        let text = dir.join(format!("{name}.usda"));
+        let binary = dir.join(format!("{name}.usdc"));
+        export(&name, &text, &["--bake-size", "32"]);
+        let summary = export(&name, &binary, &["--bake-size", "32"]);
+        assert!(summary.contains(": OpenUSD, "), "{name}: {summary}");
+        let bytes = std::fs::read(&binary).unwrap();
+        assert!(bytes.starts_with(b"PXR-USDC\0\x08\0"), "{name}");
+        let before = summary.find(" hairs").expect("a hair count");
+        let n: u64 = summary[..before]
+            .split_whitespace()
+            .last()
+            .unwrap()
+            .parse()
+            .unwrap();
+        hairs.push(n);
+        files.push(binary);
+    }
+    let Some(reports) = validate_usd(&files) else {
+        return;
+    };
+    assert_eq!(reports.len(), files.len());
+    for (r, n) in reports.iter().zip(&hairs) {
+        assert_eq!(r["errors"], 0, "{r}");
+        assert_eq!(r["warnings"], 0, "{r}");
+        assert_eq!(r["hair_curves"].as_u64(), Some(*n), "{r}");
+        assert!(r["meshes"].as_u64().unwrap() > 0, "{r}");
+    }
+    // The same layer: usd-core exports both as the same text.
+    let script = "import sys\nfrom pxr import Sdf\nfor b in sys.argv[1:]:\n    \
+        a = Sdf.Layer.FindOrOpen(b[:-1] + 'a').ExportToString()\n    \
+        print(b, a == Sdf.Layer.FindOrOpen(b).ExportToString())\n";
+    let out = Command::new(root().join("target/usd-venv/bin/python"))
+        .arg("-c")
+        .arg(script)
+        .args(&files)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(text.lines().count(), files.len(), "{text}{}", stderr(&out));
+    for line in text.lines() {
+        assert!(line.ends_with(" True"), "not the .usda's layer: {line}");
+    }
+}
+
 #[test]
 fn every_example_exports_to_gltf_that_the_validator_passes() {
     let dir = scratch("gltf-examples");
@@ -326,6 +377,7 @@ fn bad_output_paths_are_clear_errors() {
         ("glb", "glTF 2.0"),
         ("gltf", "glTF 2.0"),
         ("usda", "OpenUSD"),
+        ("usdc", "OpenUSD"),
         ("usdz", "OpenUSD"),
         ("xml", "Mitsuba 3"),
     ] {

@@ -1,7 +1,7 @@
 //! Scene exporters: formats other renderers and modelling tools read, written from the plain
 //! [`sprig_scene::Scene`] (thesis Fig. 4.9: one L-system, several renderers) through one
 //! [`Exporter`] interface, chosen by the output's extension ([`Format::of`]): OBJ + MTL,
-//! glTF 2.0, OpenUSD. (The Mitsuba 3 exporter is `sprig_render::mitsuba::Mitsuba`: it writes
+//! glTF 2.0, OpenUSD (text, binary or packaged). (The Mitsuba 3 exporter is `sprig_render::mitsuba::Mitsuba`: it writes
 //! the path tracer's prepared scene, whose shading it shares.)
 
 pub mod gltf;
@@ -13,7 +13,7 @@ pub mod usd;
 
 pub use gltf::{Gltf, GltfOptions, HairStyle, Metadata, write_gltf};
 pub use obj::{Obj, ObjOptions, write_obj};
-pub use usd::{Usd, UsdOptions, write_usda, write_usdz};
+pub use usd::{Usd, UsdOptions, write_usda, write_usdc, write_usdz};
 
 use sprig_material::Renderer;
 use sprig_scene::Scene;
@@ -96,6 +96,8 @@ pub enum Format {
     Gltf,
     /// `.usda`: OpenUSD as text.
     Usda,
+    /// `.usdc`: OpenUSD's binary crate format.
+    Usdc,
     /// `.usdz`: the text and its textures packaged.
     Usdz,
     /// `.xml`: a Mitsuba 3 scene with PLY meshes beside it, written from the path
@@ -104,11 +106,12 @@ pub enum Format {
 }
 
 impl Format {
-    pub const ALL: [Format; 6] = [
+    pub const ALL: [Format; 7] = [
         Format::Obj,
         Format::Glb,
         Format::Gltf,
         Format::Usda,
+        Format::Usdc,
         Format::Usdz,
         Format::Mitsuba,
     ];
@@ -120,6 +123,7 @@ impl Format {
             Format::Glb => "glb",
             Format::Gltf => "gltf",
             Format::Usda => "usda",
+            Format::Usdc => "usdc",
             Format::Usdz => "usdz",
             Format::Mitsuba => "xml",
         }
@@ -130,7 +134,7 @@ impl Format {
         match self {
             Format::Obj => "Wavefront OBJ",
             Format::Glb | Format::Gltf => "glTF 2.0",
-            Format::Usda | Format::Usdz => "OpenUSD",
+            Format::Usda | Format::Usdc | Format::Usdz => "OpenUSD",
             Format::Mitsuba => "Mitsuba 3",
         }
     }
@@ -140,7 +144,7 @@ impl Format {
         match self {
             Format::Obj => Renderer::Sprig,
             Format::Glb | Format::Gltf => Renderer::Gltf,
-            Format::Usda | Format::Usdz => Renderer::Usd,
+            Format::Usda | Format::Usdc | Format::Usdz => Renderer::Usd,
             Format::Mitsuba => Renderer::Mitsuba,
         }
     }
@@ -215,7 +219,7 @@ mod tests {
         assert_eq!(Format::of(Path::new("plant")), None);
         assert_eq!(
             Format::list(),
-            ".obj (Wavefront OBJ), .glb, .gltf (glTF 2.0), .usda, .usdz (OpenUSD) or .xml (Mitsuba 3)"
+            ".obj (Wavefront OBJ), .glb, .gltf (glTF 2.0), .usda, .usdc, .usdz (OpenUSD) or .xml (Mitsuba 3)"
         );
     }
 }

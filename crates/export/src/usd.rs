@@ -1,4 +1,7 @@
-//! OpenUSD as text (`.usda`): the scene for film pipelines (Houdini, Omniverse, Blender).
+//! OpenUSD (`.usda` text, `.usdc` binary, `.usdz` packages): the scene for film pipelines
+//! (Houdini, Omniverse, Blender). The scene is walked once into a [`layer::Layer`], which
+//! [`layer::Text`] writes as text and [`crate_file::Crate`] as a crate file (version
+//! 0.8.0, written by hand: see there why).
 //!
 //! - `/plant` (the default prim, Y up, 1 unit = 1 metre) holds a `Mesh` per scene mesh
 //!   and sidedness, with `primvars:st`, vertex normals and a `GeomSubset` per material
@@ -23,9 +26,13 @@ use sprig_material::Renderer;
 use sprig_scene::tessellate::{self, Vertex};
 use sprig_scene::{AppearanceId, Mesh, Scene, Side};
 use std::collections::{BTreeMap, HashMap};
-use std::fmt::Write as _;
-use std::io::Write;
 use std::path::{Path, PathBuf};
+
+pub mod crate_file;
+pub mod layer;
+
+use crate_file::Crate;
+use layer::{Attribute, Layer, LayerInfo, PrimMeta, Text, Value};
 
 #[derive(Debug, Clone)]
 pub struct UsdOptions {
@@ -46,11 +53,12 @@ impl Default for UsdOptions {
     }
 }
 
-/// The OpenUSD exporter: `.usda` text with its textures beside it, or a `.usdz` package.
+/// The OpenUSD exporter: `.usda` text or a `.usdc` crate file with its textures beside
+/// it, or a `.usdz` package.
 #[derive(Debug, Clone, Copy)]
 pub struct Usd {
-    /// `.usdz` rather than `.usda`.
-    pub package: bool,
+    /// [`crate::Format::Usda`], [`crate::Format::Usdc`] or [`crate::Format::Usdz`].
+    pub format: crate::Format,
 }
 
 impl crate::Exporter for Usd {
@@ -65,10 +73,10 @@ impl crate::Exporter for Usd {
             bake_size: o.bake_size,
             metadata: o.metadata.clone(),
         };
-        if self.package {
-            write_usdz(scene, path, &opts, o.baker)
-        } else {
-            write_usda(scene, path, &opts, o.baker)
+        match self.format {
+            crate::Format::Usdz => write_usdz(scene, path, &opts, o.baker),
+            crate::Format::Usdc => write_usdc(scene, path, &opts, o.baker),
+            _ => write_usda(scene, path, &opts, o.baker),
         }
     }
 }
@@ -81,9 +89,30 @@ pub fn write_usda(
     opts: &UsdOptions,
     baker: Option<&dyn crate::Baker>,
 ) -> Result<Written, String> {
-    let file = std::fs::File::create(path)
-        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
-    let mut out = std::io::BufWriter::with_capacity(1 << 20, file);
+    let out = crate::create(path)?;
+    write_layer(scene, path, opts, baker, &mut Text::new(out))
+}
+
+/// Writes the scene to `path` as a binary crate file ([`crate_file`]), the same layer
+/// as [`write_usda`]'s text.
+pub fn write_usdc(
+    scene: &Scene,
+    path: &Path,
+    opts: &UsdOptions,
+    baker: Option<&dyn crate::Baker>,
+) -> Result<Written, String> {
+    let out = crate::create(path)?;
+    write_layer(scene, path, opts, baker, &mut Crate::new(out))
+}
+
+/// The scene walked once into `out`, whichever file it writes.
+fn write_layer(
+    scene: &Scene,
+    path: &Path,
+    opts: &UsdOptions,
+    baker: Option<&dyn crate::Baker>,
+    out: &mut dyn Layer,
+) -> Result<Written, String> {
     let mut w = UsdWriter {
         scene,
         opts,
@@ -100,14 +129,14 @@ pub fn write_usda(
         transmission_warned: false,
     };
     let io = |e: std::io::Error| format!("cannot write `{}`: {e}", path.display());
-    w.header(&mut out).map_err(io)?;
-    w.meshes(&mut out).map_err(io)?;
-    w.instances(&mut out).map_err(io)?;
-    w.primitives(&mut out).map_err(io)?;
-    w.hairs(&mut out).map_err(io)?;
-    w.write_materials(&mut out).map_err(io)?;
-    writeln!(out, "}}").map_err(io)?;
-    out.flush().map_err(io)?;
+    w.header(out).map_err(io)?;
+    w.meshes(out).map_err(io)?;
+    w.instances(out).map_err(io)?;
+    w.primitives(out).map_err(io)?;
+    w.hairs(out).map_err(io)?;
+    w.write_materials(out).map_err(io)?;
+    out.end_prim().map_err(io)?;
+    out.finish().map_err(io)?;
     w.written.files.insert(0, path.to_path_buf());
     w.written.materials = w.materials.len();
     w.written.warnings.append(&mut w.looks.warnings);
@@ -173,30 +202,10 @@ struct UsdWriter<'s> {
     transmission_warned: bool,
 }
 
-fn vec3s(out: &mut impl Write, v: impl Iterator<Item = [f32; 3]>) -> std::io::Result<()> {
-    write!(out, "[")?;
-    for (k, p) in v.enumerate() {
-        if k > 0 {
-            write!(out, ", ")?;
-        }
-        write!(out, "({}, {}, {})", p[0], p[1], p[2])?;
-    }
-    write!(out, "]")
-}
-
-fn list<T: std::fmt::Display>(
-    out: &mut impl Write,
-    v: impl Iterator<Item = T>,
-) -> std::io::Result<()> {
-    write!(out, "[")?;
-    for (k, x) in v.enumerate() {
-        if k > 0 {
-            write!(out, ", ")?;
-        }
-        write!(out, "{x}")?;
-    }
-    write!(out, "]")
-}
+/// Per-vertex primvars' metadata.
+const VERTEX: &[(&str, &str)] = &[("interpolation", "vertex")];
+/// Prims bound to a material.
+const BOUND: &[PrimMeta] = &[PrimMeta::ApiSchemas(&["MaterialBindingAPI"])];
 
 fn extent(points: &[[f32; 3]]) -> [[f32; 3]; 2] {
     let mut lo = [f32::INFINITY; 3];
@@ -213,39 +222,32 @@ fn extent(points: &[[f32; 3]]) -> [[f32; 3]; 2] {
     [lo, hi]
 }
 
-/// A string as a USD string literal.
-fn quoted(s: &str) -> String {
-    format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
+/// Indices as USD's `int[]`.
+fn ints(v: impl Iterator<Item = usize>) -> Vec<i32> {
+    v.map(|x| x as i32).collect()
 }
 
 impl UsdWriter<'_> {
-    fn header(&self, out: &mut impl Write) -> std::io::Result<()> {
+    fn header(&self, out: &mut dyn Layer) -> std::io::Result<()> {
         let m = &self.opts.metadata;
-        writeln!(out, "#usda 1.0")?;
-        writeln!(out, "(")?;
-        writeln!(out, "    customLayerData = {{")?;
-        writeln!(
-            out,
-            "        string generator = \"sprig {}\"",
-            env!("CARGO_PKG_VERSION")
-        )?;
-        writeln!(out, "        string lsystem = {}", quoted(&m.name))?;
+        let generator = format!("sprig {}", env!("CARGO_PKG_VERSION"));
+        let mut custom = vec![
+            ("generator", Value::String(&generator)),
+            ("lsystem", Value::String(&m.name)),
+        ];
         if let Some(seed) = m.seed {
-            writeln!(out, "        int64 seed = {seed}")?;
+            custom.push(("seed", Value::Int64(seed as i64)));
         }
-        writeln!(out, "        int64 modules = {}", m.modules)?;
-        writeln!(out, "        int steps = {}", m.steps)?;
-        writeln!(out, "        int64 hairs = {}", self.scene.hairs.len())?;
-        writeln!(out, "    }}")?;
-        writeln!(out, "    defaultPrim = \"plant\"")?;
-        writeln!(out, "    metersPerUnit = 1")?;
-        writeln!(out, "    upAxis = \"Y\"")?;
-        writeln!(out, ")")?;
-        writeln!(out)?;
-        writeln!(out, "def Xform \"plant\" (")?;
-        writeln!(out, "    kind = \"component\"")?;
-        writeln!(out, ")")?;
-        writeln!(out, "{{")
+        custom.push(("modules", Value::Int64(m.modules as i64)));
+        custom.push(("steps", Value::Int(m.steps as i32)));
+        custom.push(("hairs", Value::Int64(self.scene.hairs.len() as i64)));
+        out.start(&LayerInfo {
+            custom,
+            default_prim: "plant",
+            meters_per_unit: 1.0,
+            up_axis: "Y",
+        })?;
+        out.begin_prim("Xform", "plant", &[PrimMeta::Kind("component")])
     }
 
     /// The material prim's path for a key (defined at the end).
@@ -262,11 +264,10 @@ impl UsdWriter<'_> {
     /// A Mesh prim of parts sharing one sidedness, a GeomSubset per part.
     fn mesh_prim(
         &mut self,
-        out: &mut impl Write,
+        out: &mut dyn Layer,
         name: &str,
         parts: &[(MaterialKey, Prim)],
         double: bool,
-        indent: &str,
     ) -> std::io::Result<usize> {
         let points: Vec<[f32; 3]> = parts
             .iter()
@@ -277,119 +278,122 @@ impl UsdWriter<'_> {
         }
         let has_uv = parts.iter().all(|(_, p)| p.uvs.len() == p.positions.len());
         let faces: usize = parts.iter().map(|(_, p)| p.indices.len() / 3).sum();
-        writeln!(out, "{indent}def Mesh \"{name}\" (")?;
-        writeln!(
-            out,
-            "{indent}    prepend apiSchemas = [\"MaterialBindingAPI\"]"
-        )?;
-        writeln!(out, "{indent})")?;
-        writeln!(out, "{indent}{{")?;
-        writeln!(
-            out,
-            "{indent}    uniform bool doubleSided = {}",
-            double as u8
-        )?;
-        let [lo, hi] = extent(&points);
-        write!(out, "{indent}    float3[] extent = ")?;
-        vec3s(out, [lo, hi].into_iter())?;
-        writeln!(out)?;
-        write!(out, "{indent}    int[] faceVertexCounts = ")?;
-        list(out, std::iter::repeat_n(3, faces))?;
-        writeln!(out)?;
-        write!(out, "{indent}    int[] faceVertexIndices = ")?;
+        out.begin_prim("Mesh", name, BOUND)?;
+        out.attribute(&Attribute::uniform(
+            "bool",
+            "doubleSided",
+            Value::Bool(double),
+        ))?;
+        let bounds = extent(&points);
+        out.attribute(&Attribute::new(
+            "float3[]",
+            "extent",
+            Value::Float3s(&bounds),
+        ))?;
+        out.attribute(&Attribute::new(
+            "int[]",
+            "faceVertexCounts",
+            Value::Ints(&vec![3; faces]),
+        ))?;
         let mut base = 0u32;
         let mut all = Vec::with_capacity(faces * 3);
         for (_, p) in parts {
-            all.extend(p.indices.iter().map(|i| i + base));
+            all.extend(p.indices.iter().map(|i| (i + base) as i32));
             base += p.positions.len() as u32;
         }
-        list(out, all.iter())?;
-        writeln!(out)?;
-        write!(out, "{indent}    normal3f[] normals = ")?;
-        vec3s(
-            out,
-            parts.iter().flat_map(|(_, p)| p.normals.iter().copied()),
+        out.attribute(&Attribute::new(
+            "int[]",
+            "faceVertexIndices",
+            Value::Ints(&all),
+        ))?;
+        drop(all);
+        let normals: Vec<[f32; 3]> = parts
+            .iter()
+            .flat_map(|(_, p)| p.normals.iter().copied())
+            .collect();
+        out.attribute(
+            &Attribute::new("normal3f[]", "normals", Value::Float3s(&normals)).with_meta(VERTEX),
         )?;
-        writeln!(out, " (")?;
-        writeln!(out, "{indent}        interpolation = \"vertex\"")?;
-        writeln!(out, "{indent}    )")?;
-        write!(out, "{indent}    point3f[] points = ")?;
-        vec3s(out, points.iter().copied())?;
-        writeln!(out)?;
+        drop(normals);
+        out.attribute(&Attribute::new(
+            "point3f[]",
+            "points",
+            Value::Float3s(&points),
+        ))?;
         if has_uv {
-            write!(out, "{indent}    texCoord2f[] primvars:st = [")?;
-            for (k, uv) in parts.iter().flat_map(|(_, p)| p.uvs.iter()).enumerate() {
-                if k > 0 {
-                    write!(out, ", ")?;
-                }
-                write!(out, "({}, {})", uv[0], uv[1])?;
-            }
-            writeln!(out, "] (")?;
-            writeln!(out, "{indent}        interpolation = \"vertex\"")?;
-            writeln!(out, "{indent}    )")?;
+            let uvs: Vec<[f32; 2]> = parts
+                .iter()
+                .flat_map(|(_, p)| p.uvs.iter().copied())
+                .collect();
+            out.attribute(
+                &Attribute::new("texCoord2f[]", "primvars:st", Value::Float2s(&uvs))
+                    .with_meta(VERTEX),
+            )?;
         }
-        writeln!(
-            out,
-            "{indent}    uniform token subdivisionScheme = \"none\""
-        )?;
-        writeln!(
-            out,
-            "{indent}    uniform token subsetFamily:materialBind:familyType = \"nonOverlapping\""
-        )?;
+        out.attribute(&Attribute::uniform(
+            "token",
+            "subdivisionScheme",
+            Value::Token("none"),
+        ))?;
+        out.attribute(&Attribute::uniform(
+            "token",
+            "subsetFamily:materialBind:familyType",
+            Value::Token("nonOverlapping"),
+        ))?;
         let mut first = 0usize;
         for (k, (key, p)) in parts.iter().enumerate() {
             let n = p.indices.len() / 3;
             let material = self.material(*key);
-            writeln!(out, "{indent}    def GeomSubset \"part{k}\" (")?;
-            writeln!(
-                out,
-                "{indent}        prepend apiSchemas = [\"MaterialBindingAPI\"]"
-            )?;
-            writeln!(out, "{indent}    )")?;
-            writeln!(out, "{indent}    {{")?;
-            writeln!(out, "{indent}        uniform token elementType = \"face\"")?;
-            writeln!(
-                out,
-                "{indent}        uniform token familyName = \"materialBind\""
-            )?;
-            write!(out, "{indent}        int[] indices = ")?;
-            list(out, first..first + n)?;
-            writeln!(out)?;
-            writeln!(out, "{indent}        rel material:binding = <{material}>")?;
-            writeln!(out, "{indent}    }}")?;
+            out.begin_prim("GeomSubset", &format!("part{k}"), BOUND)?;
+            out.attribute(&Attribute::uniform(
+                "token",
+                "elementType",
+                Value::Token("face"),
+            ))?;
+            out.attribute(&Attribute::uniform(
+                "token",
+                "familyName",
+                Value::Token("materialBind"),
+            ))?;
+            out.attribute(&Attribute::new(
+                "int[]",
+                "indices",
+                Value::Ints(&ints(first..first + n)),
+            ))?;
+            out.relationship("material:binding", &[&material], false)?;
+            out.end_prim()?;
             first += n;
         }
-        writeln!(out, "{indent}}}")?;
+        out.end_prim()?;
         Ok(faces)
     }
 
     /// A scene mesh as one or two Mesh prims (double-sided parts, single-sided parts).
     fn mesh(
         &mut self,
-        out: &mut impl Write,
+        out: &mut dyn Layer,
         mesh: &Mesh,
         mesh_id: usize,
         name: &str,
-        indent: &str,
     ) -> std::io::Result<usize> {
         let parts = split(mesh, mesh_id, &self.looks);
         let (double, single): (Vec<_>, Vec<_>) = parts.into_iter().partition(|(k, _)| k.2);
-        let a = self.mesh_prim(out, &format!("{name}_two_sided"), &double, true, indent)?;
-        let b = self.mesh_prim(out, name, &single, false, indent)?;
+        let a = self.mesh_prim(out, &format!("{name}_two_sided"), &double, true)?;
+        let b = self.mesh_prim(out, name, &single, false)?;
         Ok(a + b)
     }
 
-    fn meshes(&mut self, out: &mut impl Write) -> std::io::Result<()> {
+    fn meshes(&mut self, out: &mut dyn Layer) -> std::io::Result<()> {
         let scene = self.scene;
         for (k, mesh) in scene.meshes.iter().enumerate() {
-            self.written.triangles += self.mesh(out, mesh, k, &format!("mesh{k}"), "    ")?;
+            self.written.triangles += self.mesh(out, mesh, k, &format!("mesh{k}"))?;
         }
         Ok(())
     }
 
     /// Placed surfaces: a PointInstancer whose prototypes are the surfaces with their
     /// colours.
-    fn instances(&mut self, out: &mut impl Write) -> std::io::Result<()> {
+    fn instances(&mut self, out: &mut dyn Layer) -> std::io::Result<()> {
         let scene = self.scene;
         if scene.instances.is_empty() {
             return Ok(());
@@ -408,19 +412,17 @@ impl UsdWriter<'_> {
             });
             index.push(k);
         }
-        writeln!(out, "    def PointInstancer \"surfaces\"")?;
-        writeln!(out, "    {{")?;
+        out.begin_prim("PointInstancer", "surfaces", &[])?;
         let mut tris = Vec::with_capacity(protos.len());
         for (k, (proto, appearance, parts)) in protos.iter().enumerate() {
             let mut local = scene.prototypes[*proto].clone();
             for a in &mut local.appearances {
                 *a = parts.get(*a as usize).copied().unwrap_or(*appearance);
             }
-            writeln!(out, "        def Xform \"prototype{k}\"")?;
-            writeln!(out, "        {{")?;
+            out.begin_prim("Xform", &format!("prototype{k}"), &[])?;
             let id = scene.meshes.len() + k;
-            tris.push(self.mesh(out, &local, id, "surface", "            ")?);
-            writeln!(out, "        }}")?;
+            tris.push(self.mesh(out, &local, id, "surface")?);
+            out.end_prim()?;
         }
         for &k in &index {
             self.written.triangles += tris[k];
@@ -433,34 +435,39 @@ impl UsdWriter<'_> {
             );
             let (s, r, t) = m.to_scale_rotation_translation();
             positions.push(t.to_array());
-            orientations.push(r.normalize());
+            let q = r.normalize();
+            orientations.push([q.w, q.x, q.y, q.z]);
             scales.push(s.to_array());
         }
-        write!(out, "        int[] protoIndices = ")?;
-        list(out, index.iter())?;
-        writeln!(out)?;
-        write!(out, "        point3f[] positions = ")?;
-        vec3s(out, positions.into_iter())?;
-        writeln!(out)?;
-        write!(out, "        quath[] orientations = [")?;
-        for (k, q) in orientations.iter().enumerate() {
-            if k > 0 {
-                write!(out, ", ")?;
-            }
-            write!(out, "({}, {}, {}, {})", q.w, q.x, q.y, q.z)?;
-        }
-        writeln!(out, "]")?;
-        write!(out, "        float3[] scales = ")?;
-        vec3s(out, scales.into_iter())?;
-        writeln!(out)?;
+        out.attribute(&Attribute::new(
+            "int[]",
+            "protoIndices",
+            Value::Ints(&ints(index.into_iter())),
+        ))?;
+        out.attribute(&Attribute::new(
+            "point3f[]",
+            "positions",
+            Value::Float3s(&positions),
+        ))?;
+        out.attribute(&Attribute::new(
+            "quath[]",
+            "orientations",
+            Value::Quaths(&orientations),
+        ))?;
+        out.attribute(&Attribute::new(
+            "float3[]",
+            "scales",
+            Value::Float3s(&scales),
+        ))?;
         let targets: Vec<String> = (0..protos.len())
-            .map(|k| format!("</plant/surfaces/prototype{k}>"))
+            .map(|k| format!("/plant/surfaces/prototype{k}"))
             .collect();
-        writeln!(out, "        rel prototypes = [{}]", targets.join(", "))?;
-        writeln!(out, "    }}")
+        let targets: Vec<&str> = targets.iter().map(String::as_str).collect();
+        out.relationship("prototypes", &targets, true)?;
+        out.end_prim()
     }
 
-    fn primitives(&mut self, out: &mut impl Write) -> std::io::Result<()> {
+    fn primitives(&mut self, out: &mut dyn Layer) -> std::io::Result<()> {
         let scene = self.scene;
         let sides = self.opts.round_sides.clamp(3, 256);
         let mut by_look: BTreeMap<AppearanceId, Vec<[Vertex; 3]>> = BTreeMap::new();
@@ -488,13 +495,13 @@ impl UsdWriter<'_> {
             .map(|(a, t)| ((a, Side::Front, true, 0), Prim::from_vertices(&t)))
             .filter(|(_, p)| !p.indices.is_empty())
             .collect();
-        self.written.triangles += self.mesh_prim(out, "primitives", &parts, true, "    ")?;
+        self.written.triangles += self.mesh_prim(out, "primitives", &parts, true)?;
         Ok(())
     }
 
     /// One BasisCurves prim per appearance: a linear curve per hair, its widths the
     /// hair's diameters at its vertices.
-    fn hairs(&mut self, out: &mut impl Write) -> std::io::Result<()> {
+    fn hairs(&mut self, out: &mut dyn Layer) -> std::io::Result<()> {
         let scene = self.scene;
         let mut groups: BTreeMap<AppearanceId, Vec<usize>> = BTreeMap::new();
         for (i, h) in scene.hairs.iter().enumerate() {
@@ -506,7 +513,7 @@ impl UsdWriter<'_> {
             let material = self.material((appearance, Side::Front, true, 0));
             let mut points: Vec<[f32; 3]> = Vec::new();
             let mut widths: Vec<f32> = Vec::new();
-            let mut counts: Vec<usize> = Vec::with_capacity(hairs.len());
+            let mut counts: Vec<i32> = Vec::with_capacity(hairs.len());
             for &i in &hairs {
                 let h = &scene.hairs[i];
                 let t = &scene.hair_templates[h.template as usize];
@@ -515,32 +522,40 @@ impl UsdWriter<'_> {
                     points.push(p.into());
                     widths.push(2.0 * r);
                 }
-                counts.push(points.len() - before);
+                counts.push((points.len() - before) as i32);
             }
-            writeln!(out, "    def BasisCurves \"hairs_a{appearance}\" (")?;
-            writeln!(out, "        prepend apiSchemas = [\"MaterialBindingAPI\"]")?;
-            writeln!(out, "    )")?;
-            writeln!(out, "    {{")?;
-            writeln!(out, "        uniform token type = \"linear\"")?;
-            writeln!(out, "        uniform token wrap = \"nonperiodic\"")?;
-            write!(out, "        int[] curveVertexCounts = ")?;
-            list(out, counts.iter())?;
-            writeln!(out)?;
+            out.begin_prim("BasisCurves", &format!("hairs_a{appearance}"), BOUND)?;
+            out.attribute(&Attribute::uniform("token", "type", Value::Token("linear")))?;
+            out.attribute(&Attribute::uniform(
+                "token",
+                "wrap",
+                Value::Token("nonperiodic"),
+            ))?;
+            out.attribute(&Attribute::new(
+                "int[]",
+                "curveVertexCounts",
+                Value::Ints(&counts),
+            ))?;
+            drop(counts);
             let [lo, hi] = extent(&points);
             let pad = widths.iter().copied().fold(0.0f32, f32::max) / 2.0;
-            write!(out, "        float3[] extent = ")?;
-            vec3s(out, [lo.map(|x| x - pad), hi.map(|x| x + pad)].into_iter())?;
-            writeln!(out)?;
-            write!(out, "        point3f[] points = ")?;
-            vec3s(out, points.into_iter())?;
-            writeln!(out)?;
-            write!(out, "        float[] widths = ")?;
-            list(out, widths.iter())?;
-            writeln!(out, " (")?;
-            writeln!(out, "            interpolation = \"vertex\"")?;
-            writeln!(out, "        )")?;
-            writeln!(out, "        rel material:binding = <{material}>")?;
-            writeln!(out, "    }}")?;
+            let bounds = [lo.map(|x| x - pad), hi.map(|x| x + pad)];
+            out.attribute(&Attribute::new(
+                "float3[]",
+                "extent",
+                Value::Float3s(&bounds),
+            ))?;
+            out.attribute(&Attribute::new(
+                "point3f[]",
+                "points",
+                Value::Float3s(&points),
+            ))?;
+            drop(points);
+            out.attribute(
+                &Attribute::new("float[]", "widths", Value::Floats(&widths)).with_meta(VERTEX),
+            )?;
+            out.relationship("material:binding", &[&material], false)?;
+            out.end_prim()?;
             self.written.hairs += hairs.len();
         }
         Ok(())
@@ -599,22 +614,20 @@ impl UsdWriter<'_> {
         }
     }
 
-    fn write_materials(&mut self, out: &mut impl Write) -> std::io::Result<()> {
+    fn write_materials(&mut self, out: &mut dyn Layer) -> std::io::Result<()> {
         let keys = self.materials.clone();
         if keys.is_empty() {
             return Ok(());
         }
-        writeln!(out, "    def Scope \"Materials\"")?;
-        writeln!(out, "    {{")?;
+        out.begin_prim("Scope", "Materials", &[])?;
         for (key, name) in keys {
             let pbr = self.looks.of(key);
-            let text = self.preview_surface(&name, &pbr);
-            write!(out, "{text}")?;
+            self.preview_surface(out, &name, &pbr)?;
         }
-        writeln!(out, "    }}")
+        out.end_prim()
     }
 
-    fn preview_surface(&mut self, name: &str, p: &Pbr) -> String {
+    fn preview_surface(&mut self, out: &mut dyn Layer, name: &str, p: &Pbr) -> std::io::Result<()> {
         if p.transmission.is_some() && !self.transmission_warned {
             self.transmission_warned = true;
             self.written.warnings.push(
@@ -630,126 +643,121 @@ impl UsdWriter<'_> {
             let png = crate::png::encode_normals(n.0, &n.1, false).ok()?;
             self.baked_texture(&format!("{name}_normals"), &png)
         });
-        let mut s = String::new();
         let c = p.base_color;
-        let _ = writeln!(s, "        def Material \"{name}\"");
-        let _ = writeln!(s, "        {{");
-        let _ = writeln!(
-            s,
-            "            token outputs:surface.connect = <{path}/surface.outputs:surface>"
-        );
+        let id = |s| Attribute::uniform("token", "info:id", Value::Token(s));
+        let st = format!("{path}/st.outputs:result");
+        out.begin_prim("Material", name, &[])?;
+        out.attribute(&Attribute::connected(
+            "token",
+            "outputs:surface",
+            &format!("{path}/surface.outputs:surface"),
+        ))?;
         if let Some(split) = p.diffuse_transmission() {
-            s.push_str(&standard_surface(&path, p, split, texture.as_deref()));
+            standard_surface(out, &path, p, split, texture.as_deref())?;
         }
-        let _ = writeln!(s, "            def Shader \"surface\"");
-        let _ = writeln!(s, "            {{");
-        let _ = writeln!(
-            s,
-            "                uniform token info:id = \"UsdPreviewSurface\""
-        );
-        if texture.is_some() {
-            let _ = writeln!(
-                s,
-                "                color3f inputs:diffuseColor.connect = <{path}/texture.outputs:rgb>"
-            );
-        } else {
-            let _ = writeln!(
-                s,
-                "                color3f inputs:diffuseColor = ({}, {}, {})",
-                c[0], c[1], c[2]
-            );
-        }
-        let _ = writeln!(
-            s,
-            "                float inputs:roughness = {}",
-            p.roughness
-        );
-        let _ = writeln!(s, "                float inputs:metallic = 0");
+        out.begin_prim("Shader", "surface", &[])?;
+        out.attribute(&id("UsdPreviewSurface"))?;
+        let diffuse = format!("{path}/texture.outputs:rgb");
+        out.attribute(&match texture {
+            Some(_) => Attribute::connected("color3f", "inputs:diffuseColor", &diffuse),
+            None => Attribute::new(
+                "color3f",
+                "inputs:diffuseColor",
+                Value::Float3([c[0], c[1], c[2]]),
+            ),
+        })?;
+        let float = |name, x| Attribute::new("float", name, Value::Float(x));
+        out.attribute(&float("inputs:roughness", p.roughness))?;
+        out.attribute(&float("inputs:metallic", 0.0))?;
         if let Some(sp) = p.specular {
-            let _ = writeln!(s, "                int inputs:useSpecularWorkflow = 1");
-            let _ = writeln!(
-                s,
-                "                color3f inputs:specularColor = ({}, {}, {})",
-                sp[0], sp[1], sp[2]
-            );
+            out.attribute(&Attribute::new(
+                "int",
+                "inputs:useSpecularWorkflow",
+                Value::Int(1),
+            ))?;
+            out.attribute(&Attribute::new(
+                "color3f",
+                "inputs:specularColor",
+                Value::Float3(sp),
+            ))?;
         }
         if c[3] < 1.0 {
-            let _ = writeln!(s, "                float inputs:opacity = {}", c[3]);
+            out.attribute(&float("inputs:opacity", c[3]))?;
         }
         let e = p.emissive;
         if e != [0.0; 3] {
-            let _ = writeln!(
-                s,
-                "                color3f inputs:emissiveColor = ({}, {}, {})",
-                e[0], e[1], e[2]
-            );
+            out.attribute(&Attribute::new(
+                "color3f",
+                "inputs:emissiveColor",
+                Value::Float3(e),
+            ))?;
         }
         if normals.is_some() {
-            let _ = writeln!(
-                s,
-                "                normal3f inputs:normal.connect = <{path}/normals.outputs:rgb>"
-            );
+            out.attribute(&Attribute::connected(
+                "normal3f",
+                "inputs:normal",
+                &format!("{path}/normals.outputs:rgb"),
+            ))?;
         }
-        let _ = writeln!(s, "                token outputs:surface");
-        let _ = writeln!(s, "            }}");
+        out.attribute(&Attribute::declared("token", "outputs:surface"))?;
+        out.end_prim()?;
         if let Some(file) = &normals {
-            let _ = writeln!(s, "            def Shader \"normals\"");
-            let _ = writeln!(s, "            {{");
-            let _ = writeln!(
-                s,
-                "                uniform token info:id = \"UsdUVTexture\""
-            );
-            let _ = writeln!(s, "                asset inputs:file = @./{file}@");
-            let _ = writeln!(s, "                token inputs:sourceColorSpace = \"raw\"");
-            let _ = writeln!(
-                s,
-                "                float2 inputs:st.connect = <{path}/st.outputs:result>"
-            );
-            let _ = writeln!(s, "                float4 inputs:scale = (2, 2, 2, 1)");
-            let _ = writeln!(s, "                float4 inputs:bias = (-1, -1, -1, 0)");
-            let _ = writeln!(s, "                float3 outputs:rgb");
-            let _ = writeln!(s, "            }}");
+            let file = format!("./{file}");
+            out.begin_prim("Shader", "normals", &[])?;
+            out.attribute(&id("UsdUVTexture"))?;
+            out.attribute(&Attribute::new("asset", "inputs:file", Value::Asset(&file)))?;
+            out.attribute(&Attribute::new(
+                "token",
+                "inputs:sourceColorSpace",
+                Value::Token("raw"),
+            ))?;
+            out.attribute(&Attribute::connected("float2", "inputs:st", &st))?;
+            out.attribute(&Attribute::new(
+                "float4",
+                "inputs:scale",
+                Value::Float4([2.0, 2.0, 2.0, 1.0]),
+            ))?;
+            out.attribute(&Attribute::new(
+                "float4",
+                "inputs:bias",
+                Value::Float4([-1.0, -1.0, -1.0, 0.0]),
+            ))?;
+            out.attribute(&Attribute::declared("float3", "outputs:rgb"))?;
+            out.end_prim()?;
         }
         if texture.is_some() || normals.is_some() {
-            let _ = writeln!(s, "            def Shader \"st\"");
-            let _ = writeln!(s, "            {{");
-            let _ = writeln!(
-                s,
-                "                uniform token info:id = \"UsdPrimvarReader_float2\""
-            );
-            let _ = writeln!(s, "                string inputs:varname = \"st\"");
-            let _ = writeln!(s, "                float2 outputs:result");
-            let _ = writeln!(s, "            }}");
+            out.begin_prim("Shader", "st", &[])?;
+            out.attribute(&id("UsdPrimvarReader_float2"))?;
+            out.attribute(&Attribute::new(
+                "string",
+                "inputs:varname",
+                Value::String("st"),
+            ))?;
+            out.attribute(&Attribute::declared("float2", "outputs:result"))?;
+            out.end_prim()?;
         }
         if let Some(file) = texture {
-            let _ = writeln!(s, "            def Shader \"texture\"");
-            let _ = writeln!(s, "            {{");
-            let _ = writeln!(
-                s,
-                "                uniform token info:id = \"UsdUVTexture\""
-            );
-            let _ = writeln!(s, "                asset inputs:file = @./{file}@");
-            let _ = writeln!(
-                s,
-                "                float2 inputs:st.connect = <{path}/st.outputs:result>"
-            );
+            let file = format!("./{file}");
+            out.begin_prim("Shader", "texture", &[])?;
+            out.attribute(&id("UsdUVTexture"))?;
+            out.attribute(&Attribute::new("asset", "inputs:file", Value::Asset(&file)))?;
+            out.attribute(&Attribute::connected("float2", "inputs:st", &st))?;
             let wrap = if p.clamp && p.baked.is_none() {
                 "clamp"
             } else {
                 "repeat"
             };
-            let _ = writeln!(s, "                token inputs:wrapS = \"{wrap}\"");
-            let _ = writeln!(s, "                token inputs:wrapT = \"{wrap}\"");
-            let _ = writeln!(
-                s,
-                "                float4 inputs:scale = ({}, {}, {}, 1)",
-                c[0], c[1], c[2]
-            );
-            let _ = writeln!(s, "                float3 outputs:rgb");
-            let _ = writeln!(s, "            }}");
+            out.attribute(&Attribute::new("token", "inputs:wrapS", Value::Token(wrap)))?;
+            out.attribute(&Attribute::new("token", "inputs:wrapT", Value::Token(wrap)))?;
+            out.attribute(&Attribute::new(
+                "float4",
+                "inputs:scale",
+                Value::Float4([c[0], c[1], c[2], 1.0]),
+            ))?;
+            out.attribute(&Attribute::declared("float3", "outputs:rgb"))?;
+            out.end_prim()?;
         }
-        let _ = writeln!(s, "        }}");
-        s
+        out.end_prim()
     }
 }
 
@@ -761,100 +769,95 @@ impl UsdWriter<'_> {
 /// `subsurface_color` its base and colour). (`transmission` is the specular, glass-like
 /// kind, not a leaf's.) A texture keeps its colour and `base` carries the 1/(1 − f).
 fn standard_surface(
+    out: &mut dyn Layer,
     path: &str,
     p: &Pbr,
     (f, base, color, gain): (f32, [f32; 3], [f32; 3], f32),
     texture: Option<&str>,
-) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "            token outputs:mtlx:surface.connect = <{path}/mtlx_surface.outputs:out>"
-    );
-    let _ = writeln!(s, "            def Shader \"mtlx_surface\"");
-    let _ = writeln!(s, "            {{");
-    let _ = writeln!(
-        s,
-        "                uniform token info:id = \"ND_standard_surface_surfaceshader\""
-    );
-    let c3 = |c: [f32; 3]| format!("({}, {}, {})", c[0], c[1], c[2]);
+) -> std::io::Result<()> {
+    let float = |name, x| Attribute::new("float", name, Value::Float(x));
+    let color3 = |name, c| Attribute::new("color3f", name, Value::Float3(c));
+    out.attribute(&Attribute::connected(
+        "token",
+        "outputs:mtlx:surface",
+        &format!("{path}/mtlx_surface.outputs:out"),
+    ))?;
+    out.begin_prim("Shader", "mtlx_surface", &[])?;
+    out.attribute(&Attribute::uniform(
+        "token",
+        "info:id",
+        Value::Token("ND_standard_surface_surfaceshader"),
+    ))?;
+    let texel = format!("{path}/mtlx_texture.outputs:out");
     match texture {
         Some(_) => {
-            let _ = writeln!(s, "                float inputs:base = {gain}");
-            let _ = writeln!(
-                s,
-                "                color3f inputs:base_color.connect = <{path}/mtlx_texture.outputs:out>"
-            );
+            out.attribute(&float("inputs:base", gain))?;
+            out.attribute(&Attribute::connected(
+                "color3f",
+                "inputs:base_color",
+                &texel,
+            ))?;
         }
         None => {
-            let _ = writeln!(s, "                float inputs:base = 1");
-            let _ = writeln!(
-                s,
-                "                color3f inputs:base_color = {}",
-                c3(base)
-            );
+            out.attribute(&float("inputs:base", 1.0))?;
+            out.attribute(&color3("inputs:base_color", base))?;
         }
     }
     match p.specular_ior() {
         Some((ior, color)) => {
-            let _ = writeln!(s, "                float inputs:specular = 1");
-            let _ = writeln!(
-                s,
-                "                color3f inputs:specular_color = {}",
-                c3(color)
-            );
-            let _ = writeln!(s, "                float inputs:specular_IOR = {ior}");
+            out.attribute(&float("inputs:specular", 1.0))?;
+            out.attribute(&color3("inputs:specular_color", color))?;
+            out.attribute(&float("inputs:specular_IOR", ior))?;
         }
-        None => {
-            let _ = writeln!(s, "                float inputs:specular = 0");
-        }
+        None => out.attribute(&float("inputs:specular", 0.0))?,
     }
-    let _ = writeln!(
-        s,
-        "                float inputs:specular_roughness = {}",
-        p.roughness
-    );
-    let _ = writeln!(s, "                float inputs:subsurface = {f}");
-    let _ = writeln!(
-        s,
-        "                color3f inputs:subsurface_color = {}",
-        c3(color)
-    );
-    let _ = writeln!(s, "                bool inputs:thin_walled = 1");
+    out.attribute(&float("inputs:specular_roughness", p.roughness))?;
+    out.attribute(&float("inputs:subsurface", f))?;
+    out.attribute(&color3("inputs:subsurface_color", color))?;
+    out.attribute(&Attribute::new(
+        "bool",
+        "inputs:thin_walled",
+        Value::Bool(true),
+    ))?;
     let a = p.base_color[3];
     if a < 1.0 {
-        let _ = writeln!(s, "                color3f inputs:opacity = {}", c3([a; 3]));
+        out.attribute(&color3("inputs:opacity", [a; 3]))?;
     }
     if p.emissive != [0.0; 3] {
-        let _ = writeln!(s, "                float inputs:emission = 1");
-        let _ = writeln!(
-            s,
-            "                color3f inputs:emission_color = {}",
-            c3(p.emissive)
-        );
+        out.attribute(&float("inputs:emission", 1.0))?;
+        out.attribute(&color3("inputs:emission_color", p.emissive))?;
     }
-    let _ = writeln!(s, "                token outputs:out");
-    let _ = writeln!(s, "            }}");
+    out.attribute(&Attribute::declared("token", "outputs:out"))?;
+    out.end_prim()?;
     if let Some(file) = texture {
-        let _ = writeln!(s, "            def Shader \"mtlx_texture\"");
-        let _ = writeln!(s, "            {{");
-        let _ = writeln!(
-            s,
-            "                uniform token info:id = \"ND_image_color3\""
-        );
-        let _ = writeln!(
-            s,
-            "                asset inputs:file = @./{file}@ (\n                    colorSpace = \"srgb_texture\"\n                )"
-        );
+        let file = format!("./{file}");
+        out.begin_prim("Shader", "mtlx_texture", &[])?;
+        out.attribute(&Attribute::uniform(
+            "token",
+            "info:id",
+            Value::Token("ND_image_color3"),
+        ))?;
+        out.attribute(
+            &Attribute::new("asset", "inputs:file", Value::Asset(&file))
+                .with_meta(&[("colorSpace", "srgb_texture")]),
+        )?;
         let mode = if p.clamp && p.baked.is_none() {
             "clamp"
         } else {
             "periodic"
         };
-        let _ = writeln!(s, "                string inputs:uaddressmode = \"{mode}\"");
-        let _ = writeln!(s, "                string inputs:vaddressmode = \"{mode}\"");
-        let _ = writeln!(s, "                color3f outputs:out");
-        let _ = writeln!(s, "            }}");
+        out.attribute(&Attribute::new(
+            "string",
+            "inputs:uaddressmode",
+            Value::String(mode),
+        ))?;
+        out.attribute(&Attribute::new(
+            "string",
+            "inputs:vaddressmode",
+            Value::String(mode),
+        ))?;
+        out.attribute(&Attribute::declared("color3f", "outputs:out"))?;
+        out.end_prim()?;
     }
-    s
+    Ok(())
 }
