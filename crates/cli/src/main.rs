@@ -6,6 +6,7 @@ mod derive;
 mod export;
 mod hair_template;
 mod materials;
+mod merge;
 mod mesh;
 mod preview;
 mod render;
@@ -37,6 +38,9 @@ enum Command {
     Animate(Box<animate::Args>),
     /// Write the scene for another renderer or tool (glTF, OpenUSD, OBJ, Mitsuba 3).
     Export(Box<export::Args>),
+    /// Join the OpenEXR parts of one render (`render --tile K/N`, or renders with other
+    /// seeds) into one image, weighted by samples.
+    Merge(merge::Args),
     /// Print the materials the model's material modules create, as shade trees.
     Materials(materials::Args),
     /// Write the turtle path of a small hair L-system as a hair axis file (thesis §7.2.2)
@@ -57,6 +61,7 @@ fn main() -> ExitCode {
         Command::Export(args) => export::run(*args),
         Command::Animate(args) => animate::run(*args),
         Command::Materials(args) => materials::run(args),
+        Command::Merge(args) => merge::run(args),
         Command::Venation(args) => venation::run(*args),
         Command::HairTemplate(args) => hair_template::run(*args),
     };

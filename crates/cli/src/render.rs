@@ -22,9 +22,14 @@ pub struct Args {
     /// The PNG file to write (tone-mapped: exposure, clamp, sRGB).
     #[arg(short, long)]
     output: PathBuf,
-    /// Also write the linear radiance as OpenEXR.
+    /// Also write the linear radiance as OpenEXR (with each pixel's sample count).
     #[arg(long)]
     exr: Option<PathBuf>,
+    /// Render only tile K of N (1 ≤ K ≤ N; horizontal bands) as one job of a render
+    /// shared among machines: `-o` names an OpenEXR part, which `sprig merge` joins
+    /// with the others into the image one machine would make.
+    #[arg(long, value_name = "K/N", value_parser = parse_tile)]
+    tile: Option<(u32, u32)>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -170,6 +175,7 @@ impl RenderArgs {
             accel: self.accel.unwrap_or_default(),
             clamp_indirect: self.clamp_indirect,
             filter_textures: !self.no_texture_filter,
+            rows: None,
         };
         settings
             .validate()
@@ -218,9 +224,36 @@ pub fn prepared(
     Ok(prepared)
 }
 
+/// `K/N` with 1 ≤ K ≤ N.
+fn parse_tile(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("`{s}`: expected K/N with 1 ≤ K ≤ N, e.g. 2/4");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (u32, u32) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if k == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
 pub fn run(mut args: Args) -> Result<(), String> {
     let t0 = Instant::now();
-    let settings = args.render.settings(args.time_limit)?;
+    let mut settings = args.render.settings(args.time_limit)?;
+    if let Some((k, n)) = args.tile {
+        if !args
+            .output
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("exr"))
+        {
+            return Err(format!(
+                "error: `{}`: with --tile the output is an OpenEXR part (`.exr`) for `sprig merge`",
+                args.output.display()
+            ));
+        }
+        settings.rows = Some(sprig_render::tile_rows(k - 1, n, settings.height));
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
@@ -254,14 +287,20 @@ pub fn run(mut args: Args) -> Result<(), String> {
     });
     bar.finish_and_clear();
     let render_secs = t_render.elapsed().as_secs_f64();
-    let image = film.to_rgb8(args.exposure.0);
-    image
-        .save(&args.output)
-        .map_err(|e| format!("error: cannot write `{}`: {e}", args.output.display()))?;
+    let rows = settings.rows.unwrap_or((0, settings.height));
+    if settings.rows.is_some() {
+        sprig_render::film::write_exr_part(&film, rows, &args.output)
+            .map_err(|e| format!("error: {e}"))?;
+    } else {
+        let image = film.to_rgb8(args.exposure.0);
+        image
+            .save(&args.output)
+            .map_err(|e| format!("error: cannot write `{}`: {e}", args.output.display()))?;
+    }
     if let Some(exr) = &args.exr {
         film.write_exr(exr).map_err(|e| format!("error: {e}"))?;
     }
-    let (lo, hi) = film.sample_range();
+    let (lo, hi) = film.sample_range_rows(rows);
     if !quiet {
         let held = if lo == hi {
             format!("{lo} samples per pixel")
@@ -275,8 +314,12 @@ pub fn run(mut args: Args) -> Result<(), String> {
         } else {
             " (time limit)".to_string()
         };
+        let part = match args.tile {
+            Some((k, n)) => format!(" (tile {k}/{n}: rows {} to {})", rows.0, rows.1 - 1),
+            None => String::new(),
+        };
         eprintln!(
-            "{}: {}x{}, {held}{why}, rendered in {render_secs:.2} s ({:.2} M rays/s), {:.2} s in all",
+            "{}: {}x{}{part}, {held}{why}, rendered in {render_secs:.2} s ({:.2} M rays/s), {:.2} s in all",
             args.output.display(),
             settings.width,
             settings.height,

@@ -124,6 +124,17 @@ pub struct RenderSettings {
     /// Procedural textures (outlines, veins) average over each hit's footprint (ray
     /// cones); false samples them at the point, as the thesis did.
     pub filter_textures: bool,
+    /// Only these rows of the image, `[first, end)`: one tile of a render shared among
+    /// machines ([`tile_rows`]); the others keep no samples.
+    pub rows: Option<(u32, u32)>,
+}
+
+/// The rows of tile `k` of `n` (0-based) of an image `height` rows high: bands as even
+/// as whole rows allow.
+pub fn tile_rows(k: u32, n: u32, height: u32) -> (u32, u32) {
+    let n = n.max(1) as u64;
+    let at = |i: u64| (i * height as u64 / n) as u32;
+    (at(k as u64), at(k as u64 + 1))
 }
 
 impl Default for RenderSettings {
@@ -141,6 +152,7 @@ impl Default for RenderSettings {
             accel: accel::Backend::best(),
             clamp_indirect: None,
             filter_textures: true,
+            rows: None,
         }
     }
 }
@@ -294,6 +306,7 @@ pub fn render(
         spp: s.spp,
         seed: s.seed,
         time_limit: s.time_limit,
+        rows: s.rows,
     };
     progressive::render(
         &integrator,

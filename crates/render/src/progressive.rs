@@ -30,6 +30,8 @@ pub struct Schedule {
     pub spp: u32,
     pub seed: u32,
     pub time_limit: Option<Duration>,
+    /// Only these rows, `[first, end)` (a tile of a shared render).
+    pub rows: Option<(u32, u32)>,
 }
 
 /// A tent filter of radius one pixel, sampled by inversion (filter importance sampling:
@@ -49,15 +51,17 @@ struct Tile {
     y1: u32,
 }
 
-fn tiles(w: u32, h: u32) -> Vec<Tile> {
+/// The 16×16 tiles of the rows `[r0, r1)` (cut at the rows; a pixel's samples do not
+/// depend on its tile).
+fn tiles(w: u32, (r0, r1): (u32, u32)) -> Vec<Tile> {
     let mut out = Vec::new();
-    for y0 in (0..h).step_by(TILE as usize) {
+    for y0 in (r0..r1).step_by(TILE as usize) {
         for x0 in (0..w).step_by(TILE as usize) {
             out.push(Tile {
                 x0,
                 y0,
                 x1: (x0 + TILE).min(w),
-                y1: (y0 + TILE).min(h),
+                y1: (y0 + TILE).min(r1),
             });
         }
     }
@@ -77,8 +81,9 @@ pub fn render(
 ) {
     let t0 = Instant::now();
     let (w, h) = (film.width, film.height);
-    let all = tiles(w, h);
-    let mut done = film.sample_range().0;
+    let rows = schedule.rows.map_or((0, h), |(a, b)| (a.min(h), b.min(h)));
+    let all = tiles(w, rows);
+    let mut done = film.sample_range_rows(rows).0;
     let mut rays = 0u64;
     let mut pass = 1u32;
     let stop =
@@ -149,7 +154,7 @@ pub fn render(
                 }
             }
         }
-        done = film.sample_range().0;
+        done = film.sample_range_rows(rows).0;
         progress(&Progress {
             samples: done,
             target: schedule.spp,
