@@ -27,34 +27,7 @@ pub fn write_g6(x: f32, out: &mut Vec<u8>) {
         *d = b'0' + (v % 10) as u8;
         v /= 10;
     }
-    // Trailing zeros are dropped, as %g does.
-    let significant = digits.iter().rposition(|&d| d != b'0').map_or(1, |i| i + 1);
-    if !(-4..6).contains(&e) {
-        out.push(digits[0]);
-        if significant > 1 {
-            out.push(b'.');
-            out.extend_from_slice(&digits[1..significant]);
-        }
-        out.push(b'e');
-        out.push(if e < 0 { b'-' } else { b'+' });
-        let a = e.unsigned_abs();
-        if a >= 100 {
-            out.push(b'0' + (a / 100) as u8);
-        }
-        out.push(b'0' + (a / 10 % 10) as u8);
-        out.push(b'0' + (a % 10) as u8);
-    } else if e >= 0 {
-        let int_len = e as usize + 1;
-        out.extend_from_slice(&digits[..int_len]);
-        if significant > int_len {
-            out.push(b'.');
-            out.extend_from_slice(&digits[int_len..significant]);
-        }
-    } else {
-        out.extend_from_slice(b"0.");
-        out.extend(std::iter::repeat_n(b'0', (-e - 1) as usize));
-        out.extend_from_slice(&digits[..significant]);
-    }
+    super::lay_out(&digits, e, 6, out);
 }
 
 /// The six significant digits of a positive finite float as an integer in

@@ -46,6 +46,13 @@ pub fn write_g(x: f64, precision: usize, out: &mut Vec<u8>) {
     if negative {
         out.push(b'-');
     }
+    lay_out(&digits, exp, p, out);
+}
+
+/// `%g`'s layout of the significant digits `digits` (ASCII, as many as the precision `p`)
+/// of a number with decimal exponent `exp`: the exponent form where exp < −4 or exp ≥ p,
+/// else the fixed form; trailing zeros dropped.
+fn lay_out(digits: &[u8], exp: i32, p: usize, out: &mut Vec<u8>) {
     let significant = digits.iter().rposition(|&d| d != b'0').map_or(1, |i| i + 1);
     if exp < -4 || exp >= p as i32 {
         out.push(digits[0]);
@@ -53,7 +60,16 @@ pub fn write_g(x: f64, precision: usize, out: &mut Vec<u8>) {
             out.push(b'.');
             out.extend_from_slice(&digits[1..significant]);
         }
-        out.extend_from_slice(exp_suffix(exp).as_bytes());
+        // `e+05`: a sign and at least two digits.
+        out.push(b'e');
+        out.push(if exp < 0 { b'-' } else { b'+' });
+        let a = exp.unsigned_abs();
+        if a >= 100 {
+            out.extend_from_slice(a.to_string().as_bytes());
+        } else {
+            out.push(b'0' + (a / 10) as u8);
+            out.push(b'0' + (a % 10) as u8);
+        }
     } else if exp >= 0 {
         let int_len = exp as usize + 1;
         out.extend_from_slice(&digits[..int_len]);
