@@ -57,8 +57,9 @@ pub struct RenderArgs {
     /// The L-system's seed (as `sprig derive --seed`).
     #[arg(long)]
     lsystem_seed: Option<i64>,
-    /// Ray-tracing backend: `bvh` (built in) or `embree` (when sprig was built with
-    /// `--features embree`); the default is the fastest one this build has.
+    /// Ray-tracing backend: `bvh` (built in) or `embree` (where Embree was installed
+    /// when sprig was built: `sudo apt install libembree-dev`); the default is the
+    /// fastest one this build has.
     #[arg(long, value_name = "BACKEND")]
     accel: Option<sprig_render::accel::Backend>,
     /// Longest path, in bounces.

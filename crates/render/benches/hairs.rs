@@ -1,6 +1,6 @@
 //! Ray traversal speed through fur (thesis Ch. 7: plants with up to a million hairs):
 //! 25 000 curled hairs of four segments each (10⁵ curve segments) on a 10 × 10 patch,
-//! traced on one core by the built-in BVH and, where built with `--features embree`,
+//! traced on one core by the built-in BVH and, where sprig was built with Embree,
 //! by Embree's cone curves. Two sets of rays: incoherent rays from inside
 //! the fur layer (the bounces between hairs) and rays from above into it (camera and
 //! sky directions), closest hit and shadow (any hit), batched as the path tracer traces.

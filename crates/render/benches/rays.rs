@@ -4,7 +4,7 @@
 //! leaves (most of them deep inside the canopy), and from the points the camera sees
 //! (the first bounce of a render). The BVH build is timed too.
 //! Issue 4's target: at least 2 M incoherent rays per second per core. Both backends
-//! when built with `--features embree`.
+//! where sprig was built with Embree (found by build.rs).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sprig_render::accel::{Backend, Geometry, Query, build};

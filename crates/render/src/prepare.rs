@@ -77,20 +77,22 @@ impl RenderScene {
         self.curves.len()
     }
 
-    /// A line for `--stats`-like reports: primitives by kind and the accelerator's size.
+    /// A line for `--stats`-like reports: primitives by kind and the ray-tracing
+    /// backend, with its size where it knows it (`…, ray tracing: Embree` or `…, ray
+    /// tracing: the built-in BVH (0.3 MiB)`).
     pub fn stats(&self) -> String {
+        let name = match self.accel.name() {
+            "BVH" => "the built-in BVH",
+            other => other,
+        };
         let mut line = format!(
-            "{} triangles, {} spheres, {} hair segments",
+            "{} triangles, {} spheres, {} hair segments, ray tracing: {name}",
             self.tris.len(),
             self.spheres.len(),
             self.curves.len()
         );
         if let Some(b) = self.accel.memory_bytes() {
-            line += &format!(
-                ", {} {:.1} MiB",
-                self.accel.name(),
-                b as f64 / (1 << 20) as f64
-            );
+            line += &format!(" ({:.1} MiB)", b as f64 / (1 << 20) as f64);
         }
         line
     }

@@ -1,6 +1,7 @@
-//! The Embree backend (the `embree` feature): Intel's Embree 3, through the `embree3`
-//! crate and Debian's `libembree-dev`. Every primitive is Embree's own: triangles,
-//! spheres (`SPHERE_POINT`) and hair segments as cone linear curves
+//! The Embree backend (`cfg(sprig_embree)`, set by `build.rs` where it finds Embree 3,
+//! e.g. Debian's `libembree-dev`): Intel's Embree 3 through sprig's own bindings
+//! (`embree/ffi.rs`, and the safe wrapper `embree/rtc.rs`). Every primitive is Embree's
+//! own: triangles, spheres (`SPHERE_POINT`) and hair segments as cone linear curves
 //! (`CONE_LINEAR_CURVE`). Primitive ids, distances and (u, v) are those of the
 //! built-in [`super::Bvh`], so the two backends give the same hits:
 //!
@@ -13,15 +14,19 @@
 //! - Embree's u of a cone curve is the axial parameter, as sprig's; spheres report
 //!   u = v = 0.
 
+mod ffi;
+mod rtc;
+
 use super::{Accelerator, CurveSegment, Geometry, Hit, Query};
 use crate::math::Vec3;
-use embree3::{
-    BufferUsage, Device, Format, GeometryKind, IntersectContext, Ray, RayHit, Scene, SoAHit, SoARay,
-};
+use ffi::{RTC_CURVE_FLAG_NEIGHBOR_LEFT, RTC_CURVE_FLAG_NEIGHBOR_RIGHT, RTCHit, RTCRay, RTCRayHit};
+use rtc::{Buffer, Candidates, CommittedGeometry, CommittedScene, Device, Kind};
 use std::time::{Duration, Instant};
 
 pub struct EmbreeAccel {
-    scene: Scene<'static>,
+    scene: CommittedScene,
+    /// The device the scene was made on (dropped after it).
+    _device: Device,
     /// The first primitive id of each attached geometry, by Embree geometry id
     /// (triangles, then spheres, then curves, as [`Geometry`] counts them).
     first_id: Vec<u32>,
@@ -34,19 +39,17 @@ fn err(what: &str, e: impl std::fmt::Debug) -> String {
     format!("Embree could not {what}: {e:?}")
 }
 
-/// Both neighbour flags: no end discs (`RTC_CURVE_FLAG_NEIGHBOR_LEFT | _RIGHT`).
-const NO_CAPS: u32 = 0b11;
+/// Both neighbour flags: no end discs.
+const NO_CAPS: u32 = RTC_CURVE_FLAG_NEIGHBOR_LEFT | RTC_CURVE_FLAG_NEIGHBOR_RIGHT;
 
 impl EmbreeAccel {
     pub fn build(g: &Geometry) -> Result<EmbreeAccel, String> {
         let t0 = Instant::now();
         let device = Device::new().map_err(|e| err("start", e))?;
-        let mut scene = device
-            .create_scene()
-            .map_err(|e| err("create a scene", e))?;
+        let mut scene = device.scene().map_err(|e| err("create a scene", e))?;
         let mut first_id = Vec::new();
-        let mut attach = |geometry: embree3::Geometry<'static>, first: usize| {
-            let id = scene.attach_geometry(&geometry) as usize;
+        let mut attach = |geometry: CommittedGeometry, first: usize| {
+            let id = scene.attach(&geometry) as usize;
             first_id.resize(first_id.len().max(id + 1), 0);
             first_id[id] = first as u32;
         };
@@ -62,9 +65,10 @@ impl EmbreeAccel {
                 g.triangles.len() + g.spheres.len(),
             );
         }
-        scene.commit();
+        let scene = scene.commit();
         Ok(EmbreeAccel {
             scene,
+            _device: device,
             first_id,
             spheres: (
                 g.triangles.len() as u32,
@@ -75,9 +79,9 @@ impl EmbreeAccel {
     }
 
     /// sprig's hit of an Embree hit: the primitive id counted over all geometries.
-    fn hit(&self, h: &embree3::Hit, t: f32) -> Option<Hit> {
-        h.is_valid().then(|| Hit {
-            primitive: self.first_id[h.geomID as usize] + h.primID,
+    fn hit(&self, h: &RTCHit, t: f32) -> Option<Hit> {
+        rtc::hit_geometry(h).map(|geometry| Hit {
+            primitive: self.first_id[geometry as usize] + h.primID,
             t,
             u: h.u,
             v: h.v,
@@ -89,29 +93,28 @@ impl EmbreeAccel {
     }
 
     fn closest(&self, origin: Vec3, dir: Vec3, tnear: f32, tmax: f32) -> Option<Hit> {
-        let mut ctx = IntersectContext::incoherent();
         let (ray, len) = unit_ray(origin, dir, tnear, tmax);
-        let mut rh = RayHit::from(ray);
-        self.scene.intersect(&mut ctx, &mut rh);
+        let mut rh = rtc::ray_hit(ray);
+        self.scene.intersect(&mut rh);
         self.hit(&rh.hit, rh.ray.tfar / len)
     }
 }
 
-fn triangles(device: &Device, g: &Geometry) -> Result<embree3::Geometry<'static>, String> {
+fn triangles(device: &Device, g: &Geometry) -> Result<CommittedGeometry, String> {
     let n = g.triangles.len();
     let mut mesh = device
-        .create_geometry(GeometryKind::TRIANGLE)
+        .geometry(Kind::Triangle)
         .map_err(|e| err("create a triangle mesh", e))?;
-    let mut v = mesh
-        .set_new_buffer::<[f32; 3]>(BufferUsage::VERTEX, 0, Format::FLOAT3, 12, 3 * n)
+    let v = mesh
+        .buffer::<[f32; 3]>(Buffer::Vertex3, 3 * n)
         .map_err(|e| err("allocate vertices", e))?;
     for (corners, t) in v.chunks_exact_mut(3).zip(&g.triangles) {
         for (c, p) in corners.iter_mut().zip(t) {
             *c = p.to_array();
         }
     }
-    let mut ix = mesh
-        .set_new_buffer::<[u32; 3]>(BufferUsage::INDEX, 0, Format::UINT3, 12, n)
+    let ix = mesh
+        .buffer::<[u32; 3]>(Buffer::Index3, n)
         .map_err(|e| err("allocate indices", e))?;
     for (i, t) in ix.iter_mut().enumerate() {
         let k = 3 * i as u32;
@@ -120,12 +123,12 @@ fn triangles(device: &Device, g: &Geometry) -> Result<embree3::Geometry<'static>
     Ok(mesh.commit())
 }
 
-fn spheres(device: &Device, g: &Geometry) -> Result<embree3::Geometry<'static>, String> {
+fn spheres(device: &Device, g: &Geometry) -> Result<CommittedGeometry, String> {
     let mut geometry = device
-        .create_geometry(GeometryKind::SPHERE_POINT)
+        .geometry(Kind::SpherePoint)
         .map_err(|e| err("create spheres", e))?;
-    let mut v = geometry
-        .set_new_buffer::<[f32; 4]>(BufferUsage::VERTEX, 0, Format::FLOAT4, 16, g.spheres.len())
+    let v = geometry
+        .buffer::<[f32; 4]>(Buffer::Vertex4, g.spheres.len())
         .map_err(|e| err("allocate spheres", e))?;
     for (v, &(c, r)) in v.iter_mut().zip(&g.spheres) {
         *v = [c.x, c.y, c.z, r];
@@ -136,7 +139,7 @@ fn spheres(device: &Device, g: &Geometry) -> Result<embree3::Geometry<'static>, 
 /// Hair segments as cone linear curves. Consecutive segments of a hair (one's end is
 /// the next one's start) share their vertex; a padding vertex at each end of the buffer
 /// keeps the neighbours the flags announce inside it.
-fn curves(device: &Device, segs: &[CurveSegment]) -> Result<embree3::Geometry<'static>, String> {
+fn curves(device: &Device, segs: &[CurveSegment]) -> Result<CommittedGeometry, String> {
     let mut vertices: Vec<[f32; 4]> = Vec::with_capacity(segs.len() + 2);
     let mut starts: Vec<u32> = Vec::with_capacity(segs.len());
     let vertex = |p: Vec3, r: f32| [p.x, p.y, p.z, r];
@@ -152,32 +155,32 @@ fn curves(device: &Device, segs: &[CurveSegment]) -> Result<embree3::Geometry<'s
     }
     vertices.push(*vertices.last().unwrap_or(&[0.0; 4]));
     let mut geometry = device
-        .create_geometry(GeometryKind::CONE_LINEAR_CURVE)
+        .geometry(Kind::ConeLinearCurve)
         .map_err(|e| err("create curves", e))?;
     geometry
-        .set_new_buffer::<[f32; 4]>(BufferUsage::VERTEX, 0, Format::FLOAT4, 16, vertices.len())
+        .buffer::<[f32; 4]>(Buffer::Vertex4, vertices.len())
         .map_err(|e| err("allocate curve vertices", e))?
         .copy_from_slice(&vertices);
     geometry
-        .set_new_buffer::<u32>(BufferUsage::INDEX, 0, Format::UINT, 4, starts.len())
+        .buffer::<u32>(Buffer::Index1, starts.len())
         .map_err(|e| err("allocate curve indices", e))?
         .copy_from_slice(&starts);
-    // One flag byte per segment, at a stride of 4 (the crate's buffers are 4-aligned).
+    // One flag byte per segment, at a stride of 4 (Embree's least): the low byte of a u32.
     geometry
-        .set_new_buffer::<u32>(BufferUsage::FLAGS, 0, Format::UCHAR, 4, starts.len())
+        .buffer::<u32>(Buffer::Flags, starts.len())
         .map_err(|e| err("allocate curve flags", e))?
-        .fill(NO_CAPS);
-    let entering = |rays: embree3::RayN, hits: embree3::HitN, mut valid: embree3::ValidityN| {
-        for i in 0..valid.len() {
-            let d = Vec3::from(rays.dir(i));
-            if valid[i] != 0 && Vec3::from(hits.normal(i)).dot(d) >= 0.0 {
-                valid[i] = 0;
-            }
-        }
-    };
-    geometry.set_intersect_filter_function::<_, ()>(move |r, h, v, _, _| entering(r, h, v));
-    geometry.set_occluded_filter_function::<_, ()>(move |r, h, v, _, _| entering(r, h, v));
+        .fill(NO_CAPS.to_le());
+    geometry.set_filter(entering);
     Ok(geometry.commit())
+}
+
+/// Keeps only the hits where a ray enters a curve: its geometric normal faces the ray.
+fn entering(c: &mut Candidates) {
+    for i in 0..c.len() {
+        if c.is_valid(i) && Vec3::from(c.normal(i)).dot(Vec3::from(c.dir(i))) >= 0.0 {
+            c.reject(i);
+        }
+    }
 }
 
 fn valid(origin: Vec3, dir: Vec3, tmax: f32) -> bool {
@@ -185,12 +188,12 @@ fn valid(origin: Vec3, dir: Vec3, tmax: f32) -> bool {
 }
 
 /// The query as a ray of a stream; an invalid one gets tnear > tfar, which Embree skips.
-fn stream_ray(q: &Query) -> (Ray, f32) {
+fn stream_ray(q: &Query) -> (RTCRay, f32) {
     if valid(q.origin, q.dir, q.tmax) {
         unit_ray(q.origin, q.dir, 0.0, q.tmax)
     } else {
         (
-            Ray::segment(q.origin.to_array(), q.dir.to_array(), 1.0, 0.0),
+            rtc::ray(q.origin.to_array(), q.dir.to_array(), 1.0, 0.0),
             1.0,
         )
     }
@@ -200,9 +203,9 @@ fn stream_ray(q: &Query) -> (Ray, f32) {
 /// direction's length (to divide Embree's t by). Embree 3.13.5 meets cone curves where
 /// it should only for unit directions (its quadratic leaves out |d|²; test
 /// `embree_takes_directions_of_any_length`).
-fn unit_ray(origin: Vec3, dir: Vec3, tnear: f32, tmax: f32) -> (Ray, f32) {
+fn unit_ray(origin: Vec3, dir: Vec3, tnear: f32, tmax: f32) -> (RTCRay, f32) {
     let len = dir.length();
-    let ray = Ray::segment(
+    let ray = rtc::ray(
         origin.to_array(),
         (dir / len).to_array(),
         tnear * len,
@@ -214,15 +217,14 @@ fn unit_ray(origin: Vec3, dir: Vec3, tnear: f32, tmax: f32) -> (Ray, f32) {
 impl Accelerator for EmbreeAccel {
     /// One `rtcIntersect1M` stream for the whole batch.
     fn intersect_batch(&self, queries: &mut [Query]) {
-        let (mut rays, lengths): (Vec<RayHit>, Vec<f32>) = queries
+        let (mut rays, lengths): (Vec<RTCRayHit>, Vec<f32>) = queries
             .iter()
             .map(|q| {
                 let (ray, len) = stream_ray(q);
-                (RayHit::from(ray), len)
+                (rtc::ray_hit(ray), len)
             })
             .unzip();
-        let mut ctx = IntersectContext::incoherent();
-        self.scene.intersect_stream_aos(&mut ctx, &mut rays);
+        self.scene.intersect_stream(&mut rays);
         for ((q, rh), len) in queries.iter_mut().zip(&rays).zip(lengths) {
             q.hit = self.hit(&rh.hit, rh.ray.tfar / len);
         }
@@ -230,9 +232,8 @@ impl Accelerator for EmbreeAccel {
 
     /// One `rtcOccluded1M` stream for the whole batch.
     fn occluded_batch(&self, queries: &mut [Query]) {
-        let mut rays: Vec<Ray> = queries.iter().map(|q| stream_ray(q).0).collect();
-        let mut ctx = IntersectContext::incoherent();
-        self.scene.occluded_stream_aos(&mut ctx, &mut rays);
+        let mut rays: Vec<RTCRay> = queries.iter().map(|q| stream_ray(q).0).collect();
+        self.scene.occluded_stream(&mut rays);
         for (q, r) in queries.iter_mut().zip(&rays) {
             // Embree marks a blocked ray with tfar = −∞.
             q.hit = (r.tfar == f32::NEG_INFINITY).then(|| q.blocked());
@@ -250,9 +251,8 @@ impl Accelerator for EmbreeAccel {
         if !valid(origin, dir, tmax) {
             return false;
         }
-        let mut ctx = IntersectContext::incoherent();
         let mut ray = unit_ray(origin, dir, 0.0, tmax).0;
-        self.scene.occluded(&mut ctx, &mut ray)
+        self.scene.occluded(&mut ray)
     }
 
     /// One closest-hit query after another, each starting just past the last hit (so
@@ -289,7 +289,7 @@ impl Accelerator for EmbreeAccel {
 
     /// Embree's performance advice: denormals flushed to zero (per thread).
     fn prepare_thread(&self) {
-        embree3::enable_ftz_and_daz();
+        rtc::flush_denormals();
     }
 
     fn build_time(&self) -> Duration {

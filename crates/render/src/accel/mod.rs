@@ -1,8 +1,9 @@
 //! Ray tracing behind sprig's own interface, [`Accelerator`]: closest hit, any hit
 //! (shadows) and all hits along a ray (translucent shadows). [`Bvh`] implements it on
 //! `obvhs`'s eight-wide compressed BVH over triangles, spheres and curve segments (hairs),
-//! traversed by sprig's own interleaved traversal (`traverse.rs`). With the `embree`
-//! feature, [`Backend::Embree`] implements it on Intel's Embree 3 (`embree.rs`).
+//! traversed by sprig's own interleaved traversal (`traverse.rs`). Where `build.rs` found
+//! Embree 3 (`cfg(sprig_embree)`), [`Backend::Embree`] implements it on Intel's Embree
+//! (`embree.rs`).
 
 use crate::math::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
@@ -12,7 +13,7 @@ use obvhs::ray::Ray;
 use obvhs::{Boundable, BvhBuildParams};
 use std::time::{Duration, Instant};
 
-#[cfg(feature = "embree")]
+#[cfg(sprig_embree)]
 mod embree;
 mod huge;
 mod traverse;
@@ -84,14 +85,14 @@ pub trait Accelerator: Send + Sync {
 pub enum Backend {
     /// sprig's own traversal of `obvhs`'s compressed wide BVH: always available.
     Bvh,
-    /// Intel's Embree 3 (the `embree` feature; Debian's `libembree-dev`).
+    /// Intel's Embree 3: built where `build.rs` finds it (Debian's `libembree-dev`).
     Embree,
 }
 
 impl Backend {
     /// The best backend this build has: Embree when compiled in.
     pub const fn best() -> Backend {
-        if cfg!(feature = "embree") {
+        if cfg!(sprig_embree) {
             Backend::Embree
         } else {
             Backend::Bvh
@@ -99,7 +100,7 @@ impl Backend {
     }
 
     pub fn available(self) -> bool {
-        self == Backend::Bvh || cfg!(feature = "embree")
+        self == Backend::Bvh || cfg!(sprig_embree)
     }
 }
 
@@ -122,18 +123,20 @@ impl std::str::FromStr for Backend {
     }
 }
 
+/// Why `--accel embree` fails where Embree was not found at build time.
+#[cfg(not(sprig_embree))]
+pub const NO_EMBREE: &str = "this sprig was built without Embree: install it \
+     (`sudo apt install libembree-dev`) and rebuild sprig, which then uses it; \
+     or use the built-in BVH (`--accel bvh`)";
+
 /// Builds the accelerator of a backend over the geometry.
 pub fn build(g: &Geometry, backend: Backend) -> Result<Box<dyn Accelerator>, String> {
     match backend {
         Backend::Bvh => Ok(Box::new(Bvh::build(g))),
-        #[cfg(feature = "embree")]
+        #[cfg(sprig_embree)]
         Backend::Embree => Ok(Box::new(embree::EmbreeAccel::build(g)?)),
-        #[cfg(not(feature = "embree"))]
-        Backend::Embree => Err(
-            "this sprig was built without Embree (rebuild with `--features embree`, \
-             which needs libembree-dev); use the built-in BVH (`--accel bvh`)"
-                .into(),
-        ),
+        #[cfg(not(sprig_embree))]
+        Backend::Embree => Err(NO_EMBREE.into()),
     }
 }
 
@@ -621,7 +624,7 @@ mod tests {
 /// The Embree backend answers as the built-in one: same primitive ids, distances and
 /// (u, v), spheres and hair curves included, for closest, any and all hits, one at a
 /// time and in streams.
-#[cfg(all(test, feature = "embree"))]
+#[cfg(all(test, sprig_embree))]
 mod embree_tests {
     use super::*;
 
@@ -847,5 +850,19 @@ mod embree_tests {
         }
         assert!(hits > 800 && agree + 10 > qs.len(), "{hits} {agree}");
         assert!(qs[7].hit.is_none() && shadows[7].hit.is_none());
+    }
+}
+
+/// Without Embree, asking for it says what to install.
+#[cfg(all(test, not(sprig_embree)))]
+mod no_embree_tests {
+    use super::*;
+
+    #[test]
+    fn asking_for_embree_without_it_says_what_to_install() {
+        assert_eq!(Backend::best(), Backend::Bvh);
+        assert!(!Backend::Embree.available());
+        let e = build(&Geometry::default(), Backend::Embree).err().unwrap();
+        assert!(e.contains("sudo apt install libembree-dev"), "{e}");
     }
 }
