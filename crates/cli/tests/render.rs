@@ -41,9 +41,14 @@ fn render_writes_a_lit_plant_as_png_and_exr() {
     assert!(green > 50, "{green} green pixels");
     let linear = exr::prelude::read_first_rgba_layer_from_file(
         &exr,
-        |size, _| (size.width(), size.height(), Vec::new()),
-        |(_, _, px): &mut (usize, usize, Vec<f32>), _, (r, g, b, _a): (f32, f32, f32, f32)| {
-            px.extend([r, g, b])
+        |size, _| {
+            let (w, h) = (size.width(), size.height());
+            (w, h, vec![0.0; 3 * w * h])
+        },
+        // Blocks may be decoded in any order: each pixel goes where it belongs.
+        |(w, _, px): &mut (usize, usize, Vec<f32>), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+            let i = 3 * (pos.y() * *w + pos.x());
+            px[i..i + 3].copy_from_slice(&[r, g, b]);
         },
     )
     .expect("an EXR");
@@ -206,8 +211,11 @@ fn export_writes_textures_and_rough_plastic_for_mitsuba() {
         .expect("a baked opacity");
     let map = exr::prelude::read_first_rgba_layer_from_file(
         d.join(opacity),
-        |size, _| (size.width(), Vec::new()),
-        |(_, px): &mut (usize, Vec<f32>), _, (r, _g, _b, _a): (f32, f32, f32, f32)| px.push(r),
+        |size, _| (size.width(), vec![0.0; size.width() * size.height()]),
+        // Blocks may be decoded in any order: each pixel goes where it belongs.
+        |(w, px): &mut (usize, Vec<f32>), pos, (r, _g, _b, _a): (f32, f32, f32, f32)| {
+            px[pos.y() * *w + pos.x()] = r
+        },
     )
     .expect("an EXR");
     let (w, px) = &map.layer_data.channel_data.pixels;

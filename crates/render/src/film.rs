@@ -96,8 +96,11 @@ pub fn write_exr_part(film: &Film, (r0, r1): (u32, u32), path: &Path) -> Result<
     layer.attributes.layer_position = Vec2(0, r0 as i32);
     let mut image = Image::from_layer(layer);
     image.attributes.display_window = IntegerBounds::new((0, 0), (w, film.height as usize));
+    // One thread: blocks compressed in parallel land in the file in the order they finish,
+    // and the same render must give the same file.
     image
         .write()
+        .non_parallel()
         .to_file(path)
         .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
 }
