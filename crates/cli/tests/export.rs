@@ -127,6 +127,27 @@ fn blender_python() -> Option<std::path::PathBuf> {
     })
 }
 
+/// The hairs of an export's summary line (`…, N hairs (…)`).
+fn hair_count(summary: &str) -> u64 {
+    let before = summary.find(" hairs").expect("a hair count");
+    summary[..before]
+        .split_whitespace()
+        .last()
+        .and_then(|n| n.parse().ok())
+        .expect("a hair count")
+}
+
+/// usd-core's reports: no errors or warnings, a mesh, and a curve per hair sprig made.
+fn assert_valid(reports: &[Value], hairs: &[u64]) {
+    assert_eq!(reports.len(), hairs.len());
+    for (r, n) in reports.iter().zip(hairs) {
+        assert_eq!(r["errors"], 0, "{r}");
+        assert_eq!(r["warnings"], 0, "{r}");
+        assert_eq!(r["hair_curves"].as_u64(), Some(*n), "{r}");
+        assert!(r["meshes"].as_u64().unwrap() > 0, "{r}");
+    }
+}
+
 #[test]
 fn every_example_exports_to_usd_that_usd_core_validates() {
     let dir = scratch("usd-examples");
@@ -136,26 +157,13 @@ fn every_example_exports_to_usd_that_usd_core_validates() {
         let out = dir.join(format!("{name}.usda"));
         let summary = export(&name, &out, &["--bake-size", "32"]);
         assert!(summary.contains("OpenUSD"), "{name}: {summary}");
-        let before = summary.find(" hairs").expect("a hair count");
-        let n: u64 = summary[..before]
-            .split_whitespace()
-            .last()
-            .unwrap()
-            .parse()
-            .unwrap();
-        hairs.push(n);
+        hairs.push(hair_count(&summary));
         files.push(out);
     }
     let Some(reports) = validate_usd(&files) else {
         return;
     };
-    assert_eq!(reports.len(), files.len());
-    for (r, n) in reports.iter().zip(&hairs) {
-        assert_eq!(r["errors"], 0, "{r}");
-        assert_eq!(r["warnings"], 0, "{r}");
-        assert_eq!(r["hair_curves"].as_u64(), Some(*n), "{r}");
-        assert!(r["meshes"].as_u64().unwrap() > 0, "{r}");
-    }
+    assert_valid(&reports, &hairs);
     // The hairy examples have hairs: the counts are not all zero.
     assert!(
         hairs.iter().filter(|&&n| n > 1000).count() >= 5,
@@ -195,26 +203,13 @@ fn every_example_exports_to_usdc_that_reads_back_as_its_usda() {
         assert!(summary.contains(": OpenUSD, "), "{name}: {summary}");
         let bytes = std::fs::read(&binary).unwrap();
         assert!(bytes.starts_with(b"PXR-USDC\0\x08\0"), "{name}");
-        let before = summary.find(" hairs").expect("a hair count");
-        let n: u64 = summary[..before]
-            .split_whitespace()
-            .last()
-            .unwrap()
-            .parse()
-            .unwrap();
-        hairs.push(n);
+        hairs.push(hair_count(&summary));
         files.push(binary);
     }
     let Some(reports) = validate_usd(&files) else {
         return;
     };
-    assert_eq!(reports.len(), files.len());
-    for (r, n) in reports.iter().zip(&hairs) {
-        assert_eq!(r["errors"], 0, "{r}");
-        assert_eq!(r["warnings"], 0, "{r}");
-        assert_eq!(r["hair_curves"].as_u64(), Some(*n), "{r}");
-        assert!(r["meshes"].as_u64().unwrap() > 0, "{r}");
-    }
+    assert_valid(&reports, &hairs);
     // The same layer: usd-core exports both as the same text.
     let script = "import sys\nfrom pxr import Sdf\nfor b in sys.argv[1:]:\n    \
         a = Sdf.Layer.FindOrOpen(b[:-1] + 'a').ExportToString()\n    \
