@@ -1,11 +1,11 @@
 //! Exporting a million hairs (issue 14's target: under 5 s, memory in proportion to the
 //! output): 10⁶ hairs of a six-vertex template with varied lengths and radii, written as
-//! glTF (instanced tubes) and as USD text (one linear curve per hair). The exporters use
-//! the calling thread only.
+//! glTF (instanced tubes), as USD text and as a USD crate file (one linear curve per hair).
+//! The exporters use the calling thread only.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Quat;
-use sprig_export::{GltfOptions, UsdOptions, write_gltf, write_usda};
+use sprig_export::{GltfOptions, UsdOptions, write_gltf, write_usda, write_usdc};
 use sprig_scene::{Hair, HairSite, HairTemplate, Scene};
 use std::time::Duration;
 
@@ -59,6 +59,13 @@ fn bench(c: &mut Criterion) {
     group.bench_function("USD text, 10^6 hairs as curves", |b| {
         b.iter(|| {
             write_usda(&s, &dir.join("hairs.usda"), &UsdOptions::default(), None)
+                .expect("the USD is written")
+                .hairs
+        })
+    });
+    group.bench_function("USD crate (usdc), 10^6 hairs as curves", |b| {
+        b.iter(|| {
+            write_usdc(&s, &dir.join("hairs.usdc"), &UsdOptions::default(), None)
                 .expect("the USD is written")
                 .hairs
         })
