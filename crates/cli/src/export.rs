@@ -79,17 +79,16 @@ pub fn run(mut args: Args) -> Result<(), String> {
         }
         b
     });
-    let metadata = metadata(&args.model, &built);
     let opts = ExportOptions {
         round_sides: args.round_sides,
         hairs: args.hairs,
         hair_sides: args.hair_sides,
         bake_size: args.bake_size,
-        metadata: &metadata,
-        baker: baker.as_ref().map(|b| b as &dyn sprig_export::Baker),
+        metadata: metadata(&args.model, &built),
     };
+    let baker = baker.as_ref().map(|b| b as &dyn sprig_export::Baker);
     let w = exporter
-        .export(scene, &args.output, &opts)
+        .export(scene, &args.output, &opts, baker)
         .map_err(|e| format!("error: {e}"))?;
     if !args.model.quiet {
         for warning in &w.warnings {

@@ -23,16 +23,11 @@ pub fn run(mut args: Args) -> Result<(), String> {
     let t0 = Instant::now();
     let (_, built) = args.model.scene(sprig_material::Renderer::Sprig)?;
     let scene = &built.scene;
-    let metadata = sprig_export::Metadata::default();
     let opts = sprig_export::ExportOptions {
         round_sides: args.round_sides,
-        hairs: sprig_export::HairStyle::Lines,
-        hair_sides: 0,
-        bake_size: 0,
-        metadata: &metadata,
-        baker: None,
+        ..Default::default()
     };
-    sprig_export::Exporter::export(&sprig_export::Obj, scene, &args.output, &opts)
+    sprig_export::Exporter::export(&sprig_export::Obj, scene, &args.output, &opts, None)
         .map_err(|e| format!("error: {e}"))?;
     if !args.model.quiet {
         eprintln!(

@@ -5,7 +5,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Quat;
-use sprig_export::{GltfOptions, UsdOptions, write_gltf, write_usda, write_usdc};
+use sprig_export::{ExportOptions, write_gltf, write_usda, write_usdc};
 use sprig_scene::{Hair, HairSite, HairTemplate, Scene};
 use std::time::Duration;
 
@@ -51,21 +51,27 @@ fn bench(c: &mut Criterion) {
     group.measurement_time(Duration::from_secs(20));
     group.bench_function("glTF, 10^6 hairs as instanced tubes", |b| {
         b.iter(|| {
-            write_gltf(&s, &dir.join("hairs.glb"), &GltfOptions::default(), None)
-                .expect("the glTF is written")
-                .hairs
+            write_gltf(
+                &s,
+                &dir.join("hairs.glb"),
+                &ExportOptions::default(),
+                true,
+                None,
+            )
+            .expect("the glTF is written")
+            .hairs
         })
     });
     group.bench_function("USD text, 10^6 hairs as curves", |b| {
         b.iter(|| {
-            write_usda(&s, &dir.join("hairs.usda"), &UsdOptions::default(), None)
+            write_usda(&s, &dir.join("hairs.usda"), &ExportOptions::default(), None)
                 .expect("the USD is written")
                 .hairs
         })
     });
     group.bench_function("USD crate (usdc), 10^6 hairs as curves", |b| {
         b.iter(|| {
-            write_usdc(&s, &dir.join("hairs.usdc"), &UsdOptions::default(), None)
+            write_usdc(&s, &dir.join("hairs.usdc"), &ExportOptions::default(), None)
                 .expect("the USD is written")
                 .hairs
         })

@@ -11,9 +11,9 @@ mod png;
 mod surfaces;
 pub mod usd;
 
-pub use gltf::{Gltf, GltfOptions, HairStyle, Metadata, write_gltf};
+pub use gltf::{Gltf, HairStyle, Metadata, write_gltf};
 pub use obj::{Obj, ObjOptions, write_obj};
-pub use usd::{Usd, UsdOptions, write_usda, write_usdc, write_usdz};
+pub use usd::{Usd, write_usda, write_usdc, write_usdz};
 
 use sprig_material::Renderer;
 use sprig_scene::Scene;
@@ -48,9 +48,9 @@ pub trait Baker {
     }
 }
 
-/// What every exporter is given besides the scene.
-#[derive(Clone, Copy)]
-pub struct ExportOptions<'a> {
+/// What every exporter is given besides the scene (and a [`Baker`]).
+#[derive(Debug, Clone)]
+pub struct ExportOptions {
     /// Sides of the tubes, discs and spheres that lines and round primitives become.
     pub round_sides: usize,
     /// How hairs are drawn where the format has no curves (glTF).
@@ -60,9 +60,19 @@ pub struct ExportOptions<'a> {
     /// Texels on a side of baked textures; 0: materials that vary are not baked.
     pub bake_size: u32,
     /// Where the scene came from.
-    pub metadata: &'a Metadata,
-    /// Bakes materials that vary over texture space; without one they become a colour.
-    pub baker: Option<&'a dyn Baker>,
+    pub metadata: Metadata,
+}
+
+impl Default for ExportOptions {
+    fn default() -> Self {
+        ExportOptions {
+            round_sides: 8,
+            hairs: HairStyle::Tubes,
+            hair_sides: 4,
+            bake_size: 512,
+            metadata: Metadata::default(),
+        }
+    }
 }
 
 /// What an exporter wrote.
@@ -81,8 +91,15 @@ pub struct Written {
 /// [`Format`]'s; a format's materials are bound for [`Format::renderer`] (or the user's
 /// `--renderer`) before the scene reaches it.
 pub trait Exporter {
-    /// Writes `scene` to `path` (and the files it needs beside it).
-    fn export(&self, scene: &Scene, path: &Path, opts: &ExportOptions) -> Result<Written, String>;
+    /// Writes `scene` to `path` (and the files it needs beside it); `baker` bakes the
+    /// materials that vary over texture space (without one they become a colour).
+    fn export(
+        &self,
+        scene: &Scene,
+        path: &Path,
+        opts: &ExportOptions,
+        baker: Option<&dyn Baker>,
+    ) -> Result<Written, String>;
 }
 
 /// The formats sprig exports, by file extension.

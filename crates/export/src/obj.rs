@@ -195,6 +195,7 @@ impl crate::Exporter for Obj {
         scene: &Scene,
         path: &Path,
         opts: &crate::ExportOptions,
+        _: Option<&dyn crate::Baker>,
     ) -> Result<crate::Written, String> {
         let mtl = path.with_extension("mtl");
         let mtl_name = mtl

@@ -19,9 +19,9 @@
 //! - Hairs as `BasisCurves` (linear, one curve per hair, a width per vertex).
 //! - Lines, spheres and discs tessellated into one mesh.
 
+use crate::Written;
 use crate::pbr::Pbr;
 use crate::surfaces::{Looks, MaterialKey, Prim, split};
-use crate::{Metadata, Written};
 use sprig_material::Renderer;
 use sprig_scene::tessellate::{self, Vertex};
 use sprig_scene::{AppearanceId, Mesh, Scene, Side};
@@ -33,25 +33,6 @@ pub mod layer;
 
 use crate_file::Crate;
 use layer::{Attribute, Layer, LayerInfo, PrimMeta, Text, Value};
-
-#[derive(Debug, Clone)]
-pub struct UsdOptions {
-    /// Sides of tubes, discs and spheres.
-    pub round_sides: usize,
-    /// Baked textures' size (texels on a side).
-    pub bake_size: u32,
-    pub metadata: Metadata,
-}
-
-impl Default for UsdOptions {
-    fn default() -> Self {
-        UsdOptions {
-            round_sides: 8,
-            bake_size: 512,
-            metadata: Metadata::default(),
-        }
-    }
-}
 
 /// The OpenUSD exporter: `.usda` text or a `.usdc` crate file with its textures beside
 /// it, or a `.usdz` package.
@@ -66,17 +47,13 @@ impl crate::Exporter for Usd {
         &self,
         scene: &Scene,
         path: &Path,
-        o: &crate::ExportOptions,
+        opts: &crate::ExportOptions,
+        baker: Option<&dyn crate::Baker>,
     ) -> Result<Written, String> {
-        let opts = UsdOptions {
-            round_sides: o.round_sides,
-            bake_size: o.bake_size,
-            metadata: o.metadata.clone(),
-        };
         match self.format {
-            crate::Format::Usdz => write_usdz(scene, path, &opts, o.baker),
-            crate::Format::Usdc => write_usdc(scene, path, &opts, o.baker),
-            _ => write_usda(scene, path, &opts, o.baker),
+            crate::Format::Usdz => write_usdz(scene, path, opts, baker),
+            crate::Format::Usdc => write_usdc(scene, path, opts, baker),
+            _ => write_usda(scene, path, opts, baker),
         }
     }
 }
@@ -86,7 +63,7 @@ impl crate::Exporter for Usd {
 pub fn write_usda(
     scene: &Scene,
     path: &Path,
-    opts: &UsdOptions,
+    opts: &crate::ExportOptions,
     baker: Option<&dyn crate::Baker>,
 ) -> Result<Written, String> {
     let out = crate::create(path)?;
@@ -98,7 +75,7 @@ pub fn write_usda(
 pub fn write_usdc(
     scene: &Scene,
     path: &Path,
-    opts: &UsdOptions,
+    opts: &crate::ExportOptions,
     baker: Option<&dyn crate::Baker>,
 ) -> Result<Written, String> {
     let out = crate::create(path)?;
@@ -109,7 +86,7 @@ pub fn write_usdc(
 fn write_layer(
     scene: &Scene,
     path: &Path,
-    opts: &UsdOptions,
+    opts: &crate::ExportOptions,
     baker: Option<&dyn crate::Baker>,
     out: &mut dyn Layer,
 ) -> Result<Written, String> {
@@ -149,7 +126,7 @@ fn write_layer(
 pub fn write_usdz(
     scene: &Scene,
     path: &Path,
-    opts: &UsdOptions,
+    opts: &crate::ExportOptions,
     baker: Option<&dyn crate::Baker>,
 ) -> Result<Written, String> {
     let stem = path
@@ -189,7 +166,7 @@ pub fn write_usdz(
 
 struct UsdWriter<'s> {
     scene: &'s Scene,
-    opts: &'s UsdOptions,
+    opts: &'s crate::ExportOptions,
     looks: Looks<'s>,
     /// Materials used, in order, with their prim names.
     materials: Vec<(MaterialKey, String)>,

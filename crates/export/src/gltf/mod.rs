@@ -50,32 +50,6 @@ pub struct Metadata {
     pub steps: u32,
 }
 
-#[derive(Debug, Clone)]
-pub struct GltfOptions {
-    /// `.glb` (one file) rather than `.gltf` + `.bin`.
-    pub binary: bool,
-    /// Sides of tubes, discs and spheres.
-    pub round_sides: usize,
-    pub hairs: HairStyle,
-    pub hair_sides: usize,
-    /// Baked textures' size (texels on a side).
-    pub bake_size: u32,
-    pub metadata: Metadata,
-}
-
-impl Default for GltfOptions {
-    fn default() -> Self {
-        GltfOptions {
-            binary: true,
-            round_sides: 8,
-            hairs: HairStyle::Tubes,
-            hair_sides: 4,
-            bake_size: 512,
-            metadata: Metadata::default(),
-        }
-    }
-}
-
 /// The glTF 2.0 exporter: `.glb`, or `.gltf` with its `.bin` beside it.
 #[derive(Debug, Clone, Copy)]
 pub struct Gltf {
@@ -87,26 +61,21 @@ impl crate::Exporter for Gltf {
         &self,
         scene: &Scene,
         path: &Path,
-        o: &crate::ExportOptions,
+        opts: &crate::ExportOptions,
+        baker: Option<&dyn crate::Baker>,
     ) -> Result<Written, String> {
-        let opts = GltfOptions {
-            binary: self.binary,
-            round_sides: o.round_sides,
-            hairs: o.hairs,
-            hair_sides: o.hair_sides,
-            bake_size: o.bake_size,
-            metadata: o.metadata.clone(),
-        };
-        write_gltf(scene, path, &opts, o.baker)
+        write_gltf(scene, path, opts, self.binary, baker)
     }
 }
 
-/// Writes the scene to `path` (`.glb` or `.gltf` by `opts.binary`); `baker` bakes the
-/// materials that vary over texture space (without one they fall back to a colour).
+/// Writes the scene to `path` (`.glb` where `binary`, else `.gltf` + `.bin`); `baker`
+/// bakes the materials that vary over texture space (without one they fall back to a
+/// colour).
 pub fn write_gltf(
     scene: &Scene,
     path: &Path,
-    opts: &GltfOptions,
+    opts: &crate::ExportOptions,
+    binary: bool,
     baker: Option<&dyn crate::Baker>,
 ) -> Result<Written, String> {
     let mut w = Writer::new(scene, opts, baker);
@@ -118,12 +87,12 @@ pub fn write_gltf(
         HairStyle::Lines => w.hair_lines(),
         HairStyle::Off => {}
     }
-    w.finish(path)
+    w.finish(path, binary)
 }
 
 struct Writer<'s> {
     scene: &'s Scene,
-    opts: &'s GltfOptions,
+    opts: &'s crate::ExportOptions,
     root: json::Root,
     buf: Buffers,
     looks: Looks<'s>,
@@ -138,7 +107,11 @@ struct Writer<'s> {
 }
 
 impl<'s> Writer<'s> {
-    fn new(scene: &'s Scene, opts: &'s GltfOptions, baker: Option<&'s dyn crate::Baker>) -> Self {
+    fn new(
+        scene: &'s Scene,
+        opts: &'s crate::ExportOptions,
+        baker: Option<&'s dyn crate::Baker>,
+    ) -> Self {
         Writer {
             scene,
             opts,
@@ -495,7 +468,7 @@ impl<'s> Writer<'s> {
         }
     }
 
-    fn finish(mut self, path: &Path) -> Result<Written, String> {
+    fn finish(mut self, path: &Path, binary: bool) -> Result<Written, String> {
         let scene = self.root.push(json::Scene {
             extensions: None,
             extras: None,
@@ -530,7 +503,7 @@ impl<'s> Writer<'s> {
         };
         self.written.materials = self.root.materials.len();
         self.written.warnings.append(&mut self.looks.warnings);
-        let files = self.buf.write(self.root, path, self.opts.binary)?;
+        let files = self.buf.write(self.root, path, binary)?;
         self.written.files = files;
         Ok(self.written)
     }
@@ -607,10 +580,8 @@ mod tests {
         let w = write_gltf(
             &square(),
             &path,
-            &GltfOptions {
-                binary: false,
-                ..Default::default()
-            },
+            &crate::ExportOptions::default(),
+            false,
             None,
         )
         .unwrap();

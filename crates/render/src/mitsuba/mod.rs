@@ -55,6 +55,7 @@ impl sprig_export::Exporter for Mitsuba {
         scene: &sprig_scene::Scene,
         path: &Path,
         _: &sprig_export::ExportOptions,
+        _: Option<&dyn sprig_export::Baker>,
     ) -> Result<Written, String> {
         let p = crate::prepare(scene, &self.settings)?;
         let mut w = write_mitsuba(&p, &self.settings, path)?;
