@@ -347,6 +347,14 @@ pub fn prepare(
         .iter()
         .any(|m| m.transparency > 0.0 || m.shadow.is_some() || m.straight > 0.0);
     let any_translucent = b.materials.iter().any(|m| m.translucent != Vec3::ZERO);
+    let unusable = b.geometry.unusable();
+    if unusable > 0 {
+        warnings.push(format!(
+            "{unusable} primitives have coordinates that are not finite or beyond {:e}; \
+             they are left out of the render",
+            accel::LIMIT
+        ));
+    }
     let accel = accel::build(&b.geometry, backend)?;
     Ok(RenderScene {
         accel,

@@ -1,24 +1,22 @@
 //! Ray tracing behind sprig's own interface, [`Accelerator`]: closest hit, any hit
-//! (shadows) and all hits along a ray (translucent shadows). [`Bvh`] implements it on
-//! `obvhs`'s eight-wide compressed BVH over triangles, spheres and curve segments (hairs),
-//! traversed by sprig's own interleaved traversal (`traverse.rs`). Where `build.rs` found
+//! (shadows) and all hits along a ray (translucent shadows). [`Bvh`] implements it with
+//! sprig's own eight-wide BVH over triangles, spheres and curve segments (hairs), built and
+//! traversed as Embree does on a CPU (`bvh/`). Where `build.rs` found
 //! Embree 3 (`cfg(sprig_embree)`), [`Backend::Embree`] implements it on Intel's Embree
 //! (`embree.rs`).
 
 use crate::math::{Vec3, Vec3A};
+use obvhs::Boundable;
 use obvhs::aabb::Aabb;
-use obvhs::cwbvh::CwBvh;
-use obvhs::cwbvh::builder::build_cwbvh;
 use obvhs::ray::Ray;
-use obvhs::{Boundable, BvhBuildParams};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
+mod bvh;
 #[cfg(sprig_embree)]
 mod embree;
-mod huge;
-mod traverse;
+pub(crate) mod huge;
 
-pub(crate) use traverse::prefetch;
+pub use bvh::Bvh;
 
 /// A curve segment (a hair piece): a cone frustum from `p0` (radius `r0`) to `p1` (`r1`),
 /// without caps.
@@ -37,6 +35,22 @@ pub struct Geometry {
     pub triangles: Vec<[Vec3; 3]>,
     pub spheres: Vec<(Vec3, f32)>,
     pub curves: Vec<CurveSegment>,
+}
+
+impl Geometry {
+    /// Primitives whose bounds are not finite or reach beyond [`LIMIT`]: the built-in BVH
+    /// leaves them out (no ray hits them).
+    pub fn unusable(&self) -> usize {
+        prims(self).iter().filter(|p| !usable(&p.aabb())).count()
+    }
+}
+
+/// The largest coordinate a primitive's bounds may have: beyond it, the box tests' slab
+/// products could overflow (and the build's Morton codes lose every other position).
+pub const LIMIT: f32 = 1e18;
+
+pub(crate) fn usable(b: &Aabb) -> bool {
+    b.min.cmpge(Vec3A::splat(-LIMIT)).all() && b.max.cmple(Vec3A::splat(LIMIT)).all()
 }
 
 /// A ray's hit: the primitive, the distance, and (u, v): barycentrics of vertices 1 and 2
@@ -83,7 +97,7 @@ pub trait Accelerator: Send + Sync {
 /// Which ray-tracing backend to build.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Backend {
-    /// sprig's own traversal of `obvhs`'s compressed wide BVH: always available.
+    /// sprig's own eight-wide BVH (`bvh/`): always available.
     Bvh,
     /// Intel's Embree 3: built where `build.rs` finds it (Debian's `libembree-dev`).
     Embree,
@@ -132,7 +146,7 @@ pub const NO_EMBREE: &str = "this sprig was built without Embree: install it \
 /// Builds the accelerator of a backend over the geometry.
 pub fn build(g: &Geometry, backend: Backend) -> Result<Box<dyn Accelerator>, String> {
     match backend {
-        Backend::Bvh => Ok(Box::new(Bvh::build(g))),
+        Backend::Bvh => Ok(Box::new(Bvh::build(g)?)),
         #[cfg(sprig_embree)]
         Backend::Embree => Ok(Box::new(embree::EmbreeAccel::build(g)?)),
         #[cfg(not(sprig_embree))]
@@ -290,69 +304,21 @@ fn curve(ray: &Ray, s: &CurveSegment) -> (f32, f32, f32) {
     MISS
 }
 
-/// `obvhs`'s CWBVH with sprig's primitives.
-pub struct Bvh {
-    bvh: CwBvh,
-    prims: Vec<Prim>,
-    /// The primitive id of each entry of `prims`.
-    ids: Vec<u32>,
-    /// Time the build took.
-    pub build_time: Duration,
-}
-
-impl Bvh {
-    pub fn build(g: &Geometry) -> Bvh {
-        let t0 = Instant::now();
-        let mut prims: Vec<Prim> =
-            Vec::with_capacity(g.triangles.len() + g.spheres.len() + g.curves.len());
-        prims.extend(g.triangles.iter().map(|[a, b, c]| Prim::Triangle {
-            v0: Vec3A::from(*a),
-            e1: Vec3A::from(*b - *a),
-            e2: Vec3A::from(*c - *a),
-        }));
-        prims.extend(g.spheres.iter().map(|&(c, r)| Prim::Sphere {
-            c: Vec3A::from(c),
-            r,
-        }));
-        prims.extend(g.curves.iter().map(|&s| Prim::Curve(s)));
-        if prims.is_empty() {
-            return Bvh {
-                bvh: CwBvh::default(),
-                prims,
-                ids: Vec::new(),
-                build_time: t0.elapsed(),
-            };
-        }
-        let bvh = build_cwbvh(
-            &prims,
-            BvhBuildParams::medium_build(),
-            &mut Duration::default(),
-        );
-        // Reorder the primitives as the leaves reference them, in memory backed by huge
-        // pages where the system offers them (incoherent rays miss the TLB otherwise).
-        let mut bvh = bvh;
-        let ids: Vec<u32> = bvh.primitive_indices.clone();
-        let mut ordered = huge::vec(ids.len());
-        ordered.extend(ids.iter().map(|&i| prims[i as usize]));
-        let mut nodes = huge::vec(bvh.nodes.len());
-        nodes.extend_from_slice(&bvh.nodes);
-        bvh.nodes = nodes;
-        Bvh {
-            bvh,
-            prims: ordered,
-            ids,
-            build_time: t0.elapsed(),
-        }
-    }
-
-    fn ray(origin: Vec3, dir: Vec3, tmax: f32) -> Ray {
-        Ray::new(
-            Vec3A::from(origin),
-            positive_zeros(Vec3A::from(dir)),
-            0.0,
-            tmax,
-        )
-    }
+/// The geometry's primitives in id order: triangles, spheres, curve segments.
+fn prims(g: &Geometry) -> Vec<Prim> {
+    let mut prims: Vec<Prim> =
+        Vec::with_capacity(g.triangles.len() + g.spheres.len() + g.curves.len());
+    prims.extend(g.triangles.iter().map(|[a, b, c]| Prim::Triangle {
+        v0: Vec3A::from(*a),
+        e1: Vec3A::from(*b - *a),
+        e2: Vec3A::from(*c - *a),
+    }));
+    prims.extend(g.spheres.iter().map(|&(c, r)| Prim::Sphere {
+        c: Vec3A::from(c),
+        r,
+    }));
+    prims.extend(g.curves.iter().map(|&s| Prim::Curve(s)));
+    prims
 }
 
 /// `d` with −0.0 components made +0.0 (x + 0 = +0 for x = ±0, x otherwise): the node
@@ -394,67 +360,18 @@ impl Query {
     }
 }
 
-impl Accelerator for Bvh {
-    /// Traversed interleaved (`traverse.rs`) so that the rays' memory accesses overlap.
-    fn intersect_batch(&self, queries: &mut [Query]) {
-        traverse::run(self, queries, false);
+/// Prefetches the two cache lines from `p` on.
+#[inline(always)]
+pub(crate) fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch is only a hint; it never faults, whatever the address.
+    unsafe {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
+        _mm_prefetch::<_MM_HINT_T0>((p as *const i8).wrapping_add(64));
     }
-
-    fn occluded_batch(&self, queries: &mut [Query]) {
-        traverse::run(self, queries, true);
-    }
-
-    fn build_time(&self) -> Duration {
-        self.build_time
-    }
-
-    fn name(&self) -> &'static str {
-        "BVH"
-    }
-
-    fn memory_bytes(&self) -> Option<usize> {
-        use std::mem::size_of_val;
-        Some(
-            size_of_val(self.bvh.nodes.as_slice())
-                + size_of_val(self.bvh.primitive_indices.as_slice())
-                + size_of_val(self.prims.as_slice())
-                + size_of_val(self.ids.as_slice()),
-        )
-    }
-
-    fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
-        let mut q = [Query::new(origin, dir, tmax)];
-        traverse::run(self, &mut q, false);
-        q[0].hit
-    }
-
-    fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32) -> bool {
-        let mut q = [Query::new(origin, dir, tmax)];
-        traverse::run(self, &mut q, true);
-        q[0].hit.is_some()
-    }
-
-    fn all_hits(&self, origin: Vec3, dir: Vec3, tmax: f32, visit: &mut dyn FnMut(&Hit) -> bool) {
-        if self.prims.is_empty() {
-            return;
-        }
-        let mut go = true;
-        self.bvh
-            .ray_traverse_anyhit(Self::ray(origin, dir, tmax), |ray, i| {
-                if !go {
-                    return;
-                }
-                let (t, u, v) = self.prims[i].intersect(ray);
-                if t < ray.tmax {
-                    go = visit(&Hit {
-                        primitive: self.ids[i],
-                        t,
-                        u,
-                        v,
-                    });
-                }
-            });
-    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
 }
 
 #[cfg(test)]
@@ -483,6 +400,7 @@ mod tests {
                 r1: 0.25,
             }],
         })
+        .unwrap()
     }
 
     #[test]
@@ -534,7 +452,8 @@ mod tests {
         let b = Bvh::build(&Geometry {
             curves: vec![seg],
             ..Geometry::default()
-        });
+        })
+        .unwrap();
         // (Oblique rays from below would enter through the open end and meet only the
         // inner wall: hairs are closed by their neighbours, not by caps.)
         for d in [Vec3::Z, -Vec3::X, Vec3::new(0.8, 0.3, 0.5).normalize()] {
@@ -557,7 +476,8 @@ mod tests {
         let b = Bvh::build(&Geometry {
             curves: vec![seg],
             ..Geometry::default()
-        });
+        })
+        .unwrap();
         let o = Vec3::new(1.0, 2.0, 3.0);
         let h = b.intersect(o, -Vec3::Y, f32::INFINITY).expect("hit");
         assert!((h.t - 1.95).abs() < 1e-4);
@@ -568,56 +488,6 @@ mod tests {
             true
         });
         assert_eq!(n, 1);
-    }
-
-    /// The interleaved batch traversal answers as the traversal of `obvhs` does, on a
-    /// cloud of random triangles and rays.
-    #[test]
-    fn batches_agree_with_obvhs() {
-        let r = |i: u32, d: u32| sobol_burley::sample(i, d, 3);
-        let mut g = Geometry::default();
-        for i in 0..3000 {
-            let c = Vec3::new(r(i, 0), r(i, 1), r(i, 2)) * 10.0;
-            g.triangles.push([
-                c,
-                c + Vec3::new(0.4, 0.0, 0.1),
-                c + Vec3::new(0.0, 0.3, 0.2),
-            ]);
-        }
-        g.spheres.push((Vec3::new(5.0, 5.0, 5.0), 1.0));
-        let b = Bvh::build(&g);
-        let mut qs: Vec<Query> = (0..500)
-            .map(|i| {
-                let o = Vec3::new(r(i, 3), r(i, 4), r(i, 5)) * 10.0;
-                let z = 2.0 * r(i, 6) - 1.0;
-                let phi = std::f32::consts::TAU * r(i, 7);
-                let s = (1.0 - z * z).sqrt();
-                Query::new(
-                    o,
-                    Vec3::new(s * phi.cos(), z, s * phi.sin()),
-                    if i % 3 == 0 { 2.0 } else { f32::INFINITY },
-                )
-            })
-            .collect();
-        let mut shadows = qs.clone();
-        b.intersect_batch(&mut qs);
-        b.occluded_batch(&mut shadows);
-        let mut hits = 0;
-        for (q, s) in qs.iter().zip(&shadows) {
-            let mut want = obvhs::ray::RayHit::none();
-            let ray = Ray::new(Vec3A::from(q.origin), Vec3A::from(q.dir), 0.0, q.tmax);
-            let found = b
-                .bvh
-                .ray_traverse(ray, &mut want, |ray, i| b.prims[i].intersect(ray).0);
-            assert_eq!(q.hit.is_some(), found);
-            assert_eq!(s.hit.is_some(), found);
-            if let Some(h) = q.hit {
-                hits += 1;
-                assert_eq!(h.primitive, b.ids[want.primitive_id as usize]);
-                assert!((h.t - want.t).abs() < 1e-5);
-            }
-        }
-        assert!(hits > 100, "{hits}");
     }
 }
 

@@ -1,0 +1,432 @@
+//! Building the wide BVH in three passes:
+//! 1. **References with splits.** Long thin triangles (a leaf's strips, a needle) have
+//!    boxes far larger than themselves; each such triangle is given several tighter boxes,
+//!    each a piece of the triangle clipped to a slab (`obvhs::splits`, after Ernst and
+//!    Greiner 2007, "Early split clipping"; what spatial splits achieve inside a build,
+//!    decided before it). A triangle then lies in several leaves.
+//! 2. **A binary BVH** over the references: `obvhs`'s parallel PLOC build (Meister and
+//!    Bittner 2018) refined by reinsertion (Bittner et al. 2013), both minimising SAH.
+//! 3. **Collapse to eight-wide nodes** (as Embree's builders do): bottom-up, each binary
+//!    subtree gets its SAH cost as a leaf or as a node; top-down, a node opens its largest
+//!    child until it has eight, children cheaper as leaves become leaves, whose triangles
+//!    are packed four to a block.
+
+use super::node::{Bounds, Child, Node, WIDTH};
+use super::tri4::{LANES, Tri4};
+use super::{KIND_PRIMS, LEAF, MAX_INDEX, leaf_child};
+use crate::accel::Prim;
+use glam::Vec3A;
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
+use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
+use obvhs::triangle::Triangle;
+use obvhs::{Boundable, splits::split_aabbs_preset};
+
+/// SAH cost of testing one leaf block (four triangles, or one other primitive), relative
+/// to a binary node's box test. An eight-wide node replaces about three levels of binary
+/// nodes with one visit, so a binary node costs less than a block here.
+const COST_BLOCK: f32 = 1.0;
+const COST_NODE: f32 = 0.35;
+/// The most triangles in a leaf (in blocks of four), and the most other primitives.
+const MAX_LEAF_TRIANGLES: u32 = 16;
+const MAX_LEAF_PRIMS: u32 = 4;
+
+/// What the build makes.
+pub struct Built {
+    pub nodes: Vec<Node>,
+    pub tris: Vec<Tri4>,
+    pub prims: Vec<Prim>,
+    pub prim_ids: Vec<u32>,
+    pub root: Child,
+    /// Stack entries a traversal can need.
+    pub max_stack: usize,
+    /// Primitives left out for non-finite bounds.
+    pub skipped: usize,
+}
+
+/// The binary tree with what the collapse needs of each node.
+struct Binary {
+    bvh: Bvh2,
+    /// References under each node.
+    count: Vec<u32>,
+    /// Bit 0: triangles below, bit 1: other primitives below.
+    kinds: Vec<u8>,
+    /// Whether the node is cheaper as one leaf than as a subtree.
+    leaf: Vec<bool>,
+}
+
+/// Builds over `prims` (primitive id = index; triangles first).
+pub fn build(prims: &[Prim]) -> Result<Built, String> {
+    let (boxes, refs, skipped) = references(prims);
+    if boxes.is_empty() {
+        return Ok(Built {
+            nodes: Vec::new(),
+            tris: Vec::new(),
+            prims: Vec::new(),
+            prim_ids: Vec::new(),
+            root: super::node::EMPTY,
+            max_stack: 0,
+            skipped,
+        });
+    }
+    // Room for the most the tree can need, in huge pages (incoherent rays read nodes and
+    // blocks at random, and would miss the TLB on nearly every read with 4 KiB pages);
+    // pages never written are never backed.
+    let (triangles, others) = refs_by_kind(prims, &refs);
+    let mut out = Built {
+        nodes: crate::accel::huge::vec(boxes.len() + 1),
+        tris: crate::accel::huge::vec(triangles),
+        prims: Vec::with_capacity(others),
+        prim_ids: Vec::with_capacity(others),
+        root: 0,
+        max_stack: 0,
+        skipped,
+    };
+    let mut tops = Vec::new();
+    for (boxes, refs) in by_size(boxes, refs) {
+        let binary = Binary::new(binary_tree(&boxes, refs), prims);
+        tops.push(collapse(&binary, prims, &mut out)?);
+    }
+    out.root = match tops[..] {
+        [(c, _)] if c & LEAF == 0 => c,
+        _ => {
+            out.nodes.push(Node::new(&tops));
+            (out.nodes.len() - 1) as Child
+        }
+    };
+    out.max_stack = stack_bound(&out.nodes, out.root);
+    Ok(out)
+}
+
+/// How many references are of triangles and how many of other primitives.
+fn refs_by_kind(prims: &[Prim], refs: &[u32]) -> (usize, usize) {
+    let triangles = refs
+        .iter()
+        .filter(|&&r| matches!(prims[r as usize], Prim::Triangle { .. }))
+        .count();
+    (triangles, refs.len() - triangles)
+}
+
+/// PLOC, then reinsertion.
+fn binary_tree(boxes: &[Aabb], refs: Vec<u32>) -> Bvh2 {
+    let mut bvh = PlocBuilder::with_capacity(boxes.len()).build(
+        PlocSearchDistance::Medium,
+        boxes,
+        refs,
+        SortPrecision::U64,
+        3,
+    );
+    bvh.uses_spatial_splits = true;
+    ReinsertionOptimizer::default().run(&mut bvh, 0.05, None);
+    bvh
+}
+
+/// The references in one group, or two: those far larger than the scene their centres
+/// span (a ground plane under a plant) apart. PLOC orders primitives by Morton codes over
+/// the bounds of all boxes: a ground 100 times the plant's size left the plant a hundredth
+/// of the grid on two axes, and its tree traced at a third of the speed.
+fn by_size(boxes: Vec<Aabb>, refs: Vec<u32>) -> Vec<(Vec<Aabb>, Vec<u32>)> {
+    let mut centres = Aabb::empty();
+    for b in &boxes {
+        centres.extend(b.center());
+    }
+    let limit = 0.5 * centres.diagonal().length();
+    let large = |b: &Aabb| b.diagonal().length() > limit;
+    if limit <= 0.0 || !boxes.iter().any(large) || boxes.iter().all(large) {
+        return vec![(boxes, refs)];
+    }
+    let (mut small, mut big) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()));
+    for (b, r) in boxes.into_iter().zip(refs) {
+        let group = if large(&b) { &mut big } else { &mut small };
+        group.0.push(b);
+        group.1.push(r);
+    }
+    vec![small, big]
+}
+
+/// Reference boxes and the primitive each one is of; triangles split where that tightens
+/// them. Primitives with non-finite bounds, or beyond `accel::LIMIT`, are left out (and counted).
+fn references(prims: &[Prim]) -> (Vec<Aabb>, Vec<u32>, usize) {
+    let finite = crate::accel::usable;
+    let mut triangles = Vec::new();
+    let mut boxes = Vec::new();
+    let mut refs = Vec::new();
+    let mut skipped = 0;
+    for (i, p) in prims.iter().enumerate() {
+        if let Prim::Triangle { v0, e1, e2 } = *p {
+            let b = p.aabb();
+            if finite(&b) {
+                // split_aabbs_preset indexes its triangles by the references' values.
+                while triangles.len() < i {
+                    triangles.push(Triangle::default());
+                }
+                triangles.push(Triangle {
+                    v0,
+                    v1: v0 + e1,
+                    v2: v0 + e2,
+                });
+                boxes.push(b);
+                refs.push(i as u32);
+            } else {
+                skipped += 1;
+            }
+        }
+    }
+    if !boxes.is_empty() {
+        let (mut largest, mut sum) = (0f32, 0f64);
+        for b in &boxes {
+            largest = largest.max(b.half_area());
+            sum += b.half_area() as f64;
+        }
+        let average = (sum / boxes.len() as f64) as f32;
+        split_aabbs_preset(&mut boxes, &mut refs, &triangles, average, largest);
+    }
+    for (i, p) in prims.iter().enumerate() {
+        if !matches!(p, Prim::Triangle { .. }) {
+            let b = p.aabb();
+            if finite(&b) {
+                boxes.push(b);
+                refs.push(i as u32);
+            } else {
+                skipped += 1;
+            }
+        }
+    }
+    (boxes, refs, skipped)
+}
+
+impl Binary {
+    /// The SAH decision of every node, children before parents.
+    fn new(bvh: Bvh2, prims: &[Prim]) -> Binary {
+        let n = bvh.nodes.len();
+        let mut b = Binary {
+            count: vec![0; n],
+            kinds: vec![0; n],
+            leaf: vec![false; n],
+            bvh,
+        };
+        let mut cost = vec![0f32; n];
+        for i in post_order(&b.bvh) {
+            let node = &b.bvh.nodes[i];
+            let area = node.aabb.half_area();
+            if node.prim_count > 0 {
+                let mut kinds = 0;
+                for p in leaf_prims(node) {
+                    kinds |= kind(&prims[p as usize]);
+                }
+                b.count[i] = node.prim_count;
+                b.kinds[i] = kinds;
+            } else {
+                let (l, r) = children(&b.bvh, i);
+                b.count[i] = b.count[l] + b.count[r];
+                b.kinds[i] = b.kinds[l] | b.kinds[r];
+            }
+            let as_leaf = match b.kinds[i] {
+                1 if b.count[i] <= MAX_LEAF_TRIANGLES => {
+                    area * COST_BLOCK * b.count[i].div_ceil(LANES as u32) as f32
+                }
+                2 if b.count[i] <= MAX_LEAF_PRIMS => area * COST_BLOCK * b.count[i] as f32,
+                _ => f32::INFINITY,
+            };
+            let as_node = if node.prim_count > 0 {
+                f32::INFINITY
+            } else {
+                let (l, r) = children(&b.bvh, i);
+                area * COST_NODE + cost[l] + cost[r]
+            };
+            b.leaf[i] = as_leaf <= as_node;
+            cost[i] = as_leaf.min(as_node);
+        }
+        b
+    }
+
+    fn bounds(&self, i: usize) -> Bounds {
+        let a = self.bvh.nodes[i].aabb;
+        Bounds {
+            min: a.min,
+            max: a.max,
+        }
+    }
+
+    /// The primitives of a subtree, each once (a split triangle may be in it twice).
+    fn gather(&self, i: usize) -> Vec<u32> {
+        let mut out = Vec::new();
+        let mut todo = vec![i];
+        while let Some(i) = todo.pop() {
+            let node = &self.bvh.nodes[i];
+            if node.prim_count > 0 {
+                out.extend(leaf_prims(node));
+            } else {
+                let (l, r) = children(&self.bvh, i);
+                todo.extend([l, r]);
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+}
+
+/// The primitives of a binary leaf. PLOC's leaves hold one reference each and name its
+/// value (our primitive id) directly, not its position in `primitive_indices`.
+fn leaf_prims(node: &obvhs::bvh2::node::Bvh2Node) -> std::ops::Range<u32> {
+    node.first_index..node.first_index + node.prim_count
+}
+
+fn kind(p: &Prim) -> u8 {
+    if matches!(p, Prim::Triangle { .. }) {
+        1
+    } else {
+        2
+    }
+}
+
+fn children(bvh: &Bvh2, i: usize) -> (usize, usize) {
+    let f = bvh.nodes[i].first_index as usize;
+    (f, f + 1)
+}
+
+/// The binary nodes, each after its children.
+fn post_order(bvh: &Bvh2) -> Vec<usize> {
+    let mut order = Vec::with_capacity(bvh.nodes.len());
+    let mut todo = vec![0usize];
+    while let Some(i) = todo.pop() {
+        order.push(i);
+        if bvh.nodes[i].prim_count == 0 {
+            let (l, r) = children(bvh, i);
+            todo.extend([l, r]);
+        }
+    }
+    order.reverse();
+    order
+}
+
+/// Top-down: each wide node takes its binary node's children, opening the largest inner
+/// child until it has eight; the nodes are numbered in the order they are made, so every
+/// child comes after its parent. Returns the top (a node, or a leaf for a tiny tree).
+fn collapse(b: &Binary, prims: &[Prim], out: &mut Built) -> Result<(Child, Bounds), String> {
+    if b.leaf[0] || b.bvh.nodes[0].prim_count > 0 {
+        return Ok((leaf(b, 0, prims, out)?, b.bounds(0)));
+    }
+    let top = out.nodes.len() as Child;
+    // (binary node, wide parent, slot)
+    let mut todo = vec![(0usize, usize::MAX, 0usize)];
+    while let Some((i, parent, slot)) = todo.pop() {
+        let mut kids = {
+            let (l, r) = children(&b.bvh, i);
+            vec![l, r]
+        };
+        while kids.len() < WIDTH {
+            let open = kids
+                .iter()
+                .enumerate()
+                .filter(|&(_, &k)| !b.leaf[k] && b.bvh.nodes[k].prim_count == 0)
+                .max_by(|x, y| {
+                    let (ax, ay) = (
+                        b.bvh.nodes[*x.1].aabb.half_area(),
+                        b.bvh.nodes[*y.1].aabb.half_area(),
+                    );
+                    ax.total_cmp(&ay)
+                })
+                .map(|(j, _)| j);
+            // With no inner child left, free slots still split leaves of several blocks:
+            // the eight-wide test costs the same, and each box is tighter.
+            let open = open.or_else(|| {
+                kids.iter()
+                    .enumerate()
+                    .filter(|&(_, &k)| b.bvh.nodes[k].prim_count == 0 && b.count[k] > LANES as u32)
+                    .max_by(|x, y| {
+                        let (ax, ay) = (
+                            b.bvh.nodes[*x.1].aabb.half_area(),
+                            b.bvh.nodes[*y.1].aabb.half_area(),
+                        );
+                        ax.total_cmp(&ay)
+                    })
+                    .map(|(j, _)| j)
+            });
+            let Some(j) = open else { break };
+            let (l, r) = children(&b.bvh, kids[j]);
+            kids[j] = l;
+            kids.push(r);
+        }
+        let index = out.nodes.len();
+        if index as u64 >= MAX_INDEX as u64 {
+            return Err("the scene has too many primitives for the built-in BVH".into());
+        }
+        let mut entries = Vec::with_capacity(kids.len());
+        for (s, &k) in kids.iter().enumerate() {
+            let c = if b.leaf[k] || b.bvh.nodes[k].prim_count > 0 {
+                leaf(b, k, prims, out)?
+            } else {
+                todo.push((k, index, s));
+                0
+            };
+            entries.push((c, b.bounds(k)));
+        }
+        out.nodes.push(Node::new(&entries));
+        if parent != usize::MAX {
+            out.nodes[parent].child[slot] = index as Child;
+        }
+    }
+    Ok((top, b.bounds(0)))
+}
+
+/// A leaf of a binary subtree: its triangles packed in blocks, or its other primitives.
+/// A subtree mixing both (possible only below MAX_LEAF sizes at single references) is
+/// split by kind into the first kind alone; `Binary::new` never marks such a node a leaf.
+fn leaf(b: &Binary, i: usize, prims: &[Prim], out: &mut Built) -> Result<Child, String> {
+    let ids = b.gather(i);
+    let first_kind = kind(&prims[ids[0] as usize]);
+    debug_assert!(ids.iter().all(|&p| kind(&prims[p as usize]) == first_kind));
+    if first_kind == 1 {
+        let first = out.tris.len();
+        for chunk in ids.chunks(LANES) {
+            let tris: Vec<([Vec3A; 3], u32)> = chunk
+                .iter()
+                .map(|&p| match prims[p as usize] {
+                    Prim::Triangle { v0, e1, e2 } => ([v0, e1, e2], p),
+                    // Unreachable: the leaf holds one kind (checked above).
+                    _ => ([Vec3A::NAN; 3], u32::MAX),
+                })
+                .collect();
+            out.tris.push(Tri4::new(&tris));
+        }
+        leaf_child(first, out.tris.len() - first, 0)
+    } else {
+        let first = out.prims.len();
+        for &p in &ids {
+            out.prims.push(prims[p as usize]);
+            out.prim_ids.push(p);
+        }
+        leaf_child(first, ids.len(), KIND_PRIMS)
+    }
+}
+
+/// The deepest stack a traversal can need: along any path, each node leaves at most all
+/// but one of its children on the stack.
+fn stack_bound(nodes: &[Node], root: Child) -> usize {
+    if root & LEAF != 0 || nodes.is_empty() {
+        return 1;
+    }
+    let inner = |n: &Node| {
+        n.child
+            .into_iter()
+            .filter(|&c| c != super::node::EMPTY && c & LEAF == 0)
+    };
+    // Post-order from the root: `need` of every child before its parent's.
+    let mut need = vec![0usize; nodes.len()];
+    let mut todo = vec![(root as usize, false)];
+    while let Some((i, done)) = todo.pop() {
+        let n = &nodes[i];
+        if done {
+            let kids = n.child.iter().filter(|&&c| c != super::node::EMPTY).count();
+            let deepest = inner(n).map(|c| need[c as usize]).max().unwrap_or(0);
+            need[i] = kids.saturating_sub(1) + deepest;
+        } else {
+            todo.push((i, true));
+            todo.extend(inner(n).map(|c| (c as usize, false)));
+        }
+    }
+    need[root as usize] + 1
+}
