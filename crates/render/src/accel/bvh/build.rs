@@ -12,7 +12,7 @@
 //!    are packed four to a block.
 
 use super::node::{Bounds, Child, Node, WIDTH};
-use super::tri4::{LANES, Tri4};
+use super::tri4::{Ids4, LANES, Tri4};
 use super::{KIND_PRIMS, LEAF, MAX_INDEX, leaf_child};
 use crate::accel::Prim;
 use glam::Vec3A;
@@ -36,6 +36,7 @@ const MAX_LEAF_PRIMS: u32 = 4;
 pub struct Built {
     pub nodes: Vec<Node>,
     pub tris: Vec<Tri4>,
+    pub tri_ids: Vec<Ids4>,
     pub prims: Vec<Prim>,
     pub prim_ids: Vec<u32>,
     pub root: Child,
@@ -63,6 +64,7 @@ pub fn build(prims: &[Prim]) -> Result<Built, String> {
         return Ok(Built {
             nodes: Vec::new(),
             tris: Vec::new(),
+            tri_ids: Vec::new(),
             prims: Vec::new(),
             prim_ids: Vec::new(),
             root: super::node::EMPTY,
@@ -77,6 +79,7 @@ pub fn build(prims: &[Prim]) -> Result<Built, String> {
     let mut out = Built {
         nodes: crate::accel::huge::vec(boxes.len() + 1),
         tris: crate::accel::huge::vec(triangles),
+        tri_ids: Vec::with_capacity(triangles),
         prims: Vec::with_capacity(others),
         prim_ids: Vec::with_capacity(others),
         root: 0,
@@ -390,7 +393,9 @@ fn leaf(b: &Binary, i: usize, prims: &[Prim], out: &mut Built) -> Result<Child, 
                     _ => ([Vec3A::NAN; 3], u32::MAX),
                 })
                 .collect();
-            out.tris.push(Tri4::new(&tris));
+            let (block, ids) = Tri4::new(&tris);
+            out.tris.push(block);
+            out.tri_ids.push(ids);
         }
         leaf_child(first, out.tris.len() - first, 0)
     } else {

@@ -50,6 +50,7 @@ pub(super) fn leaf_parts(c: Child) -> (usize, usize, u32) {
 pub struct Bvh {
     nodes: Vec<Node>,
     tris: Vec<Tri4>,
+    tri_ids: Vec<tri4::Ids4>,
     prims: Vec<Prim>,
     prim_ids: Vec<u32>,
     root: Child,
@@ -70,6 +71,7 @@ impl Bvh {
         Ok(Bvh {
             nodes: built.nodes,
             tris: built.tris,
+            tri_ids: built.tri_ids,
             prims: built.prims,
             prim_ids: built.prim_ids,
             root: built.root,
@@ -151,6 +153,7 @@ impl Accelerator for Bvh {
         Some(
             size_of_val(self.nodes.as_slice())
                 + size_of_val(self.tris.as_slice())
+                + size_of_val(self.tri_ids.as_slice())
                 + size_of_val(self.prims.as_slice())
                 + size_of_val(self.prim_ids.as_slice()),
         )

@@ -328,11 +328,14 @@ fn leaf(
             }
         }
     } else {
-        for b in &bvh.tris[first..first + count] {
+        for (b, ids) in bvh.tris[first..first + count]
+            .iter()
+            .zip(&bvh.tri_ids[first..first + count])
+        {
             if let Some(h) = b.intersect(o, d, 0.0, tmax) {
                 tmax = h.t;
                 best = Some(Hit {
-                    primitive: b.id[h.lane],
+                    primitive: ids[h.lane],
                     t: h.t,
                     u: h.u,
                     v: h.v,
@@ -396,12 +399,15 @@ pub fn all_hits(
                 }
             }
         } else {
-            for b in &bvh.tris[first..first + count] {
+            for (b, ids) in bvh.tris[first..first + count]
+                .iter()
+                .zip(&bvh.tri_ids[first..first + count])
+            {
                 let mut go = true;
                 b.intersect_all(&o, &d, 0.0, tmax, &mut |h| {
                     if go {
                         let hit = Hit {
-                            primitive: b.id[h.lane],
+                            primitive: ids[h.lane],
                             t: h.t,
                             u: h.u,
                             v: h.v,

@@ -6,17 +6,19 @@ use glam::Vec3A;
 /// Lanes per block.
 pub const LANES: usize = 4;
 
-/// Four triangles: the first vertex and the two edges from it, per axis and lane. Unused
-/// lanes hold NaN, which fails every comparison of the test.
+/// Four triangles: the first vertex and the two edges from it, per axis and lane (144
+/// bytes; their primitive ids, read only on a hit, are kept apart). Unused lanes hold NaN,
+/// which fails every comparison of the test.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(16))]
 pub struct Tri4 {
     v0: [[f32; LANES]; 3],
     e1: [[f32; LANES]; 3],
     e2: [[f32; LANES]; 3],
-    /// The primitive id of each lane.
-    pub id: [u32; LANES],
 }
+
+/// The primitive ids of a block's lanes (u32::MAX for unused ones).
+pub type Ids4 = [u32; LANES];
 
 /// A hit in a block: lane, distance, barycentrics.
 #[derive(Debug, Clone, Copy)]
@@ -29,23 +31,23 @@ pub struct LaneHit {
 
 impl Tri4 {
     /// A block of up to four triangles (vertex 0, edge 1, edge 2) with their ids.
-    pub fn new(tris: &[([Vec3A; 3], u32)]) -> Tri4 {
+    pub fn new(tris: &[([Vec3A; 3], u32)]) -> (Tri4, Ids4) {
         debug_assert!(!tris.is_empty() && tris.len() <= LANES);
         let mut b = Tri4 {
             v0: [[f32::NAN; LANES]; 3],
             e1: [[f32::NAN; LANES]; 3],
             e2: [[f32::NAN; LANES]; 3],
-            id: [u32::MAX; LANES],
         };
+        let mut ids = [u32::MAX; LANES];
         for (k, ([v0, e1, e2], id)) in tris.iter().enumerate() {
             for axis in 0..3 {
                 b.v0[axis][k] = v0[axis];
                 b.e1[axis][k] = e1[axis];
                 b.e2[axis][k] = e2[axis];
             }
-            b.id[k] = *id;
+            ids[k] = *id;
         }
-        b
+        (b, ids)
     }
 
     /// The nearest hit with t in (tmin, tmax), both sides, as `accel::triangle` computes it
@@ -117,7 +119,7 @@ impl Tri4 {
         visit: &mut impl FnMut(LaneHit),
     ) {
         for lane in 0..LANES {
-            if self.id[lane] == u32::MAX {
+            if self.v0[0][lane].is_nan() {
                 continue;
             }
             let mut one = *self;
@@ -160,11 +162,11 @@ mod tests {
                 Vec3A::new(1.0, 2.0, 0.0),
             ]
         };
-        let b = Tri4::new(&[(tri(3.0), 10), (tri(1.0), 11), (tri(2.0), 12)]);
+        let (b, ids) = Tri4::new(&[(tri(3.0), 10), (tri(1.0), 11), (tri(2.0), 12)]);
         let h = b
             .intersect(&[0.0, 0.0, -1.0], &[0.0, 0.0, 1.0], 0.0, f32::INFINITY)
             .unwrap();
-        assert_eq!((h.lane, b.id[h.lane]), (1, 11));
+        assert_eq!((h.lane, ids[h.lane]), (1, 11));
         assert!((h.t - 2.0).abs() < 1e-6);
         assert!((h.u - 0.25).abs() < 1e-6 && (h.v - 0.5).abs() < 1e-6);
         // Behind the segment's end: nothing.
@@ -174,7 +176,7 @@ mod tests {
         );
         let mut all = Vec::new();
         b.intersect_all(&[0.0, 0.0, -1.0], &[0.0, 0.0, 1.0], 0.0, 10.0, &mut |h| {
-            all.push(b.id[h.lane])
+            all.push(ids[h.lane])
         });
         assert_eq!(all, vec![10, 11, 12]);
     }
