@@ -154,11 +154,12 @@ pub fn build(g: &Geometry, backend: Backend) -> Result<Box<dyn Accelerator>, Str
     }
 }
 
-/// Primitives in the BVH's order, for locality.
+/// A primitive as the BVH build reads it and its leaves keep spheres and curves: plain
+/// `Vec3`s, 40 bytes (a hair scene has millions of curve segments).
 #[derive(Debug, Clone, Copy)]
 enum Prim {
-    Triangle { v0: Vec3A, e1: Vec3A, e2: Vec3A },
-    Sphere { c: Vec3A, r: f32 },
+    Triangle { v0: Vec3, e1: Vec3, e2: Vec3 },
+    Sphere { c: Vec3, r: f32 },
     Curve(CurveSegment),
 }
 
@@ -166,15 +167,15 @@ impl Boundable for Prim {
     fn aabb(&self) -> Aabb {
         match *self {
             Prim::Triangle { v0, e1, e2 } => {
-                let (a, b) = (v0 + e1, v0 + e2);
+                let (v0, a, b) = (Vec3A::from(v0), Vec3A::from(v0 + e1), Vec3A::from(v0 + e2));
                 Aabb {
                     min: v0.min(a).min(b),
                     max: v0.max(a).max(b),
                 }
             }
             Prim::Sphere { c, r } => Aabb {
-                min: c - Vec3A::splat(r),
-                max: c + Vec3A::splat(r),
+                min: Vec3A::from(c) - Vec3A::splat(r),
+                max: Vec3A::from(c) + Vec3A::splat(r),
             },
             Prim::Curve(s) => {
                 let r = s.r0.max(s.r1);
@@ -193,8 +194,10 @@ impl Prim {
     #[inline]
     fn intersect(&self, ray: &Ray) -> (f32, f32, f32) {
         match *self {
-            Prim::Triangle { v0, e1, e2 } => triangle(ray, v0, e1, e2),
-            Prim::Sphere { c, r } => (sphere(ray, c, r), 0.0, 0.0),
+            Prim::Triangle { v0, e1, e2 } => {
+                triangle(ray, Vec3A::from(v0), Vec3A::from(e1), Vec3A::from(e2))
+            }
+            Prim::Sphere { c, r } => (sphere(ray, Vec3A::from(c), r), 0.0, 0.0),
             Prim::Curve(s) => curve(ray, &s),
         }
     }
@@ -309,14 +312,11 @@ fn prims(g: &Geometry) -> Vec<Prim> {
     let mut prims: Vec<Prim> =
         Vec::with_capacity(g.triangles.len() + g.spheres.len() + g.curves.len());
     prims.extend(g.triangles.iter().map(|[a, b, c]| Prim::Triangle {
-        v0: Vec3A::from(*a),
-        e1: Vec3A::from(*b - *a),
-        e2: Vec3A::from(*c - *a),
+        v0: *a,
+        e1: *b - *a,
+        e2: *c - *a,
     }));
-    prims.extend(g.spheres.iter().map(|&(c, r)| Prim::Sphere {
-        c: Vec3A::from(c),
-        r,
-    }));
+    prims.extend(g.spheres.iter().map(|&(c, r)| Prim::Sphere { c, r }));
     prims.extend(g.curves.iter().map(|&s| Prim::Curve(s)));
     prims
 }

@@ -165,9 +165,9 @@ fn references(prims: &[Prim]) -> (Vec<Aabb>, Vec<u32>, usize) {
                     triangles.push(Triangle::default());
                 }
                 triangles.push(Triangle {
-                    v0,
-                    v1: v0 + e1,
-                    v2: v0 + e2,
+                    v0: v0.into(),
+                    v1: (v0 + e1).into(),
+                    v2: (v0 + e2).into(),
                 });
                 boxes.push(b);
                 refs.push(i as u32);
@@ -388,7 +388,7 @@ fn leaf(b: &Binary, i: usize, prims: &[Prim], out: &mut Built) -> Result<Child, 
             let tris: Vec<([Vec3A; 3], u32)> = chunk
                 .iter()
                 .map(|&p| match prims[p as usize] {
-                    Prim::Triangle { v0, e1, e2 } => ([v0, e1, e2], p),
+                    Prim::Triangle { v0, e1, e2 } => ([v0.into(), e1.into(), e2.into()], p),
                     // Unreachable: the leaf holds one kind (checked above).
                     _ => ([Vec3A::NAN; 3], u32::MAX),
                 })
