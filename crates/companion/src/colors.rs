@@ -8,11 +8,19 @@ use std::path::Path;
 
 /// Reads a colormap: exactly 768 bytes, entry i at bytes 3i..3i+3 (sRGB, 0..1).
 pub fn read_colormap(path: &Path) -> Result<Vec<[f32; 3]>, ParseError> {
-    let bytes = std::fs::read(path).map_err(|e| ParseError {
+    parse_colormap(path, &read_bytes(path)?)
+}
+
+fn read_bytes(path: &Path) -> Result<Vec<u8>, ParseError> {
+    std::fs::read(path).map_err(|e| ParseError {
         path: path.to_path_buf(),
         line: 0,
         message: format!("cannot read: {e}"),
-    })?;
+    })
+}
+
+/// Parses a colormap's bytes (`path` names it in errors).
+pub fn parse_colormap(path: &Path, bytes: &[u8]) -> Result<Vec<[f32; 3]>, ParseError> {
     if bytes.len() != 768 {
         return Err(ParseError {
             path: path.to_path_buf(),
@@ -38,11 +46,11 @@ fn unit(b: u8) -> f32 {
 /// records' ids filling them (others cpfg's white of [`MaterialColor::undefined`]).
 /// Returns the entries and warnings (a trailing partial record, repeated ids).
 pub fn read_materials(path: &Path) -> Result<(Vec<MaterialColor>, Vec<String>), ParseError> {
-    let bytes = std::fs::read(path).map_err(|e| ParseError {
-        path: path.to_path_buf(),
-        line: 0,
-        message: format!("cannot read: {e}"),
-    })?;
+    Ok(parse_materials(path, &read_bytes(path)?))
+}
+
+/// Parses a material table's bytes (`path` names it in warnings); any bytes make a table.
+pub fn parse_materials(path: &Path, bytes: &[u8]) -> (Vec<MaterialColor>, Vec<String>) {
     let mut entries = vec![MaterialColor::undefined(); 256];
     let mut seen = [false; 256];
     let mut warnings = Vec::new();
@@ -69,7 +77,7 @@ pub fn read_materials(path: &Path) -> Result<(Vec<MaterialColor>, Vec<String>), 
             space: ColorSpace::Srgb,
         };
     }
-    Ok((entries, warnings))
+    (entries, warnings)
 }
 
 #[cfg(test)]

@@ -7,6 +7,19 @@
 use crate::{ParseError, Reader};
 use std::path::Path;
 
+/// At most this many control points (multiplicities counted): cuspy's contours have tens;
+/// a count beyond this is a mistake, not a contour, and memory is not taken on its word.
+pub const MAX_CONTOUR_POINTS: usize = 100_000;
+
+fn check_limit(r: &Reader, n: usize) -> Result<(), ParseError> {
+    if n > MAX_CONTOUR_POINTS {
+        return Err(r.error(format!(
+            "a contour has at most {MAX_CONTOUR_POINTS} control points, not {n}"
+        )));
+    }
+    Ok(())
+}
+
 /// A contour as read: control points and whether the curve is closed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Contour {
@@ -179,16 +192,25 @@ impl Contour {
 
 /// Reads a `.con` file.
 pub fn read_contour(path: &Path) -> Result<Contour, ParseError> {
-    let text = crate::read_text(path)?;
-    let mut r = Reader::new(path, &text);
-    parse_contour(&mut r)
+    parse_contour(path, &crate::read_text(path)?)
+}
+
+/// Parses a `.con` file's text (`path` names it in errors and gives an old-format
+/// contour its name).
+pub fn parse_contour(path: &Path, text: &str) -> Result<Contour, ParseError> {
+    let mut r = Reader::new(path, text);
+    contour_at(&mut r)
 }
 
 /// Reads a `.cset` gallery: its contours numbered 1, 2, … in file order (as lpfg does;
 /// cpfg itself has no galleries).
 pub fn read_contour_set(path: &Path) -> Result<Vec<Contour>, ParseError> {
-    let text = crate::read_text(path)?;
-    let mut r = Reader::new(path, &text);
+    parse_contour_set(path, &crate::read_text(path)?)
+}
+
+/// Parses a `.cset` gallery's text (`path` names it in errors).
+pub fn parse_contour_set(path: &Path, text: &str) -> Result<Vec<Contour>, ParseError> {
+    let mut r = Reader::new(path, text);
     let head = r.line_or_eof("`contourgalleryver 1 1`")?;
     if head.trim() != "contourgalleryver 1 1" {
         return Err(r.error(format!(
@@ -197,10 +219,10 @@ pub fn read_contour_set(path: &Path) -> Result<Vec<Contour>, ParseError> {
         )));
     }
     let n: usize = r.keyword_value("items")?;
-    (0..n).map(|_| parse_contour(&mut r)).collect()
+    (0..n).map(|_| contour_at(&mut r)).collect()
 }
 
-fn parse_contour(r: &mut Reader) -> Result<Contour, ParseError> {
+fn contour_at(r: &mut Reader) -> Result<Contour, ParseError> {
     let head = r
         .line_or_eof("a contour (`cver 1 3` or `N 3 open`)")?
         .trim()
@@ -241,6 +263,8 @@ fn parse_cver(r: &mut Reader, minor: u32) -> Result<Contour, ParseError> {
             points_line.trim()
         )));
     }
+    check_limit(r, counts[0])?;
+    check_limit(r, counts[1])?;
     let type_line = r.line_or_eof("`type:`")?;
     let ty = type_line
         .trim()
@@ -288,7 +312,7 @@ fn parse_cver(r: &mut Reader, minor: u32) -> Result<Contour, ParseError> {
             break;
         }
     }
-    let mut points = Vec::with_capacity(counts[1]);
+    let mut points = Vec::new();
     for _ in 0..counts[0] {
         let line = r.line_or_eof("a point `x y z multiplicity`")?;
         let f: Vec<&str> = line.split_whitespace().collect();
@@ -300,9 +324,13 @@ fn parse_cver(r: &mut Reader, minor: u32) -> Result<Contour, ParseError> {
         }
         let p = [r.number(f[0])?, r.number(f[1])?, r.number(f[2])?];
         let m: usize = r.number(f[3])?;
-        for _ in 0..m.min(1000) {
-            points.push(p);
+        if m > counts[1] - points.len() {
+            return Err(r.error(format!(
+                "`points: {} {}` but the multiplicities add up to more than {}",
+                counts[0], counts[1], counts[1]
+            )));
         }
+        points.extend(std::iter::repeat_n(p, m));
     }
     if points.len() != counts[1] {
         return Err(r.error(format!(
@@ -333,7 +361,9 @@ fn parse_old(r: &mut Reader, head: &str) -> Result<Contour, ParseError> {
         return Err(r.error(format!("a contour has dimension 2 or 3, not {dim}")));
     }
     let closed = f[2] == "closed";
-    let mut numbers: Vec<f64> = Vec::with_capacity(n * dim);
+    check_limit(r, n)?;
+    // Grown as the numbers are read: the count is not trusted for memory.
+    let mut numbers: Vec<f64> = Vec::new();
     while numbers.len() < n * dim {
         let line = r.line_or_eof(&format!("{n} points"))?;
         for w in line.split_whitespace() {
@@ -402,6 +432,33 @@ mod tests {
                 .contains("expected `type: open` or `type: closed`"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn counts_are_not_trusted_for_memory() {
+        // Fuzz finding (read_contour): an old-format count of 2.2·10^16 points was
+        // allocated before a single number was read.
+        let crash = include_bytes!("../testdata/fuzz/read_contour-1481c45d");
+        let e = parse_contour(Path::new("crash.con"), &String::from_utf8_lossy(crash)).unwrap_err();
+        assert_eq!(e.line, 1, "{e}");
+        assert!(e.message.contains("at most 100000 control points"), "{e}");
+        let e =
+            parse_contour(Path::new("a.con"), "18446744073709551615 3 open\n1 2 3\n").unwrap_err();
+        assert!(e.message.contains("at most 100000"), "{e}");
+        let cver = |counts: &str, rows: &str| {
+            parse_contour(
+                Path::new("b.con"),
+                &format!("cver 1 3\nname: x\npoints: {counts}\ntype: or\nsamples: 8\n{rows}"),
+            )
+        };
+        let e = cver("7 1000000000", "0 0 0 1\n").unwrap_err();
+        assert_eq!(e.line, 3, "{e}");
+        assert!(e.message.contains("at most 100000"), "{e}");
+        // Multiplicities beyond the total stop at their line.
+        let e = cver("2 4", "0 0 0 1000000000\n1 1 0 1\n").unwrap_err();
+        assert_eq!(e.line, 6, "{e}");
+        assert!(e.message.contains("add up to more than 4"), "{e}");
+        assert_eq!(cver("2 4", "0 0 0 3\n1 1 0 1\n").unwrap().points.len(), 4);
     }
 
     #[test]

@@ -156,8 +156,12 @@ fn clamped_basis(k: usize, t: usize, u: f64, n: usize) -> f64 {
 /// Reads a curve file (`version:`, `points: N`, `dimension: D`, `type:`, then point lines
 /// `x y [z [multiplicity]]`).
 pub fn read_curve(path: &Path, samples: usize) -> Result<Curve, ParseError> {
-    let text = crate::read_text(path)?;
-    let mut r = Reader::new(path, &text);
+    parse_curve(path, &crate::read_text(path)?, samples)
+}
+
+/// Parses a curve file's text (`path` names it in errors).
+pub fn parse_curve(path: &Path, text: &str, samples: usize) -> Result<Curve, ParseError> {
+    let mut r = Reader::new(path, text);
     let mut dim = 2usize;
     let mut kind = CurveType::Bspline;
     let mut expected: Option<usize> = None;

@@ -6,6 +6,14 @@
 use crate::{ParseError, Reader};
 use std::path::Path;
 
+/// At most this many control points (multiplicities counted): funcedit's functions have
+/// tens; a count beyond this is a mistake, and memory is not taken on its word.
+pub const MAX_FUNCTION_POINTS: usize = 100_000;
+
+/// At most this many precomputed samples (`samples:`, or the view file's `function: FILE
+/// N`): cpfg's files ask for hundreds; the table is computed when the file is read.
+pub const MAX_FUNCTION_SAMPLES: usize = 100_000;
+
 /// One function, ready to evaluate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Function {
@@ -86,10 +94,16 @@ impl Function {
     /// The spline point at parameter d ∈ [0, 1]: clamped uniform cubic B-spline with integer
     /// knots, Cox–de Boor recursion.
     pub fn point(&self, d: f64) -> [f64; 2] {
-        let n = self.points.len() - 1;
+        let Some(n) = self.points.len().checked_sub(1) else {
+            return [0.0, 0.0];
+        };
         let u = d * (n as f64 - 2.0);
+        // Only the basis functions of the four control points around u are non-zero (and
+        // one either side is summed to be safe): each point costs O(1), not O(n).
+        let k0 = (u.floor().max(0.0) as usize).saturating_sub(1).min(n);
+        let k1 = (k0 + 6).min(n + 1);
         let mut acc = [0.0, 0.0];
-        for (k, p) in self.points.iter().enumerate() {
+        for (k, p) in self.points.iter().enumerate().take(k1).skip(k0) {
             let b = basis(k, 4, u, n);
             acc[0] += p[0] * b;
             acc[1] += p[1] * b;
@@ -131,15 +145,28 @@ fn basis(k: usize, t: usize, u: f64, n: usize) -> f64 {
 /// Reads a `.func` file. `view_samples` is the `N` of the view file's `function: FILE N`,
 /// which only the old `range:` format uses.
 pub fn read_function(path: &Path, view_samples: Option<usize>) -> Result<Function, ParseError> {
-    let text = crate::read_text(path)?;
-    let mut r = Reader::new(path, &text);
-    parse_function(&mut r, view_samples)
+    parse_function(path, &crate::read_text(path)?, view_samples)
+}
+
+/// Parses a `.func` file's text (`path` names it in errors and gives an old-format
+/// function its name).
+pub fn parse_function(
+    path: &Path,
+    text: &str,
+    view_samples: Option<usize>,
+) -> Result<Function, ParseError> {
+    let mut r = Reader::new(path, text);
+    function_at(&mut r, view_samples)
 }
 
 /// Reads a `.fset` function gallery: its functions in file order.
 pub fn read_function_set(path: &Path) -> Result<Vec<Function>, ParseError> {
-    let text = crate::read_text(path)?;
-    let mut r = Reader::new(path, &text);
+    parse_function_set(path, &crate::read_text(path)?)
+}
+
+/// Parses a `.fset` gallery's text (`path` names it in errors).
+pub fn parse_function_set(path: &Path, text: &str) -> Result<Vec<Function>, ParseError> {
+    let mut r = Reader::new(path, text);
     let head = r.line_or_eof("`funcgalleryver 1 1`")?;
     if head.trim() != "funcgalleryver 1 1" {
         return Err(r.error(format!(
@@ -148,14 +175,19 @@ pub fn read_function_set(path: &Path) -> Result<Vec<Function>, ParseError> {
         )));
     }
     let count: usize = r.keyword_value("items")?;
-    (0..count).map(|_| parse_function(&mut r, None)).collect()
+    (0..count).map(|_| function_at(&mut r, None)).collect()
 }
 
-fn parse_function(r: &mut Reader, view_samples: Option<usize>) -> Result<Function, ParseError> {
+fn function_at(r: &mut Reader, view_samples: Option<usize>) -> Result<Function, ParseError> {
     let head = r.line_or_eof("`fver 1 1` or `range:`")?;
     let head = head.trim().to_string();
     if head.starts_with("range:") {
         let points = parse_points(r)?;
+        if let Some(n) = view_samples.filter(|&n| n > MAX_FUNCTION_SAMPLES) {
+            return Err(r.error(format!(
+                "the view file asks for {n} samples of this function; at most {MAX_FUNCTION_SAMPLES}"
+            )));
+        }
         return Ok(Function::new(r.stem(), points, view_samples));
     }
     if head != "fver 1 1" {
@@ -165,6 +197,11 @@ fn parse_function(r: &mut Reader, view_samples: Option<usize>) -> Result<Functio
     }
     let name: String = r.keyword_value("name")?;
     let samples: usize = r.keyword_value("samples")?;
+    if samples > MAX_FUNCTION_SAMPLES {
+        return Err(r.error(format!(
+            "`samples: {samples}`: a function has at most {MAX_FUNCTION_SAMPLES} samples"
+        )));
+    }
     // Optional lines before `flip:`: background image (two lines) and markers.
     loop {
         let line = r.peek().unwrap_or_default().trim().to_string();
@@ -194,7 +231,13 @@ fn parse_points(r: &mut Reader) -> Result<Vec<[f64; 2]>, ParseError> {
     if n < 4 {
         return Err(r.error(format!("a function needs at least 4 points, found {n}")));
     }
-    let mut points = Vec::with_capacity(n);
+    if n > MAX_FUNCTION_POINTS {
+        return Err(r.error(format!(
+            "a function has at most {MAX_FUNCTION_POINTS} points, not {n}"
+        )));
+    }
+    // Grown as the points are read: the count is not trusted for memory.
+    let mut points = Vec::new();
     for _ in 0..n {
         let line = r.line_or_eof("a point `x y`")?;
         let fields: Vec<&str> = line.split_whitespace().collect();
@@ -210,9 +253,12 @@ fn parse_points(r: &mut Reader) -> Result<Vec<[f64; 2]>, ParseError> {
             Some(m) => r.number::<f64>(m)?.max(1.0) as usize,
             None => 1,
         };
-        for _ in 0..m.min(1000) {
-            points.push([x as f64, y as f64]);
+        if m.min(1000) > MAX_FUNCTION_POINTS - points.len() {
+            return Err(r.error(format!(
+                "the multiplicities add up to more than {MAX_FUNCTION_POINTS} points"
+            )));
         }
+        points.extend(std::iter::repeat_n([x as f64, y as f64], m.min(1000)));
     }
     Ok(points)
 }
@@ -247,6 +293,66 @@ mod tests {
         let f = Function::new("t", pts, Some(11));
         assert!((f.value(0.25) - 0.25).abs() < 0.002);
         assert_eq!(f.value(1.0), f.table.as_ref().unwrap()[10]);
+    }
+
+    #[test]
+    fn the_local_sum_is_the_whole_sum() {
+        let pts: Vec<[f64; 2]> = (0..23)
+            .map(|i| [i as f64 / 22.0, ((i * 7919) % 13) as f64 / 13.0])
+            .collect();
+        let f = Function::new("w", pts.clone(), None);
+        let n = pts.len() - 1;
+        for i in 0..=200 {
+            let d = i as f64 / 200.0;
+            let u = d * (n as f64 - 2.0);
+            let mut whole = [0.0, 0.0];
+            for (k, p) in pts.iter().enumerate() {
+                let b = basis(k, 4, u, n);
+                whole[0] += p[0] * b;
+                whole[1] += p[1] * b;
+            }
+            let local = f.point(d);
+            assert!(
+                (local[0] - whole[0]).abs() < 1e-12 && (local[1] - whole[1]).abs() < 1e-12,
+                "{d}: {local:?} {whole:?}"
+            );
+        }
+        assert_eq!(
+            Function::new("none", Vec::new(), None).point(0.5),
+            [0.0, 0.0]
+        );
+    }
+
+    #[test]
+    fn counts_are_not_trusted_for_memory_or_time() {
+        // Fuzz finding (read_function): `points:12000000000` was allocated before a point
+        // was read.
+        let crash = include_bytes!("../testdata/fuzz/read_function-59188ad8");
+        let e = parse_function(
+            Path::new("crash.func"),
+            &String::from_utf8_lossy(crash),
+            None,
+        )
+        .unwrap_err();
+        assert_eq!(e.line, 5, "{e}");
+        assert!(e.message.contains("at most 100000 points"), "{e}");
+        let e = parse_function(
+            Path::new("a.func"),
+            "fver 1 1\nname: A\nsamples: 10000000000\nflip: off\npoints: 4\n0 0\n0.3 0\n0.6 0\n1 0\n",
+            None,
+        )
+        .unwrap_err();
+        assert_eq!(e.line, 3, "{e}");
+        assert!(e.message.contains("at most 100000 samples"), "{e}");
+        let old = "range: 0.0 1.0\npoints: 4\n0 1\n0.3 1\n0.6 1\n1 1\n";
+        let e = parse_function(Path::new("b.func"), old, Some(100_000_000)).unwrap_err();
+        assert!(e.message.contains("asks for 100000000 samples"), "{e}");
+        let many = format!("range: 0.0 1.0\npoints: 101\n{}", "0 1 1000\n".repeat(101));
+        let e = parse_function(Path::new("c.func"), &many, None)
+            .map(|f| f.points.len())
+            .unwrap_err();
+        assert_eq!(e.line, 103, "{e}");
+        assert!(e.message.contains("more than 100000 points"), "{e}");
     }
 
     #[test]

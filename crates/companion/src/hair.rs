@@ -20,8 +20,12 @@ pub struct HairAxis {
 /// Reads a hair axis file; a wrong count, a row that is not four numbers, a non-finite
 /// or negative value is an error at its line.
 pub fn read_hair_axis(path: &Path) -> Result<HairAxis, ParseError> {
-    let text = read_text(path)?;
-    let mut r = Reader::new(path, &text);
+    parse_hair_axis(path, &read_text(path)?)
+}
+
+/// Parses a hair axis file's text (`path` names it in errors).
+pub fn parse_hair_axis(path: &Path, text: &str) -> Result<HairAxis, ParseError> {
+    let mut r = Reader::new(path, text);
     let head = r.line_or_eof("the number of vertices")?;
     let n: usize = head.trim().parse().map_err(|_| {
         r.error(format!(

@@ -13,13 +13,17 @@ pub mod function;
 pub mod hair;
 pub mod surface;
 
-pub use animation::{Animation, Frame, read_animation};
-pub use colors::{read_colormap, read_materials};
-pub use contour::{Contour, CrossSection, read_contour, read_contour_set};
-pub use curve::{Curve, read_curve};
-pub use function::{Function, read_function, read_function_set};
-pub use hair::{HairAxis, read_hair_axis, write_hair_axis};
-pub use surface::{Surface, SurfaceMesh, read_surface};
+pub use animation::{Animation, Frame, parse_animation, read_animation};
+pub use colors::{parse_colormap, parse_materials, read_colormap, read_materials};
+pub use contour::{
+    Contour, CrossSection, parse_contour, parse_contour_set, read_contour, read_contour_set,
+};
+pub use curve::{Curve, parse_curve, read_curve};
+pub use function::{
+    Function, parse_function, parse_function_set, read_function, read_function_set,
+};
+pub use hair::{HairAxis, parse_hair_axis, read_hair_axis, write_hair_axis};
+pub use surface::{Surface, SurfaceMesh, parse_surface, read_surface};
 
 use std::fmt;
 use std::path::{Path, PathBuf};

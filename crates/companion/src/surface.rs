@@ -125,8 +125,12 @@ impl<'a> Words<'a> {
 
 /// Reads a `.s` file.
 pub fn read_surface(path: &Path) -> Result<Surface, ParseError> {
-    let text = crate::read_text(path)?;
-    let mut w = Words::new(path, &text);
+    parse_surface(path, &crate::read_text(path)?)
+}
+
+/// Parses a `.s` file's text (`path` names it in errors).
+pub fn parse_surface(path: &Path, text: &str) -> Result<Surface, ParseError> {
+    let mut w = Words::new(path, text);
     for k in 0..6 {
         w.number(&format!("bound {} of 6 at the top of the file", k + 1))?;
     }

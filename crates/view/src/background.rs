@@ -6,7 +6,7 @@
 
 use glam::{DMat3, DMat4, DVec3};
 use sprig_lsystem::diag::{Diagnostic, Error};
-use sprig_lsystem::preprocess::{self, DiskLoader};
+use sprig_lsystem::preprocess::{self, DiskLoader, FileLoader, Preprocessed};
 use sprig_lsystem::source::SourceSet;
 use sprig_material::{ColorSpace, MaterialColor};
 use sprig_scene::vector::Unit;
@@ -146,13 +146,38 @@ fn triples(v: &[f64]) -> Vec<DVec3> {
 /// skips them), returned rendered; a primitive with too few numbers is an error at its line.
 pub fn read_background(path: &Path) -> Result<(BackgroundScene, Vec<String>), Error> {
     let mut sources = SourceSet::new();
-    let (pp, mut warnings) = preprocess::preprocess(
+    let pp = preprocess::preprocess(
         path,
         &DiskLoader,
         &preprocess::Options::default(),
         &mut sources,
-    )
-    .map_err(|d| Error::new(d, sources.clone()))?;
+    );
+    background_from(pp, sources)
+}
+
+/// Preprocesses and reads `text` as the background scene file `path`, its `#include`s
+/// read with `loader` (tests and fuzzing give an in-memory one).
+pub fn parse_background(
+    path: &Path,
+    text: &str,
+    loader: &dyn FileLoader,
+) -> Result<(BackgroundScene, Vec<String>), Error> {
+    let mut sources = SourceSet::new();
+    let pp = preprocess::preprocess_text(
+        path,
+        text.to_string(),
+        loader,
+        &preprocess::Options::default(),
+        &mut sources,
+    );
+    background_from(pp, sources)
+}
+
+fn background_from(
+    pp: Result<(Preprocessed, Vec<Diagnostic>), Vec<Diagnostic>>,
+    sources: SourceSet,
+) -> Result<(BackgroundScene, Vec<String>), Error> {
+    let (pp, mut warnings) = pp.map_err(|d| Error::new(d, sources.clone()))?;
     let mut words = Vec::new();
     let mut offset = 0;
     for line in pp.text.split_inclusive('\n') {

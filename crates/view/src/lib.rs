@@ -17,7 +17,7 @@ pub use settings::{
 };
 
 use sprig_lsystem::diag::{Diagnostic, Error};
-use sprig_lsystem::preprocess::{self, DiskLoader};
+use sprig_lsystem::preprocess::{self, DiskLoader, FileLoader, Preprocessed};
 use sprig_lsystem::source::{Origin, SourceSet};
 use std::path::{Path, PathBuf};
 
@@ -137,13 +137,35 @@ impl View {
     /// Reads and preprocesses a view file.
     pub fn from_file(path: &Path) -> Result<View, Error> {
         let mut sources = SourceSet::new();
-        let (pp, mut warnings) = preprocess::preprocess(
+        let pp = preprocess::preprocess(
             path,
             &DiskLoader,
             &preprocess::Options::default(),
             &mut sources,
-        )
-        .map_err(|d| Error::new(d, sources.clone()))?;
+        );
+        View::from_preprocessed(path, pp, sources)
+    }
+
+    /// Preprocesses and reads `text` as the view file `path`, its `#include`s read with
+    /// `loader` (tests and fuzzing give an in-memory one).
+    pub fn from_source(path: &Path, text: &str, loader: &dyn FileLoader) -> Result<View, Error> {
+        let mut sources = SourceSet::new();
+        let pp = preprocess::preprocess_text(
+            path,
+            text.to_string(),
+            loader,
+            &preprocess::Options::default(),
+            &mut sources,
+        );
+        View::from_preprocessed(path, pp, sources)
+    }
+
+    fn from_preprocessed(
+        path: &Path,
+        pp: Result<(Preprocessed, Vec<Diagnostic>), Vec<Diagnostic>>,
+        sources: SourceSet,
+    ) -> Result<View, Error> {
+        let (pp, mut warnings) = pp.map_err(|d| Error::new(d, sources.clone()))?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let mut view = View {
             path: path.to_path_buf(),

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Runs built fuzz targets one after another, one libFuzzer process at a time, niced, and
+# logs CPU seconds (user + system), executions and the crash, if any, of each.
+#
+#   cargo +nightly fuzz build -a          (from the repository root; -a: overflow checks)
+#   fuzz/run.sh SECONDS TARGET...
+#
+# New inputs go to fuzz/corpus/TARGET (ignored by git), the seeds are read from
+# fuzz/seeds/TARGET, a crash lands in fuzz/artifacts/TARGET, logs in fuzz/logs/.
+set -u
+secs=$1
+shift
+cd "$(dirname "$0")/.."
+bin="${CARGO_TARGET_DIR:-fuzz/target}/x86_64-unknown-linux-gnu/release"
+mkdir -p fuzz/logs
+for t in "$@"; do
+    mkdir -p "fuzz/corpus/$t" "fuzz/artifacts/$t"
+    log="fuzz/logs/$t.log"
+    /usr/bin/time -f "CPU_SECONDS %U %S WALL %e" -o "$log.time" \
+        nice -n 10 "$bin/$t" "fuzz/corpus/$t" "fuzz/seeds/$t" \
+        -max_total_time="$secs" -print_final_stats=1 -timeout=10 -rss_limit_mb=2048 \
+        -malloc_limit_mb=2048 -max_len=8192 -artifact_prefix="fuzz/artifacts/$t/" \
+        > "$log" 2>&1
+    echo "== $t $(date +%H:%M:%S): $(tail -1 "$log.time") $(grep -E 'stat::number_of_executed_units' "$log")"
+    grep -E "panicked at|ERROR: libFuzzer|SUMMARY" -A1 "$log" | head -4
+done
