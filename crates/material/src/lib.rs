@@ -35,3 +35,46 @@ pub trait CreateMaterial {
     /// The material rooted at `root` of the library the backend was made with.
     fn create_material(&mut self, root: NodeId) -> Self::Material;
 }
+
+/// `text` with its control characters (escape bytes, carriage returns, NUL, …; not tabs
+/// or newlines) written as `\u{1b}`, so that bytes from a file cannot drive the terminal
+/// a message is printed to.
+pub fn escape_controls(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(is_escaped) {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if is_escaped(c) {
+            out.push_str(&format!("\\u{{{:x}}}", c as u32));
+        } else {
+            out.push(c);
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+fn is_escaped(c: char) -> bool {
+    c.is_control() && c != '\t' && c != '\n'
+}
+
+#[cfg(test)]
+mod escape_tests {
+    use super::escape_controls;
+
+    #[test]
+    fn control_characters_are_escaped() {
+        assert_eq!(
+            escape_controls("a\x1b[31mb\r\0"),
+            "a\\u{1b}[31mb\\u{d}\\u{0}"
+        );
+        assert_eq!(
+            escape_controls("tab\tnew\nline é \u{9b}"),
+            "tab\tnew\nline é \\u{9b}"
+        );
+        assert!(matches!(
+            escape_controls("plain"),
+            std::borrow::Cow::Borrowed(_)
+        ));
+    }
+}

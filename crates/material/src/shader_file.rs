@@ -11,6 +11,7 @@
 //! ```
 //! Comments: `/* … */`, `// …`, `# …`.
 
+use crate::escape_controls;
 use crate::renderer::Renderer;
 use crate::value::{ParamType, Value};
 use std::path::{Path, PathBuf};
@@ -93,6 +94,15 @@ impl ShaderFile {
             errors: Vec::new(),
         };
         let descriptions = p.file();
+        // What does not end comes first: the errors after it follow from it.
+        let unterminated: Vec<String> =
+            p.lx.unterminated
+                .iter()
+                .map(|&(line, col, what)| {
+                    format!("{}:{line}:{col}: unterminated {what}", path.display())
+                })
+                .collect();
+        p.errors.splice(0..0, unterminated);
         if p.errors.is_empty() {
             Ok(ShaderFile { descriptions })
         } else {
@@ -124,7 +134,7 @@ enum Tok {
     Word(String),
     Quoted(String),
     Number(f32),
-    Punct(u8),
+    Punct(char),
     Eof,
 }
 
@@ -133,6 +143,11 @@ struct Lexer<'a> {
     pos: usize,
     line: u32,
     line_start: usize,
+    /// The column of `col_at` (a position on the current line), so that columns on long
+    /// lines are counted once, not from the line's start for every token.
+    col_at: (usize, u32),
+    /// Comments and quoted names that do not end: (line, column, what), at their start.
+    unterminated: Vec<(u32, u32, &'static str)>,
 }
 
 impl<'a> Lexer<'a> {
@@ -142,11 +157,33 @@ impl<'a> Lexer<'a> {
             pos: 0,
             line: 1,
             line_start: 0,
+            col_at: (0, 1),
+            unterminated: Vec::new(),
         }
     }
 
     fn bytes(&self) -> &'a [u8] {
         self.text.as_bytes()
+    }
+
+    /// The 1-based column (in characters) of `self.pos`.
+    fn col(&mut self) -> u32 {
+        let (at, col) = self.col_at;
+        let (from, base) = if at >= self.line_start && at <= self.pos {
+            (at, col)
+        } else {
+            (self.line_start, 1)
+        };
+        // Positions are always on character boundaries (every token ends on one).
+        let col = base + self.text[from..self.pos].chars().count() as u32;
+        self.col_at = (self.pos, col);
+        col
+    }
+
+    fn unterminated(&mut self, line: u32, col: u32, what: &'static str) {
+        if !self.unterminated.iter().any(|u| (u.0, u.1) == (line, col)) {
+            self.unterminated.push((line, col, what));
+        }
     }
 
     fn skip_space(&mut self) {
@@ -162,15 +199,25 @@ impl<'a> Lexer<'a> {
                 b'#' => self.skip_line(),
                 b'/' if b.get(self.pos + 1) == Some(&b'/') => self.skip_line(),
                 b'/' if b.get(self.pos + 1) == Some(&b'*') => {
-                    self.pos += 2;
-                    while self.pos < b.len() && !b[self.pos..].starts_with(b"*/") {
-                        if b[self.pos] == b'\n' {
-                            self.line += 1;
-                            self.line_start = self.pos + 1;
+                    let (line, col) = (self.line, self.col());
+                    match self.text[self.pos + 2..].find("*/") {
+                        Some(end) => {
+                            let end = self.pos + 2 + end + 2;
+                            for (i, c) in b[self.pos..end].iter().enumerate() {
+                                if *c == b'\n' {
+                                    self.line += 1;
+                                    self.line_start = self.pos + i + 1;
+                                }
+                            }
+                            self.pos = end;
                         }
-                        self.pos += 1;
+                        None => {
+                            // The file ends inside the comment: an error at the `/*`, not
+                            // an empty file.
+                            self.unterminated(line, col, "comment: this `/*` has no closing `*/`");
+                            self.pos = b.len();
+                        }
                     }
-                    self.pos = (self.pos + 2).min(b.len());
                 }
                 _ => return,
             }
@@ -186,8 +233,7 @@ impl<'a> Lexer<'a> {
     /// The next token and its (line, column).
     fn next(&mut self) -> (Tok, u32, u32) {
         self.skip_space();
-        let col = self.text[self.line_start..self.pos].chars().count() as u32 + 1;
-        let at = (self.line, col);
+        let at = (self.line, self.col());
         let b = self.bytes();
         let Some(&c) = b.get(self.pos) else {
             return (Tok::Eof, at.0, at.1);
@@ -201,6 +247,16 @@ impl<'a> Lexer<'a> {
             let s = self.text[start + 1..self.pos].to_string();
             if self.pos < b.len() && b[self.pos] == c {
                 self.pos += 1;
+            } else {
+                self.unterminated(
+                    at.0,
+                    at.1,
+                    if c == b'"' {
+                        "name: this `\"` has no closing `\"` on its line"
+                    } else {
+                        "name: this `'` has no closing `'` on its line"
+                    },
+                );
             }
             Tok::Quoted(s)
         } else if c.is_ascii_digit() || c == b'-' || c == b'+' || c == b'.' {
@@ -220,8 +276,10 @@ impl<'a> Lexer<'a> {
             }
             Tok::Word(self.text[start..self.pos].to_string())
         } else {
-            self.pos += 1;
-            Tok::Punct(c)
+            // A whole character, however many bytes it has.
+            let ch = self.text[start..].chars().next().unwrap_or('\0');
+            self.pos += ch.len_utf8().max(1);
+            Tok::Punct(ch)
         };
         (tok, at.0, at.1)
     }
@@ -229,8 +287,7 @@ impl<'a> Lexer<'a> {
     /// The (line, column) where the next token starts.
     fn here(&mut self) -> (u32, u32) {
         self.skip_space();
-        let col = self.text[self.line_start..self.pos].chars().count() as u32 + 1;
-        (self.line, col)
+        (self.line, self.col())
     }
 
     fn peek(&mut self) -> Tok {
@@ -252,15 +309,15 @@ fn describe(t: &Tok) -> String {
         Tok::Word(w) => format!("`{w}`"),
         Tok::Quoted(q) => format!("'{q}'"),
         Tok::Number(v) => format!("the number {v}"),
-        Tok::Punct(c) => format!("`{}`", *c as char),
+        Tok::Punct(c) => format!("`{c}`"),
         Tok::Eof => "the end of the file".into(),
     }
 }
 
 impl Parser<'_> {
     fn error(&mut self, line: u32, col: u32, msg: impl std::fmt::Display) {
-        self.errors
-            .push(format!("{}:{line}:{col}: {msg}", self.path.display()));
+        let text = format!("{}:{line}:{col}: {msg}", self.path.display());
+        self.errors.push(escape_controls(&text).into_owned());
     }
 
     fn site(&self, line: u32, col: u32) -> Site {
@@ -275,11 +332,11 @@ impl Parser<'_> {
     fn recover(&mut self) {
         loop {
             match self.lx.next().0 {
-                Tok::Punct(b'}') | Tok::Eof => break,
+                Tok::Punct('}') | Tok::Eof => break,
                 _ => {}
             }
         }
-        if self.lx.peek() == Tok::Punct(b';') {
+        if self.lx.peek() == Tok::Punct(';') {
             self.lx.next();
         }
     }
@@ -301,7 +358,7 @@ impl Parser<'_> {
         let brace = loop {
             let (t, line, col) = self.lx.next();
             match t {
-                Tok::Punct(b'{') => break (line, col),
+                Tok::Punct('{') => break (line, col),
                 Tok::Word(_) | Tok::Quoted(_) => words.push((t, line, col)),
                 other => {
                     self.error(
@@ -364,7 +421,7 @@ impl Parser<'_> {
         loop {
             let (t, l, c) = self.lx.next();
             match t {
-                Tok::Punct(b'}') => break,
+                Tok::Punct('}') => break,
                 Tok::Word(w) => {
                     let Some(ty) = ParamType::from_name(&w) else {
                         self.error(
@@ -394,7 +451,7 @@ impl Parser<'_> {
                 }
             }
         }
-        if self.lx.peek() == Tok::Punct(b';') {
+        if self.lx.peek() == Tok::Punct(';') {
             self.lx.next();
         }
         Some(ShaderDescription {
@@ -425,14 +482,14 @@ impl Parser<'_> {
         };
         let (t, l, c) = self.lx.next();
         let default = match t {
-            Tok::Punct(b';') => {
+            Tok::Punct(';') => {
                 return Some(ParamDecl {
                     name,
                     ty,
                     default: None,
                 });
             }
-            Tok::Punct(b'=') => self.default(ty, &name)?,
+            Tok::Punct('=') => self.default(ty, &name)?,
             other => {
                 self.error(
                     l,
@@ -446,7 +503,7 @@ impl Parser<'_> {
             }
         };
         let (t, l, c) = self.lx.next();
-        if t != Tok::Punct(b';') {
+        if t != Tok::Punct(';') {
             self.error(
                 l,
                 c,
@@ -568,6 +625,68 @@ mod tests {
             f.find("shader", Renderer::OpenGl).unwrap().params[0].default,
             Some(Value::Float(1.0))
         );
+    }
+
+    fn errors(text: &[u8]) -> Vec<String> {
+        ShaderFile::parse(Path::new("bad.shaders"), &String::from_utf8_lossy(text)).unwrap_err()
+    }
+
+    #[test]
+    fn a_character_of_several_bytes_is_an_error_not_a_panic() {
+        // Fuzz finding (read_shader): a stray `§` or replacement character was taken for a
+        // one-byte `Punct`, and the next column was counted from inside it.
+        let e = errors("phong {\n  color x = 1 § 2;\n};\n".as_bytes());
+        assert!(
+            e[0].starts_with("bad.shaders:2:15: expected `;` after the default of `x`, found `§`"),
+            "{e:?}"
+        );
+        let e = errors(b"\xff\xfe lambert { color c; };");
+        assert!(
+            e[0].starts_with("bad.shaders:1:1: expected a renderer"),
+            "{e:?}"
+        );
+        // Columns on a long line are characters, counted once.
+        let line = format!("'{}' {{ float x = 1; }}; ~", "é".repeat(70_000));
+        let e = errors(line.as_bytes());
+        assert!(
+            e[0].starts_with("bad.shaders:1:70022: expected a renderer"),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn unterminated_comments_and_names_are_errors_where_they_start() {
+        // Once an empty file without a word of complaint.
+        let e = errors(b"phong { float x = 1; };\n  /* the rest\nlambert { color c; };\n");
+        assert_eq!(
+            e,
+            ["bad.shaders:2:3: unterminated comment: this `/*` has no closing `*/`"]
+        );
+        let e = errors(b"/*\n*/ phong { float x /* = 1; };\n");
+        assert!(
+            e[0].starts_with("bad.shaders:2:20: unterminated comment"),
+            "{e:?}"
+        );
+        assert_eq!(e.len(), 2, "{e:?}");
+        let e = errors(b"phong {\n  string s = \"abc;\n};\n");
+        assert!(
+            e[0].starts_with(
+                "bad.shaders:2:14: unterminated name: this `\"` has no closing `\"` on its line"
+            ),
+            "{e:?}"
+        );
+        let e = errors(b"'phong { float x = 1; };\n");
+        assert!(
+            e[0].starts_with("bad.shaders:1:1: unterminated name: this `'`"),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn control_characters_in_messages_are_escaped() {
+        let e = errors(b"phong {\n  \"\x1b[2J\" x;\n};\n");
+        assert!(e[0].contains("'\\u{1b}[2J'"), "{e:?}");
+        assert!(!e.iter().any(|m| m.contains('\x1b')), "{e:?}");
     }
 
     #[test]
