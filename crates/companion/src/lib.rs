@@ -39,12 +39,14 @@ pub struct ParseError {
 }
 
 impl fmt::Display for ParseError {
+    /// `FILE:LINE: message`, control characters from the file escaped (`\u{1b}`).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.line == 0 {
-            write!(f, "{}: {}", self.path.display(), self.message)
+        let text = if self.line == 0 {
+            format!("{}: {}", self.path.display(), self.message)
         } else {
-            write!(f, "{}:{}: {}", self.path.display(), self.line, self.message)
-        }
+            format!("{}:{}: {}", self.path.display(), self.line, self.message)
+        };
+        f.write_str(&sprig_material::escape_controls(&text))
     }
 }
 
@@ -130,5 +132,23 @@ impl<'a> Reader<'a> {
     pub fn number<T: FromStr>(&self, text: &str) -> Result<T, ParseError> {
         text.parse()
             .map_err(|_| self.error(format!("`{text}` is not a number")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn control_characters_from_a_file_are_escaped_when_printed() {
+        let e = parse_contour(Path::new("a.con"), "cver 1 3\nname: x\npoints: 2 \x1b[2J\n")
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "a.con:3: expected `points: N TOTAL`, found `points: 2 \\u{1b}[2J`"
+        );
+        let e = parse_hair_axis(Path::new("h.hair"), "2\n0 0 0 1\n0 0 \x07 1\n").unwrap_err();
+        assert!(e.to_string().contains("`\\u{7}`"), "{e}");
+        assert!(!e.to_string().contains('\x07'), "{e}");
     }
 }

@@ -3,8 +3,9 @@
 //! Every message is rendered as `file:line:col: message` followed by the source line and a
 //! caret (drawn by miette), so users can jump to it from an editor.
 
-use crate::source::{Origin, SourceSet};
-use std::fmt;
+use crate::source::{Origin, SourceFile, SourceSet};
+use std::borrow::Cow;
+use std::fmt::{self, Write as _};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Severity {
@@ -66,10 +67,11 @@ impl Diagnostic {
             Severity::Error => "error",
             Severity::Warning => "warning",
         };
-        match self.origin {
+        let text = match self.origin {
             Some(o) => format!("{}: {kind}: {}", sources.describe(o), self.message),
             None => format!("{kind}: {}", self.message),
-        }
+        };
+        escape_controls(&text).into_owned()
     }
 
     /// The full text: headline, source line with caret, help.
@@ -130,12 +132,177 @@ impl fmt::Display for Error {
 
 impl std::error::Error for Error {}
 
+/// `text` with its control characters (escape bytes, carriage returns, NUL, …; not tabs
+/// or newlines) written as `\u{1b}`, so that bytes from a file cannot drive the terminal a
+/// message is printed to.
+pub fn escape_controls(text: &str) -> Cow<'_, str> {
+    if !text.chars().any(is_escaped) {
+        return Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        push_escaped(&mut out, c);
+    }
+    Cow::Owned(out)
+}
+
+fn is_escaped(c: char) -> bool {
+    c.is_control() && c != '\t' && c != '\n'
+}
+
+fn push_escaped(out: &mut String, c: char) {
+    if is_escaped(c) {
+        let _ = write!(out, "\\u{{{:x}}}", c as u32);
+    } else {
+        out.push(c);
+    }
+}
+
+/// Lines longer than this many characters are shown as this many around the column (the
+/// diagnostics library cannot pad past column 65 535, and nobody reads such a line whole).
+const SNIPPET_WIDTH: usize = 120;
+
+/// The lines miette draws for one diagnostic: the problem's line and one either side, cut
+/// to a window around the column on long lines, control characters escaped. It tells
+/// miette the true line and column, whatever was cut.
+struct Snippet {
+    name: String,
+    /// The lines shown, joined by `\n`.
+    text: String,
+    /// 0-based line number of the first line shown.
+    first_line: usize,
+    /// Byte offset of the problem in `text`, and its length there.
+    label: (usize, usize),
+    /// 0-based column (characters) of the problem in its file.
+    label_col: usize,
+}
+
+impl Snippet {
+    fn new(file: &SourceFile, offset: usize, len: usize) -> Snippet {
+        let text = &*file.text;
+        let mut start = offset.min(text.len());
+        while !text.is_char_boundary(start) {
+            start -= 1;
+        }
+        let (line, col) = file.line_col(start as u32);
+        let (line, col) = (line as usize - 1, col as usize - 1);
+        let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+        let mut end = (start + len).min(line_end);
+        while !text.is_char_boundary(end) {
+            end += 1;
+        }
+        let span_chars = text[start..end].chars().count();
+        let this = &text[line_start..line_end];
+        let width = this.chars().count();
+        let (w0, w1) = if width <= SNIPPET_WIDTH {
+            (0, width)
+        } else {
+            let w0 = col.saturating_sub(SNIPPET_WIDTH / 2);
+            let w1 = (w0 + SNIPPET_WIDTH).min(width);
+            (w1.saturating_sub(SNIPPET_WIDTH), w1)
+        };
+        let before = text[..line_start.saturating_sub(1)]
+            .rfind('\n')
+            .map(|i| &text[i + 1..line_start - 1])
+            .or_else(|| (line_start > 0).then(|| &text[..line_start - 1]));
+        let after = (line_end < text.len()).then(|| {
+            let rest = &text[line_end + 1..];
+            &rest[..rest.find('\n').unwrap_or(rest.len())]
+        });
+        let mut out = String::new();
+        let mut first_line = line;
+        if let Some(b) = before {
+            show(&mut out, b, w0, w1, None);
+            out.push('\n');
+            first_line -= 1;
+        }
+        let base = out.len();
+        let (a, b) = show(&mut out, this, w0, w1, Some((col, col + span_chars)));
+        let label = (base + a, b - a);
+        if let Some(n) = after {
+            out.push('\n');
+            show(&mut out, n, w0, w1, None);
+        }
+        Snippet {
+            name: file.path.display().to_string(),
+            text: out,
+            first_line,
+            label,
+            label_col: col,
+        }
+    }
+}
+
+/// Appends characters `w0..w1` of `line` (an ellipsis marking what is cut), control
+/// characters escaped; returns where the characters `span` start and end in what it
+/// appended.
+fn show(
+    out: &mut String,
+    line: &str,
+    w0: usize,
+    w1: usize,
+    span: Option<(usize, usize)>,
+) -> (usize, usize) {
+    let line = line.strip_suffix('\r').unwrap_or(line);
+    let base = out.len();
+    let (mut a, mut b) = (None, None);
+    if w0 > 0 {
+        out.push('…');
+    }
+    let mut count = 0;
+    for (i, c) in line.chars().enumerate().skip(w0).take(w1 - w0) {
+        if let Some((s, e)) = span {
+            if i == s {
+                a = Some(out.len() - base);
+            }
+            if i == e {
+                b = Some(out.len() - base);
+            }
+        }
+        push_escaped(out, c);
+        count = i + 1;
+    }
+    let shown = out.len() - base;
+    if count < line.chars().count() && w1 < line.chars().count() {
+        out.push('…');
+    }
+    let a = a.unwrap_or(shown);
+    (a, b.unwrap_or(shown).max(a))
+}
+
+impl miette::SourceCode for Snippet {
+    fn read_span<'a>(
+        &'a self,
+        span: &miette::SourceSpan,
+        context_lines_before: usize,
+        context_lines_after: usize,
+    ) -> Result<Box<dyn miette::SpanContents<'a> + 'a>, miette::MietteError> {
+        let inner = self
+            .text
+            .read_span(span, context_lines_before, context_lines_after)?;
+        let column = if span.offset() == self.label.0 {
+            self.label_col
+        } else {
+            inner.column()
+        };
+        Ok(Box::new(miette::MietteSpanContents::new_named(
+            self.name.clone(),
+            inner.data(),
+            *inner.span(),
+            inner.line() + self.first_line,
+            column,
+            inner.line_count(),
+        )))
+    }
+}
+
 /// Adapter that lets miette draw one [`Diagnostic`].
 struct Report {
     headline: String,
     help: Option<String>,
     severity: Severity,
-    source: Option<miette::NamedSource<String>>,
+    source: Option<Snippet>,
     labels: Vec<miette::LabeledSpan>,
 }
 
@@ -146,21 +313,18 @@ impl Report {
         if let Some(o) = d.origin
             && let Some(file) = sources.get(o.file)
         {
-            let text = file.text.to_string();
-            let start = (o.offset as usize).min(text.len());
-            let len = (d.len as usize).min(text.len() - start);
-            // Keep the caret on the line where the problem starts.
-            let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
-            let len = len.min(line_end - start);
-            labels.push(miette::LabeledSpan::new(d.label.clone(), start, len));
-            source = Some(miette::NamedSource::new(
-                file.path.display().to_string(),
-                text,
+            let snippet = Snippet::new(file, o.offset as usize, d.len as usize);
+            let label = d.label.as_deref().map(|l| escape_controls(l).into_owned());
+            labels.push(miette::LabeledSpan::new(
+                label,
+                snippet.label.0,
+                snippet.label.1,
             ));
+            source = Some(snippet);
         }
         Report {
             headline: d.headline(sources),
-            help: d.help.clone(),
+            help: d.help.as_deref().map(|h| escape_controls(h).into_owned()),
             severity: d.severity,
             source,
             labels,
@@ -212,7 +376,6 @@ impl miette::Diagnostic for Report {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::source::SourceFile;
 
     #[test]
     fn renders_position_line_and_caret() {
@@ -234,5 +397,101 @@ mod tests {
         );
         assert!(text.contains("A --> B(foo)"), "{text}");
         assert!(text.contains("not defined"), "{text}");
+    }
+
+    fn at(text: &str, offset: u32, len: usize) -> String {
+        let mut s = SourceSet::new();
+        let id = s.add(SourceFile::new("plant.l", text));
+        Diagnostic::error(Some(Origin { file: id, offset }), "unknown module")
+            .with_len(len)
+            .with_label("here")
+            .render(&s)
+    }
+
+    #[test]
+    fn a_column_past_65535_is_shown_around_the_column() {
+        // The diagnostics library pads to the column and panics past u16::MAX.
+        let text = format!(
+            "Axiom: A\n{}QR{}\nA --> B\n",
+            "A".repeat(99_989),
+            "B".repeat(50)
+        );
+        let offset = (9 + 99_989) as u32;
+        let out = at(&text, offset, 2);
+        assert!(
+            out.contains("plant.l:2:99990: error: unknown module"),
+            "{out}"
+        );
+        assert!(out.contains("[plant.l:2:99990]"), "{out}");
+        // Line numbers are the file's; the shown part of line 2 is a window with the caret
+        // under `QR`.
+        let lines: Vec<&str> = out.lines().collect();
+        let row = lines
+            .iter()
+            .position(|l| l.contains("QR"))
+            .expect("the line");
+        assert!(lines[row].trim_start().starts_with("2 │ …"), "{out}");
+        assert!(lines[row].chars().count() < 200, "{out}");
+        assert!(lines[row - 1].trim_start().starts_with("1 │"), "{out}");
+        let col_q = lines[row].chars().position(|c| c == 'Q').unwrap();
+        let caret = lines[row + 1]
+            .chars()
+            .position(|c| c != ' ' && c != '·')
+            .unwrap();
+        assert_eq!(caret, col_q, "{out}");
+        // Near the end of the line the window ends there, without an ellipsis.
+        let out = at(&text, (9 + 99_989 + 2 + 49) as u32, 1);
+        assert!(out.contains("plant.l:2:100041"), "{out}");
+        assert!(out.lines().any(|l| l.ends_with("BBB")), "{out}");
+        // Near its start, from the start.
+        let long = format!("Axiom: A {}\n", "F".repeat(200_000));
+        let out = at(&long, 7, 1);
+        assert!(out.contains("plant.l:1:8"), "{out}");
+        assert!(
+            out.lines()
+                .any(|l| l.contains("1 │ Axiom: A FFF") && l.ends_with('…')),
+            "{out}"
+        );
+    }
+
+    #[test]
+    fn control_characters_are_escaped_in_messages_and_lines() {
+        let mut s = SourceSet::new();
+        let id = s.add(SourceFile::new("plant.l", "Axiom: A\x1b[2J\rB\n"));
+        let d = Diagnostic::error(
+            Some(Origin {
+                file: id,
+                offset: 8,
+            }),
+            "unknown `\x1b[2J`",
+        )
+        .with_label("bad \x07")
+        .with_help("remove \x1b");
+        let out = d.render(&s);
+        assert!(
+            !out.contains('\x1b') && !out.contains('\x07') && !out.contains('\r'),
+            "{out:?}"
+        );
+        assert!(
+            out.contains("plant.l:1:9: error: unknown `\\u{1b}[2J`"),
+            "{out}"
+        );
+        assert!(out.contains("Axiom: A\\u{1b}[2J\\u{d}B"), "{out}");
+        assert!(
+            out.contains("bad \\u{7}") && out.contains("remove \\u{1b}"),
+            "{out}"
+        );
+        // The caret is under the escaped byte.
+        let lines: Vec<&str> = out.lines().collect();
+        let row = lines.iter().position(|l| l.contains("Axiom")).unwrap();
+        let col = lines[row].find('\\').unwrap();
+        let caret = lines[row + 1].find('─').unwrap();
+        assert_eq!(
+            lines[row][..col].chars().count(),
+            lines[row + 1][..caret].chars().count(),
+            "{out}"
+        );
+        assert_eq!(escape_controls("tab\tok\n"), "tab\tok\n");
+        assert_eq!(d.headline(&s), "plant.l:1:9: error: unknown `\\u{1b}[2J`");
     }
 }

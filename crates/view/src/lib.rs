@@ -298,3 +298,46 @@ mod tests {
         );
     }
 }
+
+#[cfg(test)]
+mod message_tests {
+    use super::*;
+    use sprig_lsystem::preprocess::MemoryLoader;
+
+    #[test]
+    fn an_unterminated_comment_is_an_error_at_its_start() {
+        let e = View::from_source(
+            Path::new("a.v"),
+            "angle factor: 12\n  /* the rest\nviewpoint: 0,0,1\n",
+            &MemoryLoader::default(),
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "a.v:2:3: error: unterminated comment: this `/*` has no closing `*/`"
+        );
+        let e = background::parse_background(
+            Path::new("b.dat"),
+            "sphere 1\n/* a comment that never ends\n",
+            &MemoryLoader::default(),
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "b.dat:2:1: error: unterminated comment: this `/*` has no closing `*/`"
+        );
+    }
+
+    #[test]
+    fn control_characters_in_warnings_are_escaped() {
+        let v = View::from_source(
+            Path::new("a.v"),
+            "frob\x1b[2Jnicate: 3\n",
+            &MemoryLoader::default(),
+        )
+        .unwrap();
+        let text = v.warnings[0].render(&v.sources);
+        assert!(text.contains("frob\\u{1b}[2jnicate"), "{text}");
+        assert!(!text.contains('\x1b'), "{text:?}");
+    }
+}

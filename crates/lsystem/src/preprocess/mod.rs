@@ -234,14 +234,15 @@ impl<'a> Preprocessor<'a> {
         let mut issues = Vec::new();
         let tokens = token::tokenize(&spliced, id, &map, &mut issues);
         for issue in issues {
-            self.warn(
-                Origin {
-                    file: id,
-                    offset: issue.offset,
-                },
-                2,
-                issue.message,
-            );
+            let at = Origin {
+                file: id,
+                offset: issue.offset,
+            };
+            if issue.error {
+                self.error(at, 2, issue.message);
+            } else {
+                self.warn(at, 2, issue.message);
+            }
         }
         let mut conds: Vec<CondFrame> = Vec::new();
         let mut pos = 0;

@@ -58,11 +58,13 @@ fn is_ident_char(c: char) -> bool {
     c.is_ascii_alphanumeric() || c == '_' || c == '$'
 }
 
-/// A problem found while tokenizing (reported as a warning: cpp goes on).
+/// A problem found while tokenizing: a warning (cpp goes on) unless `error`.
 #[derive(Debug, Clone)]
 pub struct LexIssue {
     pub offset: u32,
     pub message: String,
+    /// The file cannot be read on: a comment that never ends swallows the rest of it.
+    pub error: bool,
 }
 
 /// Tokenizes `text` (already spliced: no backslash-newlines) of file `file`.
@@ -107,7 +109,8 @@ pub fn tokenize(
                     None => {
                         issues.push(LexIssue {
                             offset: map(i),
-                            message: "unterminated comment: `/*` has no closing `*/`".into(),
+                            message: "unterminated comment: this `/*` has no closing `*/`".into(),
+                            error: true,
                         });
                         newlines = text[i..].matches('\n').count() as u32;
                         i = text.len();

@@ -78,6 +78,8 @@ pub enum ExprTok {
     BadNumber,
     Ident(String),
     Str(String),
+    /// A `"` with no closing `"` on its line.
+    UnterminatedStr,
     Op(&'static str),
     Arrow {
         object: bool,
@@ -298,31 +300,39 @@ impl<'a> Lexer<'a> {
         }
     }
 
-    /// `"..."`, ended by `"` or (as in cpfg) by the end of the line; `\n`, `\t`, `\r` are
-    /// control characters and `\X` is `X`.
+    /// `"..."` on one line; `\n`, `\t`, `\r` are control characters and `\X` is `X`. cpfg
+    /// ends a string without its closing `"` at the end of the line, taking what follows
+    /// (`printf("x);`) into it; sprig calls that an error at the opening quote.
     fn string(&mut self) -> ExprTok {
         self.pos += 1;
         let mut out = String::new();
         let mut chars = self.text(self.pos, self.src.len()).char_indices();
-        let mut end = self.src.len();
         while let Some((i, c)) = chars.next() {
             match c {
-                '"' | '\n' => {
-                    end = self.pos + i + 1;
-                    break;
+                '"' => {
+                    self.pos += i + 1;
+                    return ExprTok::Str(out);
+                }
+                '\n' => {
+                    // The newline stays: the line ends here.
+                    self.pos += i;
+                    return ExprTok::UnterminatedStr;
                 }
                 '\\' => match chars.next() {
                     Some((_, 'n')) => out.push('\n'),
                     Some((_, 't')) => out.push('\t'),
                     Some((_, 'r')) => out.push('\r'),
+                    Some((_, '\n')) | None => {
+                        self.pos = self.src.len().min(self.pos + i + 1);
+                        return ExprTok::UnterminatedStr;
+                    }
                     Some((_, c)) => out.push(c),
-                    None => {}
                 },
                 c => out.push(c),
             }
         }
-        self.pos = end;
-        ExprTok::Str(out)
+        self.pos = self.src.len();
+        ExprTok::UnterminatedStr
     }
 }
 

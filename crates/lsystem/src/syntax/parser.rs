@@ -1116,6 +1116,11 @@ impl Parser<'_> {
                 let text = self.lx.text(s, p).to_string();
                 self.error(s, p - s, format!("bad number `{text}`"))
             }
+            ExprTok::UnterminatedStr => self.error(
+                s,
+                1,
+                "unterminated string: this `\"` has no closing `\"` on its line",
+            ),
             ExprTok::Str(text) => {
                 let idx = self.out.strings.len() as u32;
                 self.out.strings.push(text);
