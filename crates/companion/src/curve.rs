@@ -6,6 +6,12 @@ use crate::{ParseError, Reader};
 use glam::DVec3;
 use std::path::Path;
 
+/// At most this many control points (multiplicities counted), and at most this many
+/// arc-length samples (the view file's `curve: FILE N`): memory is not taken on a file's
+/// word.
+pub const MAX_CURVE_POINTS: usize = 100_000;
+pub const MAX_CURVE_SAMPLES: usize = 100_000;
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CurveType {
     /// Uniform cubic B-spline (cpfg's default).
@@ -162,6 +168,15 @@ pub fn read_curve(path: &Path, samples: usize) -> Result<Curve, ParseError> {
 /// Parses a curve file's text (`path` names it in errors).
 pub fn parse_curve(path: &Path, text: &str, samples: usize) -> Result<Curve, ParseError> {
     let mut r = Reader::new(path, text);
+    if samples > MAX_CURVE_SAMPLES {
+        return Err(ParseError {
+            path: path.to_path_buf(),
+            line: 0,
+            message: format!(
+                "the view file asks for {samples} samples of this curve; at most {MAX_CURVE_SAMPLES}"
+            ),
+        });
+    }
     let mut dim = 2usize;
     let mut kind = CurveType::Bspline;
     let mut expected: Option<usize> = None;
@@ -210,9 +225,13 @@ pub fn parse_curve(path: &Path, text: &str, samples: usize) -> Result<Curve, Par
         } else {
             1
         };
-        for _ in 0..m.min(1000) {
-            points.push([v[0], v[1], if fields.len() >= 3 { v[2] } else { 0.0 }]);
+        if m.min(1000) > MAX_CURVE_POINTS - points.len() {
+            return Err(r.error(format!(
+                "a curve has at most {MAX_CURVE_POINTS} control points (multiplicities counted)"
+            )));
         }
+        let p = [v[0], v[1], if fields.len() >= 3 { v[2] } else { 0.0 }];
+        points.extend(std::iter::repeat_n(p, m.min(1000)));
         count += 1;
     }
     if let Some(n) = expected
@@ -229,6 +248,20 @@ pub fn parse_curve(path: &Path, text: &str, samples: usize) -> Result<Curve, Par
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn points_and_samples_are_limited() {
+        // Multiplicities of up to 1000 a line had no bound in total: a megabyte of lines
+        // asked for 10^8 points.
+        let many = format!("dimension: 4\n{}", "0 0 0 1000\n".repeat(101));
+        let e = parse_curve(Path::new("c.crv"), &many, 100).unwrap_err();
+        assert_eq!(e.line, 102, "{e}");
+        assert!(e.message.contains("at most 100000 control points"), "{e}");
+        let ok = "points: 4\n0 0\n1 0\n2 0\n3 0\n";
+        assert!(parse_curve(Path::new("c.crv"), ok, 100).is_ok());
+        let e = parse_curve(Path::new("c.crv"), ok, 1 << 40).unwrap_err();
+        assert!(e.message.contains("at most 100000"), "{e}");
+    }
 
     #[test]
     fn straight_line_by_arc_length() {
