@@ -54,7 +54,7 @@ pub fn parse_materials(path: &Path, bytes: &[u8]) -> (Vec<MaterialColor>, Vec<St
     let mut entries = vec![MaterialColor::undefined(); 256];
     let mut seen = [false; 256];
     let mut warnings = Vec::new();
-    if bytes.len() % 15 != 0 {
+    if !bytes.len().is_multiple_of(15) {
         warnings.push(format!("{}: {} bytes is not a whole number of 15-byte material records; the last {} bytes are ignored", path.display(), bytes.len(), bytes.len() % 15));
     }
     for r in bytes.chunks_exact(15) {
