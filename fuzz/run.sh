@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs built fuzz targets one after another, one libFuzzer process at a time, niced, and
-# logs CPU seconds (user + system), executions and the crash, if any, of each.
+# logs CPU seconds (user + system), executions and the crash, if any, of each. Rayon gets
+# one thread (venation grows in parallel otherwise).
 #
 #   cargo +nightly fuzz build -a          (from the repository root; -a: overflow checks)
 #   fuzz/run.sh SECONDS TARGET...
@@ -17,7 +18,7 @@ for t in "$@"; do
     mkdir -p "fuzz/corpus/$t" "fuzz/artifacts/$t"
     log="fuzz/logs/$t.log"
     /usr/bin/time -f "CPU_SECONDS %U %S WALL %e" -o "$log.time" \
-        nice -n 10 "$bin/$t" "fuzz/corpus/$t" "fuzz/seeds/$t" \
+        env RAYON_NUM_THREADS=1 nice -n 10 "$bin/$t" "fuzz/corpus/$t" "fuzz/seeds/$t" \
         -max_total_time="$secs" -print_final_stats=1 -timeout=10 -rss_limit_mb=2048 \
         -malloc_limit_mb=2048 -max_len=8192 -artifact_prefix="fuzz/artifacts/$t/" \
         > "$log" 2>&1
