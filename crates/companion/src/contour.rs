@@ -305,9 +305,7 @@ fn parse_cver(r: &mut Reader, minor: u32) -> Result<Contour, ParseError> {
             r.next_line();
         } else if next.starts_with("markers:") {
             let m: usize = r.keyword_value("markers")?;
-            for _ in 0..m {
-                r.next_line();
-            }
+            r.skip_lines(m, "marker")?;
         } else {
             break;
         }
@@ -459,6 +457,24 @@ mod tests {
         assert_eq!(e.line, 6, "{e}");
         assert!(e.message.contains("add up to more than 4"), "{e}");
         assert_eq!(cver("2 4", "0 0 0 3\n1 1 0 1\n").unwrap().points.len(), 4);
+    }
+
+    #[test]
+    fn a_marker_count_is_not_trusted_for_time() {
+        // Fuzz finding (read_contour, a timeout): `markers: 244444444444` skipped that many
+        // lines past the end of the file, one by one.
+        let crash = include_bytes!("../testdata/fuzz/read_contour-timeout-0a4e6fa3");
+        let e = parse_contour(Path::new("crash.con"), &String::from_utf8_lossy(crash)).unwrap_err();
+        assert!(
+            e.message
+                .contains("expected 244444444444 marker lines, found 4"),
+            "{e}"
+        );
+        let ok = "cver 1 3\nname: x\npoints: 4 4\ntype: or\nsamples: 8\nmarkers: 1\nm\n0 0 0 1\n1 0 0 1\n2 0 0 1\n3 0 0 1\n";
+        assert_eq!(
+            parse_contour(Path::new("m.con"), ok).unwrap().points.len(),
+            4
+        );
     }
 
     #[test]

@@ -213,9 +213,7 @@ fn function_at(r: &mut Reader, view_samples: Option<usize>) -> Result<Function, 
             r.next_line();
         } else if line.starts_with("markers:") {
             let m: usize = r.keyword_value("markers")?;
-            for _ in 0..m {
-                r.next_line();
-            }
+            r.skip_lines(m, "marker")?;
         } else {
             return Err(r.error(format!(
                 "expected `flip:` in function `{name}`, found `{line}`"

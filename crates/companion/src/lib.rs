@@ -114,6 +114,20 @@ impl<'a> Reader<'a> {
         Err(self.error(format!("unexpected end of file: expected {expected}")))
     }
 
+    /// Skips `n` lines (`markers: n`), an error where the file ends first: the count is
+    /// not trusted for time either.
+    pub fn skip_lines(&mut self, n: usize, what: &str) -> Result<(), ParseError> {
+        for k in 0..n {
+            if self.next_line().is_none() {
+                self.next += 1;
+                return Err(self.error(format!(
+                    "unexpected end of file: expected {n} {what} lines, found {k}"
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// Reads a line `keyword: value` and parses the value.
     pub fn keyword_value<T: FromStr>(&mut self, keyword: &str) -> Result<T, ParseError> {
         let line = self.line_or_eof(&format!("`{keyword}:`"))?;
