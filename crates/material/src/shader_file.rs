@@ -146,7 +146,7 @@ struct Lexer<'a> {
     /// The column of `col_at` (a position on the current line), so that columns on long
     /// lines are counted once, not from the line's start for every token.
     col_at: (usize, u32),
-    /// Comments and quoted names that do not end: (line, column, what), at their start.
+    /// Comments and quotes (names, string defaults) that do not end: (line, column, what), at their start.
     unterminated: Vec<(u32, u32, &'static str)>,
 }
 
@@ -252,9 +252,9 @@ impl<'a> Lexer<'a> {
                     at.0,
                     at.1,
                     if c == b'"' {
-                        "name: this `\"` has no closing `\"` on its line"
+                        "quote: this `\"` has no closing `\"` on its line"
                     } else {
-                        "name: this `'` has no closing `'` on its line"
+                        "quote: this `'` has no closing `'` on its line"
                     },
                 );
             }
@@ -671,13 +671,13 @@ mod tests {
         let e = errors(b"phong {\n  string s = \"abc;\n};\n");
         assert!(
             e[0].starts_with(
-                "bad.shaders:2:14: unterminated name: this `\"` has no closing `\"` on its line"
+                "bad.shaders:2:14: unterminated quote: this `\"` has no closing `\"` on its line"
             ),
             "{e:?}"
         );
         let e = errors(b"'phong { float x = 1; };\n");
         assert!(
-            e[0].starts_with("bad.shaders:1:1: unterminated name: this `'`"),
+            e[0].starts_with("bad.shaders:1:1: unterminated quote: this `'`"),
             "{e:?}"
         );
     }
