@@ -13,13 +13,17 @@ pub mod function;
 pub mod hair;
 pub mod surface;
 
-pub use animation::{Animation, Frame, read_animation};
-pub use colors::{read_colormap, read_materials};
-pub use contour::{Contour, CrossSection, read_contour, read_contour_set};
-pub use curve::{Curve, read_curve};
-pub use function::{Function, read_function, read_function_set};
-pub use hair::{HairAxis, read_hair_axis, write_hair_axis};
-pub use surface::{Surface, SurfaceMesh, read_surface};
+pub use animation::{Animation, Frame, parse_animation, read_animation};
+pub use colors::{parse_colormap, parse_materials, read_colormap, read_materials};
+pub use contour::{
+    Contour, CrossSection, parse_contour, parse_contour_set, read_contour, read_contour_set,
+};
+pub use curve::{Curve, parse_curve, read_curve};
+pub use function::{
+    Function, parse_function, parse_function_set, read_function, read_function_set,
+};
+pub use hair::{HairAxis, parse_hair_axis, read_hair_axis, write_hair_axis};
+pub use surface::{Surface, SurfaceMesh, parse_surface, read_surface};
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -35,12 +39,14 @@ pub struct ParseError {
 }
 
 impl fmt::Display for ParseError {
+    /// `FILE:LINE: message`, control characters from the file escaped (`\u{1b}`).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.line == 0 {
-            write!(f, "{}: {}", self.path.display(), self.message)
+        let text = if self.line == 0 {
+            format!("{}: {}", self.path.display(), self.message)
         } else {
-            write!(f, "{}:{}: {}", self.path.display(), self.line, self.message)
-        }
+            format!("{}:{}: {}", self.path.display(), self.line, self.message)
+        };
+        f.write_str(&sprig_material::escape_controls(&text))
     }
 }
 
@@ -108,6 +114,20 @@ impl<'a> Reader<'a> {
         Err(self.error(format!("unexpected end of file: expected {expected}")))
     }
 
+    /// Skips `n` lines (`markers: n`), an error where the file ends first: the count is
+    /// not trusted for time either.
+    pub fn skip_lines(&mut self, n: usize, what: &str) -> Result<(), ParseError> {
+        for k in 0..n {
+            if self.next_line().is_none() {
+                self.next += 1;
+                return Err(self.error(format!(
+                    "unexpected end of file: expected {n} {what} lines, found {k}"
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// Reads a line `keyword: value` and parses the value.
     pub fn keyword_value<T: FromStr>(&mut self, keyword: &str) -> Result<T, ParseError> {
         let line = self.line_or_eof(&format!("`{keyword}:`"))?;
@@ -126,5 +146,23 @@ impl<'a> Reader<'a> {
     pub fn number<T: FromStr>(&self, text: &str) -> Result<T, ParseError> {
         text.parse()
             .map_err(|_| self.error(format!("`{text}` is not a number")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn control_characters_from_a_file_are_escaped_when_printed() {
+        let e = parse_contour(Path::new("a.con"), "cver 1 3\nname: x\npoints: 2 \x1b[2J\n")
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "a.con:3: expected `points: N TOTAL`, found `points: 2 \\u{1b}[2J`"
+        );
+        let e = parse_hair_axis(Path::new("h.hair"), "2\n0 0 0 1\n0 0 \x07 1\n").unwrap_err();
+        assert!(e.to_string().contains("`\\u{7}`"), "{e}");
+        assert!(!e.to_string().contains('\x07'), "{e}");
     }
 }
