@@ -7,18 +7,40 @@
 #   fuzz/run.sh SECONDS TARGET...
 #
 # New inputs go to fuzz/corpus/TARGET (ignored by git), the seeds are read from
-# fuzz/seeds/TARGET, a crash lands in fuzz/artifacts/TARGET, logs in fuzz/logs/.
+# fuzz/seeds/TARGET (hand-written ones) and the bundled examples' files of the target's
+# type, copied into the corpus first; a crash lands in fuzz/artifacts/TARGET, logs in
+# fuzz/logs/.
 set -u
 secs=$1
 shift
 cd "$(dirname "$0")/.."
 bin="${CARGO_TARGET_DIR:-fuzz/target}/x86_64-unknown-linux-gnu/release"
 mkdir -p fuzz/logs
+# The examples' file type each target reads (none: its seeds are all hand-written).
+example_type() {
+    case $1 in
+        read_contour) echo con ;;
+        read_function | read_venation) echo func ;;
+        read_hair_axis) echo hair ;;
+        read_materials) echo mat ;;
+        read_surface) echo s ;;
+        read_view) echo v ;;
+    esac
+}
 for t in "$@"; do
     mkdir -p "fuzz/corpus/$t" "fuzz/artifacts/$t"
+    seeds=""
+    [ -d "fuzz/seeds/$t" ] && seeds="fuzz/seeds/$t"
+    ext=$(example_type "$t")
+    if [ -n "$ext" ]; then
+        find examples -name "*.$ext" | while read -r f; do
+            rel=${f#examples/}
+            cp "$f" "fuzz/corpus/$t/${rel//\//-}"
+        done
+    fi
     log="fuzz/logs/$t.log"
     /usr/bin/time -f "CPU_SECONDS %U %S WALL %e" -o "$log.time" \
-        env RAYON_NUM_THREADS=1 nice -n 10 "$bin/$t" "fuzz/corpus/$t" "fuzz/seeds/$t" \
+        env RAYON_NUM_THREADS=1 nice -n 10 "$bin/$t" "fuzz/corpus/$t" $seeds \
         -max_total_time="$secs" -print_final_stats=1 -timeout=10 -rss_limit_mb=2048 \
         -malloc_limit_mb=2048 -max_len=8192 -artifact_prefix="fuzz/artifacts/$t/" \
         > "$log" 2>&1
