@@ -105,15 +105,28 @@ impl Lane {
                 self.pop(stack);
                 continue;
             }
-            let n = &bvh.nodes[child as usize];
-            let (mask, near) = node::intersect::<AVX2>(n, &self.boxes, 0.0, self.tmax);
-            if mask == 0 {
-                self.pop(stack);
-            } else if mask & (mask - 1) == 0 {
-                self.next = n.child[mask.trailing_zeros() as usize];
-            } else {
-                self.push::<true>(bvh, stack, n, mask, &near, mode);
-            }
+            self.node::<AVX2, true>(bvh, stack, child, mode);
+        }
+    }
+
+    /// Tests node `child` and chooses `next`: its only child hit, the nearest of several
+    /// (the others stacked, prefetched if `PREFETCH`), or the nearest stacked entry.
+    #[inline(always)]
+    fn node<const AVX2: bool, const PREFETCH: bool>(
+        &mut self,
+        bvh: &Bvh,
+        stack: &mut [Entry],
+        child: Child,
+        mode: Mode,
+    ) {
+        let n = &bvh.nodes[child as usize];
+        let (mask, near) = node::intersect::<AVX2>(n, &self.boxes, 0.0, self.tmax);
+        if mask == 0 {
+            self.pop(stack);
+        } else if mask & (mask - 1) == 0 {
+            self.next = n.child[mask.trailing_zeros() as usize];
+        } else {
+            self.push::<PREFETCH>(bvh, stack, n, mask, &near, mode);
         }
     }
 
@@ -184,15 +197,7 @@ impl Lane {
             }
             self.pop(stack);
         } else {
-            let n = &bvh.nodes[child as usize];
-            let (mask, near) = node::intersect::<AVX2>(n, &self.boxes, 0.0, self.tmax);
-            if mask == 0 {
-                self.pop(stack);
-            } else if mask & (mask - 1) == 0 {
-                self.next = n.child[mask.trailing_zeros() as usize];
-            } else {
-                self.push::<false>(bvh, stack, n, mask, &near, mode);
-            }
+            self.node::<AVX2, false>(bvh, stack, child, mode);
         }
         if self.next == EMPTY {
             return false;
