@@ -147,6 +147,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
                     wireframe: false,
                     supersample: if model.settings.antialiasing { 4 } else { 2 },
                 };
+                options.check().map_err(|e| format!("error: {e}"))?;
                 sprig_preview::render(&built.scene, &options)
             }
             Engine::Render => {

@@ -34,6 +34,7 @@ pub struct Args {
 pub fn run(mut args: Args) -> Result<(), String> {
     args.model.seed = args.seed.seed;
     let t0 = Instant::now();
+    sprig_export::output_folder(&args.output).map_err(|e| format!("error: {e}"))?;
     let (model, built) = args.model.scene(sprig_material::Renderer::OpenGl)?;
     let supersample = args
         .supersample
@@ -43,8 +44,9 @@ pub fn run(mut args: Args) -> Result<(), String> {
         height: args.size.height,
         shading: args.shading,
         wireframe: args.wireframe,
-        supersample: supersample.clamp(1, 4),
+        supersample,
     };
+    opts.check().map_err(|e| format!("error: {e}"))?;
     let image = sprig_preview::render(&built.scene, &opts);
     image
         .save(&args.output)

@@ -241,6 +241,9 @@ fn parse_tile(s: &str) -> Result<(u32, u32), String> {
 
 pub fn run(mut args: Args) -> Result<(), String> {
     let t0 = Instant::now();
+    for out in std::iter::once(&args.output).chain(&args.exr) {
+        sprig_export::output_folder(out).map_err(|e| format!("error: {e}"))?;
+    }
     let mut settings = args.render.settings(args.time_limit)?;
     if let Some((k, n)) = args.tile {
         if !args

@@ -297,3 +297,48 @@ fn the_backlit_leaf_matches_its_golden_render() {
     let p = psnr(&got, &golden);
     assert!(p > 40.0, "PSNR against the golden render: {p:.1} dB");
 }
+
+/// Hostile outputs and options are refused before any work, each with its reason.
+#[test]
+fn impossible_outputs_and_sizes_are_refused_up_front() {
+    let dir = scratch("impossible-outputs");
+    let d = dir.to_str().unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (&["render", "examples/bush", "-o", d], "it is a folder"),
+        (&["preview", "examples/bush", "-o", d], "it is a folder"),
+        (
+            &["render", "examples/bush", "-o", "/nonexistent-folder/x.png"],
+            "there is no folder",
+        ),
+        (
+            &[
+                "preview",
+                "examples/bush",
+                "-o",
+                "x.png",
+                "--size",
+                "16384x16384",
+                "--supersample",
+                "4",
+            ],
+            "needs 64.0 GiB",
+        ),
+        (
+            &[
+                "render",
+                "examples/bush",
+                "-o",
+                "x.png",
+                "--view",
+                "/dev/zero",
+            ],
+            "larger than 256 MiB",
+        ),
+    ];
+    for (args, want) in cases {
+        let o = sprig(args);
+        assert!(!o.status.success(), "{args:?}");
+        assert!(stderr(&o).contains(want), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{args:?}");
+    }
+}

@@ -199,9 +199,17 @@ impl Format {
     }
 }
 
-/// The folder `path` goes in, which must exist: exporters that write files beside their
-/// output create folders inside it only.
+/// The folder `path` goes in, which must exist (and `path` must not be a folder itself):
+/// exporters that write files beside their output create folders inside it only; `sprig
+/// render` and `preview` check their outputs so before the work, not after it.
 pub fn output_folder(path: &Path) -> Result<&Path, String> {
+    if path.is_dir() {
+        return Err(format!(
+            "cannot write `{}`: it is a folder; name a file in it (such as `{}`)",
+            path.display(),
+            path.join("plant.png").display()
+        ));
+    }
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())

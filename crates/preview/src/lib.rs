@@ -68,6 +68,35 @@ impl Default for Options {
     }
 }
 
+/// The most memory a preview's samples may take (colour and depth, 16 bytes a sample).
+pub const MAX_SAMPLE_BYTES: u64 = 8 << 30;
+
+impl Options {
+    /// Whether the preview can be drawn: supersampling 1 to 4, and samples within
+    /// [`MAX_SAMPLE_BYTES`] (a 16384² preview at 4×4 would need 64 GiB).
+    pub fn check(&self) -> Result<(), String> {
+        if !(1..=4).contains(&self.supersample) {
+            return Err(format!(
+                "the supersampling is 1 to 4 samples along each axis, not {}",
+                self.supersample
+            ));
+        }
+        let ss = self.supersample as u64;
+        let bytes = self.width as u64 * ss * self.height as u64 * ss * 16;
+        if bytes > MAX_SAMPLE_BYTES {
+            return Err(format!(
+                "a {}x{} preview supersampled {ss}x{ss} needs {:.1} GiB for its samples, more \
+                 than the {} GiB allowed; lower the size or the supersampling",
+                self.width,
+                self.height,
+                bytes as f64 / (1u64 << 30) as f64,
+                MAX_SAMPLE_BYTES >> 30
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The shading a render mode asks for. Without a colour table, unlit modes would show
 /// grey silhouettes, so such scenes are lit.
 pub fn shading_for(scene: &Scene) -> Shading {
@@ -82,7 +111,8 @@ pub fn shading_for(scene: &Scene) -> Shading {
 /// Sides of the polygons of tubes, spheres and discs.
 const ROUND_SIDES: usize = 12;
 
-/// Renders the scene to an RGB image (sRGB, 8 bits).
+/// Renders the scene to an RGB image (sRGB, 8 bits). Callers check the options first
+/// ([`Options::check`]); supersampling is clamped to 1–4 here.
 pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
     let ss = opts.supersample.clamp(1, 4);
     let (w, h) = (opts.width.max(1) * ss, opts.height.max(1) * ss);
@@ -284,6 +314,30 @@ fn linear_to_srgb(c: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn previews_beyond_the_memory_budget_are_refused() {
+        let ok = Options::default();
+        assert!(ok.check().is_ok());
+        let huge = Options {
+            width: 16384,
+            height: 16384,
+            supersample: 4,
+            ..Options::default()
+        };
+        let e = huge.check().unwrap_err();
+        assert!(
+            e.contains("64.0 GiB") && e.contains("lower the size"),
+            "{e}"
+        );
+        let e = Options {
+            supersample: 100,
+            ..Options::default()
+        }
+        .check()
+        .unwrap_err();
+        assert!(e.contains("1 to 4") && e.contains("100"), "{e}");
+    }
 
     #[test]
     fn shadings_parse_by_name() {

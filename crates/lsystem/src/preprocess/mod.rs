@@ -25,9 +25,30 @@ pub trait FileLoader {
 /// Reads files from disk.
 pub struct DiskLoader;
 
+/// The largest file `DiskLoader` reads: far beyond any model's text, and a bound on what
+/// an endless input (`/dev/zero`, a pipe) can take.
+pub const MAX_FILE_BYTES: u64 = 256 << 20;
+
+/// Reads a whole file, refusing one of more than `limit` bytes (or endless) with an error
+/// that says so.
+pub fn read_limited(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(limit + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::FileTooLarge,
+            format!("larger than {} MiB (is it a model file?)", limit >> 20),
+        ));
+    }
+    Ok(bytes)
+}
+
 impl FileLoader for DiskLoader {
     fn load(&self, path: &Path) -> std::io::Result<String> {
-        let bytes = std::fs::read(path)?;
+        let bytes = read_limited(path, MAX_FILE_BYTES)?;
         // Old models are Latin-1 in places (comments); keep going rather than refuse them.
         Ok(match String::from_utf8(bytes) {
             Ok(s) => s,
@@ -551,3 +572,24 @@ fn spelling(tokens: &[Token]) -> String {
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod read_tests {
+    use super::*;
+
+    #[test]
+    fn endless_and_huge_files_are_refused() {
+        #[cfg(unix)]
+        {
+            let e = read_limited(Path::new("/dev/zero"), 1 << 20).unwrap_err();
+            assert!(e.to_string().contains("larger than 1 MiB"), "{e}");
+        }
+        let dir = std::env::temp_dir().join(format!("sprig-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("a.l");
+        std::fs::write(&f, vec![b'x'; 3 << 20]).unwrap();
+        assert!(read_limited(&f, 2 << 20).is_err());
+        assert_eq!(read_limited(&f, 3 << 20).unwrap().len(), 3 << 20);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
