@@ -161,13 +161,21 @@ impl<'a> Derivation<'a> {
     ) -> Result<(), Error> {
         let mut frames = Frames::default();
         let first = self.apply_homomorphism(sys, h, pi)?;
-        frames.stack.push((first, 0, depth));
+        frames.push(first, depth, usize::MAX);
         while let Some((top, i, depth)) = frames.next(&mut self.spare) {
             if let Some((pi, end)) = self.homo_match(sys, h, &frames.stack[top].0, i, cur, at)? {
                 if (depth as i64) < h.max_depth as i64 {
                     let sub = self.apply_homomorphism(sys, h, pi)?;
                     frames.stack[top].1 = end;
-                    frames.stack.push((sub, 0, depth + 1));
+                    if !frames.push(sub, depth + 1, self.opts.max_bytes) {
+                        return Err(self.limit_error(format!(
+                            "the homomorphism nested {} levels deep holds more than {} MiB \
+                             (`maximum depth: {}`)",
+                            depth + 1,
+                            self.opts.max_bytes >> 20,
+                            h.max_depth
+                        )));
+                    }
                     continue;
                 }
                 if h.warnings {

@@ -36,9 +36,23 @@ impl<'s> Site<'s> {
 #[derive(Default)]
 pub(super) struct Frames {
     pub stack: Vec<(Vec<u8>, usize, usize)>,
+    /// Bytes the pending frames hold, with each frame's own size.
+    bytes: usize,
 }
 
+/// What a pending frame costs beside its buffer's bytes.
+const FRAME_BYTES: usize = std::mem::size_of::<(Vec<u8>, usize, usize)>();
+
 impl Frames {
+    /// Pushes a successor to walk at `depth`; false when the pending frames would hold more
+    /// than `limit` bytes (a decomposition or homomorphism nested a billion levels deep
+    /// keeps one frame a level before it writes anything).
+    pub fn push(&mut self, buf: Vec<u8>, depth: usize, limit: usize) -> bool {
+        self.bytes += buf.capacity() + FRAME_BYTES;
+        self.stack.push((buf, 0, depth));
+        self.bytes <= limit
+    }
+
     /// The next module to look at: the top frame, its position and depth. Finished frames
     /// are popped and their buffers returned to `spare`.
     pub fn next(&mut self, spare: &mut Vec<Vec<u8>>) -> Option<(usize, usize, usize)> {
@@ -47,6 +61,7 @@ impl Frames {
                 return Some((self.stack.len() - 1, *i, *depth));
             }
             if let Some((b, _, _)) = self.stack.pop() {
+                self.bytes -= b.capacity() + FRAME_BYTES;
                 spare.push(b);
             }
         }
@@ -462,7 +477,7 @@ impl<'a> Derivation<'a> {
         let mut frames = Frames::default();
         let mut first = self.spare_buffer();
         first.extend_from_slice(buf);
-        frames.stack.push((first, 0, depth));
+        frames.push(first, depth, usize::MAX);
         let mut n = 0;
         while let Some((top, i, depth)) = frames.next(&mut self.spare) {
             let b = &frames.stack[top].0;
@@ -485,7 +500,14 @@ impl<'a> Derivation<'a> {
                     let mut sub = self.spare_buffer();
                     self.emit(sys, &p.successor, &mut sub)?;
                     frames.stack[top].1 = end;
-                    frames.stack.push((sub, 0, depth + 1));
+                    if !frames.push(sub, depth + 1, self.opts.max_bytes) {
+                        return Err(self.limit_error(format!(
+                            "decomposition nested {} levels deep holds more than {} MiB \
+                             (`maximum depth: {max_depth}`)",
+                            depth + 1,
+                            self.opts.max_bytes >> 20
+                        )));
+                    }
                 }
                 _ => {
                     out.extend_from_slice(&frames.stack[top].0[i..i + len]);

@@ -526,3 +526,33 @@ fn named_arguments_become_a_name_string_and_their_values() {
     assert_eq!(m.param(6), 20.0);
     assert_eq!(m.param(7), 3.0);
 }
+
+/// A decomposition or homomorphism nested a billion levels deep (`A --> A A`) keeps a frame
+/// a level before it writes a module: it stops at the memory limit, with a message, in
+/// bounded memory (it reached 9.5 GB and aborted before).
+#[test]
+fn deep_decompositions_and_homomorphisms_obey_the_memory_limit() {
+    let opts = || DeriveOptions {
+        max_bytes: 16 << 20,
+        ..DeriveOptions::default()
+    };
+    let dec = "Lsystem: 1\nderivation length: 1\nAxiom: A\ndecomposition\nmaximum depth: 1000000000\nA --> AA\nendlsystem\n";
+    let ls = lsystem(dec);
+    let e = match ls.derive(opts()) {
+        Err(e) => e,
+        Ok(mut d) => d.run().unwrap_err(),
+    }
+    .render();
+    assert!(
+        e.contains("decomposition nested") && e.contains("16 MiB"),
+        "{e}"
+    );
+    let homo = "Lsystem: 1\nderivation length: 0\nAxiom: A\nhomomorphism\nmaximum depth: 1000000000\nA --> AA\nendlsystem\n";
+    let ls = lsystem(homo);
+    let mut d = ls.derive(opts()).unwrap();
+    let e = d.homomorphism_string().unwrap_err().render();
+    assert!(
+        e.contains("the homomorphism nested") && e.contains("16 MiB"),
+        "{e}"
+    );
+}
