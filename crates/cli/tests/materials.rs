@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{scratch, sprig};
+use common::{root, scratch, sprig, stderr};
 use std::path::Path;
 
 fn text(b: &[u8]) -> String {
@@ -470,4 +470,41 @@ fn veins_averaged_over_the_footprint_halve_the_error_at_16_spp() {
         filtered > 0.0 && filtered <= 0.5 * point,
         "filtered {filtered}, point {point}"
     );
+}
+
+/// A view file's `shader:` file is found whichever way the model folder is named: by a
+/// relative path, an absolute one, or `.` (it was joined to the folder twice).
+#[test]
+fn a_shader_file_is_found_from_a_relative_model_path() {
+    let dir = scratch("relative-shader");
+    let model = dir.join("m");
+    std::fs::create_dir_all(&model).unwrap();
+    for entry in std::fs::read_dir(root().join("examples/leaf-textures")).unwrap() {
+        let p = entry.unwrap().path();
+        if p.is_file() {
+            std::fs::copy(&p, model.join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    std::fs::copy(
+        root().join("crates/material/src/default.shaders"),
+        model.join("own.shaders"),
+    )
+    .unwrap();
+    let view = std::fs::read_dir(&model)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "v"))
+        .unwrap();
+    let mut text = std::fs::read_to_string(&view).unwrap();
+    text.push_str("\nshader: own.shaders\n");
+    std::fs::write(&view, text).unwrap();
+    let abs = model.to_str().unwrap().to_string();
+    for (cwd, name) in [(&dir, "m"), (&model, "."), (&dir, abs.as_str())] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_sprig"))
+            .args(["materials", name])
+            .current_dir(cwd)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+    }
 }

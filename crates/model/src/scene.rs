@@ -428,12 +428,12 @@ pub struct Built {
 
 impl Model {
     /// The shader descriptions: sprig's bundled ones, then the view file's `shader:` file
-    /// (relative to the model folder), whose descriptions take precedence.
+    /// (already resolved against the view file's folder by the view reader), whose
+    /// descriptions take precedence.
     pub fn shaders(&self) -> Result<ShaderFile, Error> {
         let mut shaders = ShaderFile::defaults();
-        if let Some(file) = &self.settings.shader {
-            let path = self.files.dir.join(file);
-            let own = ShaderFile::read(&path).map_err(|e| Error::plain(e.join("\n")))?;
+        if let Some(path) = &self.settings.shader {
+            let own = ShaderFile::read(path).map_err(|e| Error::plain(e.join("\n")))?;
             shaders.extend(own);
         }
         Ok(shaders)
