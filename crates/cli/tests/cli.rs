@@ -342,3 +342,38 @@ fn impossible_outputs_and_sizes_are_refused_up_front() {
         assert!(!stderr(&o).contains("panicked"), "{args:?}");
     }
 }
+
+/// A view file that the `specifications` file names but the folder lacks is warned about
+/// by every command, not ignored in silence.
+#[test]
+fn a_missing_view_file_named_by_specifications_is_warned_about() {
+    let dir = scratch("missing-view");
+    for entry in std::fs::read_dir(root().join("examples/bush")).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|e| e == "l") {
+            std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
+            let name = p.file_name().unwrap().to_str().unwrap().to_string();
+            std::fs::write(
+                dir.join("specifications"),
+                format!("cpfg {name} missing.v\n"),
+            )
+            .unwrap();
+        }
+    }
+    let d = dir.to_str().unwrap();
+    let png = dir.join("x.png");
+    let png = png.to_str().unwrap();
+    for args in [
+        vec!["derive", d],
+        vec!["preview", d, "-o", png, "--size", "8x8"],
+        vec!["render", d, "-o", png, "--size", "8x8", "--spp", "1"],
+    ] {
+        let o = sprig(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("names the view file `missing.v`, which is not in the folder"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+}

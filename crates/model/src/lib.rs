@@ -304,6 +304,13 @@ impl Model {
             .unwrap_or_default();
         let mut turtle = Settings::from(&settings);
         let mut plain = Vec::new();
+        if let (Some(v), None) = (&files.args.view, &files.view) {
+            plain.push(format!(
+                "{}: the cpfg command names the view file `{v}`, which is not in the folder; \
+                 the view file's defaults are used",
+                files.dir.join("specifications").display()
+            ));
+        }
         let geometry = scene::geometry(&settings, &mut plain)?;
         turtle.surface_ends = geometry
             .surfaces
