@@ -86,27 +86,36 @@ impl Lane {
         while self.next != EMPTY {
             let child = self.next;
             if child & LEAF != 0 {
-                let hit = leaf(
-                    bvh,
-                    child,
-                    &self.o,
-                    &self.d,
-                    self.origin,
-                    self.dir,
-                    self.tmax,
-                );
-                if let Some(h) = hit {
-                    self.tmax = h.t;
-                    self.best = Some(h);
-                    if mode == Mode::Any {
-                        return;
-                    }
+                if !self.leaf(bvh, stack, child, mode) {
+                    return;
                 }
-                self.pop(stack);
                 continue;
             }
             self.node::<AVX2, true>(bvh, stack, child, mode);
         }
+    }
+
+    /// Tests leaf `child`, keeps a nearer hit and takes `next` from the stack; false when
+    /// a shadow ray has found its hit.
+    #[inline(always)]
+    fn leaf(&mut self, bvh: &Bvh, stack: &[Entry], child: Child, mode: Mode) -> bool {
+        if let Some(h) = leaf(
+            bvh,
+            child,
+            &self.o,
+            &self.d,
+            self.origin,
+            self.dir,
+            self.tmax,
+        ) {
+            self.tmax = h.t;
+            self.best = Some(h);
+            if mode == Mode::Any {
+                return false;
+            }
+        }
+        self.pop(stack);
+        true
     }
 
     /// Tests node `child` and chooses `next`: its only child hit, the nearest of several
@@ -180,22 +189,9 @@ impl Lane {
     ) -> bool {
         let child = self.next;
         if child & LEAF != 0 {
-            if let Some(h) = leaf(
-                bvh,
-                child,
-                &self.o,
-                &self.d,
-                self.origin,
-                self.dir,
-                self.tmax,
-            ) {
-                self.tmax = h.t;
-                self.best = Some(h);
-                if mode == Mode::Any {
-                    return false;
-                }
+            if !self.leaf(bvh, stack, child, mode) {
+                return false;
             }
-            self.pop(stack);
         } else {
             self.node::<AVX2, false>(bvh, stack, child, mode);
         }
