@@ -41,7 +41,7 @@ impl Geometry {
     /// Primitives whose bounds are not finite or reach beyond [`LIMIT`]: the built-in BVH
     /// leaves them out (no ray hits them).
     pub fn unusable(&self) -> usize {
-        prims(self).iter().filter(|p| !usable(&p.aabb())).count()
+        each_prim(self).filter(|p| !usable(&p.aabb())).count()
     }
 }
 
@@ -311,14 +311,20 @@ fn curve(ray: &Ray, s: &CurveSegment) -> (f32, f32, f32) {
 fn prims(g: &Geometry) -> Vec<Prim> {
     let mut prims: Vec<Prim> =
         Vec::with_capacity(g.triangles.len() + g.spheres.len() + g.curves.len());
-    prims.extend(g.triangles.iter().map(|[a, b, c]| Prim::Triangle {
+    prims.extend(each_prim(g));
+    prims
+}
+
+fn each_prim(g: &Geometry) -> impl Iterator<Item = Prim> + '_ {
+    let triangles = g.triangles.iter().map(|[a, b, c]| Prim::Triangle {
         v0: *a,
         e1: *b - *a,
         e2: *c - *a,
-    }));
-    prims.extend(g.spheres.iter().map(|&(c, r)| Prim::Sphere { c, r }));
-    prims.extend(g.curves.iter().map(|&s| Prim::Curve(s)));
-    prims
+    });
+    let spheres = g.spheres.iter().map(|&(c, r)| Prim::Sphere { c, r });
+    triangles
+        .chain(spheres)
+        .chain(g.curves.iter().map(|&s| Prim::Curve(s)))
 }
 
 /// `d` with −0.0 components made +0.0 (x + 0 = +0 for x = ±0, x otherwise): the node
