@@ -376,8 +376,8 @@ fn collapse(b: &Binary, prims: &[Prim], out: &mut Built) -> Result<(Child, Bound
 }
 
 /// A leaf of a binary subtree: its triangles packed in blocks, or its other primitives.
-/// A subtree mixing both (possible only below MAX_LEAF sizes at single references) is
-/// split by kind into the first kind alone; `Binary::new` never marks such a node a leaf.
+/// The subtree holds one kind: `Binary::new` never marks a subtree mixing both a leaf, and
+/// PLOC's own leaves hold one reference each.
 fn leaf(b: &Binary, i: usize, prims: &[Prim], out: &mut Built) -> Result<Child, String> {
     let ids = b.gather(i);
     let first_kind = kind(&prims[ids[0] as usize]);
