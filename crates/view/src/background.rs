@@ -162,14 +162,7 @@ pub fn parse_background(
     text: &str,
     loader: &dyn FileLoader,
 ) -> Result<(BackgroundScene, Vec<String>), Error> {
-    let mut sources = SourceSet::new();
-    let pp = preprocess::preprocess_text(
-        path,
-        text.to_string(),
-        loader,
-        &preprocess::Options::default(),
-        &mut sources,
-    );
+    let (pp, sources) = crate::preprocess_source(path, text, loader);
     background_from(pp, sources)
 }
 

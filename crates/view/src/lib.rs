@@ -149,14 +149,7 @@ impl View {
     /// Preprocesses and reads `text` as the view file `path`, its `#include`s read with
     /// `loader` (tests and fuzzing give an in-memory one).
     pub fn from_source(path: &Path, text: &str, loader: &dyn FileLoader) -> Result<View, Error> {
-        let mut sources = SourceSet::new();
-        let pp = preprocess::preprocess_text(
-            path,
-            text.to_string(),
-            loader,
-            &preprocess::Options::default(),
-            &mut sources,
-        );
+        let (pp, sources) = preprocess_source(path, text, loader);
         View::from_preprocessed(path, pp, sources)
     }
 
@@ -273,6 +266,27 @@ impl View {
     pub fn get(&self, name: &str) -> Option<&Command> {
         self.commands.iter().rev().find(|c| c.name == name)
     }
+}
+
+/// The preprocessor's text and warnings, or its errors.
+pub(crate) type PreprocessResult = Result<(Preprocessed, Vec<Diagnostic>), Vec<Diagnostic>>;
+
+/// What the preprocessor makes of `text` as the file `path` (view files and background
+/// scenes given as text), with the sources its diagnostics refer to.
+pub(crate) fn preprocess_source(
+    path: &Path,
+    text: &str,
+    loader: &dyn FileLoader,
+) -> (PreprocessResult, SourceSet) {
+    let mut sources = SourceSet::new();
+    let pp = preprocess::preprocess_text(
+        path,
+        text.to_string(),
+        loader,
+        &preprocess::Options::default(),
+        &mut sources,
+    );
+    (pp, sources)
 }
 
 #[cfg(test)]
