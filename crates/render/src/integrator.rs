@@ -527,8 +527,6 @@ impl Integrator<'_> {
         spawn: &mut Vec<Path>,
     ) -> Option<Shadow> {
         let mis = self.mode == Mode::Path;
-        let [u_tr, u_pick, u_l1, u_l2] = p.sampler.next4();
-        let [u_lobe, u_b1, u_b2, u_rr] = p.sampler.next4();
         let distance = hit.map_or(0.0, |h| h.t);
         let Some(h) = hit.and_then(|h| self.surface(p.o, p.d, &h)) else {
             p.l += self.clamped(
@@ -538,6 +536,9 @@ impl Integrator<'_> {
             p.alive = false;
             return None;
         };
+        // Drawn once the ray is known to end on a surface: an escaped path ends here, so
+        // no later number depends on whether it drew them.
+        let [u_tr, u_pick, u_l1, u_l2, u_lobe, u_b1, u_b2, u_rr] = p.sampler.next8();
         p.cone += p.spread * distance;
         let resume = std::mem::take(&mut p.resume);
         // Hairs are opaque (their material's transparency is for surfaces).

@@ -98,8 +98,22 @@ pub fn render(
                 }
                 integrator.prepare_thread();
                 let mut tile_rays = 0u64;
-                // Every sample of the tile's pixels for this pass, traced together.
-                let mut paths = Vec::with_capacity(((t.x1 - t.x0) * (t.y1 - t.y0) * n) as usize);
+                // The tile's samples for this pass are traced BATCH at a time (a batch
+                // grows while it runs where paths split: leaf `samples`) and summed per
+                // pixel in sample order, whatever the batching.
+                let mut acc = vec![Vec3::ZERO; ((t.x1 - t.x0) * (t.y1 - t.y0)) as usize];
+                let mut batch = Vec::with_capacity(BATCH);
+                let mut first = 0;
+                let mut trace = |batch: &mut Vec<_>, first: usize| {
+                    integrator.radiance_batch(batch, &mut tile_rays);
+                    for (j, p) in batch.iter().enumerate() {
+                        // A NaN or infinite sample would poison the pixel; drop it.
+                        if p.l.is_finite() {
+                            acc[(first + j) / n as usize] += p.l;
+                        }
+                    }
+                    batch.clear();
+                };
                 for y in t.y0..t.y1 {
                     for x in t.x0..t.x1 {
                         let pixel = y * w + x;
@@ -108,31 +122,18 @@ pub fn render(
                             let [fx, fy, _, _] = s.next4();
                             let (px, py) = (x as f32 + 0.5 + tent(fx), y as f32 + 0.5 + tent(fy));
                             let (o, d) = camera.ray(px, py);
-                            paths.push(integrator.start(o, d, s));
+                            batch.push(integrator.start(o, d, s));
+                            if batch.len() == BATCH {
+                                trace(&mut batch, first);
+                                first += BATCH;
+                            }
                         }
                     }
                 }
-                // A batch grows while it runs where paths split (leaf `samples`).
-                let mut batch = Vec::with_capacity(BATCH);
-                for chunk in paths.chunks_mut(BATCH) {
-                    batch.clear();
-                    batch.extend_from_slice(chunk);
-                    integrator.radiance_batch(&mut batch, &mut tile_rays);
-                    chunk.copy_from_slice(&batch);
-                }
-                // Summed per pixel in sample order, whatever the batching.
-                let sums = paths
-                    .chunks(n as usize)
-                    .map(|samples| {
-                        let mut acc = Vec3::ZERO;
-                        for p in samples {
-                            // A NaN or infinite sample would poison the pixel; drop it.
-                            if p.l.is_finite() {
-                                acc += p.l;
-                            }
-                        }
-                        [acc.x as f64, acc.y as f64, acc.z as f64]
-                    })
+                trace(&mut batch, first);
+                let sums = acc
+                    .iter()
+                    .map(|a| [a.x as f64, a.y as f64, a.z as f64])
                     .collect::<Vec<_>>();
                 Some((sums, tile_rays))
             })
