@@ -234,3 +234,54 @@ fn export_writes_textures_and_rough_plastic_for_mitsuba() {
     assert!(text.contains("<bsdf type=\"roughplastic\">"), "{text}");
     assert!(stderr(&o).contains("roughplastic"), "{}", stderr(&o));
 }
+
+/// Ctrl-C during a render stops it and still writes what it computed (issue 16's check).
+#[cfg(unix)]
+#[test]
+fn an_interrupted_render_keeps_its_samples() {
+    use std::io::{BufRead, BufReader, Read};
+    use std::process::{Command, Stdio};
+    let d = scratch("render-interrupted");
+    let (png, exr) = (d.join("partial.png"), d.join("partial.exr"));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sprig"))
+        .args(["render", "examples/flowering-stem", "-o", path(&png)])
+        .args(["--exr", path(&exr), "--size", "48x48", "--spp", "1000000"])
+        .current_dir(common::root())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("sprig runs");
+    let mut err = BufReader::new(child.stderr.take().expect("stderr is piped"));
+    // The scene is built (its statistics line) before the render starts and Ctrl-C is
+    // caught; give the render a moment to finish a pass or two.
+    let mut seen = String::new();
+    loop {
+        let mut line = String::new();
+        if err.read_line(&mut line).expect("stderr reads") == 0 {
+            panic!("sprig ended before rendering: {seen}");
+        }
+        seen += &line;
+        if line.contains("built in") {
+            break;
+        }
+    }
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    err.read_to_string(&mut seen).expect("stderr reads");
+    let status = child.wait().expect("sprig ends");
+    assert!(status.success(), "{status}: {seen}");
+    assert!(seen.contains("(interrupted)"), "{seen}");
+    let held: u32 = seen
+        .split(" samples per pixel")
+        .next()
+        .and_then(|s| s.rsplit(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no sample count in: {seen}"));
+    assert!(held > 0 && held < 1_000_000, "{seen}");
+    let img = image::open(&png).expect("a PNG").to_rgb8();
+    assert_eq!(img.dimensions(), (48, 48));
+    assert!(exr.exists());
+}
