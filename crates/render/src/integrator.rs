@@ -59,6 +59,21 @@ pub struct Integrator<'a> {
 /// Bounces after which Russian roulette may end a path (pbrt-v4's choice).
 pub const RR_DEPTH: u32 = 2;
 
+/// The buffers a thread's [`Integrator::radiance_batch`] calls reuse. Allocated per call,
+/// they were freed at the top of the thread's heap, which glibc trims and the next call
+/// faults in again: a huge page zeroed per batch took a fifth of a render's time.
+#[derive(Default)]
+struct Scratch {
+    queries: Vec<Query>,
+    owners: Vec<usize>,
+    shadows: Vec<(usize, Shadow)>,
+    branches: Vec<Path>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
 /// The state of one path: its current ray, throughput, radiance so far, sampler.
 #[derive(Debug, Clone, Copy)]
 pub struct Path {
@@ -447,11 +462,17 @@ impl Integrator<'_> {
     /// to `paths` while they run; the branches' radiance is added to their paths at the
     /// end and `paths` gets its length back.
     pub fn radiance_batch(&self, paths: &mut Vec<Path>, rays: &mut u64) {
+        SCRATCH.with_borrow_mut(|s| self.radiance_batch_in(paths, rays, s));
+    }
+
+    fn radiance_batch_in(&self, paths: &mut Vec<Path>, rays: &mut u64, scratch: &mut Scratch) {
         let n = paths.len();
-        let mut queries = Vec::with_capacity(paths.len());
-        let mut owners = Vec::with_capacity(paths.len());
-        let mut shadows: Vec<(usize, Shadow)> = Vec::with_capacity(paths.len());
-        let mut branches = Vec::new();
+        let Scratch {
+            queries,
+            owners,
+            shadows,
+            branches,
+        } = scratch;
         loop {
             queries.clear();
             owners.clear();
@@ -463,9 +484,9 @@ impl Integrator<'_> {
                 break;
             }
             *rays += queries.len() as u64;
-            self.scene.accel.intersect_batch(&mut queries);
+            self.scene.accel.intersect_batch(queries);
             // The hit triangles' shading data, read at random: fetched all at once.
-            for q in &queries {
+            for q in queries.iter() {
                 if let Some(t) = q
                     .hit
                     .and_then(|h| self.scene.tris.get(h.primitive as usize))
@@ -474,9 +495,9 @@ impl Integrator<'_> {
                 }
             }
             shadows.clear();
-            for (q, &i) in queries.iter().zip(&owners) {
+            for (q, &i) in queries.iter().zip(owners.iter()) {
                 branches.clear();
-                if let Some(sh) = self.advance(&mut paths[i], q.hit, &mut branches) {
+                if let Some(sh) = self.advance(&mut paths[i], q.hit, branches) {
                     shadows.push((i, sh));
                 }
                 for mut b in branches.drain(..) {
@@ -485,7 +506,7 @@ impl Integrator<'_> {
                 }
             }
             if self.shadows_pass() {
-                for (i, sh) in &shadows {
+                for (i, sh) in shadows.iter() {
                     let tr = self.transmittance(sh.origin, sh.dir, sh.distance, rays);
                     paths[*i].l += sh.contribution * tr;
                 }
@@ -498,8 +519,8 @@ impl Integrator<'_> {
                     .map(|(_, sh)| Query::new(sh.origin, sh.dir, shadow_tmax(sh.distance))),
             );
             *rays += queries.len() as u64;
-            self.scene.accel.occluded_batch(&mut queries);
-            for (q, (i, sh)) in queries.iter().zip(&shadows) {
+            self.scene.accel.occluded_batch(queries);
+            for (q, (i, sh)) in queries.iter().zip(shadows.iter()) {
                 if q.hit.is_none() {
                     paths[*i].l += sh.contribution;
                 }

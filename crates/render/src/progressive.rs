@@ -92,51 +92,58 @@ pub fn render(
         let n = pass.min(schedule.spp - done);
         let results: Vec<Option<(Vec<[f64; 3]>, u64)>> = all
             .par_iter()
-            .map(|t| {
-                if stop() {
-                    return None;
-                }
-                integrator.prepare_thread();
-                let mut tile_rays = 0u64;
-                // The tile's samples for this pass are traced BATCH at a time (a batch
-                // grows while it runs where paths split: leaf `samples`) and summed per
-                // pixel in sample order, whatever the batching.
-                let mut acc = vec![Vec3::ZERO; ((t.x1 - t.x0) * (t.y1 - t.y0)) as usize];
-                let mut batch = Vec::with_capacity(BATCH);
-                let mut first = 0;
-                let mut trace = |batch: &mut Vec<_>, first: usize| {
-                    integrator.radiance_batch(batch, &mut tile_rays);
-                    for (j, p) in batch.iter().enumerate() {
-                        // A NaN or infinite sample would poison the pixel; drop it.
-                        if p.l.is_finite() {
-                            acc[(first + j) / n as usize] += p.l;
-                        }
+            // A batch and the pixel sums kept for the tiles of one worker (see
+            // `integrator::Scratch` for why buffers are not allocated per tile).
+            .map_init(
+                || (Vec::with_capacity(BATCH), Vec::new()),
+                |(batch, acc), t| {
+                    if stop() {
+                        return None;
                     }
+                    integrator.prepare_thread();
+                    let mut tile_rays = 0u64;
+                    // The tile's samples for this pass are traced BATCH at a time (a batch
+                    // grows while it runs where paths split: leaf `samples`) and summed per
+                    // pixel in sample order, whatever the batching.
+                    acc.clear();
+                    acc.resize(((t.x1 - t.x0) * (t.y1 - t.y0)) as usize, Vec3::ZERO);
                     batch.clear();
-                };
-                for y in t.y0..t.y1 {
-                    for x in t.x0..t.x1 {
-                        let pixel = y * w + x;
-                        for k in done..done + n {
-                            let mut s = PixelSampler::new(pixel, k, schedule.seed);
-                            let [fx, fy, _, _] = s.next4();
-                            let (px, py) = (x as f32 + 0.5 + tent(fx), y as f32 + 0.5 + tent(fy));
-                            let (o, d) = camera.ray(px, py);
-                            batch.push(integrator.start(o, d, s));
-                            if batch.len() == BATCH {
-                                trace(&mut batch, first);
-                                first += BATCH;
+                    let mut first = 0;
+                    let mut trace = |batch: &mut Vec<_>, first: usize| {
+                        integrator.radiance_batch(batch, &mut tile_rays);
+                        for (j, p) in batch.iter().enumerate() {
+                            // A NaN or infinite sample would poison the pixel; drop it.
+                            if p.l.is_finite() {
+                                acc[(first + j) / n as usize] += p.l;
+                            }
+                        }
+                        batch.clear();
+                    };
+                    for y in t.y0..t.y1 {
+                        for x in t.x0..t.x1 {
+                            let pixel = y * w + x;
+                            for k in done..done + n {
+                                let mut s = PixelSampler::new(pixel, k, schedule.seed);
+                                let [fx, fy, _, _] = s.next4();
+                                let (px, py) =
+                                    (x as f32 + 0.5 + tent(fx), y as f32 + 0.5 + tent(fy));
+                                let (o, d) = camera.ray(px, py);
+                                batch.push(integrator.start(o, d, s));
+                                if batch.len() == BATCH {
+                                    trace(batch, first);
+                                    first += BATCH;
+                                }
                             }
                         }
                     }
-                }
-                trace(&mut batch, first);
-                let sums = acc
-                    .iter()
-                    .map(|a| [a.x as f64, a.y as f64, a.z as f64])
-                    .collect::<Vec<_>>();
-                Some((sums, tile_rays))
-            })
+                    trace(batch, first);
+                    let sums = acc
+                        .iter()
+                        .map(|a| [a.x as f64, a.y as f64, a.z as f64])
+                        .collect::<Vec<_>>();
+                    Some((sums, tile_rays))
+                },
+            )
             .collect();
         for (t, r) in all.iter().zip(results) {
             let Some((sums, tile_rays)) = r else {

@@ -239,7 +239,7 @@ fn start(bvh: &Bvh, queries: &mut [Query], next: &mut usize, base: usize) -> Opt
 
 /// Stack entries a single ray keeps on the thread's stack (a batch, or a deeper tree,
 /// takes a vector).
-const SMALL_STACK: usize = 256;
+const SMALL_STACK: usize = 1024;
 
 #[inline(always)]
 fn run<const AVX2: bool>(bvh: &Bvh, queries: &mut [Query], mode: Mode) {
