@@ -214,30 +214,49 @@ fn unit_ray(origin: Vec3, dir: Vec3, tnear: f32, tmax: f32) -> (RTCRay, f32) {
     (ray, len)
 }
 
+/// The ray streams of a thread's batches, reused (allocated per batch, glibc trims them
+/// off the heap and the next batch faults a zeroed page in again; see
+/// `integrator::Scratch`).
+#[derive(Default)]
+struct Streams {
+    hits: Vec<RTCRayHit>,
+    lengths: Vec<f32>,
+    rays: Vec<RTCRay>,
+}
+
+thread_local! {
+    static STREAMS: std::cell::RefCell<Streams> = std::cell::RefCell::new(Streams::default());
+}
+
 impl Accelerator for EmbreeAccel {
     /// One `rtcIntersect1M` stream for the whole batch.
     fn intersect_batch(&self, queries: &mut [Query]) {
-        let (mut rays, lengths): (Vec<RTCRayHit>, Vec<f32>) = queries
-            .iter()
-            .map(|q| {
+        STREAMS.with_borrow_mut(|s| {
+            s.hits.clear();
+            s.lengths.clear();
+            for q in queries.iter() {
                 let (ray, len) = stream_ray(q);
-                (rtc::ray_hit(ray), len)
-            })
-            .unzip();
-        self.scene.intersect_stream(&mut rays);
-        for ((q, rh), len) in queries.iter_mut().zip(&rays).zip(lengths) {
-            q.hit = self.hit(&rh.hit, rh.ray.tfar / len);
-        }
+                s.hits.push(rtc::ray_hit(ray));
+                s.lengths.push(len);
+            }
+            self.scene.intersect_stream(&mut s.hits);
+            for ((q, rh), len) in queries.iter_mut().zip(&s.hits).zip(&s.lengths) {
+                q.hit = self.hit(&rh.hit, rh.ray.tfar / len);
+            }
+        });
     }
 
     /// One `rtcOccluded1M` stream for the whole batch.
     fn occluded_batch(&self, queries: &mut [Query]) {
-        let mut rays: Vec<RTCRay> = queries.iter().map(|q| stream_ray(q).0).collect();
-        self.scene.occluded_stream(&mut rays);
-        for (q, r) in queries.iter_mut().zip(&rays) {
-            // Embree marks a blocked ray with tfar = −∞.
-            q.hit = (r.tfar == f32::NEG_INFINITY).then(|| q.blocked());
-        }
+        STREAMS.with_borrow_mut(|s| {
+            s.rays.clear();
+            s.rays.extend(queries.iter().map(|q| stream_ray(q).0));
+            self.scene.occluded_stream(&mut s.rays);
+            for (q, r) in queries.iter_mut().zip(&s.rays) {
+                // Embree marks a blocked ray with tfar = −∞.
+                q.hit = (r.tfar == f32::NEG_INFINITY).then(|| q.blocked());
+            }
+        });
     }
 
     fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
