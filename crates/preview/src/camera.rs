@@ -1,6 +1,6 @@
 //! From world coordinates to pixels, for a parallel or perspective camera.
 
-use glam::DVec3;
+use glam::{DMat4, DVec3, DVec4};
 use sprig_scene::vector::{Unit, f64x3};
 use sprig_scene::{Bounds, Camera, Projection, Vec3};
 
@@ -95,6 +95,45 @@ impl View {
         self.project_camera(self.camera_space(p))
     }
 
+    /// The eye (perspective views).
+    pub fn eye(&self) -> DVec3 {
+        self.eye
+    }
+
+    /// The unit viewing direction.
+    pub fn forward(&self) -> DVec3 {
+        self.forward
+    }
+
+    /// World to clip coordinates as a GPU takes them (x right and y up in −1..1 across
+    /// the image, reversed depth: 1 nearest), projecting as [`View::project`] does.
+    /// Perspective views put depth 1 at the near plane and 0 at infinity (near/z), so the
+    /// GPU clips at the near plane as the rasterizer does; parallel views map camera depths
+    /// `depths.0` (nearest) to `depths.1` onto 1 to 0.
+    pub fn clip_matrix(&self, depths: (f64, f64)) -> DMat4 {
+        let (sx, sy) = (
+            self.focal / (self.width / 2.0),
+            self.focal / (self.height / 2.0),
+        );
+        // Rows of the world-to-camera transform.
+        let row = |axis: DVec3| DVec4::new(axis.x, axis.y, axis.z, -axis.dot(self.eye));
+        let (r, u, f) = (row(self.right), row(self.up), row(self.forward));
+        let w = DVec4::new(0.0, 0.0, 0.0, 1.0);
+        let rows = if self.perspective {
+            [r * sx, u * sy, w * self.near, f]
+        } else {
+            let (near, far) = depths;
+            let span = (far - near).max(1e-30);
+            [
+                (r - w * self.offset[0]) * sx,
+                (u - w * self.offset[1]) * sy,
+                (w * far - f) / span,
+                w,
+            ]
+        };
+        DMat4::from_cols(rows[0], rows[1], rows[2], rows[3]).transpose()
+    }
+
     pub fn is_perspective(&self) -> bool {
         self.perspective
     }
@@ -114,6 +153,41 @@ impl View {
             self.focal / c[2].max(self.near)
         } else {
             self.focal
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sprig_scene::{Bounds, Camera, Projection};
+
+    /// The clip matrix lands points where `project` puts them, for both projections.
+    #[test]
+    fn the_clip_matrix_projects_as_project_does() {
+        for projection in [Projection::Perspective, Projection::Parallel] {
+            let camera = Camera {
+                projection,
+                eye: [3.0, 2.0, 10.0],
+                target: [0.5, 1.0, 0.0],
+                ..Camera::default()
+            };
+            let volume = Bounds {
+                min: [-2.0, -1.0, -2.0],
+                max: [2.0, 4.0, 2.0],
+            };
+            let view = View::new(&camera, &volume, 320, 200);
+            let m = view.clip_matrix((5.0, 15.0));
+            for p in [[0.0, 0.0, 0.0], [1.0, 3.0, -1.5], [-2.0, 0.5, 1.0]] {
+                let s = view.project(p).unwrap();
+                let c = m * DVec4::new(p[0] as f64, p[1] as f64, p[2] as f64, 1.0);
+                let (x, y) = (c.x / c.w, c.y / c.w);
+                let px = (x + 1.0) / 2.0 * 320.0;
+                let py = (1.0 - y) / 2.0 * 200.0;
+                assert!((px - s.x).abs() < 1e-6 && (py - s.y).abs() < 1e-6, "{p:?}");
+                let z = c.z / c.w;
+                assert!(z > 0.0 && z < 1.0, "{projection:?} {p:?}: depth {z}");
+            }
         }
     }
 }

@@ -122,28 +122,47 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
     let wireframe = opts.wireframe || scene.render_mode == RenderMode::Wireframe;
     let shader = shade::Shader::new(scene, shading);
     let unlit = shader.with_shading(Shading::Unlit);
-    let mut draw =
-        |tri: [Vertex; 3], appearance: AppearanceId, side: Side, lit: bool, surface: bool| {
-            let look = scene
-                .appearances
-                .get(appearance as usize)
-                .copied()
-                .unwrap_or_default();
-            let shader = if lit { &shader } else { &unlit };
-            if wireframe {
-                let p = tri.map(|v| view.project(v.position));
-                let c = scene.colors.get(look.color).diffuse;
-                for k in 0..3 {
-                    if let (Some(a), Some(b)) = (p[k], p[(k + 1) % 3]) {
-                        raster::line(&mut frame, a, b, c);
-                    }
+    triangles(scene, &view, ss, &mut |t: &Triangle| {
+        let look = scene
+            .appearances
+            .get(t.appearance as usize)
+            .copied()
+            .unwrap_or_default();
+        let shader = if t.lit { &shader } else { &unlit };
+        if wireframe {
+            let p = t.vertices.map(|v| view.project(v.position));
+            let c = scene.colors.get(look.color).diffuse;
+            for k in 0..3 {
+                if let (Some(a), Some(b)) = (p[k], p[(k + 1) % 3]) {
+                    raster::line(&mut frame, a, b, c);
                 }
-                return;
             }
-            raster::triangle(&mut frame, &view, tri, &mut |frag| {
-                shader.shade(frag, &look, side, surface, &view)
-            });
-        };
+            return;
+        }
+        raster::triangle(&mut frame, &view, t.vertices, &mut |frag| {
+            shader.shade(frag, &look, t.side, t.surface, &view)
+        });
+    });
+    downsample(&frame, opts.width.max(1), opts.height.max(1), ss)
+}
+
+/// A triangle as the preview draws it: a mesh's, or one of the triangles lines, spheres,
+/// discs and hairs are drawn with.
+#[derive(Debug, Clone, Copy)]
+pub struct Triangle {
+    pub vertices: [Vertex; 3],
+    pub appearance: AppearanceId,
+    pub side: Side,
+    /// Lit (`false`: pixel lines and hairs, always drawn in their flat colour).
+    pub lit: bool,
+    /// A bicubic surface's (colormaps light them with their own rule).
+    pub surface: bool,
+}
+
+/// Every triangle the preview draws of the scene, in drawing order, for `view` (lines drawn
+/// as ribbons face it, and discs that face the viewer) with `ss` samples along each axis a
+/// pixel (pixel lines are as wide as `ss` samples a pixel). The GPU viewer draws the same.
+pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Triangle)) {
     for mesh in scene.world_meshes() {
         let patch = mesh.kind == MeshKind::Patch;
         for (i, t) in mesh.triangles.iter().enumerate() {
@@ -159,7 +178,13 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
                     uv: mesh.uvs.get(t[k] as usize).copied().unwrap_or_default(),
                 };
             }
-            draw(tri, mesh.appearances[i], mesh.sides[i], true, patch);
+            out(&Triangle {
+                vertices: tri,
+                appearance: mesh.appearances[i],
+                side: mesh.sides[i],
+                lit: true,
+                surface: patch,
+            });
         }
     }
     let mut tris = Vec::new();
@@ -179,7 +204,7 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
             }
             LineStyle::Polygon => {
                 ribbon(
-                    &view,
+                    view,
                     l.start,
                     l.end,
                     l.width_start,
@@ -191,19 +216,31 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
             }
             LineStyle::Pixel => {
                 let (a, b) = (l.width_start * ss as f32, l.width_end * ss as f32);
-                ribbon(&view, l.start, l.end, a, b, true, &mut tris);
+                ribbon(view, l.start, l.end, a, b, true, &mut tris);
                 false
             }
         };
         for t in &tris {
-            draw(*t, l.appearance, Side::Front, lit, false);
+            out(&Triangle {
+                vertices: *t,
+                appearance: l.appearance,
+                side: Side::Front,
+                lit,
+                surface: false,
+            });
         }
     }
     for s in &scene.spheres {
         tris.clear();
         tessellate::sphere(s.center, s.radius, ROUND_SIDES / 2, ROUND_SIDES, &mut tris);
         for t in &tris {
-            draw(*t, s.appearance, Side::Front, true, false);
+            out(&Triangle {
+                vertices: *t,
+                appearance: s.appearance,
+                side: Side::Front,
+                lit: true,
+                surface: false,
+            });
         }
     }
     for d in &scene.discs {
@@ -215,7 +252,13 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
         };
         tessellate::disc(d.center, normal, d.radius, 2 * ROUND_SIDES, &mut tris);
         for t in &tris {
-            draw(*t, d.appearance, Side::Front, true, false);
+            out(&Triangle {
+                vertices: *t,
+                appearance: d.appearance,
+                side: Side::Front,
+                lit: true,
+                surface: false,
+            });
         }
     }
     // Hairs (thesis §7.2.2) as ribbons facing the viewer, as wide as the hairs: thinner
@@ -229,13 +272,18 @@ pub fn render(scene: &Scene, opts: &Options) -> image::RgbImage {
         for w in points.windows(2) {
             tris.clear();
             let ((p, r0), (q, r1)) = (w[0], w[1]);
-            ribbon(&view, p, q, 2.0 * r0, 2.0 * r1, false, &mut tris);
+            ribbon(view, p, q, 2.0 * r0, 2.0 * r1, false, &mut tris);
             for t in &tris {
-                draw(*t, h.appearance, Side::Front, false, false);
+                out(&Triangle {
+                    vertices: *t,
+                    appearance: h.appearance,
+                    side: Side::Front,
+                    lit: false,
+                    surface: false,
+                });
             }
         }
     }
-    downsample(&frame, opts.width.max(1), opts.height.max(1), ss)
 }
 
 /// A flat ribbon from `p` to `q` facing the viewer, `w0` and `w1` wide: world units, or
@@ -281,7 +329,7 @@ fn ribbon(
 }
 
 /// Averages `ss`×`ss` samples per pixel and encodes sRGB.
-fn downsample(frame: &Frame, w: u32, h: u32, ss: u32) -> image::RgbImage {
+pub fn downsample(frame: &Frame, w: u32, h: u32, ss: u32) -> image::RgbImage {
     let mut img = image::RgbImage::new(w, h);
     for y in 0..h {
         for x in 0..w {

@@ -24,7 +24,7 @@ pub struct Shader<'s> {
 }
 
 /// OpenGL's default global ambient light, which cpfg never changes.
-const GLOBAL_AMBIENT: f32 = 0.2;
+pub const GLOBAL_AMBIENT: f32 = 0.2;
 
 impl<'s> Shader<'s> {
     pub fn new(scene: &'s Scene, shading: Shading) -> Self {
@@ -67,8 +67,25 @@ impl<'s> Shader<'s> {
         }
     }
 
+    /// The lights (one white light from +x where the scene has none).
+    pub fn lights(&self) -> &[Light] {
+        &self.lights
+    }
+
+    pub fn shading(&self) -> Shading {
+        self.shading
+    }
+
+    /// The OpenGL material an appearance is drawn with; `None`: the colour table's entry
+    /// (a colour or material index).
+    pub fn material(&self, look: &Appearance) -> Option<&GlTree> {
+        look.material
+            .and_then(|root| self.materials.get(&root))
+            .and_then(Option::as_ref)
+    }
+
     /// The colour index of the side the viewer sees.
-    fn index(look: &Appearance, side: Side, front_facing: bool) -> u16 {
+    pub fn index(look: &Appearance, side: Side, front_facing: bool) -> u16 {
         match (side, front_facing) {
             (Side::Front, true) | (Side::Back, false) => look.color,
             _ => look.back_color,
@@ -97,12 +114,7 @@ impl<'s> Shader<'s> {
         surface: bool,
         view: &View,
     ) -> Color {
-        if let Some(m) = look
-            .material
-            .and_then(|root| self.materials.get(&root))
-            .and_then(Option::as_ref)
-            .map(|t| t.at(frag))
-        {
+        if let Some(m) = self.material(look).map(|t| t.at(frag)) {
             if self.shading == Shading::Unlit {
                 return m.diffuse;
             }
@@ -144,7 +156,7 @@ impl<'s> Shader<'s> {
     }
 
     /// The first light's direction, which colormap lighting uses.
-    fn light_direction(&self) -> Vec3 {
+    pub fn light_direction(&self) -> Vec3 {
         match self.lights[0].kind {
             LightKind::Directional { towards } => Vec3::from(towards).unit(),
             LightKind::Point { position } | LightKind::Spot { position, .. } => {
