@@ -1,0 +1,225 @@
+//! The scene as the GPU draws it: the preview's triangles (`sprig_preview::triangles`) as
+//! unindexed vertices, each with what the fragment shader needs to shade it as the
+//! preview's `Shader` would: the colour indices of its two sides (colour table or
+//! colormap) or, for shade trees, the OpenGL material at each corner of its triangle
+//! (evaluated here on the CPU, interpolated across the triangle on the GPU).
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Vec2, Vec3};
+use sprig_preview::camera::View;
+use sprig_preview::raster::Fragment;
+use sprig_preview::shade::{GlTree, Shader};
+use sprig_preview::{Shading, Triangle};
+use sprig_scene::vector::uv_derivatives;
+use sprig_scene::{LightKind, MaterialColor, Scene, Side};
+use std::collections::HashMap;
+
+/// Vertex kinds (the low two bits of [`Vertex::flags`]), as `shader.wgsl` names them.
+pub const TABLE: u32 = 0;
+pub const COLORMAP: u32 = 1;
+pub const COLORMAP_SURFACE: u32 = 2;
+pub const TREE: u32 = 3;
+/// Never lit (pixel lines and hairs).
+pub const UNLIT: u32 = 4;
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct Vertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+    /// Colour index seen from the front (`front[0]`), or for [`TREE`] the triangle's
+    /// three corner materials (entries of [`Geometry::materials`]).
+    pub front: [u32; 3],
+    /// Colour index seen from the back (`back[0]`).
+    pub back: [u32; 3],
+    pub flags: u32,
+}
+
+/// A material as the shader reads it (`Material` in `shader.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuMaterial {
+    /// w: shininess.
+    pub ambient: [f32; 4],
+    pub diffuse: [f32; 4],
+    pub specular: [f32; 4],
+    pub emission: [f32; 4],
+}
+
+impl From<&MaterialColor> for GpuMaterial {
+    fn from(m: &MaterialColor) -> Self {
+        let v = |c: [f32; 3], w: f32| [c[0], c[1], c[2], w];
+        GpuMaterial {
+            ambient: v(m.ambient, m.shininess),
+            diffuse: v(m.diffuse, 1.0),
+            specular: v(m.specular, 0.0),
+            emission: v(m.emission, 0.0),
+        }
+    }
+}
+
+/// A light as the shader reads it (`Light` in `shader.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuLight {
+    pub kind: [f32; 4],
+    pub v: [f32; 4],
+    pub ambient: [f32; 4],
+    pub diffuse: [f32; 4],
+    pub specular: [f32; 4],
+    pub attenuation: [f32; 4],
+}
+
+/// Everything the GPU draws a scene with, for one view.
+#[derive(Debug, Clone)]
+pub struct Geometry {
+    pub vertices: Vec<Vertex>,
+    /// The colour table's entries first (`table_len` of them), then shade trees'.
+    pub materials: Vec<GpuMaterial>,
+    pub table_len: u32,
+    pub lights: Vec<GpuLight>,
+    /// The first light's direction (colormap lighting).
+    pub light_direction: [f32; 3],
+    pub shading: Shading,
+    /// The nearest and farthest camera depth of any vertex.
+    pub depths: (f64, f64),
+}
+
+fn four(c: [f32; 3], w: f32) -> [f32; 4] {
+    [c[0], c[1], c[2], w]
+}
+
+/// Deduplicated material entries after the colour table.
+struct Materials {
+    list: Vec<GpuMaterial>,
+    index: HashMap<[u32; 16], u32>,
+}
+
+impl Materials {
+    fn add(&mut self, m: &MaterialColor) -> u32 {
+        let g = GpuMaterial::from(m);
+        let key: [u32; 16] = bytemuck::cast(g);
+        *self.index.entry(key).or_insert_with(|| {
+            self.list.push(g);
+            // The table has at most 65 536 entries and vertices at most a few hundred
+            // million corners, far below u32::MAX.
+            (self.list.len() - 1) as u32
+        })
+    }
+}
+
+/// Builds the vertices of every triangle the preview would draw of `scene` in `view`
+/// (`ss` samples a pixel along each axis), with `shading` (`None`: as the scene says).
+pub fn build(scene: &Scene, view: &View, ss: u32, shading: Option<Shading>) -> Geometry {
+    let shading = shading.unwrap_or_else(|| sprig_preview::shading_for(scene));
+    let shader = Shader::new(scene, shading);
+    let table_len = scene.colors.len().max(1);
+    let mut materials = Materials {
+        // The colour table's entries come first, indexed by colour index.
+        list: (0..table_len)
+            .map(|i| GpuMaterial::from(&scene.colors.get(i as u16)))
+            .collect(),
+        index: HashMap::new(),
+    };
+    // Flat shade trees by root node: one entry each.
+    let mut flat: HashMap<u32, u32> = HashMap::new();
+    let mut vertices = Vec::with_capacity(scene.triangle_count() * 3);
+    let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
+    sprig_preview::triangles(scene, view, ss, &mut |t: &Triangle| {
+        let look = scene
+            .appearances
+            .get(t.appearance as usize)
+            .copied()
+            .unwrap_or_default();
+        let lit = if t.lit { 0 } else { UNLIT };
+        let (kind, front, back) = match shader.material(&look) {
+            Some(GlTree::Flat(m)) => {
+                let root = look.material.unwrap_or(u32::MAX);
+                let e = *flat.entry(root).or_insert_with(|| materials.add(m));
+                (TREE, [e; 3], [e; 3])
+            }
+            Some(tree) => {
+                let e = corner_materials(tree, t).map(|m| materials.add(&m));
+                (TREE, e, e)
+            }
+            None => {
+                let (f, b) = (
+                    Shader::index(&look, t.side, true) as u32,
+                    Shader::index(&look, t.side, false) as u32,
+                );
+                let kind = match (scene.colors.colormap, t.surface) {
+                    (true, true) => COLORMAP_SURFACE,
+                    (true, false) => COLORMAP,
+                    (false, _) => TABLE,
+                };
+                (kind, [f; 3], [b; 3])
+            }
+        };
+        for v in &t.vertices {
+            let z = view.camera_space(v.position).z;
+            near = near.min(z);
+            far = far.max(z);
+            vertices.push(Vertex {
+                position: v.position,
+                normal: v.normal,
+                front,
+                back,
+                flags: kind | lit,
+            });
+        }
+    });
+    let lights = shader
+        .lights()
+        .iter()
+        .map(|l| {
+            let (kind, v) = match l.kind {
+                LightKind::Directional { towards } => (0.0, towards),
+                LightKind::Point { position } | LightKind::Spot { position, .. } => (1.0, position),
+            };
+            GpuLight {
+                kind: [kind, 0.0, 0.0, 0.0],
+                v: four(v, 0.0),
+                ambient: four(l.ambient, 0.0),
+                diffuse: four(l.diffuse, 0.0),
+                specular: four(l.specular, 0.0),
+                attenuation: four(l.attenuation, 0.0),
+            }
+        })
+        .collect();
+    let depths = if near <= far {
+        let margin = (far - near) * 0.01 + 1e-3 * far.abs().max(1.0);
+        (near - margin, far + margin)
+    } else {
+        (0.0, 1.0)
+    };
+    Geometry {
+        vertices,
+        materials: materials.list,
+        table_len: table_len as u32,
+        lights,
+        light_direction: shader.light_direction().into(),
+        shading,
+        depths,
+    }
+}
+
+/// The OpenGL material of a shade tree at the corners of a triangle, as the preview's
+/// shader evaluates it at a pixel there.
+fn corner_materials(tree: &GlTree, t: &Triangle) -> [MaterialColor; 3] {
+    let p = t.vertices.map(|v| Vec3::from(v.position));
+    let uv = t.vertices.map(|v| Vec2::from(v.uv));
+    let (dpdu, dpdv) = uv_derivatives(&p, &uv);
+    let n = (p[1] - p[0]).cross(p[2] - p[0]);
+    let face = n / n.length().max(1e-30);
+    t.vertices.map(|v| {
+        tree.at(&Fragment {
+            position: v.position,
+            normal: v.normal,
+            face_normal: face.into(),
+            front_facing: t.side == Side::Front,
+            uv: v.uv,
+            dpdu: dpdu.into(),
+            dpdv: dpdv.into(),
+        })
+    })
+}

@@ -1,0 +1,371 @@
+//! The GPU: device, the two pipelines (faces seen from the front, then from the back with a
+//! depth bias, so that the back of a two-sided surface loses against its front as in the
+//! preview), buffers of a [`Geometry`], and drawing into a colour target.
+
+use crate::Error;
+use crate::geometry::{Geometry, GpuLight, GpuMaterial, Vertex};
+use bytemuck::{Pod, Zeroable};
+use sprig_preview::Shading;
+use sprig_preview::camera::View;
+use wgpu::util::DeviceExt;
+
+/// The format the colour is drawn in: linear, as the preview's samples are.
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// A GPU device and queue.
+pub struct Gpu {
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+}
+
+impl Gpu {
+    /// The first adapter wgpu offers (Vulkan or GL; a software one such as Mesa's lavapipe
+    /// where there is no GPU). [`Error::NoAdapter`] where there is none.
+    pub fn new() -> Result<Gpu, Error> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            ..Default::default()
+        }))
+        .map_err(|e| Error::NoAdapter(e.to_string()))?;
+        // As much as the adapter allows: large scenes need large buffers.
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("sprig-view"),
+            required_limits: limits,
+            ..Default::default()
+        }))
+        .map_err(|e| Error::Device(e.to_string()))?;
+        Ok(Gpu {
+            adapter,
+            device,
+            queue,
+        })
+    }
+
+    /// The adapter's name and backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
+    pub fn name(&self) -> String {
+        let info = self.adapter.get_info();
+        format!("{} ({:?})", info.name, info.backend)
+    }
+}
+
+/// `Uniforms` in `shader.wgsl`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+struct Uniforms {
+    clip: [[f32; 4]; 4],
+    eye: [f32; 4],
+    forward: [f32; 4],
+    light_dir: [f32; 4],
+    params: [f32; 4],
+    counts: [u32; 4],
+}
+
+/// The pipelines, independent of any scene.
+pub struct Pipelines {
+    front: wgpu::RenderPipeline,
+    back: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+}
+
+impl Pipelines {
+    pub fn new(gpu: &Gpu, format: wgpu::TextureFormat) -> Pipelines {
+        let device = &gpu.device;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("sprig-view shader"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
+        });
+        let storage = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("sprig-view bindings"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                storage(1),
+                storage(2),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("sprig-view layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let attributes = wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Float32x3, 2 => Uint32x3, 3 => Uint32x3, 4 => Uint32
+        ];
+        let pipeline = |cull, bias| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("sprig-view pipeline"),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<Vertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &attributes,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode: Some(cull),
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    // Reversed depth: 1 nearest.
+                    depth_compare: Some(wgpu::CompareFunction::Greater),
+                    stencil: Default::default(),
+                    bias,
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        // Faces seen from the back are drawn second and pushed away a little.
+        let back_bias = wgpu::DepthBiasState {
+            constant: -4,
+            slope_scale: -1.0,
+            clamp: 0.0,
+        };
+        Pipelines {
+            front: pipeline(wgpu::Face::Back, Default::default()),
+            back: pipeline(wgpu::Face::Front, back_bias),
+            layout,
+        }
+    }
+}
+
+/// A geometry's buffers on the GPU.
+pub struct Buffers {
+    /// Vertex buffers, each within the device's buffer size limit.
+    vertices: Vec<(wgpu::Buffer, u32)>,
+    uniforms: wgpu::Buffer,
+    bindings: wgpu::BindGroup,
+    geometry_depths: (f64, f64),
+    info: Info,
+}
+
+/// What the uniforms are made from, besides the view.
+#[derive(Debug, Clone, Copy)]
+struct Info {
+    table_len: u32,
+    lights: u32,
+    light_direction: [f32; 3],
+    params: [f32; 3],
+    shading: Shading,
+}
+
+impl Buffers {
+    pub fn new(
+        gpu: &Gpu,
+        pipelines: &Pipelines,
+        geometry: &Geometry,
+        scene: &sprig_scene::Scene,
+    ) -> Result<Buffers, Error> {
+        let device = &gpu.device;
+        let limit = device.limits().max_buffer_size;
+        let per_triangle = 3 * std::mem::size_of::<Vertex>() as u64;
+        // At least one triangle a buffer: any device allows buffers of 256 MiB.
+        let triangles_per_buffer = (limit / per_triangle).clamp(1, u32::MAX as u64 / 3) as usize;
+        let vertices = geometry
+            .vertices
+            .chunks(triangles_per_buffer * 3)
+            .map(|chunk| {
+                let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("sprig-view vertices"),
+                    contents: bytemuck::cast_slice(chunk),
+                    usage: wgpu::BufferUsages::VERTEX,
+                });
+                // A chunk holds at most u32::MAX vertices (clamped above).
+                (b, chunk.len() as u32)
+            })
+            .collect();
+        let storage_limit = device.limits().max_storage_buffer_binding_size as u64;
+        let material_bytes = std::mem::size_of_val(geometry.materials.as_slice()) as u64;
+        if material_bytes > storage_limit {
+            return Err(Error::TooLarge(format!(
+                "{} materials need {material_bytes} bytes, more than the GPU's {storage_limit}",
+                geometry.materials.len()
+            )));
+        }
+        let materials: &[GpuMaterial] = &geometry.materials;
+        let lights: &[GpuLight] = &geometry.lights;
+        let storage = |label, contents: &[u8]| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage: wgpu::BufferUsages::STORAGE,
+            })
+        };
+        let materials = storage("sprig-view materials", bytemuck::cast_slice(materials));
+        let lights_buffer = storage("sprig-view lights", bytemuck::cast_slice(lights));
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sprig-view uniforms"),
+            size: std::mem::size_of::<Uniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bindings = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sprig-view bindings"),
+            layout: &pipelines.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: materials.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: lights_buffer.as_entire_binding(),
+                },
+            ],
+        });
+        Ok(Buffers {
+            vertices,
+            uniforms,
+            bindings,
+            geometry_depths: geometry.depths,
+            info: Info {
+                table_len: geometry.table_len,
+                lights: geometry.lights.len() as u32,
+                light_direction: geometry.light_direction,
+                params: [
+                    scene.diffuse_reflection,
+                    scene.surface_ambient,
+                    scene.surface_diffuse,
+                ],
+                shading: geometry.shading,
+            },
+        })
+    }
+
+    /// Sets the view the next draw uses.
+    pub fn set_view(&self, gpu: &Gpu, view: &View) {
+        let m = view.clip_matrix(self.geometry_depths).as_mat4();
+        let (eye, forward) = (view.eye().as_vec3(), view.forward().as_vec3());
+        let i = &self.info;
+        let u = Uniforms {
+            clip: m.to_cols_array_2d(),
+            eye: [eye.x, eye.y, eye.z, view.is_perspective() as u32 as f32],
+            forward: [forward.x, forward.y, forward.z, 0.0],
+            light_dir: [
+                i.light_direction[0],
+                i.light_direction[1],
+                i.light_direction[2],
+                0.0,
+            ],
+            params: [i.params[0], i.params[1], i.params[2], 0.0],
+            counts: [
+                i.table_len,
+                i.lights,
+                match i.shading {
+                    Shading::Unlit => 0,
+                    Shading::Flat => 1,
+                    Shading::Smooth => 2,
+                },
+                0,
+            ],
+        };
+        gpu.queue
+            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
+    }
+
+    /// Records drawing into `target` (cleared to `background`, linear RGB).
+    pub fn draw(
+        &self,
+        gpu: &Gpu,
+        pipelines: &Pipelines,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        size: (u32, u32),
+        background: [f32; 3],
+    ) {
+        let depth = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("sprig-view depth"),
+            size: wgpu::Extent3d {
+                width: size.0,
+                height: size.1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+            texture_binding_view_dimension: None,
+        });
+        let depth_view = depth.create_view(&Default::default());
+        let [r, g, b] = background.map(|c| c as f64);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("sprig-view pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(0.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.bindings, &[]);
+        for pipeline in [&pipelines.front, &pipelines.back] {
+            pass.set_pipeline(pipeline);
+            for (buffer, n) in &self.vertices {
+                pass.set_vertex_buffer(0, buffer.slice(..));
+                pass.draw(0..*n, 0..1);
+            }
+        }
+    }
+}

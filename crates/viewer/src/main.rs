@@ -1,0 +1,144 @@
+//! `sprig-view`: a model drawn on the GPU. `--screenshot FILE.png` draws one frame
+//! offscreen and writes it (no window).
+
+use clap::Parser;
+use sprig_model::{Model, Warning};
+use sprig_preview::Shading;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "sprig-view",
+    about = "Draw a cpfg model on the GPU (sprig's viewer)"
+)]
+struct Args {
+    /// An L-system file (`.l`) or a model folder (its `specifications` file names the files).
+    model: PathBuf,
+    /// The view file (instead of the one the model names).
+    #[arg(long)]
+    view: Option<PathBuf>,
+    /// Number of derivation steps (instead of the file's `derivation length:`).
+    #[arg(short = 'n', long = "steps")]
+    steps: Option<u32>,
+    /// Seed for stochastic productions (instead of the file's `seed:`).
+    #[arg(long)]
+    seed: Option<i64>,
+    /// Draw one frame offscreen into this PNG file and exit.
+    #[arg(long, value_name = "FILE.png")]
+    screenshot: Option<PathBuf>,
+    /// Image size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "800x800", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Lighting: `unlit`, `flat` or `smooth`; by default as the view file's `render mode:`.
+    #[arg(long)]
+    shading: Option<Shading>,
+    /// Samples per pixel along each axis (1 to 4); default 2, or 4 where the view file
+    /// says `antialiasing: on`, as `sprig preview`.
+    #[arg(long)]
+    supersample: Option<u32>,
+    /// Do not print warnings.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+/// `WxH`, each 1 to 16384.
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("`{s}` is not a size: use WIDTHxHEIGHT, e.g. 800x600");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
+    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
+        return Err(format!("`{s}`: width and height must be 1 to 16384 pixels"));
+    }
+    Ok((w, h))
+}
+
+fn main() -> ExitCode {
+    match run(Args::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: Args) -> Result<(), String> {
+    let t0 = Instant::now();
+    let Some(out) = &args.screenshot else {
+        return Err(
+            "error: the window is not there yet; draw a frame with --screenshot FILE.png".into(),
+        );
+    };
+    let model = Model::open(&args.model, args.view.as_deref()).map_err(|e| e.render())?;
+    if !args.quiet {
+        for w in model.warnings() {
+            match w {
+                Warning::Diagnostic(d) => eprint!("{}", d.trim_end_matches('\n').to_owned() + "\n"),
+                Warning::Message(m) => eprintln!("warning: {m}"),
+            }
+        }
+    }
+    let mut opts = model.derive_options();
+    opts.steps = args.steps;
+    opts.seed = args.seed;
+    let built = model
+        .scene_for(opts, sprig_material::Renderer::OpenGl)
+        .map_err(|e| e.render())?;
+    if !args.quiet {
+        for w in &built.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+    let t_scene = t0.elapsed();
+    let gpu = sprig_viewer::gpu::Gpu::new().map_err(|e| format!("error: {e}"))?;
+    let supersample = args
+        .supersample
+        .unwrap_or(if model.settings.antialiasing { 4 } else { 2 });
+    let view_opts = sprig_viewer::Options {
+        width: args.size.0,
+        height: args.size.1,
+        shading: args.shading,
+        supersample,
+    };
+    let t1 = Instant::now();
+    let image = sprig_viewer::screenshot(&gpu, &built.scene, &view_opts)
+        .map_err(|e| format!("error: {e}"))?;
+    let t_frame = t1.elapsed();
+    image
+        .save(out)
+        .map_err(|e| format!("error: cannot write `{}`: {e}", out.display()))?;
+    if !args.quiet {
+        eprintln!(
+            "{}: {}x{} on {}, {} triangles, {} lines, {} hairs (scene {:.2} s, frame {:.3} s)",
+            out.display(),
+            args.size.0,
+            args.size.1,
+            gpu.name(),
+            built.scene.triangle_count(),
+            built.scene.lines.len(),
+            built.scene.hairs.len(),
+            t_scene.as_secs_f64(),
+            t_frame.as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_size;
+
+    #[test]
+    fn sizes_parse_and_bad_ones_say_why() {
+        assert_eq!(parse_size("640x480"), Ok((640, 480)));
+        assert_eq!(parse_size("8X9"), Ok((8, 9)));
+        assert!(parse_size("640").unwrap_err().contains("WIDTHxHEIGHT"));
+        assert!(parse_size("-5x10").unwrap_err().contains("WIDTHxHEIGHT"));
+        assert!(parse_size("0x10").unwrap_err().contains("1 to 16384"));
+    }
+}

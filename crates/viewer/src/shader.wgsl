@@ -1,0 +1,181 @@
+// The preview's pixel shading (crates/preview/src/shade.rs) on the GPU: OpenGL's
+// fixed-function material lighting (global ambient 0.2, two-sided), cpfg's colormap index
+// lighting and its rule for bicubic surfaces, and the unlit modes' flat colours.
+
+struct Uniforms {
+    clip: mat4x4<f32>,
+    // xyz: the eye; w: 1 for perspective views.
+    eye: vec4<f32>,
+    // xyz: the unit viewing direction.
+    forward: vec4<f32>,
+    // xyz: the first light's direction (colormap lighting).
+    light_dir: vec4<f32>,
+    // x: diffuse reflection (colormaps); y, z: surface ambient and diffuse.
+    params: vec4<f32>,
+    // x: colour table entries; y: lights; z: shading (0 unlit, 1 flat, 2 smooth).
+    counts: vec4<u32>,
+}
+
+struct Material {
+    // w: shininess.
+    ambient: vec4<f32>,
+    diffuse: vec4<f32>,
+    specular: vec4<f32>,
+    emission: vec4<f32>,
+}
+
+struct Light {
+    // x: 0 directional (v: towards the light), 1 point or spot (v: position).
+    kind: vec4<f32>,
+    v: vec4<f32>,
+    ambient: vec4<f32>,
+    diffuse: vec4<f32>,
+    specular: vec4<f32>,
+    attenuation: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> u: Uniforms;
+@group(0) @binding(1) var<storage, read> materials: array<Material>;
+@group(0) @binding(2) var<storage, read> lights: array<Light>;
+
+// Kinds of vertex (flags & 3): colour-table materials, colormap, colormap on a bicubic
+// surface, the OpenGL material of a shade tree (entries of `materials` per corner).
+const TABLE: u32 = 0u;
+const COLORMAP: u32 = 1u;
+const COLORMAP_SURFACE: u32 = 2u;
+const TREE: u32 = 3u;
+// flags & 4: never lit (pixel lines, hairs).
+const UNLIT: u32 = 4u;
+
+struct VsIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) front: vec3<u32>,
+    @location(3) back: vec3<u32>,
+    @location(4) flags: u32,
+}
+
+struct VsOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) bary: vec3<f32>,
+    @location(3) @interpolate(flat) front: vec3<u32>,
+    @location(4) @interpolate(flat) back: vec3<u32>,
+    @location(5) @interpolate(flat) flags: u32,
+}
+
+@vertex
+fn vs(v: VsIn, @builtin(vertex_index) i: u32) -> VsOut {
+    var o: VsOut;
+    o.clip = u.clip * vec4<f32>(v.position, 1.0);
+    o.world = v.position;
+    o.normal = v.normal;
+    // Triangles are drawn unindexed, three vertices each: the corner is i mod 3.
+    let k = i % 3u;
+    o.bary = vec3<f32>(f32(k == 0u), f32(k == 1u), f32(k == 2u));
+    o.front = v.front;
+    o.back = v.back;
+    o.flags = v.flags;
+    return o;
+}
+
+fn table(i: u32) -> Material {
+    return materials[i % u.counts.x];
+}
+
+fn to_eye(p: vec3<f32>) -> vec3<f32> {
+    if u.eye.w > 0.5 {
+        return normalize(u.eye.xyz - p);
+    }
+    return -u.forward.xyz;
+}
+
+fn material_lit(m: Material, p: vec3<f32>, n: vec3<f32>, e: vec3<f32>) -> vec3<f32> {
+    var c = m.emission.xyz + 0.2 * m.ambient.xyz;
+    for (var k = 0u; k < u.counts.y; k++) {
+        let l = lights[k];
+        var to_light = normalize(l.v.xyz);
+        var att = 1.0;
+        if l.kind.x > 0.5 {
+            let d = l.v.xyz - p;
+            let dist = length(d);
+            to_light = d / dist;
+            let a = l.attenuation.xyz;
+            att = 1.0 / max(a.x + a.y * dist + a.z * dist * dist, 1e-6);
+        }
+        let ndl = max(dot(n, to_light), 0.0);
+        c += att * (l.ambient.xyz * m.ambient.xyz + l.diffuse.xyz * m.diffuse.xyz * ndl);
+        if ndl > 0.0 && m.ambient.w > 0.0 {
+            let s = pow(max(dot(n, normalize(to_light + e)), 0.0), m.ambient.w);
+            c += att * l.specular.xyz * m.specular.xyz * s;
+        }
+    }
+    return clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+// cpfg's colormap lighting: an offset within the colour's map of 256.
+fn colormap_lit(index: u32, n: vec3<f32>) -> vec3<f32> {
+    let offset = i32(trunc(u.params.x * dot(n, u.light_dir.xyz)));
+    let base = i32(index) / 256 * 256;
+    let i = clamp(i32(index) + offset, base, base + 255);
+    return table(u32(i) & 0xffffu).diffuse.xyz;
+}
+
+// cpfg's colormap lighting of bicubic surfaces: four ramps of 64 entries.
+fn colormap_surface(index: u32, n: vec3<f32>) -> vec3<f32> {
+    let c = ((i32(index) - 256) % 256 + 256) % 256;
+    let hue = c / 64;
+    let t = c % 64;
+    let s = u.params.y + u.params.z * abs(dot(n, u.light_dir.xyz));
+    let k = clamp(i32(trunc(f32(t) * s)), 0, 63);
+    return table(u32(256 + 64 * hue + k)).diffuse.xyz;
+}
+
+fn corner_mix(a: vec4<f32>, b: vec4<f32>, c: vec4<f32>, w: vec3<f32>) -> vec4<f32> {
+    return a * w.x + b * w.y + c * w.z;
+}
+
+@fragment
+fn fs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    // The triangle's normal turned towards the viewer (derivatives before any branch).
+    let e = to_eye(in.world);
+    var g = cross(dpdx(in.world), dpdy(in.world));
+    g = g / max(length(g), 1e-30);
+    if dot(g, e) < 0.0 {
+        g = -g;
+    }
+    let kind = in.flags & 3u;
+    let lit = (in.flags & UNLIT) == 0u && u.counts.z != 0u;
+    var m: Material;
+    if kind == TREE {
+        let a = materials[in.front.x];
+        let b = materials[in.front.y];
+        let c = materials[in.front.z];
+        m.ambient = corner_mix(a.ambient, b.ambient, c.ambient, in.bary);
+        m.diffuse = corner_mix(a.diffuse, b.diffuse, c.diffuse, in.bary);
+        m.specular = corner_mix(a.specular, b.specular, c.specular, in.bary);
+        m.emission = corner_mix(a.emission, b.emission, c.emission, in.bary);
+    }
+    let index = select(in.back.x, in.front.x, front_facing);
+    if kind != TREE {
+        m = table(index);
+    }
+    if !lit {
+        return vec4<f32>(m.diffuse.xyz, 1.0);
+    }
+    var n = g;
+    if u.counts.z == 2u {
+        n = normalize(in.normal);
+        if dot(n, g) < 0.0 {
+            n = -n;
+        }
+    }
+    if kind == COLORMAP_SURFACE {
+        return vec4<f32>(colormap_surface(index, n), 1.0);
+    }
+    if kind == COLORMAP {
+        return vec4<f32>(colormap_lit(index, n), 1.0);
+    }
+    return vec4<f32>(material_lit(m, in.world, n, e), 1.0);
+}

@@ -1,0 +1,148 @@
+//! Screenshots of bundled examples drawn on the GPU match the software preview of the same
+//! scene at the same size (PSNR ≥ 25 dB). Without a GPU adapter (not even Mesa's lavapipe)
+//! the test says so and passes.
+
+use sprig_material::Renderer;
+use sprig_model::Model;
+use sprig_scene::Scene;
+use sprig_viewer::gpu::Gpu;
+use std::path::{Path, PathBuf};
+
+/// The examples compared by default; `SPRIG_VIEW_EXAMPLES=all` compares every one, or a
+/// comma-separated list names them.
+const EXAMPLES: &[&str] = &[
+    "flowering-stem",
+    "bush",
+    "hairy-cylinder",
+    "leaf-textures",
+    "daylily",
+    "monopodial-tree",
+];
+
+const SIZE: u32 = 320;
+const MIN_PSNR: f64 = 25.0;
+
+/// Peak signal-to-noise ratio of two images of one size over their 8-bit RGB channels
+/// (infinite where they are equal).
+fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
+    assert_eq!(a.dimensions(), b.dimensions());
+    let n = a.as_raw().len() as f64;
+    let sum: f64 = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(&x, &y)| (x as f64 - y as f64).powi(2))
+        .sum();
+    let mse = sum / n;
+    if mse == 0.0 {
+        return f64::INFINITY;
+    }
+    10.0 * (255.0f64 * 255.0 / mse).log10()
+}
+
+#[test]
+fn psnr_is_infinite_for_equal_images_and_falls_with_noise() {
+    let a = image::RgbImage::from_pixel(4, 4, image::Rgb([10, 20, 30]));
+    assert_eq!(psnr(&a, &a), f64::INFINITY);
+    let mut b = a.clone();
+    b.put_pixel(0, 0, image::Rgb([10, 20, 30 + 51]));
+    // MSE = 51² / 48: PSNR = 10 log10(255² · 48 / 51²) = 30.79 dB.
+    assert!((psnr(&a, &b) - 30.79).abs() < 0.01, "{}", psnr(&a, &b));
+}
+
+fn examples() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    match std::env::var("SPRIG_VIEW_EXAMPLES").as_deref() {
+        Ok("all") => {
+            let mut all: Vec<PathBuf> = std::fs::read_dir(&root)
+                .expect("the examples folder")
+                .filter_map(|e| Some(e.ok()?.path()))
+                .filter(|p| p.join("specifications").is_file())
+                .collect();
+            all.sort();
+            all
+        }
+        Ok(list) => list.split(',').map(|n| root.join(n.trim())).collect(),
+        Err(_) => EXAMPLES.iter().map(|n| root.join(n)).collect(),
+    }
+}
+
+fn scene(path: &Path) -> (Scene, bool) {
+    let model = Model::open(path, None).unwrap_or_else(|e| panic!("{}", e.render()));
+    let built = model
+        .scene_for(model.derive_options(), Renderer::OpenGl)
+        .unwrap_or_else(|e| panic!("{}", e.render()));
+    (built.scene, model.settings.antialiasing)
+}
+
+/// Pixels of the image that are not the background (within 2 levels).
+fn covered(img: &image::RgbImage, background: [f32; 3]) -> usize {
+    let bg = sprig_preview::downsample(
+        &sprig_preview::raster::Frame::new(1, 1, background),
+        1,
+        1,
+        1,
+    )
+    .get_pixel(0, 0)
+    .0;
+    img.pixels()
+        .filter(|p| p.0.iter().zip(bg).any(|(&a, b)| a.abs_diff(b) > 2))
+        .count()
+}
+
+#[test]
+fn screenshots_match_the_preview() {
+    let gpu = match Gpu::new() {
+        Ok(gpu) => gpu,
+        Err(sprig_viewer::Error::NoAdapter(e)) => {
+            eprintln!("skipped: no GPU adapter (install mesa-vulkan-drivers): {e}");
+            return;
+        }
+        Err(e) => panic!("{e}"),
+    };
+    eprintln!("GPU: {}", gpu.name());
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-screenshots");
+    std::fs::create_dir_all(&out).expect("a folder for the screenshots");
+    let mut failures = Vec::new();
+    for path in examples() {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let (scene, antialiasing) = scene(&path);
+        let supersample = if antialiasing { 4 } else { 2 };
+        let preview = sprig_preview::render(
+            &scene,
+            &sprig_preview::Options {
+                width: SIZE,
+                height: SIZE,
+                supersample,
+                ..Default::default()
+            },
+        );
+        let shot = sprig_viewer::screenshot(
+            &gpu,
+            &scene,
+            &sprig_viewer::Options {
+                width: SIZE,
+                height: SIZE,
+                shading: None,
+                supersample,
+            },
+        )
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        preview
+            .save(out.join(format!("{name}-preview.png")))
+            .unwrap();
+        shot.save(out.join(format!("{name}-view.png"))).unwrap();
+        let p = psnr(&preview, &shot);
+        let drawn = covered(&shot, scene.background);
+        eprintln!(
+            "{name}: PSNR {p:.2} dB, {drawn} of {} pixels drawn",
+            SIZE * SIZE
+        );
+        // Two blank images would match: the plant must be there.
+        if drawn < (SIZE * SIZE / 200) as usize || p < MIN_PSNR {
+            failures.push(format!("{name}: PSNR {p:.2} dB, {drawn} pixels drawn"));
+        }
+    }
+    eprintln!("screenshots in {}", out.display());
+    assert!(failures.is_empty(), "{failures:#?}");
+}
