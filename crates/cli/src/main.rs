@@ -11,6 +11,7 @@ mod mesh;
 mod preview;
 mod render;
 mod venation;
+mod view;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -49,6 +50,9 @@ enum Command {
     /// Grow a leaf venation pattern (Runions et al. 2005) on a blade and write its
     /// textures (vein mask, colour, bump, specular), a picture and its graph.
     Venation(Box<venation::Args>),
+    /// Draw the model on the GPU (`sprig-view`, built apart: `cargo build --release -p
+    /// sprig-viewer`); `--screenshot FILE.png` draws one frame offscreen.
+    View(view::Args),
 }
 
 fn main() -> ExitCode {
@@ -64,6 +68,7 @@ fn main() -> ExitCode {
         Command::Merge(args) => merge::run(args),
         Command::Venation(args) => venation::run(*args),
         Command::HairTemplate(args) => hair_template::run(*args),
+        Command::View(args) => return view::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
