@@ -216,7 +216,7 @@ impl Buffers {
                 (b, chunk.len() as u32)
             })
             .collect();
-        let storage_limit = device.limits().max_storage_buffer_binding_size as u64;
+        let storage_limit = device.limits().max_storage_buffer_binding_size;
         let material_bytes = std::mem::size_of_val(geometry.materials.as_slice()) as u64;
         if material_bytes > storage_limit {
             return Err(Error::TooLarge(format!(
