@@ -19,6 +19,8 @@ pub struct View {
     offset: [f64; 2],
     width: f64,
     height: f64,
+    /// Pixels the image is moved by (right, down): a viewer's panning.
+    shift: [f64; 2],
     pub near: f64,
 }
 
@@ -61,8 +63,17 @@ impl View {
             offset,
             width: w,
             height: h,
+            shift: [0.0, 0.0],
             near: 1e-4,
         }
+    }
+
+    /// The view magnified by `zoom` about the image centre, then moved by `shift` pixels
+    /// (right, down): a viewer's zoom and pan of the camera's framing.
+    pub fn zoomed(mut self, zoom: f64, shift: [f64; 2]) -> View {
+        self.focal *= zoom;
+        self.shift = [self.shift[0] + shift[0], self.shift[1] + shift[1]];
+        self
     }
 
     /// The point in camera coordinates (x right, y up, z forward).
@@ -85,8 +96,8 @@ impl View {
             )
         };
         Some(ScreenPoint {
-            x: self.width / 2.0 + x,
-            y: self.height / 2.0 - y,
+            x: self.width / 2.0 + x + self.shift[0],
+            y: self.height / 2.0 - y + self.shift[1],
             depth: c[2],
         })
     }
@@ -119,7 +130,7 @@ impl View {
         let row = |axis: DVec3| DVec4::new(axis.x, axis.y, axis.z, -axis.dot(self.eye));
         let (r, u, f) = (row(self.right), row(self.up), row(self.forward));
         let w = DVec4::new(0.0, 0.0, 0.0, 1.0);
-        let rows = if self.perspective {
+        let mut rows = if self.perspective {
             [r * sx, u * sy, w * self.near, f]
         } else {
             let (near, far) = depths;
@@ -131,6 +142,13 @@ impl View {
                 w,
             ]
         };
+        // The shift in clip units (y up), times w so that it survives the division.
+        let (dx, dy) = (
+            self.shift[0] / (self.width / 2.0),
+            -self.shift[1] / (self.height / 2.0),
+        );
+        rows[0] += rows[3] * dx;
+        rows[1] += rows[3] * dy;
         DMat4::from_cols(rows[0], rows[1], rows[2], rows[3]).transpose()
     }
 
@@ -176,17 +194,19 @@ mod tests {
                 min: [-2.0, -1.0, -2.0],
                 max: [2.0, 4.0, 2.0],
             };
-            let view = View::new(&camera, &volume, 320, 200);
-            let m = view.clip_matrix((5.0, 15.0));
-            for p in [[0.0, 0.0, 0.0], [1.0, 3.0, -1.5], [-2.0, 0.5, 1.0]] {
-                let s = view.project(p).unwrap();
-                let c = m * DVec4::new(p[0] as f64, p[1] as f64, p[2] as f64, 1.0);
-                let (x, y) = (c.x / c.w, c.y / c.w);
-                let px = (x + 1.0) / 2.0 * 320.0;
-                let py = (1.0 - y) / 2.0 * 200.0;
-                assert!((px - s.x).abs() < 1e-6 && (py - s.y).abs() < 1e-6, "{p:?}");
-                let z = c.z / c.w;
-                assert!(z > 0.0 && z < 1.0, "{projection:?} {p:?}: depth {z}");
+            let plain = View::new(&camera, &volume, 320, 200);
+            for view in [plain, plain.zoomed(1.7, [12.0, -30.0])] {
+                let m = view.clip_matrix((5.0, 15.0));
+                for p in [[0.0, 0.0, 0.0], [1.0, 3.0, -1.5], [-2.0, 0.5, 1.0]] {
+                    let s = view.project(p).unwrap();
+                    let c = m * DVec4::new(p[0] as f64, p[1] as f64, p[2] as f64, 1.0);
+                    let (x, y) = (c.x / c.w, c.y / c.w);
+                    let px = (x + 1.0) / 2.0 * 320.0;
+                    let py = (1.0 - y) / 2.0 * 200.0;
+                    assert!((px - s.x).abs() < 1e-6 && (py - s.y).abs() < 1e-6, "{p:?}");
+                    let z = c.z / c.w;
+                    assert!(z > 0.0 && z < 1.0, "{projection:?} {p:?}: depth {z}");
+                }
             }
         }
     }

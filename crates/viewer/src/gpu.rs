@@ -15,6 +15,7 @@ const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// A GPU device and queue.
 pub struct Gpu {
+    pub instance: wgpu::Instance,
     pub adapter: wgpu::Adapter,
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
@@ -24,10 +25,22 @@ impl Gpu {
     /// The first adapter wgpu offers (Vulkan or GL; a software one such as Mesa's lavapipe
     /// where there is no GPU). [`Error::NoAdapter`] where there is none.
     pub fn new() -> Result<Gpu, Error> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        Gpu::with_instance(Gpu::instance(), None)
+    }
+
+    /// An instance of every backend wgpu was built with (`WGPU_BACKEND` chooses).
+    pub fn instance() -> wgpu::Instance {
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+    }
+
+    /// A device of `instance` that can draw into `surface` where one is given.
+    pub fn with_instance(
+        instance: wgpu::Instance,
+        surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Gpu, Error> {
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
+            compatible_surface: surface,
             ..Default::default()
         }))
         .map_err(|e| Error::NoAdapter(e.to_string()))?;
@@ -40,6 +53,7 @@ impl Gpu {
         }))
         .map_err(|e| Error::Device(e.to_string()))?;
         Ok(Gpu {
+            instance,
             adapter,
             device,
             queue,
@@ -67,13 +81,16 @@ struct Uniforms {
 
 /// The pipelines, independent of any scene.
 pub struct Pipelines {
+    /// Samples a pixel (multisampling).
+    samples: u32,
     front: wgpu::RenderPipeline,
     back: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
 }
 
 impl Pipelines {
-    pub fn new(gpu: &Gpu, format: wgpu::TextureFormat) -> Pipelines {
+    /// Pipelines drawing into `format` with `samples` samples a pixel (1 or 4).
+    pub fn new(gpu: &Gpu, format: wgpu::TextureFormat, samples: u32) -> Pipelines {
         let device = &gpu.device;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("sprig-view shader"),
@@ -142,7 +159,10 @@ impl Pipelines {
                     stencil: Default::default(),
                     bias,
                 }),
-                multisample: Default::default(),
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    ..Default::default()
+                },
                 fragment: Some(wgpu::FragmentState {
                     module: &module,
                     entry_point: Some("fs"),
@@ -164,6 +184,7 @@ impl Pipelines {
             clamp: 0.0,
         };
         Pipelines {
+            samples,
             front: pipeline(wgpu::Face::Back, Default::default()),
             back: pipeline(wgpu::Face::Front, back_bias),
             layout,
@@ -309,13 +330,16 @@ impl Buffers {
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
     }
 
-    /// Records drawing into `target` (cleared to `background`, linear RGB).
+    /// Records drawing into `target` (cleared to `background`, linear RGB), resolved into
+    /// `resolve` where the pipelines multisample.
+    #[allow(clippy::too_many_arguments)]
     pub fn draw(
         &self,
         gpu: &Gpu,
         pipelines: &Pipelines,
         encoder: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
+        resolve: Option<&wgpu::TextureView>,
         size: (u32, u32),
         background: [f32; 3],
     ) {
@@ -327,7 +351,7 @@ impl Buffers {
                 depth_or_array_layers: 1,
             },
             mip_level_count: 1,
-            sample_count: 1,
+            sample_count: pipelines.samples,
             dimension: wgpu::TextureDimension::D2,
             format: DEPTH_FORMAT,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
@@ -341,7 +365,7 @@ impl Buffers {
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
                 view: target,
                 depth_slice: None,
-                resolve_target: None,
+                resolve_target: resolve,
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
                     store: wgpu::StoreOp::Store,

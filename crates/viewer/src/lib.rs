@@ -7,6 +7,7 @@
 
 pub mod geometry;
 pub mod gpu;
+pub mod window;
 
 use gpu::{Buffers, COLOR_FORMAT, Gpu, Pipelines};
 use sprig_preview::Shading;
@@ -68,7 +69,7 @@ pub fn screenshot(gpu: &Gpu, scene: &Scene, opts: &Options) -> Result<image::Rgb
     }
     let view = View::new(&scene.camera, &scene.view_volume, w, h);
     let geometry = geometry::build(scene, &view, ss, opts.shading);
-    let pipelines = Pipelines::new(gpu, COLOR_FORMAT);
+    let pipelines = Pipelines::new(gpu, COLOR_FORMAT, 1);
     let buffers = Buffers::new(gpu, &pipelines, &geometry, scene)?;
     buffers.set_view(gpu, &view);
     let frame = draw_offscreen(gpu, &pipelines, &buffers, (w, h), scene.background)?;
@@ -117,7 +118,15 @@ fn draw_offscreen(
         mapped_at_creation: false,
     });
     let mut encoder = device.create_command_encoder(&Default::default());
-    buffers.draw(gpu, pipelines, &mut encoder, &view, (w, h), background);
+    buffers.draw(
+        gpu,
+        pipelines,
+        &mut encoder,
+        &view,
+        None,
+        (w, h),
+        background,
+    );
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
             texture: &target,

@@ -1,5 +1,6 @@
-//! `sprig-view`: a model drawn on the GPU. `--screenshot FILE.png` draws one frame
-//! offscreen and writes it (no window).
+//! `sprig-view`: a model drawn on the GPU, in a window that follows the model's files as
+//! they are saved; `--screenshot FILE.png` draws one frame offscreen and writes it (no
+//! window).
 
 use clap::Parser;
 use sprig_model::{Model, Warning};
@@ -41,6 +42,9 @@ struct Args {
     /// Do not print warnings.
     #[arg(short, long)]
     quiet: bool,
+    /// Close the window after this many frames (for tests).
+    #[arg(long, hide = true)]
+    exit_after: Option<u64>,
 }
 
 /// `WxH`, each 1 to 16384.
@@ -67,18 +71,14 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(args: Args) -> Result<(), String> {
-    let t0 = Instant::now();
-    let Some(out) = &args.screenshot else {
-        return Err(
-            "error: the window is not there yet; draw a frame with --screenshot FILE.png".into(),
-        );
-    };
+/// Loads, derives and builds the model (printing warnings unless `quiet`); the scene and
+/// whether the view file asks for antialiasing, or a message.
+fn load(args: &LoadArgs) -> Result<(Model, sprig_scene::Scene), String> {
     let model = Model::open(&args.model, args.view.as_deref()).map_err(|e| e.render())?;
     if !args.quiet {
         for w in model.warnings() {
             match w {
-                Warning::Diagnostic(d) => eprint!("{}", d.trim_end_matches('\n').to_owned() + "\n"),
+                Warning::Diagnostic(d) => eprintln!("{}", d.trim_end_matches('\n')),
                 Warning::Message(m) => eprintln!("warning: {m}"),
             }
         }
@@ -94,7 +94,74 @@ fn run(args: Args) -> Result<(), String> {
             eprintln!("warning: {w}");
         }
     }
+    Ok((model, built.scene))
+}
+
+/// What [`load`] needs, apart from the rest of the arguments (it runs again on a thread).
+#[derive(Clone)]
+struct LoadArgs {
+    model: PathBuf,
+    view: Option<PathBuf>,
+    steps: Option<u32>,
+    seed: Option<i64>,
+    quiet: bool,
+}
+
+fn run(args: Args) -> Result<(), String> {
+    let t0 = Instant::now();
+    let load_args = LoadArgs {
+        model: args.model.clone(),
+        view: args.view.clone(),
+        steps: args.steps,
+        seed: args.seed,
+        quiet: args.quiet,
+    };
+    let (model, scene) = load(&load_args)?;
     let t_scene = t0.elapsed();
+    let Some(out) = &args.screenshot else {
+        let mut watch = vec![model.files.dir.clone()];
+        for f in [
+            Some(&model.files.lsystem),
+            model.files.view.as_ref(),
+            args.view.as_ref(),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            let dir = f.parent().map(PathBuf::from).unwrap_or_default();
+            let dir = if dir.as_os_str().is_empty() {
+                PathBuf::from(".")
+            } else {
+                dir
+            };
+            if !watch.contains(&dir) {
+                watch.push(dir);
+            }
+        }
+        let watch = watch
+            .into_iter()
+            .map(|d| {
+                if d.as_os_str().is_empty() {
+                    PathBuf::from(".")
+                } else {
+                    d
+                }
+            })
+            .collect();
+        let loader: sprig_viewer::window::Loader =
+            std::sync::Arc::new(move || load(&load_args).map(|(_, scene)| scene));
+        return sprig_viewer::window::run(
+            scene,
+            loader,
+            sprig_viewer::window::Options {
+                size: args.size,
+                shading: args.shading,
+                watch,
+                exit_after: args.exit_after,
+                title: format!("sprig-view {}", args.model.display()),
+            },
+        );
+    };
     let gpu = sprig_viewer::gpu::Gpu::new().map_err(|e| format!("error: {e}"))?;
     let supersample = args
         .supersample
@@ -106,8 +173,8 @@ fn run(args: Args) -> Result<(), String> {
         supersample,
     };
     let t1 = Instant::now();
-    let image = sprig_viewer::screenshot(&gpu, &built.scene, &view_opts)
-        .map_err(|e| format!("error: {e}"))?;
+    let image =
+        sprig_viewer::screenshot(&gpu, &scene, &view_opts).map_err(|e| format!("error: {e}"))?;
     let t_frame = t1.elapsed();
     image
         .save(out)
@@ -119,9 +186,9 @@ fn run(args: Args) -> Result<(), String> {
             args.size.0,
             args.size.1,
             gpu.name(),
-            built.scene.triangle_count(),
-            built.scene.lines.len(),
-            built.scene.hairs.len(),
+            scene.triangle_count(),
+            scene.lines.len(),
+            scene.hairs.len(),
             t_scene.as_secs_f64(),
             t_frame.as_secs_f64()
         );

@@ -1,0 +1,500 @@
+//! The live window (winit): the plant drawn as [`crate::screenshot`] draws it, 4× multisampled,
+//! starting from cpfg's framing of the view file's camera. Left drag orbits about the
+//! camera's target, right or middle drag (or shift + left) pans, the wheel zooms, `R` goes
+//! back to the view file's camera, `Q` or Escape closes. The model's folders are watched
+//! (`notify`): on a save the model is loaded, derived and built again on a thread; an
+//! error is printed and named in the title while the last good plant stays on screen. The
+//! window's size and the camera (once moved) are kept across reloads.
+
+use crate::geometry;
+use crate::gpu::{Buffers, Gpu, Pipelines};
+use glam::{DQuat, DVec3};
+use sprig_preview::Shading;
+use sprig_preview::camera::View;
+use sprig_scene::{Camera, LineStyle, Scene};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use winit::application::ApplicationHandler;
+use winit::dpi::{PhysicalPosition, PhysicalSize};
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, EventLoop, EventLoopProxy};
+use winit::keyboard::{Key, ModifiersState, NamedKey};
+use winit::window::{Window, WindowId};
+
+/// Loads, derives and builds the model's scene again (a message where it fails).
+pub type Loader = Arc<dyn Fn() -> Result<Scene, String> + Send + Sync>;
+
+/// What the window shows and how.
+pub struct Options {
+    pub size: (u32, u32),
+    pub shading: Option<Shading>,
+    /// Folders to watch for saved files.
+    pub watch: Vec<PathBuf>,
+    /// Close after this many frames (tests).
+    pub exit_after: Option<u64>,
+    pub title: String,
+}
+
+enum UserEvent {
+    /// A watched file changed.
+    Changed,
+    Reloaded(Result<Box<Scene>, String>, Duration),
+}
+
+/// Opens the window on `scene` and runs until it is closed.
+pub fn run(scene: Scene, load: Loader, options: Options) -> Result<(), String> {
+    let event_loop = EventLoop::<UserEvent>::with_user_event()
+        .build()
+        .map_err(|e| format!("error: cannot open a window: {e}"))?;
+    let proxy = event_loop.create_proxy();
+    let _watcher = watch(&options.watch, proxy.clone())?;
+    let mut app = App {
+        options,
+        load,
+        proxy,
+        scene,
+        camera: None,
+        state: None,
+        error: None,
+        reloading: false,
+        again: false,
+    };
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| format!("error: the window's event loop: {e}"))?;
+    match app.error {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// Watches the folders; every change wakes the event loop.
+fn watch(
+    folders: &[PathBuf],
+    proxy: EventLoopProxy<UserEvent>,
+) -> Result<Option<notify::RecommendedWatcher>, String> {
+    use notify::Watcher;
+    if folders.is_empty() {
+        return Ok(None);
+    }
+    let mut watcher = notify::recommended_watcher(move |e: notify::Result<notify::Event>| {
+        if let Ok(e) = e
+            && (e.kind.is_modify() || e.kind.is_create() || e.kind.is_remove())
+        {
+            // Fails only once the event loop is gone, when nothing needs to know.
+            let _ = proxy.send_event(UserEvent::Changed);
+        }
+    })
+    .map_err(|e| format!("error: cannot watch the model's files: {e}"))?;
+    for f in folders {
+        watcher
+            .watch(f, notify::RecursiveMode::NonRecursive)
+            .map_err(|e| format!("error: cannot watch `{}`: {e}", f.display()))?;
+    }
+    Ok(Some(watcher))
+}
+
+/// The user's changes to the view file's camera.
+#[derive(Debug, Clone, Copy)]
+struct Navigation {
+    camera: Camera,
+    zoom: f64,
+    /// Pixels the image is moved by.
+    shift: [f64; 2],
+}
+
+struct App {
+    options: Options,
+    load: Loader,
+    proxy: EventLoopProxy<UserEvent>,
+    scene: Scene,
+    /// `None` until the user moves the camera: the scene's camera, then.
+    camera: Option<Navigation>,
+    state: Option<State>,
+    /// An error that closed the window.
+    error: Option<String>,
+    reloading: bool,
+    /// A file changed while the model was being loaded.
+    again: bool,
+}
+
+struct State {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    gpu: Gpu,
+    pipelines: Pipelines,
+    /// The buffers and whether they were built for the current view.
+    buffers: Option<Buffers>,
+    current: bool,
+    msaa: Option<wgpu::Texture>,
+    drag: Option<(MouseButton, PhysicalPosition<f64>)>,
+    cursor: PhysicalPosition<f64>,
+    modifiers: ModifiersState,
+    frames: u64,
+    last_report: Instant,
+    frames_since: u64,
+}
+
+const SAMPLES: u32 = 4;
+
+/// Whether the scene's triangles depend on the view (lines as ribbons, discs facing the
+/// viewer, hairs), so that they are built again when the camera moves.
+fn view_dependent(scene: &Scene) -> bool {
+    (!scene.lines.is_empty() && scene.line_style != LineStyle::Cylinder)
+        || scene.discs.iter().any(|d| d.facing_viewer)
+        || !scene.hairs.is_empty()
+}
+
+impl App {
+    fn navigation(&self) -> Navigation {
+        self.camera.unwrap_or(Navigation {
+            camera: self.scene.camera,
+            zoom: 1.0,
+            shift: [0.0, 0.0],
+        })
+    }
+
+    fn view(&self, size: PhysicalSize<u32>) -> View {
+        let n = self.navigation();
+        View::new(
+            &n.camera,
+            &self.scene.view_volume,
+            size.width.max(1),
+            size.height.max(1),
+        )
+        .zoomed(n.zoom, n.shift)
+    }
+
+    fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<State, String> {
+        let attributes = Window::default_attributes()
+            .with_title(self.options.title.clone())
+            .with_inner_size(PhysicalSize::new(self.options.size.0, self.options.size.1));
+        let window = Arc::new(
+            event_loop
+                .create_window(attributes)
+                .map_err(|e| format!("error: cannot open a window: {e}"))?,
+        );
+        let instance = Gpu::instance();
+        let surface = instance
+            .create_surface(window.clone())
+            .map_err(|e| format!("error: cannot draw into the window: {e}"))?;
+        let gpu =
+            Gpu::with_instance(instance, Some(&surface)).map_err(|e| format!("error: {e}"))?;
+        let size = window.inner_size();
+        let caps = surface.get_capabilities(&gpu.adapter);
+        // An sRGB format, so that the linear colours are encoded as the preview encodes them.
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(|f| f.remove_srgb_suffix() != *f)
+            .or_else(|| caps.formats.first().copied())
+            .ok_or("error: the window's surface offers no format")?;
+        let config = wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            format,
+            width: size.width.max(1),
+            height: size.height.max(1),
+            present_mode: wgpu::PresentMode::AutoVsync,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps
+                .alpha_modes
+                .first()
+                .copied()
+                .unwrap_or(wgpu::CompositeAlphaMode::Auto),
+            view_formats: vec![],
+            color_space: wgpu::SurfaceColorSpace::Auto,
+        };
+        surface.configure(&gpu.device, &config);
+        let pipelines = Pipelines::new(&gpu, format, SAMPLES);
+        eprintln!("sprig-view: drawing on {}", gpu.name());
+        Ok(State {
+            window,
+            surface,
+            config,
+            gpu,
+            pipelines,
+            buffers: None,
+            current: false,
+            msaa: None,
+            drag: None,
+            cursor: PhysicalPosition::new(0.0, 0.0),
+            modifiers: ModifiersState::empty(),
+            frames: 0,
+            last_report: Instant::now(),
+            frames_since: 0,
+        })
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(state) = &self.state else {
+            return;
+        };
+        let size = PhysicalSize::new(state.config.width, state.config.height);
+        let view = self.view(size);
+        let dragging = state.drag.is_some();
+        // Built again for a new scene, and for a moved camera where the triangles depend
+        // on the view, once the drag ends (meanwhile the last ones are drawn).
+        let rebuild = self.state.as_ref().is_some_and(|s| {
+            s.buffers.is_none() || (!s.current && !dragging && view_dependent(&self.scene))
+        });
+        let Some(state) = &mut self.state else {
+            return;
+        };
+        if rebuild {
+            let g = geometry::build(&self.scene, &view, 1, self.options.shading);
+            match Buffers::new(&state.gpu, &state.pipelines, &g, &self.scene) {
+                Ok(b) => {
+                    state.buffers = Some(b);
+                    state.current = true;
+                }
+                Err(e) => {
+                    self.error = Some(format!("error: {e}"));
+                    event_loop.exit();
+                    return;
+                }
+            }
+        }
+        if !view_dependent(&self.scene) {
+            state.current = true;
+        }
+        let Some(buffers) = &state.buffers else {
+            return;
+        };
+        buffers.set_view(&state.gpu, &view);
+        let frame = match state.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                state.surface.configure(&state.gpu.device, &state.config);
+                state.window.request_redraw();
+                return;
+            }
+            _ => {
+                state.window.request_redraw();
+                return;
+            }
+        };
+        let target = frame.texture.create_view(&Default::default());
+        let msaa = state.msaa.get_or_insert_with(|| {
+            state.gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("sprig-view multisampled frame"),
+                size: wgpu::Extent3d {
+                    width: state.config.width,
+                    height: state.config.height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: SAMPLES,
+                dimension: wgpu::TextureDimension::D2,
+                format: state.config.format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+                texture_binding_view_dimension: None,
+            })
+        });
+        let msaa_view = msaa.create_view(&Default::default());
+        let mut encoder = state.gpu.device.create_command_encoder(&Default::default());
+        buffers.draw(
+            &state.gpu,
+            &state.pipelines,
+            &mut encoder,
+            &msaa_view,
+            Some(&target),
+            (state.config.width, state.config.height),
+            self.scene.background,
+        );
+        state.gpu.queue.submit([encoder.finish()]);
+        state.window.pre_present_notify();
+        state.gpu.queue.present(frame);
+        state.frames += 1;
+        state.frames_since += 1;
+        let elapsed = state.last_report.elapsed();
+        if dragging && elapsed > Duration::from_secs(2) {
+            eprintln!(
+                "sprig-view: {:.1} ms a frame",
+                elapsed.as_secs_f64() * 1e3 / state.frames_since as f64
+            );
+            state.last_report = Instant::now();
+            state.frames_since = 0;
+        }
+        if self.options.exit_after.is_some_and(|n| state.frames >= n) {
+            event_loop.exit();
+        } else if self.options.exit_after.is_some() || (!state.current && !dragging) {
+            state.window.request_redraw();
+        }
+    }
+
+    /// Moves the camera by a drag of `(dx, dy)` pixels with `button`.
+    fn navigate(&mut self, button: MouseButton, pan: bool, dx: f64, dy: f64) {
+        let mut n = self.navigation();
+        if pan || button != MouseButton::Left {
+            n.shift = [n.shift[0] + dx, n.shift[1] + dy];
+        } else {
+            let c = &mut n.camera;
+            let (right, up, _) = c.basis();
+            let (right, up) = (
+                DVec3::from(right.map(f64::from)),
+                DVec3::from(up.map(f64::from)),
+            );
+            let turn =
+                DQuat::from_axis_angle(up, -dx * 0.01) * DQuat::from_axis_angle(right, -dy * 0.01);
+            let target = DVec3::from(c.target.map(f64::from));
+            let eye = target + turn * (DVec3::from(c.eye.map(f64::from)) - target);
+            c.eye = eye.as_vec3().into();
+            c.up = (turn * up).as_vec3().into();
+        }
+        self.camera = Some(n);
+        if let Some(s) = &mut self.state {
+            s.current = false;
+            s.window.request_redraw();
+        }
+    }
+
+    fn reload(&mut self) {
+        if self.reloading {
+            self.again = true;
+            return;
+        }
+        self.reloading = true;
+        let (load, proxy) = (self.load.clone(), self.proxy.clone());
+        std::thread::spawn(move || {
+            // Editors write a file in several steps: wait for the last.
+            std::thread::sleep(Duration::from_millis(100));
+            let t0 = Instant::now();
+            let result = load().map(Box::new);
+            let _ = proxy.send_event(UserEvent::Reloaded(result, t0.elapsed()));
+        });
+    }
+}
+
+impl ApplicationHandler<UserEvent> for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.state.is_some() {
+            return;
+        }
+        match self.start(event_loop) {
+            Ok(s) => {
+                s.window.request_redraw();
+                self.state = Some(s);
+            }
+            Err(e) => {
+                self.error = Some(e);
+                event_loop.exit();
+            }
+        }
+    }
+
+    fn user_event(&mut self, _: &ActiveEventLoop, event: UserEvent) {
+        match event {
+            UserEvent::Changed => self.reload(),
+            UserEvent::Reloaded(result, took) => {
+                self.reloading = false;
+                let title = match result {
+                    Ok(scene) => {
+                        eprintln!(
+                            "sprig-view: reloaded ({} triangles, {:.2} s)",
+                            scene.triangle_count(),
+                            took.as_secs_f64()
+                        );
+                        self.scene = *scene;
+                        if let Some(s) = &mut self.state {
+                            s.buffers = None;
+                        }
+                        self.options.title.clone()
+                    }
+                    Err(e) => {
+                        eprintln!("{e}");
+                        format!(
+                            "{} — the model has an error (see the terminal); the last good plant",
+                            self.options.title
+                        )
+                    }
+                };
+                if let Some(s) = &self.state {
+                    s.window.set_title(&title);
+                    s.window.request_redraw();
+                }
+                if std::mem::take(&mut self.again) {
+                    self.reload();
+                }
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                if let Some(s) = &mut self.state {
+                    s.config.width = size.width.max(1);
+                    s.config.height = size.height.max(1);
+                    s.surface.configure(&s.gpu.device, &s.config);
+                    s.msaa = None;
+                    s.current = false;
+                    s.window.request_redraw();
+                }
+            }
+            WindowEvent::RedrawRequested => self.redraw(event_loop),
+            WindowEvent::ModifiersChanged(m) => {
+                if let Some(s) = &mut self.state {
+                    s.modifiers = m.state();
+                }
+            }
+            WindowEvent::MouseInput { state, button, .. } => {
+                if let Some(s) = &mut self.state {
+                    match state {
+                        ElementState::Pressed => s.drag = Some((button, s.cursor)),
+                        ElementState::Released => {
+                            s.drag = None;
+                            s.window.request_redraw();
+                        }
+                    }
+                }
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                let Some(s) = &mut self.state else {
+                    return;
+                };
+                s.cursor = position;
+                if let Some((button, from)) = s.drag {
+                    let (dx, dy) = (position.x - from.x, position.y - from.y);
+                    s.drag = Some((button, position));
+                    let pan = s.modifiers.shift_key();
+                    self.navigate(button, pan, dx, dy);
+                }
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y as f64,
+                    MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
+                };
+                let mut n = self.navigation();
+                let f = 1.1f64.powf(lines);
+                n.zoom *= f;
+                n.shift = [n.shift[0] * f, n.shift[1] * f];
+                self.camera = Some(n);
+                if let Some(s) = &mut self.state {
+                    s.current = false;
+                    s.window.request_redraw();
+                }
+            }
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                match event.logical_key.as_ref() {
+                    Key::Named(NamedKey::Escape) | Key::Character("q") => event_loop.exit(),
+                    Key::Character("r") => {
+                        self.camera = None;
+                        if let Some(s) = &mut self.state {
+                            s.current = false;
+                            s.window.request_redraw();
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            _ => {}
+        }
+    }
+}
