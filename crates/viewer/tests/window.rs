@@ -1,0 +1,171 @@
+//! The window under Xvfb: it opens and draws frames, and a saved L-system is derived
+//! again: a broken one prints its error while the window stays open, the fixed one is
+//! drawn. Without Xvfb or a GPU adapter (not even Mesa's lavapipe) the test says so and
+//! passes.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// An X server of our own, ended when dropped.
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn xvfb() -> Option<Xvfb> {
+    // A display number per test and process.
+    static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let k = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let n = 100 + (std::process::id() % 400) * 4 + k % 4;
+    let child = Command::new("Xvfb")
+        .args([
+            format!(":{n}").as_str(),
+            "-screen",
+            "0",
+            "640x480x24",
+            "-nolisten",
+            "tcp",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .ok()?;
+    let mut x = Xvfb {
+        child,
+        display: format!(":{n}"),
+    };
+    let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
+    let t0 = Instant::now();
+    // Ours once the socket is there and our server still runs (not another's socket).
+    while !socket.exists() || x.child.try_wait().ok()?.is_some() {
+        if t0.elapsed() > Duration::from_secs(10) {
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    Some(x)
+}
+
+fn ready() -> Option<Xvfb> {
+    match sprig_viewer::gpu::Gpu::new() {
+        Err(sprig_viewer::Error::NoAdapter(e)) => {
+            eprintln!("skipped: no GPU adapter (install mesa-vulkan-drivers): {e}");
+            return None;
+        }
+        Err(e) => panic!("{e}"),
+        Ok(_) => {}
+    }
+    let x = xvfb();
+    if x.is_none() {
+        eprintln!("skipped: no Xvfb (install xvfb)");
+    }
+    x
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name)
+}
+
+/// Waits for the child, killing it after `limit`.
+fn wait(child: &mut Child, limit: Duration) -> std::process::ExitStatus {
+    let t0 = Instant::now();
+    loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            return s;
+        }
+        if t0.elapsed() > limit {
+            let _ = child.kill();
+            panic!("sprig-view ran past {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn the_window_opens_and_draws() {
+    let Some(x) = ready() else {
+        return;
+    };
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sprig-view"))
+        .arg(example("flowering-stem"))
+        .args(["--size", "200x200", "--exit-after", "3"])
+        .env("DISPLAY", &x.display)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = wait(&mut child, Duration::from_secs(120));
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    assert!(status.success(), "{err}");
+    assert!(err.contains("drawing on"), "{err}");
+}
+
+/// Polls a log file until it holds `text` (after `from` bytes).
+fn wait_for(log: &Path, from: usize, text: &str, child: &mut Child) -> usize {
+    let t0 = Instant::now();
+    loop {
+        let s = std::fs::read_to_string(log).unwrap_or_default();
+        if let Some(i) = s.get(from..).and_then(|rest| rest.find(text)) {
+            return from + i + text.len();
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("sprig-view ended ({status}) before printing `{text}`:\n{s}");
+        }
+        if t0.elapsed() > Duration::from_secs(90) {
+            let _ = child.kill();
+            panic!("no `{text}` in 90 s:\n{s}");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+#[test]
+fn a_saved_lsystem_is_derived_again_and_an_error_keeps_the_window() {
+    let Some(x) = ready() else {
+        return;
+    };
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-reload");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for f in std::fs::read_dir(example("flowering-stem")).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, dir.join(f.file_name().unwrap())).unwrap();
+    }
+    let lsystem = dir.join("stem.l");
+    let good = std::fs::read_to_string(&lsystem).unwrap();
+    let log = dir.join("stderr.txt");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sprig-view"))
+        .arg(&dir)
+        .args(["--size", "200x200"])
+        .env("DISPLAY", &x.display)
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .unwrap();
+    let at = wait_for(&log, 0, "drawing on", &mut child);
+    std::thread::sleep(Duration::from_millis(500));
+    std::fs::write(&lsystem, format!("{good}\ngarbage --> (((\n")).unwrap();
+    let at = wait_for(&log, at, "expected `Lsystem:`", &mut child);
+    assert!(child.try_wait().unwrap().is_none(), "the window closed");
+    let fixed = good.replace("derivation length: N + 1", "derivation length: 3");
+    assert_ne!(fixed, good, "the example's derivation length changed");
+    std::fs::write(&lsystem, fixed).unwrap();
+    wait_for(&log, at, "reloaded (", &mut child);
+    let _ = child.kill();
+    let _ = child.wait();
+}
