@@ -79,18 +79,23 @@ struct Uniforms {
     counts: [u32; 4],
 }
 
-/// The pipelines, independent of any scene.
+/// The pipelines, independent of any scene: for each sample count, faces seen from the
+/// front and faces seen from the back.
 pub struct Pipelines {
+    sets: Vec<PipelineSet>,
+    layout: wgpu::BindGroupLayout,
+}
+
+struct PipelineSet {
     /// Samples a pixel (multisampling).
     samples: u32,
     front: wgpu::RenderPipeline,
     back: wgpu::RenderPipeline,
-    layout: wgpu::BindGroupLayout,
 }
 
 impl Pipelines {
-    /// Pipelines drawing into `format` with `samples` samples a pixel (1 or 4).
-    pub fn new(gpu: &Gpu, format: wgpu::TextureFormat, samples: u32) -> Pipelines {
+    /// Pipelines drawing into `format` with each of `samples` samples a pixel (1 or 4).
+    pub fn new(gpu: &Gpu, format: wgpu::TextureFormat, samples: &[u32]) -> Pipelines {
         let device = &gpu.device;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("sprig-view shader"),
@@ -131,7 +136,7 @@ impl Pipelines {
         let attributes = wgpu::vertex_attr_array![
             0 => Float32x3, 1 => Float32x3, 2 => Uint32x3, 3 => Uint32x3, 4 => Uint32
         ];
-        let pipeline = |cull, bias| {
+        let pipeline = |cull, bias, samples| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("sprig-view pipeline"),
                 layout: Some(&pipeline_layout),
@@ -183,12 +188,15 @@ impl Pipelines {
             slope_scale: -1.0,
             clamp: 0.0,
         };
-        Pipelines {
-            samples,
-            front: pipeline(wgpu::Face::Back, Default::default()),
-            back: pipeline(wgpu::Face::Front, back_bias),
-            layout,
-        }
+        let sets = samples
+            .iter()
+            .map(|&samples| PipelineSet {
+                samples,
+                front: pipeline(wgpu::Face::Back, Default::default(), samples),
+                back: pipeline(wgpu::Face::Front, back_bias, samples),
+            })
+            .collect();
+        Pipelines { sets, layout }
     }
 }
 
@@ -330,8 +338,9 @@ impl Buffers {
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
     }
 
-    /// Records drawing into `target` (cleared to `background`, linear RGB), resolved into
-    /// `resolve` where the pipelines multisample.
+    /// Records drawing into `target` (cleared to `background`, linear RGB) with `samples`
+    /// samples a pixel (one of the pipelines' counts), resolved into `resolve` where that
+    /// is more than one.
     #[allow(clippy::too_many_arguments)]
     pub fn draw(
         &self,
@@ -340,9 +349,15 @@ impl Buffers {
         encoder: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
         resolve: Option<&wgpu::TextureView>,
+        samples: u32,
         size: (u32, u32),
         background: [f32; 3],
-    ) {
+    ) -> Result<(), Error> {
+        let set = pipelines
+            .sets
+            .iter()
+            .find(|s| s.samples == samples)
+            .ok_or_else(|| Error::Device(format!("no pipelines for {samples} samples a pixel")))?;
         let depth = gpu.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("sprig-view depth"),
             size: wgpu::Extent3d {
@@ -351,7 +366,7 @@ impl Buffers {
                 depth_or_array_layers: 1,
             },
             mip_level_count: 1,
-            sample_count: pipelines.samples,
+            sample_count: samples,
             dimension: wgpu::TextureDimension::D2,
             format: DEPTH_FORMAT,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
@@ -384,12 +399,13 @@ impl Buffers {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bindings, &[]);
-        for pipeline in [&pipelines.front, &pipelines.back] {
+        for pipeline in [&set.front, &set.back] {
             pass.set_pipeline(pipeline);
             for (buffer, n) in &self.vertices {
                 pass.set_vertex_buffer(0, buffer.slice(..));
                 pass.draw(0..*n, 0..1);
             }
         }
+        Ok(())
     }
 }

@@ -69,7 +69,7 @@ pub fn screenshot(gpu: &Gpu, scene: &Scene, opts: &Options) -> Result<image::Rgb
     }
     let view = View::new(&scene.camera, &scene.view_volume, w, h);
     let geometry = geometry::build(scene, &view, ss, opts.shading);
-    let pipelines = Pipelines::new(gpu, COLOR_FORMAT, 1);
+    let pipelines = Pipelines::new(gpu, COLOR_FORMAT, &[1]);
     let buffers = Buffers::new(gpu, &pipelines, &geometry, scene)?;
     buffers.set_view(gpu, &view);
     let frame = draw_offscreen(gpu, &pipelines, &buffers, (w, h), scene.background)?;
@@ -124,9 +124,10 @@ fn draw_offscreen(
         &mut encoder,
         &view,
         None,
+        1,
         (w, h),
         background,
-    );
+    )?;
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
             texture: &target,

@@ -71,9 +71,9 @@ fn main() -> ExitCode {
     }
 }
 
-/// Loads, derives and builds the model (printing warnings unless `quiet`); the scene and
-/// whether the view file asks for antialiasing, or a message.
-fn load(args: &LoadArgs) -> Result<(Model, sprig_scene::Scene), String> {
+/// Loads, derives and builds the model (printing warnings unless `quiet`): the model, its
+/// scene and the steps derived, or a message.
+fn load(args: &LoadArgs) -> Result<(Model, sprig_scene::Scene, u32), String> {
     let model = Model::open(&args.model, args.view.as_deref()).map_err(|e| e.render())?;
     if !args.quiet {
         for w in model.warnings() {
@@ -94,7 +94,7 @@ fn load(args: &LoadArgs) -> Result<(Model, sprig_scene::Scene), String> {
             eprintln!("warning: {w}");
         }
     }
-    Ok((model, built.scene))
+    Ok((model, built.scene, built.steps))
 }
 
 /// What [`load`] needs, apart from the rest of the arguments (it runs again on a thread).
@@ -116,19 +116,29 @@ fn run(args: Args) -> Result<(), String> {
         seed: args.seed,
         quiet: args.quiet,
     };
-    let (model, scene) = load(&load_args)?;
+    let (model, scene, steps) = load(&load_args)?;
+    if scene.render_mode == sprig_scene::RenderMode::Wireframe && !args.quiet {
+        eprintln!(
+            "warning: the viewer draws `render mode: wireframe` filled (sprig preview draws edges)"
+        );
+    }
     let t_scene = t0.elapsed();
     let Some(out) = &args.screenshot else {
-        let mut watch = vec![model.files.dir.clone()];
-        for f in [
+        // The folders of the model, its L-system and view files (companion files are
+        // found beside them).
+        let mut watch: Vec<PathBuf> = Vec::new();
+        let parents = [
             Some(&model.files.lsystem),
             model.files.view.as_ref(),
             args.view.as_ref(),
-        ]
-        .into_iter()
-        .flatten()
-        {
-            let dir = f.parent().map(PathBuf::from).unwrap_or_default();
+        ];
+        let dirs = std::iter::once(model.files.dir.clone()).chain(
+            parents
+                .into_iter()
+                .flatten()
+                .map(|f| f.parent().map(PathBuf::from).unwrap_or_default()),
+        );
+        for dir in dirs {
             let dir = if dir.as_os_str().is_empty() {
                 PathBuf::from(".")
             } else {
@@ -138,25 +148,22 @@ fn run(args: Args) -> Result<(), String> {
                 watch.push(dir);
             }
         }
-        let watch = watch
-            .into_iter()
-            .map(|d| {
-                if d.as_os_str().is_empty() {
-                    PathBuf::from(".")
-                } else {
-                    d
-                }
-            })
-            .collect();
-        let loader: sprig_viewer::window::Loader =
-            std::sync::Arc::new(move || load(&load_args).map(|(_, scene)| scene));
+        let loader: sprig_viewer::window::Loader = std::sync::Arc::new(move |steps| {
+            let args = LoadArgs {
+                steps,
+                ..load_args.clone()
+            };
+            load(&args).map(|(_, scene, steps)| (scene, steps))
+        });
         return sprig_viewer::window::run(
             scene,
+            steps,
             loader,
             sprig_viewer::window::Options {
                 size: args.size,
                 shading: args.shading,
                 watch,
+                steps: args.steps,
                 exit_after: args.exit_after,
                 title: format!("sprig-view {}", args.model.display()),
             },

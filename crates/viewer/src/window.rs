@@ -1,7 +1,9 @@
 //! The live window (winit): the plant drawn as [`crate::screenshot`] draws it, 4× multisampled,
 //! starting from cpfg's framing of the view file's camera. Left drag orbits about the
 //! camera's target, right or middle drag (or shift + left) pans, the wheel zooms, `R` goes
-//! back to the view file's camera, `Q` or Escape closes. The model's folders are watched
+//! back to the view file's camera, `Q` or Escape closes. cpfg's derivation controls: `N` or
+//! → one step more, `P` or ← one fewer, `A` or Home the axiom, `E` or End the last step
+//! (the file's derivation length); each derives from the axiom again. The model's folders are watched
 //! (`notify`): on a save the model is loaded, derived and built again on a thread; an
 //! error is printed and named in the title while the last good plant stays on screen. The
 //! window's size and the camera (once moved) are kept across reloads.
@@ -22,8 +24,9 @@ use winit::event_loop::{ActiveEventLoop, EventLoop, EventLoopProxy};
 use winit::keyboard::{Key, ModifiersState, NamedKey};
 use winit::window::{Window, WindowId};
 
-/// Loads, derives and builds the model's scene again (a message where it fails).
-pub type Loader = Arc<dyn Fn() -> Result<Scene, String> + Send + Sync>;
+/// Loads, derives (the steps given, or the file's derivation length) and builds the
+/// model's scene again: the scene and the steps derived, or a message.
+pub type Loader = Arc<dyn Fn(Option<u32>) -> Result<(Scene, u32), String> + Send + Sync>;
 
 /// What the window shows and how.
 pub struct Options {
@@ -31,6 +34,8 @@ pub struct Options {
     pub shading: Option<Shading>,
     /// Folders to watch for saved files.
     pub watch: Vec<PathBuf>,
+    /// The steps the scene was derived with (`None`: the file's derivation length).
+    pub steps: Option<u32>,
     /// Close after this many frames (tests).
     pub exit_after: Option<u64>,
     pub title: String,
@@ -39,21 +44,28 @@ pub struct Options {
 enum UserEvent {
     /// A watched file changed.
     Changed,
-    Reloaded(Result<Box<Scene>, String>, Duration),
+    Reloaded(Result<(Box<Scene>, u32), String>, Duration),
 }
 
-/// Opens the window on `scene` and runs until it is closed.
-pub fn run(scene: Scene, load: Loader, options: Options) -> Result<(), String> {
+/// Opens the window on `scene` (derived `steps` steps) and runs until it is closed.
+pub fn run(scene: Scene, steps: u32, load: Loader, options: Options) -> Result<(), String> {
     let event_loop = EventLoop::<UserEvent>::with_user_event()
         .build()
-        .map_err(|e| format!("error: cannot open a window: {e}"))?;
+        .map_err(|e| {
+            format!(
+                "error: cannot open a window: {e} (without a display, draw a frame with \
+                 --screenshot FILE.png)"
+            )
+        })?;
     let proxy = event_loop.create_proxy();
     let _watcher = watch(&options.watch, proxy.clone())?;
     let mut app = App {
+        steps: options.steps,
         options,
         load,
         proxy,
         scene,
+        shown: steps,
         camera: None,
         state: None,
         error: None,
@@ -109,6 +121,11 @@ struct App {
     load: Loader,
     proxy: EventLoopProxy<UserEvent>,
     scene: Scene,
+    /// Steps to derive (the command line's, then the derivation keys'; `None`: the file's
+    /// derivation length).
+    steps: Option<u32>,
+    /// Steps of the scene shown.
+    shown: u32,
     /// `None` until the user moves the camera: the scene's camera, then.
     camera: Option<Navigation>,
     state: Option<State>,
@@ -133,10 +150,14 @@ struct State {
     cursor: PhysicalPosition<f64>,
     modifiers: ModifiersState,
     frames: u64,
+    /// When the first frame was presented.
+    first_done: Instant,
     last_report: Instant,
     frames_since: u64,
 }
 
+/// Samples a pixel when the camera is still; while it is dragged, one (software GPUs take
+/// about as long for 4× multisampling as for four times the pixels).
 const SAMPLES: u32 = 4;
 
 /// Whether the scene's triangles depend on the view (lines as ribbons, discs facing the
@@ -208,7 +229,7 @@ impl App {
             color_space: wgpu::SurfaceColorSpace::Auto,
         };
         surface.configure(&gpu.device, &config);
-        let pipelines = Pipelines::new(&gpu, format, SAMPLES);
+        let pipelines = Pipelines::new(&gpu, format, &[1, SAMPLES]);
         eprintln!("sprig-view: drawing on {}", gpu.name());
         Ok(State {
             window,
@@ -223,6 +244,7 @@ impl App {
             cursor: PhysicalPosition::new(0.0, 0.0),
             modifiers: ModifiersState::empty(),
             frames: 0,
+            first_done: Instant::now(),
             last_report: Instant::now(),
             frames_since: 0,
         })
@@ -278,34 +300,56 @@ impl App {
             }
         };
         let target = frame.texture.create_view(&Default::default());
-        let msaa = state.msaa.get_or_insert_with(|| {
-            state.gpu.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("sprig-view multisampled frame"),
-                size: wgpu::Extent3d {
-                    width: state.config.width,
-                    height: state.config.height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: SAMPLES,
-                dimension: wgpu::TextureDimension::D2,
-                format: state.config.format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                view_formats: &[],
-                texture_binding_view_dimension: None,
-            })
-        });
-        let msaa_view = msaa.create_view(&Default::default());
+        let samples = if dragging { 1 } else { SAMPLES };
         let mut encoder = state.gpu.device.create_command_encoder(&Default::default());
-        buffers.draw(
-            &state.gpu,
-            &state.pipelines,
-            &mut encoder,
-            &msaa_view,
-            Some(&target),
-            (state.config.width, state.config.height),
-            self.scene.background,
-        );
+        let size = (state.config.width, state.config.height);
+        let background = self.scene.background;
+        let drawn = if samples == 1 {
+            buffers.draw(
+                &state.gpu,
+                &state.pipelines,
+                &mut encoder,
+                &target,
+                None,
+                1,
+                size,
+                background,
+            )
+        } else {
+            let msaa = state.msaa.get_or_insert_with(|| {
+                state.gpu.device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("sprig-view multisampled frame"),
+                    size: wgpu::Extent3d {
+                        width: size.0,
+                        height: size.1,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: samples,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: state.config.format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    view_formats: &[],
+                    texture_binding_view_dimension: None,
+                })
+            });
+            let msaa_view = msaa.create_view(&Default::default());
+            buffers.draw(
+                &state.gpu,
+                &state.pipelines,
+                &mut encoder,
+                &msaa_view,
+                Some(&target),
+                samples,
+                size,
+                background,
+            )
+        };
+        if let Err(e) = drawn {
+            self.error = Some(format!("error: {e}"));
+            event_loop.exit();
+            return;
+        }
         state.gpu.queue.submit([encoder.finish()]);
         state.window.pre_present_notify();
         state.gpu.queue.present(frame);
@@ -320,7 +364,17 @@ impl App {
             state.last_report = Instant::now();
             state.frames_since = 0;
         }
+        if state.frames == 1 {
+            state.first_done = Instant::now();
+        }
         if self.options.exit_after.is_some_and(|n| state.frames >= n) {
+            if state.frames > 1 {
+                eprintln!(
+                    "sprig-view: {} frames, {:.1} ms a frame after the first",
+                    state.frames,
+                    state.first_done.elapsed().as_secs_f64() * 1e3 / (state.frames - 1) as f64
+                );
+            }
             event_loop.exit();
         } else if self.options.exit_after.is_some() || (!state.current && !dragging) {
             state.window.request_redraw();
@@ -359,12 +413,12 @@ impl App {
             return;
         }
         self.reloading = true;
-        let (load, proxy) = (self.load.clone(), self.proxy.clone());
+        let (load, proxy, steps) = (self.load.clone(), self.proxy.clone(), self.steps);
         std::thread::spawn(move || {
             // Editors write a file in several steps: wait for the last.
             std::thread::sleep(Duration::from_millis(100));
             let t0 = Instant::now();
-            let result = load().map(Box::new);
+            let result = load(steps).map(|(scene, steps)| (Box::new(scene), steps));
             let _ = proxy.send_event(UserEvent::Reloaded(result, t0.elapsed()));
         });
     }
@@ -393,17 +447,18 @@ impl ApplicationHandler<UserEvent> for App {
             UserEvent::Reloaded(result, took) => {
                 self.reloading = false;
                 let title = match result {
-                    Ok(scene) => {
+                    Ok((scene, steps)) => {
                         eprintln!(
-                            "sprig-view: reloaded ({} triangles, {:.2} s)",
+                            "sprig-view: reloaded (step {steps}, {} triangles, {:.2} s)",
                             scene.triangle_count(),
                             took.as_secs_f64()
                         );
                         self.scene = *scene;
+                        self.shown = steps;
                         if let Some(s) = &mut self.state {
                             s.buffers = None;
                         }
-                        self.options.title.clone()
+                        format!("{} — step {steps}", self.options.title)
                     }
                     Err(e) => {
                         eprintln!("{e}");
@@ -484,6 +539,22 @@ impl ApplicationHandler<UserEvent> for App {
             WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
                 match event.logical_key.as_ref() {
                     Key::Named(NamedKey::Escape) | Key::Character("q") => event_loop.exit(),
+                    Key::Character("n") | Key::Named(NamedKey::ArrowRight) => {
+                        self.steps = Some(self.shown.saturating_add(1));
+                        self.reload();
+                    }
+                    Key::Character("p") | Key::Named(NamedKey::ArrowLeft) => {
+                        self.steps = Some(self.shown.saturating_sub(1));
+                        self.reload();
+                    }
+                    Key::Character("a") | Key::Named(NamedKey::Home) => {
+                        self.steps = Some(0);
+                        self.reload();
+                    }
+                    Key::Character("e") | Key::Named(NamedKey::End) => {
+                        self.steps = None;
+                        self.reload();
+                    }
                     Key::Character("r") => {
                         self.camera = None;
                         if let Some(s) = &mut self.state {
