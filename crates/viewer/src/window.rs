@@ -71,6 +71,8 @@ pub fn run(scene: Scene, steps: u32, load: Loader, options: Options) -> Result<(
         error: None,
         reloading: false,
         again: false,
+        saved: None,
+        awaiting_frame: false,
     };
     event_loop
         .run_app(&mut app)
@@ -134,6 +136,9 @@ struct App {
     reloading: bool,
     /// A file changed while the model was being loaded.
     again: bool,
+    /// When the last save was seen, and whether its plant has yet to be drawn.
+    saved: Option<Instant>,
+    awaiting_frame: bool,
 }
 
 struct State {
@@ -354,6 +359,14 @@ impl App {
         state.window.pre_present_notify();
         state.gpu.queue.present(frame);
         state.frames += 1;
+        if std::mem::take(&mut self.awaiting_frame)
+            && let Some(t) = self.saved.take()
+        {
+            eprintln!(
+                "sprig-view: drawn {:.2} s after the save",
+                t.elapsed().as_secs_f64()
+            );
+        }
         state.frames_since += 1;
         let elapsed = state.last_report.elapsed();
         if dragging && elapsed > Duration::from_secs(2) {
@@ -407,6 +420,13 @@ impl App {
         }
     }
 
+    /// Derives `steps` steps (`None`: the file's derivation length) from the axiom again.
+    fn derive(&mut self, steps: Option<u32>) {
+        self.steps = steps;
+        self.saved = None;
+        self.reload();
+    }
+
     fn reload(&mut self) {
         if self.reloading {
             self.again = true;
@@ -443,7 +463,12 @@ impl ApplicationHandler<UserEvent> for App {
 
     fn user_event(&mut self, _: &ActiveEventLoop, event: UserEvent) {
         match event {
-            UserEvent::Changed => self.reload(),
+            UserEvent::Changed => {
+                if !self.reloading {
+                    self.saved = Some(Instant::now());
+                }
+                self.reload();
+            }
             UserEvent::Reloaded(result, took) => {
                 self.reloading = false;
                 let title = match result {
@@ -455,6 +480,7 @@ impl ApplicationHandler<UserEvent> for App {
                         );
                         self.scene = *scene;
                         self.shown = steps;
+                        self.awaiting_frame = self.saved.is_some();
                         if let Some(s) = &mut self.state {
                             s.buffers = None;
                         }
@@ -540,20 +566,16 @@ impl ApplicationHandler<UserEvent> for App {
                 match event.logical_key.as_ref() {
                     Key::Named(NamedKey::Escape) | Key::Character("q") => event_loop.exit(),
                     Key::Character("n") | Key::Named(NamedKey::ArrowRight) => {
-                        self.steps = Some(self.shown.saturating_add(1));
-                        self.reload();
+                        self.derive(Some(self.shown.saturating_add(1)));
                     }
                     Key::Character("p") | Key::Named(NamedKey::ArrowLeft) => {
-                        self.steps = Some(self.shown.saturating_sub(1));
-                        self.reload();
+                        self.derive(Some(self.shown.saturating_sub(1)));
                     }
                     Key::Character("a") | Key::Named(NamedKey::Home) => {
-                        self.steps = Some(0);
-                        self.reload();
+                        self.derive(Some(0));
                     }
                     Key::Character("e") | Key::Named(NamedKey::End) => {
-                        self.steps = None;
-                        self.reload();
+                        self.derive(None);
                     }
                     Key::Character("r") => {
                         self.camera = None;
