@@ -9,8 +9,12 @@ use sprig_preview::Shading;
 use sprig_preview::camera::View;
 use wgpu::util::DeviceExt;
 
-/// The format the colour is drawn in: linear, as the preview's samples are.
-pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// The formats offscreen colour is drawn in: linear, as the preview's samples are; 32-bit
+/// floats, or 16-bit where the GPU cannot draw those (GL).
+const COLOR_FORMATS: [wgpu::TextureFormat; 2] = [
+    wgpu::TextureFormat::Rgba32Float,
+    wgpu::TextureFormat::Rgba16Float,
+];
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// A GPU device and queue.
@@ -22,15 +26,32 @@ pub struct Gpu {
 }
 
 impl Gpu {
-    /// The first adapter wgpu offers (Vulkan or GL; a software one such as Mesa's lavapipe
-    /// where there is no GPU). [`Error::NoAdapter`] where there is none.
+    /// The first adapter wgpu offers: Vulkan (a software one such as Mesa's lavapipe where
+    /// there is no GPU), else GL. [`Error::NoAdapter`] where there is none.
     pub fn new() -> Result<Gpu, Error> {
-        Gpu::with_instance(Gpu::instance(), None)
+        let mut last = None;
+        for instance in Gpu::instances() {
+            match Gpu::with_instance(instance, None) {
+                Err(Error::NoAdapter(e)) => last = Some(e),
+                other => return other,
+            }
+        }
+        Err(Error::NoAdapter(last.unwrap_or_default()))
     }
 
-    /// An instance of every backend wgpu was built with (`WGPU_BACKEND` chooses).
-    pub fn instance() -> wgpu::Instance {
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+    /// Instances to try in turn: Vulkan (or Metal, DX12), then GL, so that GL's display
+    /// probing is skipped where Vulkan serves; only the backends `WGPU_BACKEND` names
+    /// where it is set.
+    pub fn instances() -> Vec<wgpu::Instance> {
+        let make = |backends| {
+            let mut d = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+            d.backends = backends;
+            wgpu::Instance::new(d)
+        };
+        match wgpu::Backends::from_env() {
+            Some(chosen) => vec![make(chosen)],
+            None => vec![make(wgpu::Backends::PRIMARY), make(wgpu::Backends::GL)],
+        }
     }
 
     /// A device of `instance` that can draw into `surface` where one is given.
@@ -58,6 +79,20 @@ impl Gpu {
             device,
             queue,
         })
+    }
+
+    /// The linear format offscreen frames are drawn in.
+    pub fn color_format(&self) -> wgpu::TextureFormat {
+        let renderable = |f: &wgpu::TextureFormat| {
+            self.adapter
+                .get_texture_format_features(*f)
+                .allowed_usages
+                .contains(wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC)
+        };
+        COLOR_FORMATS
+            .into_iter()
+            .find(renderable)
+            .unwrap_or(COLOR_FORMATS[0])
     }
 
     /// The adapter's name and backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".

@@ -9,7 +9,7 @@ pub mod geometry;
 pub mod gpu;
 pub mod window;
 
-use gpu::{Buffers, COLOR_FORMAT, Gpu, Pipelines};
+use gpu::{Buffers, Gpu, Pipelines};
 use sprig_preview::Shading;
 use sprig_preview::camera::View;
 use sprig_preview::raster::Frame;
@@ -21,10 +21,14 @@ pub enum Error {
     NoAdapter(String),
     #[error("cannot open the GPU device: {0}")]
     Device(String),
+    #[error("{0}")]
+    Options(String),
     #[error("too large for the GPU: {0}")]
     TooLarge(String),
     #[error("reading the frame back from the GPU failed: {0}")]
     Readback(String),
+    #[error("the GPU failed: {0}")]
+    Gpu(String),
 }
 
 /// What [`screenshot`] draws.
@@ -52,33 +56,77 @@ impl Default for Options {
 /// Draws `scene` offscreen and returns the image (sRGB, 8 bits), sampled and averaged as
 /// `sprig_preview::render` does with the same options.
 pub fn screenshot(gpu: &Gpu, scene: &Scene, opts: &Options) -> Result<image::RgbImage, Error> {
-    if !(1..=4).contains(&opts.supersample) {
-        return Err(Error::TooLarge(format!(
-            "the supersampling is 1 to 4 samples along each axis, not {}",
-            opts.supersample
-        )));
+    // The preview's limits: 1 to 4 samples along each axis, samples within its budget.
+    sprig_preview::Options {
+        width: opts.width,
+        height: opts.height,
+        supersample: opts.supersample,
+        ..Default::default()
     }
+    .check()
+    .map_err(Error::Options)?;
     let ss = opts.supersample;
     let (w, h) = (opts.width.max(1) * ss, opts.height.max(1) * ss);
-    let max = gpu.device.limits().max_texture_dimension_2d;
+    let limits = gpu.device.limits();
+    let max = limits.max_texture_dimension_2d;
     if w > max || h > max {
         return Err(Error::TooLarge(format!(
             "a {w}x{h} frame (supersampled {ss}x{ss}); this GPU draws at most {max} pixels \
              along each side"
         )));
     }
+    let readback = readback_row(w) * h as u64;
+    if readback > limits.max_buffer_size {
+        return Err(Error::TooLarge(format!(
+            "a {w}x{h} frame (supersampled {ss}x{ss}) needs a {readback}-byte buffer to read it \
+             back; this GPU allows {}",
+            limits.max_buffer_size
+        )));
+    }
     let view = View::new(&scene.camera, &scene.view_volume, w, h);
     let geometry = geometry::build(scene, &view, ss, opts.shading);
-    let pipelines = Pipelines::new(gpu, COLOR_FORMAT, &[1]);
-    let buffers = Buffers::new(gpu, &pipelines, &geometry, scene)?;
-    buffers.set_view(gpu, &view);
-    let frame = draw_offscreen(gpu, &pipelines, &buffers, (w, h), scene.background)?;
+    // The GPU's own errors (out of memory, limits) as errors, not the default panic.
+    let oom = gpu.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let frame = (|| {
+        let pipelines = Pipelines::new(gpu, gpu.color_format(), &[1]);
+        let buffers = Buffers::new(gpu, &pipelines, &geometry, scene)?;
+        buffers.set_view(gpu, &view);
+        draw_offscreen(gpu, &pipelines, &buffers, (w, h), scene.background)
+    })();
+    let errors = [
+        pollster::block_on(validation.pop()),
+        pollster::block_on(oom.pop()),
+    ];
+    if let Some(e) = errors.into_iter().flatten().next() {
+        return Err(Error::Gpu(e.to_string()));
+    }
     Ok(sprig_preview::downsample(
-        &frame,
+        &frame?,
         opts.width.max(1),
         opts.height.max(1),
         ss,
     ))
+}
+
+/// Bytes a row of `width` texels of at most 16 bytes takes in a readback buffer (copies
+/// align rows).
+fn readback_row(width: u32) -> u64 {
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64;
+    (width as u64 * 16).div_ceil(align) * align
+}
+
+/// An IEEE half-precision float's value.
+fn f16_to_f32(h: u16) -> f32 {
+    let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exponent = (h >> 10) & 0x1f;
+    let mantissa = (h & 0x3ff) as f32;
+    sign * match exponent {
+        0 => mantissa * 2f32.powi(-24),
+        31 if mantissa == 0.0 => f32::INFINITY,
+        31 => f32::NAN,
+        e => (1.0 + mantissa / 1024.0) * 2f32.powi(e as i32 - 15),
+    }
 }
 
 /// Draws into a texture and reads its linear colours back.
@@ -101,16 +149,16 @@ fn draw_offscreen(
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
-        format: COLOR_FORMAT,
+        format: gpu.color_format(),
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
         texture_binding_view_dimension: None,
     });
     let view = target.create_view(&Default::default());
-    // Rows of 16-byte texels, padded to the copy alignment.
-    let row = w as u64 * 16;
-    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64;
-    let padded = row.div_ceil(align) * align;
+    // Rows of 16-byte (or 8-byte, half-float) texels, padded to the copy alignment.
+    let half = gpu.color_format() == wgpu::TextureFormat::Rgba16Float;
+    let row = w as u64 * if half { 8 } else { 16 };
+    let padded = readback_row(w);
     let readback = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("sprig-view readback"),
         size: padded * h as u64,
@@ -165,8 +213,18 @@ fn draw_offscreen(
     let mut color = Vec::with_capacity((w * h) as usize);
     for y in 0..h as usize {
         let start = y * padded as usize;
-        let texels: &[[f32; 4]] = bytemuck::cast_slice(&data[start..start + row as usize]);
-        color.extend(texels.iter().map(|t| [t[0], t[1], t[2]]));
+        let bytes = &data[start..start + row as usize];
+        if half {
+            color.extend(
+                bytes
+                    .chunks_exact(8)
+                    .map(|t| [0, 2, 4].map(|k| f16_to_f32(u16::from_le_bytes([t[k], t[k + 1]])))),
+            );
+        } else {
+            color.extend(bytes.chunks_exact(16).map(|t| {
+                [0, 4, 8].map(|k| f32::from_le_bytes([t[k], t[k + 1], t[k + 2], t[k + 3]]))
+            }));
+        }
     }
     drop(data);
     readback.unmap();
@@ -176,4 +234,21 @@ fn draw_offscreen(
         color,
         depth: Vec::new(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::f16_to_f32;
+
+    #[test]
+    fn half_floats_read_as_their_values() {
+        assert_eq!(f16_to_f32(0x0000), 0.0);
+        assert_eq!(f16_to_f32(0x3c00), 1.0);
+        assert_eq!(f16_to_f32(0x3800), 0.5);
+        assert_eq!(f16_to_f32(0xc000), -2.0);
+        assert_eq!(f16_to_f32(0x3555), 0.333_251_95);
+        assert_eq!(f16_to_f32(0x0001), 2f32.powi(-24));
+        assert_eq!(f16_to_f32(0x7c00), f32::INFINITY);
+        assert!(f16_to_f32(0x7e00).is_nan());
+    }
 }

@@ -202,12 +202,26 @@ impl App {
                 .create_window(attributes)
                 .map_err(|e| format!("error: cannot open a window: {e}"))?,
         );
-        let instance = Gpu::instance();
-        let surface = instance
-            .create_surface(window.clone())
-            .map_err(|e| format!("error: cannot draw into the window: {e}"))?;
-        let gpu =
-            Gpu::with_instance(instance, Some(&surface)).map_err(|e| format!("error: {e}"))?;
+        // The first instance with an adapter that can draw into the window.
+        let mut found = None;
+        let mut why = String::from("no GPU backend");
+        for instance in Gpu::instances() {
+            let surface = match instance.create_surface(window.clone()) {
+                Ok(s) => s,
+                Err(e) => {
+                    why = format!("cannot draw into the window: {e}");
+                    continue;
+                }
+            };
+            match Gpu::with_instance(instance, Some(&surface)) {
+                Ok(gpu) => {
+                    found = Some((gpu, surface));
+                    break;
+                }
+                Err(e) => why = e.to_string(),
+            }
+        }
+        let (gpu, surface) = found.ok_or_else(|| format!("error: {why}"))?;
         let size = window.inner_size();
         let caps = surface.get_capabilities(&gpu.adapter);
         // An sRGB format, so that the linear colours are encoded as the preview encodes them.

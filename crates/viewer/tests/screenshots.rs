@@ -146,3 +146,38 @@ fn screenshots_match_the_preview() {
     eprintln!("screenshots in {}", out.display());
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+#[test]
+fn impossible_sizes_are_errors_not_panics() {
+    let gpu = match Gpu::new() {
+        Ok(gpu) => gpu,
+        Err(sprig_viewer::Error::NoAdapter(e)) => {
+            eprintln!("skipped: no GPU adapter (install mesa-vulkan-drivers): {e}");
+            return;
+        }
+        Err(e) => panic!("{e}"),
+    };
+    let scene = Scene::default();
+    let shot = |width, height, supersample| {
+        sprig_viewer::screenshot(
+            &gpu,
+            &scene,
+            &sprig_viewer::Options {
+                width,
+                height,
+                shading: None,
+                supersample,
+            },
+        )
+    };
+    let e = shot(100, 100, 0).unwrap_err().to_string();
+    assert!(e.contains("1 to 4"), "{e}");
+    let e = shot(16384, 16384, 4).unwrap_err().to_string();
+    assert!(e.contains("64.0 GiB"), "{e}");
+    // Beyond any GPU's texture size (within the sample budget).
+    let e = shot(16384, 100, 4).unwrap_err().to_string();
+    assert!(e.contains("pixels along each side"), "{e}");
+    // An empty scene is the background.
+    let img = shot(8, 8, 1).unwrap();
+    assert_eq!(covered(&img, scene.background), 0);
+}
