@@ -149,6 +149,8 @@ struct State {
     pipelines: Pipelines,
     /// The buffers and whether they were built for the current view.
     buffers: Option<Buffers>,
+    /// A new scene waits to be built (the old one is drawn until it is).
+    new_scene: bool,
     current: bool,
     msaa: Option<wgpu::Texture>,
     drag: Option<(MouseButton, PhysicalPosition<f64>)>,
@@ -248,6 +250,10 @@ impl App {
             color_space: wgpu::SurfaceColorSpace::Auto,
         };
         surface.configure(&gpu.device, &config);
+        // GPU errors are printed (wgpu's default handler panics).
+        gpu.device.on_uncaptured_error(Arc::new(|e: wgpu::Error| {
+            eprintln!("sprig-view: GPU error: {e}");
+        }));
         let pipelines = Pipelines::new(&gpu, format, &[1, SAMPLES]);
         eprintln!("sprig-view: drawing on {}", gpu.name());
         Ok(State {
@@ -257,6 +263,7 @@ impl App {
             gpu,
             pipelines,
             buffers: None,
+            new_scene: false,
             current: false,
             msaa: None,
             drag: None,
@@ -279,7 +286,9 @@ impl App {
         // Built again for a new scene, and for a moved camera where the triangles depend
         // on the view, once the drag ends (meanwhile the last ones are drawn).
         let rebuild = self.state.as_ref().is_some_and(|s| {
-            s.buffers.is_none() || (!s.current && !dragging && view_dependent(&self.scene))
+            s.buffers.is_none()
+                || s.new_scene
+                || (!s.current && !dragging && view_dependent(&self.scene))
         });
         let Some(state) = &mut self.state else {
             return;
@@ -290,6 +299,12 @@ impl App {
                 Ok(b) => {
                     state.buffers = Some(b);
                     state.current = true;
+                    state.new_scene = false;
+                }
+                // The last good plant stays where there is one.
+                Err(e) if state.buffers.is_some() => {
+                    eprintln!("error: {e}");
+                    state.new_scene = false;
                 }
                 Err(e) => {
                     self.error = Some(format!("error: {e}"));
@@ -496,7 +511,7 @@ impl ApplicationHandler<UserEvent> for App {
                         self.shown = steps;
                         self.awaiting_frame = self.saved.is_some();
                         if let Some(s) = &mut self.state {
-                            s.buffers = None;
+                            s.new_scene = true;
                         }
                         format!("{} — step {steps}", self.options.title)
                     }
