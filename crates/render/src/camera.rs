@@ -56,6 +56,27 @@ impl RayCamera {
         }
     }
 
+    /// The camera magnified by `zoom` about the image centre, then its image moved by
+    /// `shift` pixels (right, down), as `sprig_preview::camera::View::zoomed` moves a
+    /// viewer's image: so that a render of a viewer's zoomed and panned view shows what
+    /// its window shows. A perspective camera's image plane moves off its axis (the eye
+    /// and the direction stay), a parallel camera's window moves.
+    pub fn zoomed(mut self, zoom: f64, shift: [f64; 2]) -> RayCamera {
+        let zoom = if zoom.is_finite() && zoom > 0.0 {
+            zoom as f32
+        } else {
+            1.0
+        };
+        self.half = (self.half.0 / zoom, self.half.1 / zoom);
+        // Image-plane units a pixel spans (the same along both axes).
+        let unit = 2.0 * self.half.1 / self.height.max(1.0);
+        self.centre = (
+            self.centre.0 - shift[0] as f32 * unit,
+            self.centre.1 + shift[1] as f32 * unit,
+        );
+        self
+    }
+
     /// A pixel's ray cone (Amanatidis et al. 2019): its width at the camera and its spread
     /// per unit of distance (a perspective camera's pixel angle; parallel rays keep the
     /// pixel's width).
@@ -73,7 +94,9 @@ impl RayCamera {
         let sx = 2.0 * x / self.width - 1.0;
         let sy = 1.0 - 2.0 * y / self.height;
         if self.perspective {
-            let d = self.forward + self.right * (sx * self.half.0) + self.up * (sy * self.half.1);
+            let d = self.forward
+                + self.right * (self.centre.0 + sx * self.half.0)
+                + self.up * (self.centre.1 + sy * self.half.1);
             (self.origin, d.normalize())
         } else {
             let o = self.origin
@@ -114,7 +137,9 @@ impl RayCamera {
         2.0 * self.half.1.atan().to_degrees()
     }
 
-    /// Parallel: the window's centre (camera units) and half extents.
+    /// Parallel: the window's centre (camera units) and half extents; perspective: the
+    /// image plane's centre and half extents at distance 1 (centred unless
+    /// [`RayCamera::zoomed`] moved it).
     pub fn window(&self) -> ((f32, f32), (f32, f32)) {
         (self.centre, self.half)
     }
@@ -174,5 +199,46 @@ mod tests {
         assert!(w == 0.0 && (s - 0.02).abs() < 1e-6, "{s}");
         let (w, s) = par.pixel_cone();
         assert!((w - 0.02).abs() < 1e-6 && s == 0.0, "{w}");
+    }
+
+    #[test]
+    fn zoomed_cameras_magnify_about_the_centre_and_move_by_pixels() {
+        let cam = Camera {
+            eye: [0.0, 0.0, 10.0],
+            target: [0.0, 0.0, 0.0],
+            up: [0.0, 1.0, 0.0],
+            projection: Projection::Perspective,
+            fov: 90.0,
+            ..Camera::default()
+        };
+        let b = Bounds {
+            min: [-1.0; 3],
+            max: [1.0; 3],
+        };
+        for projection in [Projection::Perspective, Projection::Parallel] {
+            let cam = Camera { projection, ..cam };
+            let plain = RayCamera::new(&cam, &b, &b, 200, 100);
+            // Twice the magnification, the image moved 20 pixels right and 10 down: the
+            // pixel 20 right and 10 below the centre looks where the centre looked, and
+            // 50 pixels further right where the plain camera's 25 pixels did.
+            let z = plain.zoomed(2.0, [20.0, 10.0]);
+            let same = |a: (Vec3, Vec3), b: (Vec3, Vec3)| {
+                (a.1 - b.1).length() < 1e-5
+                    && (a.0.x - b.0.x).abs() < 1e-4
+                    && (a.0.y - b.0.y).abs() < 1e-4
+            };
+            assert!(
+                same(z.ray(120.0, 60.0), plain.ray(100.0, 50.0)),
+                "{projection:?}"
+            );
+            assert!(
+                same(z.ray(170.0, 60.0), plain.ray(125.0, 50.0)),
+                "{projection:?}"
+            );
+            assert_eq!(
+                z.pixel_cone().0 + z.pixel_cone().1,
+                (plain.pixel_cone().0 + plain.pixel_cone().1) / 2.0
+            );
+        }
     }
 }

@@ -186,15 +186,25 @@ fn default_sun(camera: &RayCamera) -> Vec3 {
 /// the lights from the view file and the settings (which must pass
 /// [`RenderSettings::validate`]).
 pub fn prepare(scene: &Scene, s: &RenderSettings) -> Result<Prepared, String> {
-    s.validate().map_err(|e| e.to_string())?;
-    let bounds = scene.bounds();
     let camera = RayCamera::new(
         &scene.camera,
         &scene.view_volume,
-        &bounds,
+        &scene.bounds(),
         s.width,
         s.height,
     );
+    prepare_with_camera(scene, s, camera)
+}
+
+/// [`prepare`] through another camera than the view file's (a viewer's moved camera,
+/// [`RayCamera::zoomed`]), for an image of `s.width`×`s.height`, which the camera must
+/// have been made for. Lines a number of pixels wide and the default sun follow it.
+pub fn prepare_with_camera(
+    scene: &Scene,
+    s: &RenderSettings,
+    camera: RayCamera,
+) -> Result<Prepared, String> {
+    s.validate().map_err(|e| e.to_string())?;
     let ground = s.lights.ground.map(|albedo| Ground { albedo });
     let mut rs = prepare::prepare(scene, &camera, ground, s.accel)?;
     let centre = (rs.bounds.0 + rs.bounds.1) / 2.0;
@@ -288,6 +298,17 @@ pub fn render(
     cancel: &AtomicBool,
     progress: &mut dyn FnMut(&Progress),
 ) -> Film {
+    render_observed(p, s, cancel, &mut |pr, _| progress(pr))
+}
+
+/// [`render`], `progress` also shown the film after every pass (a viewer shows each pass
+/// as it finishes); the film returned is the one [`render`] returns.
+pub fn render_observed(
+    p: &Prepared,
+    s: &RenderSettings,
+    cancel: &AtomicBool,
+    progress: &mut dyn FnMut(&Progress, &Film),
+) -> Film {
     let integrator = Integrator {
         scene: &p.scene,
         lights: &p.lights,
@@ -308,7 +329,7 @@ pub fn render(
         time_limit: s.time_limit,
         rows: s.rows,
     };
-    progressive::render(
+    progressive::render_observed(
         &integrator,
         &p.camera,
         &mut film,

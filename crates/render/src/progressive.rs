@@ -79,6 +79,22 @@ pub fn render(
     cancel: &AtomicBool,
     progress: &mut dyn FnMut(&Progress),
 ) {
+    render_observed(integrator, camera, film, schedule, cancel, &mut |p, _| {
+        progress(p)
+    });
+}
+
+/// [`render`], `progress` also shown the film after every pass: so that a viewer can show
+/// each pass as it finishes (the passes and their sums are those of [`render`], so the
+/// last film is the same).
+pub fn render_observed(
+    integrator: &Integrator,
+    camera: &RayCamera,
+    film: &mut Film,
+    schedule: &Schedule,
+    cancel: &AtomicBool,
+    progress: &mut dyn FnMut(&Progress, &Film),
+) {
     let t0 = Instant::now();
     let (w, h) = (film.width, film.height);
     let rows = schedule.rows.map_or((0, h), |(a, b)| (a.min(h), b.min(h)));
@@ -163,12 +179,15 @@ pub fn render(
             }
         }
         done = film.sample_range_rows(rows).0;
-        progress(&Progress {
-            samples: done,
-            target: schedule.spp,
-            rays,
-            elapsed: t0.elapsed(),
-        });
+        progress(
+            &Progress {
+                samples: done,
+                target: schedule.spp,
+                rays,
+                elapsed: t0.elapsed(),
+            },
+            film,
+        );
         pass = (pass * 2).min(16);
     }
 }

@@ -1,6 +1,7 @@
 //! `sprig-view`: a model drawn on the GPU, in a window that follows the model's files as
 //! they are saved; `--screenshot FILE.png` draws one frame offscreen and writes it (no
-//! window).
+//! window); with `--trace SPP` the screenshot is the path tracer's refinement of the view
+//! instead (no GPU needed), as the window's `T` key makes it.
 
 use clap::Parser;
 use sprig_model::{Model, Warning};
@@ -39,6 +40,15 @@ struct Args {
     /// says `antialiasing: on`, as `sprig preview`.
     #[arg(long)]
     supersample: Option<u32>,
+    /// Samples per pixel of the path-traced refinement: with `--screenshot`, the
+    /// screenshot is traced (the viewer's camera, the path tracer; no GPU) instead of
+    /// drawn, and `--exr` may write its linear radiance; in the window, what `T` refines to.
+    #[arg(long, value_name = "SPP")]
+    trace: Option<u32>,
+    /// With `--screenshot` and `--trace`: also write the traced image's linear radiance
+    /// (OpenEXR, with each pixel's sample count).
+    #[arg(long, value_name = "FILE.exr", requires = "trace")]
+    exr: Option<PathBuf>,
     /// Do not print warnings.
     #[arg(short, long)]
     quiet: bool,
@@ -71,9 +81,15 @@ fn main() -> ExitCode {
     }
 }
 
-/// Loads, derives and builds the model (printing warnings unless `quiet`): the model, its
-/// scene and the steps derived, or a message.
-fn load(args: &LoadArgs) -> Result<(Model, sprig_scene::Scene, u32), String> {
+/// Samples per pixel `T` refines to where `--trace` does not say.
+const TRACE_SPP: u32 = 256;
+
+/// Loads, derives and builds the model (printing warnings unless `quiet`), its materials
+/// for `renderer`: the model, its scene and the steps derived, or a message.
+fn load(
+    args: &LoadArgs,
+    renderer: sprig_material::Renderer,
+) -> Result<(Model, sprig_scene::Scene, u32), String> {
     let model = Model::open(&args.model, args.view.as_deref()).map_err(|e| e.render())?;
     if !args.quiet {
         for w in model.warnings() {
@@ -86,9 +102,7 @@ fn load(args: &LoadArgs) -> Result<(Model, sprig_scene::Scene, u32), String> {
     let mut opts = model.derive_options();
     opts.steps = args.steps;
     opts.seed = args.seed;
-    let built = model
-        .scene_for(opts, sprig_material::Renderer::OpenGl)
-        .map_err(|e| e.render())?;
+    let built = model.scene_for(opts, renderer).map_err(|e| e.render())?;
     if !args.quiet {
         for w in &built.warnings {
             eprintln!("warning: {w}");
@@ -116,7 +130,12 @@ fn run(args: Args) -> Result<(), String> {
         seed: args.seed,
         quiet: args.quiet,
     };
-    let (model, scene, steps) = load(&load_args)?;
+    let renderer = if args.screenshot.is_some() && args.trace.is_some() {
+        sprig_material::Renderer::Sprig
+    } else {
+        sprig_material::Renderer::OpenGl
+    };
+    let (model, scene, steps) = load(&load_args, renderer)?;
     if scene.render_mode == sprig_scene::RenderMode::Wireframe && !args.quiet {
         eprintln!(
             "warning: the viewer draws `render mode: wireframe` filled (sprig preview draws edges)"
@@ -148,12 +167,12 @@ fn run(args: Args) -> Result<(), String> {
                 watch.push(dir);
             }
         }
-        let loader: sprig_viewer::window::Loader = std::sync::Arc::new(move |steps| {
+        let loader: sprig_viewer::window::Loader = std::sync::Arc::new(move |steps, renderer| {
             let args = LoadArgs {
                 steps,
                 ..load_args.clone()
             };
-            load(&args).map(|(_, scene, steps)| (scene, steps))
+            load(&args, renderer).map(|(_, scene, steps)| (scene, steps))
         });
         return sprig_viewer::window::run(
             scene,
@@ -166,9 +185,15 @@ fn run(args: Args) -> Result<(), String> {
                 steps: args.steps,
                 exit_after: args.exit_after,
                 title: format!("sprig-view {}", args.model.display()),
+                trace_spp: args.trace.unwrap_or(TRACE_SPP),
+                save_folder: PathBuf::from("."),
+                save_stem: stem(&args.model),
             },
         );
     };
+    if let Some(spp) = args.trace {
+        return trace(&scene, args.size, spp, out, args.exr.as_deref(), args.quiet);
+    }
     let gpu = sprig_viewer::gpu::Gpu::new().map_err(|e| format!("error: {e}"))?;
     let supersample = args
         .supersample
@@ -198,6 +223,59 @@ fn run(args: Args) -> Result<(), String> {
             scene.hairs.len(),
             t_scene.as_secs_f64(),
             t_frame.as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+/// The name saved refinements start with: the model's file or folder name.
+fn stem(model: &std::path::Path) -> String {
+    model
+        .canonicalize()
+        .unwrap_or_else(|_| model.to_path_buf())
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| "sprig-view".into())
+}
+
+/// The headless refinement: the view file's camera at `size`, traced to `spp` samples a
+/// pixel as the window's `T` traces it, written as PNG (and EXR).
+fn trace(
+    scene: &sprig_scene::Scene,
+    size: (u32, u32),
+    spp: u32,
+    png: &std::path::Path,
+    exr: Option<&std::path::Path>,
+    quiet: bool,
+) -> Result<(), String> {
+    let t0 = Instant::now();
+    let settings = sprig_viewer::refine::settings(size.0, size.1, spp);
+    let camera = sprig_viewer::refine::ViewCamera::of(scene);
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let mut passes = 0;
+    let (film, warnings) =
+        sprig_viewer::refine::trace(scene, &camera, &settings, &cancel, &mut |_, _| passes += 1)
+            .map_err(|e| format!("error: {e}"))?;
+    if !quiet {
+        for w in warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+    film.to_rgb8(1.0)
+        .save(png)
+        .map_err(|e| format!("error: cannot write `{}`: {e}", png.display()))?;
+    if let Some(exr) = exr {
+        film.write_exr(exr).map_err(|e| format!("error: {e}"))?;
+    }
+    if !quiet {
+        eprintln!(
+            "{}: {}x{} traced, {} samples per pixel in {passes} passes ({:.2} s)",
+            png.display(),
+            size.0,
+            size.1,
+            film.sample_range().0,
+            t0.elapsed().as_secs_f64()
         );
     }
     Ok(())

@@ -7,15 +7,26 @@
 //! (`notify`): on a save the model is loaded, derived and built again on a thread; an
 //! error is printed and named in the title while the last good plant stays on screen. The
 //! window's size and the camera (once moved) are kept across reloads.
+//!
+//! `T` refines the current view with sprig's path tracer on a thread ([`crate::refine`]):
+//! each finished pass replaces the rasterized plant in the window, the title counts the
+//! passes and samples; moving the camera, resizing, a reload, a derivation key or `T`
+//! again stop it and the rasterized plant returns. `S` saves the refined image so far as
+//! `STEM-trace-K.png` (tone-mapped as `sprig render` writes it) and `STEM-trace-K.exr`
+//! (linear, with sample counts) in the current folder.
 
 use crate::geometry;
 use crate::gpu::{Buffers, Gpu, Pipelines};
+use crate::refine::{self, Blit, Shown, ViewCamera};
 use glam::{DQuat, DVec3};
+use sprig_material::Renderer;
 use sprig_preview::Shading;
 use sprig_preview::camera::View;
-use sprig_scene::{Camera, LineStyle, Scene};
+use sprig_render::{Film, Progress};
+use sprig_scene::{LineStyle, Scene};
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use winit::application::ApplicationHandler;
 use winit::dpi::{PhysicalPosition, PhysicalSize};
@@ -25,8 +36,10 @@ use winit::keyboard::{Key, ModifiersState, NamedKey};
 use winit::window::{Window, WindowId};
 
 /// Loads, derives (the steps given, or the file's derivation length) and builds the
-/// model's scene again: the scene and the steps derived, or a message.
-pub type Loader = Arc<dyn Fn(Option<u32>) -> Result<(Scene, u32), String> + Send + Sync>;
+/// model's scene again, its materials for the renderer given (`OpenGl` for the window,
+/// `Sprig` for the path tracer's refinement): the scene and the steps derived, or a
+/// message.
+pub type Loader = Arc<dyn Fn(Option<u32>, Renderer) -> Result<(Scene, u32), String> + Send + Sync>;
 
 /// What the window shows and how.
 pub struct Options {
@@ -39,12 +52,29 @@ pub struct Options {
     /// Close after this many frames (tests).
     pub exit_after: Option<u64>,
     pub title: String,
+    /// Samples per pixel a refinement (`T`) stops at.
+    pub trace_spp: u32,
+    /// Where `S` saves the refined image, and the start of its file names.
+    pub save_folder: PathBuf,
+    pub save_stem: String,
 }
 
 enum UserEvent {
     /// A watched file changed.
     Changed,
     Reloaded(Result<(Box<Scene>, u32), String>, Duration),
+    /// A pass of refinement `generation` finished: its film and the film tone-mapped.
+    Pass {
+        generation: u64,
+        progress: Progress,
+        image: image::RgbImage,
+        film: Box<Film>,
+    },
+    /// Refinement `generation` ended: the path tracer's warnings, or why it failed.
+    Traced {
+        generation: u64,
+        result: Result<Vec<String>, String>,
+    },
 }
 
 /// Opens the window on `scene` (derived `steps` steps) and runs until it is closed.
@@ -58,8 +88,13 @@ pub fn run(scene: Scene, steps: u32, load: Loader, options: Options) -> Result<(
             )
         })?;
     let proxy = event_loop.create_proxy();
-    let _watcher = watch(&options.watch, proxy.clone())?;
+    let written = Arc::new(Mutex::new(Vec::new()));
+    let _watcher = watch(&options.watch, proxy.clone(), written.clone())?;
     let mut app = App {
+        title: options.title.clone(),
+        refining: None,
+        generations: 0,
+        written,
         steps: options.steps,
         options,
         load,
@@ -83,10 +118,12 @@ pub fn run(scene: Scene, steps: u32, load: Loader, options: Options) -> Result<(
     }
 }
 
-/// Watches the folders; every change wakes the event loop.
+/// Watches the folders; every change wakes the event loop, but for changes only to the
+/// files the viewer wrote itself (`written`: saved refinements, by file name).
 fn watch(
     folders: &[PathBuf],
     proxy: EventLoopProxy<UserEvent>,
+    written: Arc<Mutex<Vec<PathBuf>>>,
 ) -> Result<Option<notify::RecommendedWatcher>, String> {
     use notify::Watcher;
     if folders.is_empty() {
@@ -95,6 +132,7 @@ fn watch(
     let mut watcher = notify::recommended_watcher(move |e: notify::Result<notify::Event>| {
         if let Ok(e) = e
             && (e.kind.is_modify() || e.kind.is_create() || e.kind.is_remove())
+            && !ours(&e.paths, &written)
         {
             // Fails only once the event loop is gone, when nothing needs to know.
             let _ = proxy.send_event(UserEvent::Changed);
@@ -109,13 +147,30 @@ fn watch(
     Ok(Some(watcher))
 }
 
-/// The user's changes to the view file's camera.
-#[derive(Debug, Clone, Copy)]
-struct Navigation {
-    camera: Camera,
-    zoom: f64,
-    /// Pixels the image is moved by.
-    shift: [f64; 2],
+/// Whether every one of `paths` is a file the viewer wrote (a poisoned list: none is).
+fn ours(paths: &[PathBuf], written: &Mutex<Vec<PathBuf>>) -> bool {
+    let Ok(written) = written.lock() else {
+        return false;
+    };
+    !paths.is_empty()
+        && paths.iter().all(|p| {
+            written
+                .iter()
+                .any(|w| w.file_name().is_some() && w.file_name() == p.file_name())
+        })
+}
+
+/// A refinement of the view by the path tracer, running or done.
+struct Refining {
+    /// Which refinement (the events of stopped ones are dropped).
+    generation: u64,
+    cancel: Arc<AtomicBool>,
+    /// The last pass: on the GPU, and its film (what `S` saves).
+    shown: Option<Shown>,
+    film: Option<Box<Film>>,
+    passes: u32,
+    progress: Option<Progress>,
+    target: u32,
 }
 
 struct App {
@@ -129,7 +184,14 @@ struct App {
     /// Steps of the scene shown.
     shown: u32,
     /// `None` until the user moves the camera: the scene's camera, then.
-    camera: Option<Navigation>,
+    camera: Option<ViewCamera>,
+    /// The title without the refinement's count.
+    title: String,
+    refining: Option<Refining>,
+    /// Refinements started.
+    generations: u64,
+    /// Files the viewer wrote, which the watcher ignores.
+    written: Arc<Mutex<Vec<PathBuf>>>,
     state: Option<State>,
     /// An error that closed the window.
     error: Option<String>,
@@ -147,6 +209,7 @@ struct State {
     config: wgpu::SurfaceConfiguration,
     gpu: Gpu,
     pipelines: Pipelines,
+    blit: Blit,
     /// The buffers and whether they were built for the current view.
     buffers: Option<Buffers>,
     /// A new scene waits to be built (the old one is drawn until it is).
@@ -176,23 +239,159 @@ fn view_dependent(scene: &Scene) -> bool {
 }
 
 impl App {
-    fn navigation(&self) -> Navigation {
-        self.camera.unwrap_or(Navigation {
-            camera: self.scene.camera,
-            zoom: 1.0,
-            shift: [0.0, 0.0],
-        })
+    fn navigation(&self) -> ViewCamera {
+        self.camera.unwrap_or(ViewCamera::of(&self.scene))
     }
 
     fn view(&self, size: PhysicalSize<u32>) -> View {
-        let n = self.navigation();
-        View::new(
-            &n.camera,
-            &self.scene.view_volume,
-            size.width.max(1),
-            size.height.max(1),
-        )
-        .zoomed(n.zoom, n.shift)
+        self.navigation().view(&self.scene, size.width, size.height)
+    }
+
+    /// Starts refining the current view (the window's camera and size) on a thread: the
+    /// model built again for the path tracer at the steps shown, rendered pass by pass.
+    fn start_trace(&mut self) {
+        self.stop_trace();
+        let Some(state) = &self.state else {
+            return;
+        };
+        let (w, h) = (state.config.width, state.config.height);
+        self.generations += 1;
+        let generation = self.generations;
+        let cancel = Arc::new(AtomicBool::new(false));
+        let spp = self.options.trace_spp;
+        self.refining = Some(Refining {
+            generation,
+            cancel: cancel.clone(),
+            shown: None,
+            film: None,
+            passes: 0,
+            progress: None,
+            target: spp,
+        });
+        state
+            .window
+            .set_title(&format!("{} — tracing {w}x{h}…", self.title));
+        eprintln!("sprig-view: tracing the view at {w}x{h}, {spp} samples per pixel");
+        let (load, proxy, steps, camera) = (
+            self.load.clone(),
+            self.proxy.clone(),
+            self.shown,
+            self.navigation(),
+        );
+        std::thread::spawn(move || {
+            let result = (|| {
+                let (scene, _) = load(Some(steps), Renderer::Sprig)?;
+                if cancel.load(Ordering::Relaxed) {
+                    return Ok(Vec::new());
+                }
+                let settings = refine::settings(w, h, spp);
+                let mut on_pass = |progress: &Progress, film: &Film| {
+                    // Fails only once the event loop is gone, when nothing needs the pass.
+                    let _ = proxy.send_event(UserEvent::Pass {
+                        generation,
+                        progress: *progress,
+                        image: film.to_rgb8(1.0),
+                        film: Box::new(film.clone()),
+                    });
+                };
+                refine::trace(&scene, &camera, &settings, &cancel, &mut on_pass)
+                    .map(|(_, warnings)| warnings)
+            })();
+            let _ = proxy.send_event(UserEvent::Traced { generation, result });
+        });
+    }
+
+    /// Stops the refinement (if any) and goes back to the rasterized plant.
+    fn stop_trace(&mut self) {
+        if let Some(r) = self.refining.take() {
+            r.cancel.store(true, Ordering::Relaxed);
+            if let Some(s) = &self.state {
+                s.window.set_title(&self.title);
+                s.window.request_redraw();
+            }
+        }
+    }
+
+    /// A finished pass: shown in the window, counted in the title.
+    fn show_pass(
+        &mut self,
+        generation: u64,
+        progress: Progress,
+        image: image::RgbImage,
+        film: Box<Film>,
+    ) {
+        let (Some(r), Some(s)) = (&mut self.refining, &self.state) else {
+            return;
+        };
+        if r.generation != generation || image.dimensions() != (s.config.width, s.config.height) {
+            return;
+        }
+        r.shown = Some(s.blit.upload(&s.gpu, &image));
+        r.film = Some(film);
+        r.passes += 1;
+        r.progress = Some(progress);
+        s.window.set_title(&format!(
+            "{} — traced: pass {}, {}/{} samples per pixel ({:.1} s)",
+            self.title,
+            r.passes,
+            progress.samples,
+            r.target,
+            progress.elapsed.as_secs_f64()
+        ));
+        s.window.request_redraw();
+    }
+
+    /// The end of refinement `generation`: its warnings printed, or its error (and the
+    /// rasterized plant back).
+    fn traced(&mut self, generation: u64, result: Result<Vec<String>, String>) {
+        let Some(r) = &mut self.refining else {
+            return;
+        };
+        if r.generation != generation {
+            return;
+        }
+        match result {
+            Ok(warnings) => {
+                for w in warnings {
+                    eprintln!("warning: {w}");
+                }
+                if let Some(p) = r.progress {
+                    eprintln!(
+                        "sprig-view: traced {} samples per pixel in {} passes, {:.1} s",
+                        p.samples,
+                        r.passes,
+                        p.elapsed.as_secs_f64()
+                    );
+                }
+            }
+            Err(e) => {
+                eprintln!("error: the path tracer: {e}");
+                self.stop_trace();
+            }
+        }
+    }
+
+    /// Saves the refined image so far (`S`), printing the paths or why it could not.
+    fn save_trace(&mut self) {
+        let Some(film) = self.refining.as_ref().and_then(|r| r.film.as_ref()) else {
+            eprintln!("sprig-view: nothing to save: press T to trace the view first");
+            return;
+        };
+        let (png, exr) = refine::save_paths(&self.options.save_folder, &self.options.save_stem);
+        if let Ok(mut w) = self.written.lock() {
+            w.extend([png.clone(), exr.clone()]);
+        }
+        match refine::save(film, &png, &exr) {
+            Ok(()) => {
+                let (lo, _) = film.sample_range();
+                eprintln!(
+                    "sprig-view: saved {} and {} ({lo} samples per pixel)",
+                    png.display(),
+                    exr.display()
+                );
+            }
+            Err(e) => eprintln!("error: {e}"),
+        }
     }
 
     fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<State, String> {
@@ -255,6 +454,7 @@ impl App {
             eprintln!("sprig-view: GPU error: {e}");
         }));
         let pipelines = Pipelines::new(&gpu, format, &[1, SAMPLES]);
+        let blit = Blit::new(&gpu, format);
         eprintln!("sprig-view: drawing on {}", gpu.name());
         Ok(State {
             window,
@@ -262,6 +462,7 @@ impl App {
             config,
             gpu,
             pipelines,
+            blit,
             buffers: None,
             new_scene: false,
             current: false,
@@ -277,6 +478,9 @@ impl App {
     }
 
     fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        if self.draw_refined() {
+            return;
+        }
         let Some(state) = &self.state else {
             return;
         };
@@ -423,8 +627,46 @@ impl App {
         }
     }
 
+    /// Draws the refinement's last pass where there is one of the window's size; whether
+    /// it did.
+    fn draw_refined(&mut self) -> bool {
+        let (Some(state), Some(r)) = (&mut self.state, &self.refining) else {
+            return false;
+        };
+        let Some(shown) = &r.shown else {
+            return false;
+        };
+        if shown.size != (state.config.width, state.config.height) {
+            return false;
+        }
+        let frame = match state.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                state.surface.configure(&state.gpu.device, &state.config);
+                state.window.request_redraw();
+                return true;
+            }
+            _ => {
+                state.window.request_redraw();
+                return true;
+            }
+        };
+        let target = frame.texture.create_view(&Default::default());
+        let mut encoder = state.gpu.device.create_command_encoder(&Default::default());
+        state.blit.draw(&mut encoder, &target, shown);
+        state.gpu.queue.submit([encoder.finish()]);
+        state.window.pre_present_notify();
+        state.gpu.queue.present(frame);
+        true
+    }
+
     /// Moves the camera by a drag of `(dx, dy)` pixels with `button`.
     fn navigate(&mut self, button: MouseButton, pan: bool, dx: f64, dy: f64) {
+        if dx == 0.0 && dy == 0.0 {
+            return;
+        }
+        self.stop_trace();
         let mut n = self.navigation();
         if pan || button != MouseButton::Left {
             n.shift = [n.shift[0] + dx, n.shift[1] + dy];
@@ -451,6 +693,7 @@ impl App {
 
     /// Derives `steps` steps (`None`: the file's derivation length) from the axiom again.
     fn derive(&mut self, steps: Option<u32>) {
+        self.stop_trace();
         self.steps = steps;
         self.saved = None;
         self.reload();
@@ -467,7 +710,8 @@ impl App {
             // Editors write a file in several steps: wait for the last.
             std::thread::sleep(Duration::from_millis(100));
             let t0 = Instant::now();
-            let result = load(steps).map(|(scene, steps)| (Box::new(scene), steps));
+            let result =
+                load(steps, Renderer::OpenGl).map(|(scene, steps)| (Box::new(scene), steps));
             let _ = proxy.send_event(UserEvent::Reloaded(result, t0.elapsed()));
         });
     }
@@ -500,8 +744,9 @@ impl ApplicationHandler<UserEvent> for App {
             }
             UserEvent::Reloaded(result, took) => {
                 self.reloading = false;
-                let title = match result {
+                self.title = match result {
                     Ok((scene, steps)) => {
+                        self.stop_trace();
                         eprintln!(
                             "sprig-view: reloaded (step {steps}, {} triangles, {:.2} s)",
                             scene.triangle_count(),
@@ -523,14 +768,23 @@ impl ApplicationHandler<UserEvent> for App {
                         )
                     }
                 };
-                if let Some(s) = &self.state {
-                    s.window.set_title(&title);
+                if let Some(s) = &self.state
+                    && self.refining.is_none()
+                {
+                    s.window.set_title(&self.title);
                     s.window.request_redraw();
                 }
                 if std::mem::take(&mut self.again) {
                     self.reload();
                 }
             }
+            UserEvent::Pass {
+                generation,
+                progress,
+                image,
+                film,
+            } => self.show_pass(generation, progress, image, film),
+            UserEvent::Traced { generation, result } => self.traced(generation, result),
         }
     }
 
@@ -538,6 +792,12 @@ impl ApplicationHandler<UserEvent> for App {
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => {
+                let same = self.state.as_ref().is_some_and(|s| {
+                    (s.config.width, s.config.height) == (size.width.max(1), size.height.max(1))
+                });
+                if !same {
+                    self.stop_trace();
+                }
                 if let Some(s) = &mut self.state {
                     s.config.width = size.width.max(1);
                     s.config.height = size.height.max(1);
@@ -581,6 +841,7 @@ impl ApplicationHandler<UserEvent> for App {
                     MouseScrollDelta::LineDelta(_, y) => y as f64,
                     MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
                 };
+                self.stop_trace();
                 let mut n = self.navigation();
                 let f = 1.1f64.powf(lines);
                 n.zoom *= f;
@@ -606,7 +867,16 @@ impl ApplicationHandler<UserEvent> for App {
                     Key::Character("e") | Key::Named(NamedKey::End) => {
                         self.derive(None);
                     }
+                    Key::Character("t") => {
+                        if self.refining.is_some() {
+                            self.stop_trace();
+                        } else {
+                            self.start_trace();
+                        }
+                    }
+                    Key::Character("s") => self.save_trace(),
                     Key::Character("r") => {
+                        self.stop_trace();
                         self.camera = None;
                         if let Some(s) = &mut self.state {
                             s.current = false;

@@ -1,0 +1,100 @@
+//! The headless refinement (`sprig-view MODEL --screenshot FILE --trace SPP`) is the path
+//! tracer's image of the viewer's camera: for the view file's camera it must match what
+//! `sprig render` makes of the same model at the same size and samples (the same
+//! settings, prepared and rendered through `sprig-render` as the render command does), and
+//! it needs no GPU.
+
+use sprig_material::Renderer;
+use sprig_model::Model;
+use std::path::Path;
+use std::process::Command;
+use std::sync::atomic::AtomicBool;
+
+const SIZE: u32 = 96;
+const SPP: u32 = 4;
+const MIN_PSNR: f64 = 30.0;
+
+/// Peak signal-to-noise ratio over 8-bit RGB channels (infinite for equal images).
+fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
+    assert_eq!(a.dimensions(), b.dimensions());
+    let n = a.as_raw().len() as f64;
+    let sum: f64 = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(&x, &y)| (x as f64 - y as f64).powi(2))
+        .sum();
+    if sum == 0.0 {
+        return f64::INFINITY;
+    }
+    10.0 * (255.0f64 * 255.0 / (sum / n)).log10()
+}
+
+/// What `sprig render MODEL --size SIZExSIZE --spp SPP -o …` writes: the scene built for
+/// the path tracer, prepared through the view file's camera, tone-mapped at exposure 1.
+fn sprig_render(path: &Path) -> image::RgbImage {
+    let model = Model::open(path, None).unwrap_or_else(|e| panic!("{}", e.render()));
+    let built = model
+        .scene_for(model.derive_options(), Renderer::Sprig)
+        .unwrap_or_else(|e| panic!("{}", e.render()));
+    let settings = sprig_render::RenderSettings {
+        width: SIZE,
+        height: SIZE,
+        spp: SPP,
+        ..Default::default()
+    };
+    let prepared = sprig_render::prepare(&built.scene, &settings).expect("prepared");
+    sprig_render::render(&prepared, &settings, &AtomicBool::new(false), &mut |_| {}).to_rgb8(1.0)
+}
+
+#[test]
+fn the_traced_screenshot_is_what_sprig_render_makes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-trace");
+    std::fs::create_dir_all(&out).expect("a folder for the images");
+    for name in ["flowering-stem", "hairy-cylinder"] {
+        let model = root.join(name);
+        let png = out.join(format!("{name}-view-trace.png"));
+        let exr = out.join(format!("{name}-view-trace.exr"));
+        let run = Command::new(env!("CARGO_BIN_EXE_sprig-view"))
+            .arg(&model)
+            .args(["--screenshot"])
+            .arg(&png)
+            .args(["--size", &format!("{SIZE}x{SIZE}")])
+            .args(["--trace", &SPP.to_string()])
+            .arg("--exr")
+            .arg(&exr)
+            .arg("--quiet")
+            .output()
+            .expect("sprig-view runs");
+        assert!(
+            run.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let traced = image::open(&png).expect("the traced PNG").to_rgb8();
+        let reference = sprig_render(&model);
+        reference
+            .save(out.join(format!("{name}-render.png")))
+            .unwrap();
+        let p = psnr(&traced, &reference);
+        eprintln!("{name}: PSNR {p:.2} dB against sprig render ({SIZE}x{SIZE}, {SPP} spp)");
+        assert!(p >= MIN_PSNR, "{name}: PSNR {p:.2} dB");
+        // The plant is there, not only the background.
+        let bg = traced.get_pixel(0, 0);
+        let drawn = traced.pixels().filter(|p| *p != bg).count();
+        assert!(
+            drawn > (SIZE * SIZE / 100) as usize,
+            "{name}: {drawn} pixels drawn"
+        );
+        // The EXR holds every sample.
+        let film = sprig_render::film::merge(std::slice::from_ref(&exr)).expect("the EXR");
+        assert_eq!((film.width, film.height), (SIZE, SIZE));
+        assert_eq!(film.sample_range(), (SPP, SPP));
+        assert_eq!(
+            film.to_rgb8(1.0),
+            traced,
+            "{name}: the EXR is the PNG's radiance"
+        );
+    }
+}
