@@ -171,6 +171,8 @@ struct Refining {
     passes: u32,
     progress: Option<Progress>,
     target: u32,
+    /// Whether the path tracer has finished (all samples, or failed).
+    done: bool,
 }
 
 struct App {
@@ -267,6 +269,7 @@ impl App {
             passes: 0,
             progress: None,
             target: spp,
+            done: false,
         });
         state
             .window
@@ -305,6 +308,15 @@ impl App {
     fn stop_trace(&mut self) {
         if let Some(r) = self.refining.take() {
             r.cancel.store(true, Ordering::Relaxed);
+            if r.done {
+                eprintln!("sprig-view: back to the rasterized view");
+            } else {
+                eprintln!(
+                    "sprig-view: back to the rasterized view (refinement stopped after {} \
+                     passes)",
+                    r.passes
+                );
+            }
             if let Some(s) = &self.state {
                 s.window.set_title(&self.title);
                 s.window.request_redraw();
@@ -350,6 +362,7 @@ impl App {
         if r.generation != generation {
             return;
         }
+        r.done = true;
         match result {
             Ok(warnings) => {
                 for w in warnings {

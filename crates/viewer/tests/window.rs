@@ -169,3 +169,103 @@ fn a_saved_lsystem_is_derived_again_and_an_error_keeps_the_window() {
     let _ = child.kill();
     let _ = child.wait();
 }
+
+/// Where `xdotool` (which sends the window keys and drags) is missing, says so.
+fn xdotool(display: &str, args: &[&str]) -> Option<String> {
+    let out = Command::new("xdotool")
+        .args(args)
+        .env("DISPLAY", display)
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+}
+
+/// `T` refines the view in the window and `S` saves it: the saved PNG is the headless
+/// `--screenshot --trace` of the same view and size; an orbit goes back to the rasterized
+/// view, and `T` then traces the moved view.
+#[test]
+fn t_refines_the_view_and_s_saves_it() {
+    let Some(x) = ready() else {
+        return;
+    };
+    if xdotool(&x.display, &["version"]).is_none() {
+        eprintln!("skipped: no xdotool (install xdotool) to press the window's keys");
+        return;
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-refine");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let log = dir.join("stderr.txt");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sprig-view"))
+        .arg(example("flowering-stem"))
+        .args(["--size", "120x100", "--trace", "8"])
+        .current_dir(&dir)
+        .env("DISPLAY", &x.display)
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .unwrap();
+    let at = wait_for(&log, 0, "drawing on", &mut child);
+    let window = xdotool(&x.display, &["search", "--sync", "--name", "sprig-view"])
+        .and_then(|w| w.lines().next().map(String::from))
+        .expect("the window");
+    let key = |k: &str| {
+        xdotool(&x.display, &["windowfocus", "--sync", &window]);
+        xdotool(&x.display, &["key", "--window", &window, k]).expect("xdotool key");
+    };
+    key("t");
+    let at = wait_for(&log, at, "traced 8 samples per pixel", &mut child);
+    let title = xdotool(&x.display, &["getwindowname", &window]).unwrap();
+    assert!(title.contains("8/8 samples per pixel"), "{title}");
+    key("s");
+    let at = wait_for(&log, at, "saved ", &mut child);
+    let (png, exr) = (
+        dir.join("flowering-stem-trace-1.png"),
+        dir.join("flowering-stem-trace-1.exr"),
+    );
+    assert!(exr.is_file(), "no {}", exr.display());
+    let shot = dir.join("headless.png");
+    let headless = Command::new(env!("CARGO_BIN_EXE_sprig-view"))
+        .arg(example("flowering-stem"))
+        .args(["--size", "120x100", "--trace", "8", "-q", "--screenshot"])
+        .arg(&shot)
+        .status()
+        .unwrap();
+    assert!(headless.success());
+    let saved = image::open(&png).unwrap().to_rgb8();
+    assert_eq!(saved, image::open(&shot).unwrap().to_rgb8());
+    // An orbit goes back to the rasterized view; `T` then traces the moved view.
+    xdotool(
+        &x.display,
+        &[
+            "mousemove",
+            "--window",
+            &window,
+            "60",
+            "50",
+            "mousedown",
+            "1",
+            "mousemove",
+            "--window",
+            &window,
+            "90",
+            "60",
+            "mouseup",
+            "1",
+        ],
+    )
+    .expect("xdotool drag");
+    let at = wait_for(&log, at, "back to the rasterized view", &mut child);
+    key("t");
+    let at = wait_for(&log, at, "traced 8 samples per pixel", &mut child);
+    key("s");
+    wait_for(&log, at, "saved ", &mut child);
+    let moved = image::open(dir.join("flowering-stem-trace-2.png"))
+        .unwrap()
+        .to_rgb8();
+    assert_ne!(moved, saved, "the orbit did not move the traced view");
+    key("q");
+    let status = wait(&mut child, Duration::from_secs(30));
+    assert!(status.success());
+}
