@@ -60,7 +60,8 @@ impl RayCamera {
     /// `shift` pixels (right, down), as `sprig_preview::camera::View::zoomed` moves a
     /// viewer's image: so that a render of a viewer's zoomed and panned view shows what
     /// its window shows. A perspective camera's image plane moves off its axis (the eye
-    /// and the direction stay), a parallel camera's window moves.
+    /// and the direction stay), a parallel camera's window moves. (The Mitsuba writer
+    /// takes perspective cameras as centred: it is given the view file's.)
     pub fn zoomed(mut self, zoom: f64, shift: [f64; 2]) -> RayCamera {
         let zoom = if zoom.is_finite() && zoom > 0.0 {
             zoom as f32

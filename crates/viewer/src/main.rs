@@ -122,6 +122,13 @@ struct LoadArgs {
 }
 
 fn run(args: Args) -> Result<(), String> {
+    if args.exr.is_some() && args.screenshot.is_none() {
+        return Err(
+            "error: --exr writes a traced screenshot: use it with --screenshot FILE.png \
+             --trace SPP (in the window, S saves the PNG and the EXR)"
+                .into(),
+        );
+    }
     let t0 = Instant::now();
     let load_args = LoadArgs {
         model: args.model.clone(),
