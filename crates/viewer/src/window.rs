@@ -903,3 +903,26 @@ impl ApplicationHandler<UserEvent> for App {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::ours;
+    use std::path::PathBuf;
+    use std::sync::Mutex;
+
+    /// The watcher ignores a change only where every file in it is one the viewer wrote.
+    #[test]
+    fn only_changes_to_the_viewers_own_files_are_ignored() {
+        let written = Mutex::new(vec![PathBuf::from("./bush-trace-1.png")]);
+        assert!(ours(&[PathBuf::from("/m/bush/bush-trace-1.png")], &written));
+        assert!(!ours(&[PathBuf::from("/m/bush/bush.l")], &written));
+        assert!(!ours(
+            &[
+                PathBuf::from("/m/bush/bush-trace-1.png"),
+                PathBuf::from("/m/bush/bush.v")
+            ],
+            &written
+        ));
+        assert!(!ours(&[], &written));
+    }
+}
