@@ -128,12 +128,20 @@ pub fn run(mut args: Args) -> Result<(), String> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let cancel = AtomicBool::new(false);
+    // Each frame's warnings once for the whole animation (the derivation's of the longest
+    // frame: its counts include the shorter frames' places).
+    let mut warnings = std::collections::BTreeSet::new();
+    let mut derivation_warnings: (u32, Vec<String>) = (0, Vec::new());
     for frame in &frames {
         let path = frame_path(&args.output, frame.step)?;
         bar.set_message(path.display().to_string());
         let mut o = opts.clone();
         o.steps = Some(frame.step);
         let mut built = model.scene_for(o, renderer).map_err(|e| e.render())?;
+        warnings.extend(std::mem::take(&mut built.warnings));
+        if frame.step >= derivation_warnings.0 {
+            derivation_warnings = (frame.step, std::mem::take(&mut built.derivation_warnings));
+        }
         if args.render.no_hairs() {
             built.scene.hairs.clear();
         }
@@ -168,6 +176,8 @@ pub fn run(mut args: Args) -> Result<(), String> {
     }
     bar.finish_and_clear();
     if !args.model.quiet {
+        let warnings: Vec<String> = warnings.into_iter().collect();
+        crate::common::print_warnings(&derivation_warnings.1, &warnings);
         eprintln!(
             "{} frames (steps {} to {}) in {:.2} s",
             frames.len(),

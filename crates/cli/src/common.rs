@@ -57,6 +57,20 @@ pub struct SeedArg {
     pub seed: Option<i64>,
 }
 
+/// A built scene's warnings: the derivation's (rendered with their snippets), then the
+/// scene's plain messages.
+pub fn print_warnings(derivation: &[String], plain: &[String]) {
+    for w in derivation {
+        eprint!("{w}");
+        if !w.ends_with('\n') {
+            eprintln!();
+        }
+    }
+    for w in plain {
+        eprintln!("warning: {w}");
+    }
+}
+
 pub fn parse_size(s: &str) -> Result<usize, String> {
     let s = s.trim();
     let (num, mult) = match s.chars().last().map(|c| c.to_ascii_uppercase()) {
@@ -113,9 +127,7 @@ impl ModelArgs {
             .scene_for(opts, self.renderer.unwrap_or(backend))
             .map_err(|e| e.render())?;
         if !self.quiet {
-            for w in &built.warnings {
-                eprintln!("warning: {w}");
-            }
+            print_warnings(&built.derivation_warnings, &built.warnings);
             if !self.set.is_empty() && !model.settings.material_modules {
                 eprintln!(
                     "warning: --set has no effect: the view file does not turn material modules on (`material modules: on`)"

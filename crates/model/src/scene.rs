@@ -419,6 +419,9 @@ pub struct Built {
     pub scene: Scene,
     /// Warnings of building the scene, as plain messages (no `warning:` prefix).
     pub warnings: Vec<String>,
+    /// Warnings of the derivation (division by zero, unknown functions, …: once per
+    /// place, with a count), rendered with their snippets as `sprig derive` prints them.
+    pub derivation_warnings: Vec<String>,
     /// Material modules skipped for the target renderer, each `FILE:LINE:COL: MESSAGE`
     /// (no `note:` prefix).
     pub notes: Vec<String>,
@@ -499,6 +502,11 @@ impl Model {
             builder.set_material_modules(MaterialModules::new(binder, strings));
         }
         d.interpret(&mut builder)?;
+        let derivation_warnings = d
+            .warnings()
+            .iter()
+            .map(|w| w.render(&self.lsystem.sources))
+            .collect();
         let notes = self.material_issues(builder.material_issues())?;
         let warnings = builder.warnings();
         let mut scene = builder.into_scene();
@@ -523,6 +531,7 @@ impl Model {
         Ok(Built {
             scene,
             warnings,
+            derivation_warnings,
             notes,
             modules: d.module_count(),
             steps: d.step_count(),

@@ -264,6 +264,34 @@ fn numbers(text: &str) -> Vec<f64> {
         .collect()
 }
 
+/// The first word of a command's value that reads as a number but is NaN or infinite
+/// (`nan`, `inf`, `1e999`): Rust's float parsing takes them, cpfg's `atof` too, and either
+/// way they would reach the scene as NaN.
+fn non_finite(args: &str) -> Option<&str> {
+    args.split(|c: char| c.is_whitespace() || c == ',' || c == ':')
+        .find(|t| t.parse::<f64>().is_ok_and(|x| !x.is_finite()))
+}
+
+/// Commands whose values hold file names, which may be any word (`inf` among them); their
+/// numbers are checked where they are read.
+const NAMES_FILES: [&str; 6] = [
+    "shader",
+    "hair",
+    "background scene",
+    "contour",
+    "surface",
+    "texture",
+];
+
+/// A direction of the view file, an error where it is zero (it would normalise to NaN).
+fn direction(v: [f64; 3], what: &str) -> Result<[f64; 3], String> {
+    if v == [0.0; 3] {
+        Err(format!("has a zero {what}, which points nowhere"))
+    } else {
+        Ok(normalize(v))
+    }
+}
+
 fn normalize(v: [f64; 3]) -> [f64; 3] {
     DVec3::from(v).unit().into()
 }
@@ -288,18 +316,50 @@ impl ViewSettings {
             .unwrap_or_default();
         let mut s = ViewSettings::default();
         let mut warnings = Vec::new();
+        let warn = |c: &Command, msg: String| {
+            Diagnostic::warning(Some(c.origin), format!("`{}:` {msg}", c.name)).with_len(c.name.len())
+        };
         for c in &view.commands {
             if let Err(msg) = s.apply(c, &dir) {
-                warnings.push(
-                    Diagnostic::warning(Some(c.origin), format!("`{}:` {msg}; ignored", c.name))
-                        .with_len(c.name.len()),
-                );
+                warnings.push(warn(c, format!("{msg}; ignored")));
             }
+        }
+        let last = |names: &[&str]| view.commands.iter().rev().find(|c| names.contains(&c.name.as_str()));
+        let d = ViewSettings::default();
+        if s.viewpoint == s.view_reference_point {
+            if let Some(c) = last(&["viewpoint", "view reference point"]) {
+                warnings.push(warn(
+                    c,
+                    format!(
+                        "puts the viewpoint at the view reference point ({}), so there is no view direction; the viewpoint is moved to {} from it (the default view's offset)",
+                        s.viewpoint.map(|x| x.to_string()).join(", "),
+                        d.viewpoint.map(|x| x.to_string()).join(", ")
+                    ),
+                ));
+            }
+            s.viewpoint = [0, 1, 2].map(|k| s.view_reference_point[k] + d.viewpoint[k]);
+        }
+        if !(s.viewing_angle > 0.0 && s.viewing_angle < 180.0) {
+            if let Some(c) = last(&["viewing angle"]) {
+                warnings.push(warn(
+                    c,
+                    format!(
+                        "is {}°; a perspective needs an angle between 0 and 180, so {}° is used",
+                        s.viewing_angle, d.viewing_angle
+                    ),
+                ));
+            }
+            s.viewing_angle = d.viewing_angle;
         }
         (s, warnings)
     }
 
     fn apply(&mut self, c: &Command, dir: &std::path::Path) -> Result<(), String> {
+        if !NAMES_FILES.contains(&c.name.as_str())
+            && let Some(t) = non_finite(&c.args)
+        {
+            return Err(format!("has `{t}`, which is not a finite number"));
+        }
         let v = numbers(&c.args);
         let need = |n: usize| -> Result<(), String> {
             if v.len() < n {
@@ -377,7 +437,9 @@ impl ViewSettings {
             "twist of cylinders" => self.twist_of_cylinders = on(&c.args),
             "tropism direction" => {
                 // Normalised in single precision, as cpfg does.
-                let d = triple()?.map(|x| x as f32);
+                let d = triple()?;
+                direction(d, "direction")?;
+                let d = d.map(|x| x as f32);
                 let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
                 self.old_tropism.direction = d.map(|x| (x / n) as f64);
             }
@@ -446,7 +508,7 @@ impl ViewSettings {
                 self.scale_factor = if v[0] == 0.0 { 1.0 } else { v[0] };
             }
             "box" => self.view_box = Some(parse_box(&c.args)?),
-            "light direction" => self.light_direction = normalize(triple()?),
+            "light direction" => self.light_direction = direction(triple()?, "direction")?,
             "diffuse reflection" => {
                 need(1)?;
                 self.diffuse_reflection = v[0];
@@ -464,8 +526,12 @@ impl ViewSettings {
                     return Err("more than 8 lights".into());
                 }
                 let l = parse_light(&c.args)?;
-                if self.lights.is_empty() {
-                    // cpfg copies the first light's position into the light direction.
+                if l.directional && l.position == [0.0; 3] {
+                    return Err("has a zero direction `V: 0 0 0`, which points nowhere".into());
+                }
+                if self.lights.is_empty() && l.position != [0.0; 3] {
+                    // cpfg copies the first light's position into the light direction
+                    // (a point light at the origin leaves it as it was: it has none).
                     self.light_direction = normalize(l.position);
                 }
                 self.lights.push(l);
@@ -707,7 +773,9 @@ fn parse_surface(args: &str, dir: &std::path::Path) -> Result<SurfaceCommand, St
     let id = w[0].bytes().next().ok_or("needs an id")?;
     let scale: f64 = w[2]
         .parse()
-        .map_err(|_| format!("has a bad scale `{}`", w[2]))?;
+        .ok()
+        .filter(|x: &f64| x.is_finite())
+        .ok_or_else(|| format!("has a bad scale `{}`", w[2]))?;
     let ints: Vec<u32> = w[3..].iter().map_while(|x| x.parse().ok()).collect();
     // cpfg: one integer after the scale is the texture, two are the subdivisions.
     let (subdivisions, texture) = match ints.as_slice() {
@@ -758,14 +826,18 @@ fn parse_texture(args: &str, dir: &std::path::Path) -> Result<TextureCommand, St
             Some('R') => {
                 t.aspect_ratio = value
                     .parse()
-                    .map_err(|_| format!("`R:` needs a number, not `{value}`"))?;
+                    .ok()
+                    .filter(|x: &f64| x.is_finite())
+                    .ok_or_else(|| format!("`R:` needs a number, not `{value}`"))?;
                 t.tiles = None;
             }
             Some('T') => {
                 t.tiles = Some(
                     value
                         .parse()
-                        .map_err(|_| format!("`T:` needs a number, not `{value}`"))?,
+                        .ok()
+                        .filter(|x: &f64| x.is_finite())
+                        .ok_or_else(|| format!("`T:` needs a number, not `{value}`"))?,
                 )
             }
             Some('M') => {

@@ -362,6 +362,14 @@ impl<'a> Derivation<'a> {
                     Some(r) => self.eval(sys, r)? as f32,
                     None => 1.0,
                 };
+                if !(prob >= 0.0 && prob.is_finite()) {
+                    // cpfg sums and subtracts the weight as it is, which skews the other
+                    // productions' chances (or, for NaN, picks none): said, then kept.
+                    self.note(
+                        p.at,
+                        &format!("a stochastic weight of {prob} (below 0 or not finite): the other productions' chances are skewed, as in cpfg"),
+                    );
+                }
                 total += prob;
                 cands.push((pi, end as u32, prob));
             }

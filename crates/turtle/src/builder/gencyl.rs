@@ -21,6 +21,8 @@ use std::rc::Rc;
 pub struct CrossSections {
     contours: Vec<(i32, Contour)>,
     cache: HashMap<(i32, u32), Rc<CrossSection>>,
+    /// Ids asked for that no contour has (a circle was used), for a warning.
+    pub unknown: std::collections::BTreeSet<i32>,
 }
 
 impl CrossSections {
@@ -28,12 +30,16 @@ impl CrossSections {
         CrossSections {
             contours: contours.to_vec(),
             cache: HashMap::new(),
+            unknown: Default::default(),
         }
     }
 
     /// Contour `id` with `sides` sides; an unknown id (or 0) is the circle.
     pub fn get(&mut self, id: i32, sides: u32) -> Rc<CrossSection> {
         let known = self.contours.iter().position(|(i, _)| *i == id && id != 0);
+        if known.is_none() && id != 0 {
+            self.unknown.insert(id);
+        }
         let key = (if known.is_some() { id } else { 0 }, sides);
         if let Some(c) = self.cache.get(&key) {
             return c.clone();

@@ -121,6 +121,20 @@ pub struct SceneBuilder {
     materials: Option<material::MaterialModules>,
     /// The point-diffusion texture hairs are placed by (made on first use).
     hair_texture: Option<std::rc::Rc<sprig_hair::PointDiffusion>>,
+    /// What the pass met that the string should not hold, counted for one warning each
+    /// at its end.
+    odd: Oddities,
+}
+
+/// Counts of modules the builder could not take as written, for the warnings at the end
+/// of a pass.
+#[derive(Debug, Default)]
+struct Oddities {
+    /// Modules skipped for a NaN or infinite parameter, and the first of them as text.
+    non_finite: usize,
+    first_non_finite: String,
+    /// `]` with no `[` to close.
+    unopened: usize,
 }
 
 /// Most sides and strips a cylinder segment gets (beyond, the model asks for more
@@ -158,6 +172,7 @@ impl SceneBuilder {
             notes: Default::default(),
             materials: None,
             hair_texture: None,
+            odd: Oddities::default(),
         }
     }
 
@@ -438,6 +453,8 @@ impl Interpreter for SceneBuilder {
         self.texture_v.clear();
         self.prototypes.iter_mut().for_each(|p| *p = None);
         self.notes.clear();
+        self.odd = Oddities::default();
+        self.sections.unknown.clear();
         if let Some(m) = &mut self.materials {
             m.begin();
         }
@@ -447,6 +464,15 @@ impl Interpreter for SceneBuilder {
         let Some(m) = modules.first() else {
             return;
         };
+        if let Some(bad) = modules.iter().find(|m| m.params().any(|p| !p.is_finite())) {
+            // A NaN or infinite parameter (`F(sqrt(-1))`) would put NaN in every position
+            // after it; the module is left out and counted.
+            if self.odd.non_finite == 0 {
+                self.odd.first_non_finite = module_text(bad);
+            }
+            self.odd.non_finite += 1;
+            return;
+        }
         if self.material_command(modules, origin) {
             return;
         }
@@ -461,6 +487,9 @@ impl Interpreter for SceneBuilder {
             b']' => {
                 self.end_line();
                 self.volume.add(self.turtle.state.position);
+                if self.frames.is_empty() {
+                    self.odd.unopened += 1;
+                }
                 self.pop();
                 self.turtle.command(modules, origin);
             }
@@ -489,6 +518,49 @@ impl Interpreter for SceneBuilder {
         self.volume.add(self.turtle.state.position);
         self.material_interrupt();
         self.finish();
+        self.warn_oddities();
+    }
+}
+
+impl SceneBuilder {
+    /// The pass's counted problems as one warning each.
+    fn warn_oddities(&mut self) {
+        let times = |n: usize| if n == 1 { String::new() } else { format!(" ({n} times)") };
+        if self.odd.non_finite > 0 {
+            self.warn(format!(
+                "a module parameter is not a finite number (NaN or infinite), so the module is left out: `{}`{}",
+                self.odd.first_non_finite,
+                times(self.odd.non_finite)
+            ));
+        }
+        if self.odd.unopened > 0 {
+            self.warn(format!(
+                "`]` without a `[` to close: the turtle stays where it is{}",
+                times(self.odd.unopened)
+            ));
+        }
+        if !self.frames.is_empty() {
+            self.warn(format!(
+                "{} `[` not closed by `]` at the end of the string",
+                self.frames.len()
+            ));
+        }
+        let unknown = std::mem::take(&mut self.sections.unknown);
+        for id in unknown {
+            self.warn(format!(
+                "contour {id} is not defined (no `contour: {id} FILE` in the view file); a circle is used"
+            ));
+        }
+    }
+}
+
+/// A module as cpfg writes it, `F(NaN)`.
+fn module_text(m: &Module) -> String {
+    let params: Vec<String> = m.params().map(|p| p.to_string()).collect();
+    if params.is_empty() {
+        (m.symbol as char).to_string()
+    } else {
+        format!("{}({})", m.symbol as char, params.join(","))
     }
 }
 

@@ -17,6 +17,10 @@ impl SceneBuilder {
             .iter()
             .position(|s| s.id == id.symbol)
         else {
+            self.warn(format!(
+                "surface `{}` is not defined (no `surface: {} FILE SCALE` in the view file); `~{}` draws nothing",
+                id.symbol as char, id.symbol as char, id.symbol as char
+            ));
             return;
         };
         let proto = self.prototype(k);
