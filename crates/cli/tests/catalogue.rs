@@ -27,7 +27,8 @@ const MEMORY_LIMIT: u64 = 4 << 30;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Class {
-    /// Exit status 1 and every `message:` on stderr.
+    /// Exit status 1 (2 for the option parser's usage errors) and every `message:` on
+    /// stderr.
     Error,
     /// Exit status 0, `warning:` and every `message:` on stderr.
     Warning,
@@ -550,8 +551,8 @@ fn judge(case: &Case, dir: &Path, run: &Run) -> Result<(), String> {
     }
     match case.class {
         Class::Error => {
-            if run.code != Some(1) {
-                return Err(format!("exit status {:?}, not 1", run.code));
+            if !matches!(run.code, Some(1 | 2)) {
+                return Err(format!("exit status {:?}, not 1 or 2", run.code));
             }
             expect_in(&run.stderr, "stderr")?;
         }

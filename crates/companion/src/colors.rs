@@ -2,7 +2,7 @@
 //! (vlab tools manual, cpfg-files notes §3). cpfg keeps up to 12 sets of 256 entries; a
 //! colour index in the L-system or view file is relative to set 1 (absolute = 256 + index).
 
-use crate::ParseError;
+use crate::{ParseError, read_bytes};
 use sprig_material::{ColorSpace, MaterialColor};
 use std::path::Path;
 
@@ -11,13 +11,6 @@ pub fn read_colormap(path: &Path) -> Result<Vec<[f32; 3]>, ParseError> {
     parse_colormap(path, &read_bytes(path)?)
 }
 
-fn read_bytes(path: &Path) -> Result<Vec<u8>, ParseError> {
-    std::fs::read(path).map_err(|e| ParseError {
-        path: path.to_path_buf(),
-        line: 0,
-        message: format!("cannot read: {e}"),
-    })
-}
 
 /// Parses a colormap's bytes (`path` names it in errors).
 pub fn parse_colormap(path: &Path, bytes: &[u8]) -> Result<Vec<[f32; 3]>, ParseError> {

@@ -227,6 +227,11 @@ fn contour_at(r: &mut Reader) -> Result<Contour, ParseError> {
         .line_or_eof("a contour (`cver 1 3` or `N 3 open`)")?
         .trim()
         .to_string();
+    if head.starts_with("contourgalleryver") {
+        return Err(r.error(
+            "this is a contour gallery (`.cset`); a contour file holds one contour (`cver 1 3` or `N 3 open`)",
+        ));
+    }
     if let Some(version) = head.strip_prefix("cver") {
         let v: Vec<u32> = version
             .split_whitespace()

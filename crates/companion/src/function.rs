@@ -215,6 +215,7 @@ fn function_at(r: &mut Reader, view_samples: Option<usize>) -> Result<Function, 
             let m: usize = r.keyword_value("markers")?;
             r.skip_lines(m, "marker")?;
         } else {
+            r.next_line();
             return Err(r.error(format!(
                 "expected `flip:` in function `{name}`, found `{line}`"
             )));

@@ -54,9 +54,6 @@ pub fn parse_hair_axis(path: &Path, text: &str) -> Result<HairAxis, ParseError> 
         let mut v = [0.0f32; 4];
         for (x, f) in v.iter_mut().zip(&fields) {
             *x = r.number(f)?;
-            if !x.is_finite() {
-                return Err(r.error(format!("`{f}` is not a finite number")));
-            }
         }
         if v[3] < 0.0 {
             return Err(r.error(format!("the radius scale {} is negative", v[3])));

@@ -52,14 +52,44 @@ impl fmt::Display for ParseError {
 
 impl std::error::Error for ParseError {}
 
-pub(crate) fn read_text(path: &Path) -> Result<String, ParseError> {
-    let bytes = std::fs::read(path).map_err(|e| ParseError {
+/// Reads a companion file's bytes, up to the L-system reader's limit
+/// ([`sprig_lsystem::preprocess::MAX_FILE_BYTES`], 256 MiB): an endless input
+/// (`/dev/zero`, a pipe) is an error, not a hang.
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, ParseError> {
+    use sprig_lsystem::preprocess::{MAX_FILE_BYTES, read_limited};
+    read_limited(path, MAX_FILE_BYTES).map_err(|e| ParseError {
         path: path.to_path_buf(),
         line: 0,
         message: format!("cannot read: {e}"),
-    })?;
-    Ok(String::from_utf8_lossy(&bytes).into_owned())
+    })
 }
+
+pub(crate) fn read_text(path: &Path) -> Result<String, ParseError> {
+    Ok(String::from_utf8_lossy(&read_bytes(path)?).into_owned())
+}
+
+/// A number a reader takes from a file: floats must be finite (`nan`, `inf` and `1e39`
+/// for an `f32` parse, but no file means them).
+pub(crate) trait Number: FromStr {
+    fn is_finite_number(&self) -> bool {
+        true
+    }
+}
+
+impl Number for f32 {
+    fn is_finite_number(&self) -> bool {
+        self.is_finite()
+    }
+}
+
+impl Number for f64 {
+    fn is_finite_number(&self) -> bool {
+        self.is_finite()
+    }
+}
+
+impl Number for usize {}
+impl Number for u32 {}
 
 /// Line-by-line reading with the position kept for errors.
 pub(crate) struct Reader<'a> {
@@ -143,9 +173,15 @@ impl<'a> Reader<'a> {
             .map_err(|_| self.error(format!("`{keyword}:` has a bad value `{rest}`")))
     }
 
-    pub fn number<T: FromStr>(&self, text: &str) -> Result<T, ParseError> {
-        text.parse()
-            .map_err(|_| self.error(format!("`{text}` is not a number")))
+    pub fn number<T: Number>(&self, text: &str) -> Result<T, ParseError> {
+        let x: T = text
+            .parse()
+            .map_err(|_| self.error(format!("`{text}` is not a number")))?;
+        if x.is_finite_number() {
+            Ok(x)
+        } else {
+            Err(self.error(format!("`{text}` is not a finite number")))
+        }
     }
 }
 

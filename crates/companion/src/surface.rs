@@ -90,10 +90,17 @@ impl<'a> Words<'a> {
 
     fn number(&mut self, what: &str) -> Result<f64, ParseError> {
         let w = self.next(what)?;
-        w.parse().map_err(|_| {
-            self.at -= 1;
-            self.error(format!("expected {what}, found `{w}`"))
-        })
+        match w.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            parsed => {
+                self.at -= 1;
+                Err(self.error(if parsed.is_ok() {
+                    format!("`{w}` is not a finite number (expected {what})")
+                } else {
+                    format!("expected {what}, found `{w}`")
+                }))
+            }
+        }
     }
 
     /// The literal words of a label (`CONTACT POINT`), as one or several words.

@@ -343,6 +343,11 @@ fn value(
             if nums.len() == 1 { " is" } else { "s are" }
         ));
     }
+    if let Some(x) = nums.iter().find(|x| !x.is_finite()) {
+        return Err(format!(
+            "the {what} is given {x}, which is not a finite number"
+        ));
+    }
     let v = match decl.ty {
         ParamType::Int => Value::Int(nums[0] as i32),
         ParamType::Float => Value::Float(nums[0]),

@@ -78,9 +78,16 @@ impl ShaderFile {
 
     /// Reads a shader file; every bad line is reported (`file:line:col: message`).
     pub fn read(path: &Path) -> Result<ShaderFile, Vec<String>> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
+        use sprig_lsystem::preprocess::{MAX_FILE_BYTES, read_limited};
+        let bytes = read_limited(path, MAX_FILE_BYTES).map_err(|e| {
             vec![format!(
                 "{}: cannot read the shader file: {e}",
+                path.display()
+            )]
+        })?;
+        let text = String::from_utf8(bytes).map_err(|_| {
+            vec![format!(
+                "{}: cannot read the shader file: it is not UTF-8 text",
                 path.display()
             )]
         })?;
@@ -521,18 +528,38 @@ impl Parser<'_> {
         })
     }
 
+    /// A default that reads as a number but is NaN or infinite: an error at it.
+    fn non_finite(&mut self, ty: ParamType, name: &str, text: &str) -> Option<Value> {
+        let (line, col) = self.lx.here();
+        self.lx.next();
+        self.error(
+            line,
+            col,
+            format!(
+                "the default of {} `{name}` has `{text}`, which is not a finite number",
+                ty.name()
+            ),
+        );
+        None
+    }
+
     fn default(&mut self, ty: ParamType, name: &str) -> Option<Value> {
         let mut numbers = Vec::new();
         let (line, col) = self.lx.here();
         loop {
             match self.lx.peek() {
-                Tok::Number(v) => {
+                Tok::Number(v) if v.is_finite() => {
                     self.lx.next();
                     numbers.push(v);
                 }
                 Tok::Quoted(s) | Tok::Word(s) if numbers.is_empty() && ty == ParamType::String => {
                     self.lx.next();
                     return Some(Value::String(s));
+                }
+                // `nan`, `inf` (words) and `1e39` (a number beyond f32).
+                Tok::Number(v) => return self.non_finite(ty, name, &v.to_string()),
+                Tok::Word(w) if ty != ParamType::String && w.parse::<f64>().is_ok() => {
+                    return self.non_finite(ty, name, &w);
                 }
                 _ => break,
             }

@@ -207,6 +207,15 @@ fn background_from(
         let (keyword, at) = (w.text.to_ascii_lowercase(), pp.origin(w.offset));
         r.at += 1;
         let v = r.numbers();
+        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+            return Err(Error::new(
+                vec![Diagnostic::error(
+                    Some(at),
+                    format!("`{keyword}` has `{x}`, which is not a finite number"),
+                )],
+                sources.clone(),
+            ));
+        }
         let need = |n: usize, what: &str| -> Result<(), Error> {
             if v.len() < n {
                 Err(Error::new(
@@ -310,7 +319,15 @@ fn background_from(
                 b.material = Some(b.scene.materials.len() - 1);
             }
             "pushmatrix" => b.stack.push(b.m),
-            "popmatrix" => b.m = b.stack.pop().unwrap_or(DMat4::IDENTITY),
+            "popmatrix" => {
+                b.m = b.stack.pop().unwrap_or_else(|| {
+                    warnings.push(Diagnostic::warning(
+                        Some(at),
+                        "`popmatrix` without a `pushmatrix` before it: the identity is used",
+                    ));
+                    DMat4::IDENTITY
+                })
+            }
             "translate" => {
                 need(3, "x y z")?;
                 b.m *= DMat4::from_translation(DVec3::from_slice(&v));

@@ -464,16 +464,17 @@ impl Interpreter for SceneBuilder {
         let Some(m) = modules.first() else {
             return;
         };
-        if let Some(bad) = modules.iter().find(|m| m.params().any(|p| !p.is_finite())) {
-            // A NaN or infinite parameter (`F(sqrt(-1))`) would put NaN in every position
-            // after it; the module is left out and counted.
-            if self.odd.non_finite == 0 {
-                self.odd.first_non_finite = module_text(bad);
-            }
-            self.odd.non_finite += 1;
+        // Material modules check their own values (an error at the module's place).
+        if self.material_command(modules, origin) {
             return;
         }
-        if self.material_command(modules, origin) {
+        if modules.iter().any(|m| m.params().any(|p| !p.is_finite())) {
+            // A NaN or infinite parameter (`F(sqrt(-1))`) would put NaN in every position
+            // after it; the command is left out and counted.
+            if self.odd.non_finite == 0 {
+                self.odd.first_non_finite = modules.iter().map(module_text).collect();
+            }
+            self.odd.non_finite += 1;
             return;
         }
         match m.symbol {
