@@ -21,20 +21,20 @@ pub struct Args {
     render: RenderArgs,
     /// The frames' file names: a pattern with a C-style `%d` or `%04d` that becomes the
     /// frame's derivation step, e.g. `frames/frame%04d.png`.
-    #[arg(short, long)]
+    #[arg(short, long, allow_hyphen_values = true)]
     output: String,
     /// `preview` (the rasterizer, quick) or `render` (the path tracer). (`--renderer`
     /// names, as in every command, whose shader descriptions the materials use.)
-    #[arg(long, default_value = "preview", value_parser = parse_engine)]
+    #[arg(long, default_value = "preview", value_parser = parse_engine, allow_hyphen_values = true)]
     engine: Engine,
     /// The animation file (instead of the one the model's cpfg command names with `-a`).
     #[arg(long)]
     animation: Option<PathBuf>,
     /// Only the frames of these derivation steps, `A..B` (both included) or `N`.
-    #[arg(long, value_parser = parse_frames)]
+    #[arg(long, value_parser = parse_frames, allow_hyphen_values = true)]
     frames: Option<(u32, u32)>,
     /// Multiplies the radiance before it is written (`--engine render`).
-    #[arg(long, default_value = "1")]
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
     exposure: Exposure,
 }
 

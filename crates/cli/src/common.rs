@@ -21,16 +21,16 @@ pub struct ModelArgs {
     #[arg(short = 'M', long = "materials", value_name = "FILE")]
     pub materials: Option<PathBuf>,
     /// Number of derivation steps (instead of the file's `derivation length:`).
-    #[arg(short = 'n', long = "steps")]
+    #[arg(short = 'n', long = "steps", allow_hyphen_values = true)]
     pub steps: Option<u32>,
     /// The L-system's seed (each command names its own option for it).
     #[arg(skip)]
     pub seed: Option<i64>,
     /// Stop with an error when the string would hold more modules than this.
-    #[arg(long, default_value_t = 500_000_000)]
+    #[arg(long, default_value_t = 500_000_000, allow_hyphen_values = true)]
     pub max_modules: usize,
     /// Stop with an error when the string would need more memory than this (e.g. 512M, 4G).
-    #[arg(long, default_value = "4G", value_parser = parse_size)]
+    #[arg(long, default_value = "4G", value_parser = parse_size, allow_hyphen_values = true)]
     pub max_memory: usize,
     /// Do not print warnings.
     #[arg(short, long)]
@@ -40,7 +40,7 @@ pub struct ModelArgs {
     pub verbose: bool,
     /// Whose shader descriptions material modules use (SPRIG, OPENGL, GLTF, USD,
     /// MITSUBA, PBRT; DALI, RIB, RAYSHADE for thesis files); default: the backend run.
-    #[arg(long, value_name = "NAME")]
+    #[arg(long, value_name = "NAME", allow_hyphen_values = true)]
     pub renderer: Option<sprig_material::Renderer>,
     /// A value every material node of a shader takes, whatever its module gave, e.g.
     /// `--set leaf_bdf.cone_angle=0` (repeatable; colours as R,G,B).
@@ -53,9 +53,13 @@ pub struct ModelArgs {
 pub struct SeedArg {
     /// Seed for stochastic productions (instead of the file's `seed:`) and for `ran()` and
     /// the other random functions (as if the L-system began with `srand(N)`).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub seed: Option<i64>,
 }
+
+/// Sides of the tubes, discs and spheres of `mesh` and `export` (the exporters' own
+/// bounds: fewer is no tube, more no visible difference).
+pub const ROUND_SIDES: std::ops::RangeInclusive<i64> = 3..=256;
 
 /// A built scene's warnings: the derivation's (rendered with their snippets), then the
 /// scene's plain messages.
@@ -81,8 +85,14 @@ pub fn parse_size(s: &str) -> Result<usize, String> {
     };
     let n: f64 = num
         .parse()
-        .map_err(|_| format!("`{s}` is not a size (use e.g. 512M or 4G)"))?;
-    Ok((n * mult as f64) as usize)
+        .ok()
+        .filter(|n: &f64| n.is_finite() && *n > 0.0)
+        .ok_or_else(|| format!("`{s}` is not a size above 0 (use e.g. 512M or 4G)"))?;
+    let bytes = n * mult as f64;
+    if bytes >= usize::MAX as f64 {
+        return Err(format!("`{s}` is more than this machine can address"));
+    }
+    Ok(bytes as usize)
 }
 
 impl ModelArgs {

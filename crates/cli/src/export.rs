@@ -20,20 +20,23 @@ pub struct Args {
     #[arg(short, long)]
     output: PathBuf,
     /// How glTF files draw hairs: `tubes` (instanced), `lines`, or `off`.
-    #[arg(long, default_value = "tubes", value_parser = parse_hairs)]
+    #[arg(long, default_value = "tubes", value_parser = parse_hairs, allow_hyphen_values = true)]
     hairs: HairStyle,
     /// Sides of a hair's tube in glTF.
-    #[arg(long, default_value_t = 4)]
-    hair_sides: usize,
+    #[arg(long, default_value_t = 4, allow_hyphen_values = true,
+          value_parser = clap::value_parser!(u32).range(3..=64))]
+    hair_sides: u32,
     /// Texels on a side of the textures that materials varying over texture space
     /// (outlines, veins, venation, image textures and blends of them) are baked into for
     /// glTF and USD; 0: not baked (a colour instead).
-    #[arg(long, default_value_t = 512)]
+    #[arg(long, default_value_t = 512, allow_hyphen_values = true,
+          value_parser = clap::value_parser!(u32).range(0..=8192))]
     bake_size: u32,
     /// Sides of the tubes, discs and spheres that lines and round primitives become
     /// (glTF, OBJ).
-    #[arg(long, default_value_t = 8)]
-    round_sides: usize,
+    #[arg(long, default_value_t = 8, allow_hyphen_values = true,
+          value_parser = clap::value_parser!(u32).range(crate::common::ROUND_SIDES))]
+    round_sides: u32,
 }
 
 fn parse_hairs(s: &str) -> Result<HairStyle, String> {
@@ -80,9 +83,9 @@ pub fn run(mut args: Args) -> Result<(), String> {
         b
     });
     let opts = ExportOptions {
-        round_sides: args.round_sides,
+        round_sides: args.round_sides as usize,
         hairs: args.hairs,
-        hair_sides: args.hair_sides,
+        hair_sides: args.hair_sides as usize,
         bake_size: args.bake_size,
         metadata: metadata(&args.model, &built),
     };

@@ -17,7 +17,7 @@ pub struct Args {
     #[arg(short, long)]
     output: PathBuf,
     /// Multiplies the radiance before it is written to a PNG.
-    #[arg(long, default_value = "1")]
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
     exposure: Exposure,
     /// Also write the merged linear radiance as OpenEXR.
     #[arg(long)]

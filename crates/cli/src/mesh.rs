@@ -14,8 +14,9 @@ pub struct Args {
     #[arg(short, long)]
     output: PathBuf,
     /// Sides of the tubes, discs and spheres that lines and round primitives become.
-    #[arg(long, default_value_t = 8)]
-    round_sides: usize,
+    #[arg(long, default_value_t = 8, allow_hyphen_values = true,
+          value_parser = clap::value_parser!(u32).range(crate::common::ROUND_SIDES))]
+    round_sides: u32,
 }
 
 pub fn run(mut args: Args) -> Result<(), String> {
@@ -24,7 +25,7 @@ pub fn run(mut args: Args) -> Result<(), String> {
     let (_, built) = args.model.scene(sprig_material::Renderer::Sprig)?;
     let scene = &built.scene;
     let opts = sprig_export::ExportOptions {
-        round_sides: args.round_sides,
+        round_sides: args.round_sides as usize,
         ..Default::default()
     };
     sprig_export::Exporter::export(&sprig_export::Obj, scene, &args.output, &opts, None)

@@ -16,18 +16,18 @@ pub struct Args {
     #[arg(short, long)]
     output: PathBuf,
     /// Image size in pixels.
-    #[arg(long, default_value = "800x800")]
+    #[arg(long, default_value = "800x800", allow_hyphen_values = true)]
     size: ImageSize,
     /// Draw triangle edges only.
     #[arg(long)]
     wireframe: bool,
     /// Lighting: `unlit` (flat colours), `flat` (one normal a triangle) or `smooth`
     /// (interpolated normals); by default as the view file's `render mode:` says.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     shading: Option<Shading>,
     /// Samples per pixel along each axis (antialiasing; 1 to 4); default 2, or 4 where
     /// the view file says `antialiasing: on` (cpfg's soft lines and hairs, thesis App. B).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     supersample: Option<u32>,
 }
 

@@ -28,16 +28,16 @@ pub struct Args {
     /// Render only tile K of N (1 ≤ K ≤ N; horizontal bands) as one job of a render
     /// shared among machines: `-o` names an OpenEXR part, which `sprig merge` joins
     /// with the others into the image one machine would make.
-    #[arg(long, value_name = "K/N", value_parser = parse_tile)]
+    #[arg(long, value_name = "K/N", value_parser = parse_tile, allow_hyphen_values = true)]
     tile: Option<(u32, u32)>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     threads: Option<usize>,
     /// Stop after this many seconds and write what was computed.
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
     time_limit: Option<Seconds>,
     /// Multiplies the radiance before it is written to the PNG.
-    #[arg(long, default_value = "1")]
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
     exposure: Exposure,
 }
 
@@ -46,28 +46,28 @@ pub struct Args {
 #[derive(clap::Args)]
 pub struct RenderArgs {
     /// Image size in pixels.
-    #[arg(long, default_value = "800x800")]
+    #[arg(long, default_value = "800x800", allow_hyphen_values = true)]
     size: ImageSize,
     /// Samples per pixel.
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, allow_hyphen_values = true)]
     spp: u32,
     /// Seed of the sample sequence (the same seed gives the same image on any thread count).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     seed: u32,
     /// The L-system's seed (as `sprig derive --seed`).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     lsystem_seed: Option<i64>,
     /// Ray-tracing backend: `bvh` (built in) or `embree` (where Embree was installed
     /// when sprig was built: `sudo apt install libembree-dev`); the default is the
     /// fastest one this build has.
-    #[arg(long, value_name = "BACKEND")]
+    #[arg(long, value_name = "BACKEND", allow_hyphen_values = true)]
     accel: Option<sprig_render::accel::Backend>,
     /// Longest path, in bounces.
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = 8, allow_hyphen_values = true)]
     max_depth: u32,
     /// Limits the luminance any one sample brings after a bounce: removes fireflies
     /// (e.g. the sun seen through two fuzzy petals) at the price of some bias.
-    #[arg(long, value_name = "L")]
+    #[arg(long, value_name = "L", allow_hyphen_values = true)]
     clamp_indirect: Option<f32>,
     /// Sample outlines and veins at the point instead of averaging them over each
     /// pixel's footprint (as the thesis did; for comparisons).
@@ -80,16 +80,16 @@ pub struct RenderArgs {
     #[arg(long)]
     direct: bool,
     /// Direct light plus this constant ambient light instead of indirect light (Fig. 5.10b).
-    #[arg(long, value_name = "R,G,B")]
+    #[arg(long, value_name = "R,G,B", allow_hyphen_values = true)]
     ambient: Option<LinearRgb>,
     /// Direction towards the sun (instead of the view file's lights).
-    #[arg(long, value_name = "X,Y,Z")]
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     sun: Option<SunSetting>,
     /// The sun's angular diameter in degrees.
-    #[arg(long, value_name = "DEG", default_value_t = sprig_render::SUN_SIZE)]
+    #[arg(long, value_name = "DEG", default_value_t = sprig_render::SUN_SIZE, allow_hyphen_values = true)]
     sun_size: f32,
     /// The sun's radiance (default: what gives an irradiance of 2.4 on a surface facing it).
-    #[arg(long, value_name = "R,G,B")]
+    #[arg(long, value_name = "R,G,B", allow_hyphen_values = true)]
     sun_radiance: Option<LinearRgb>,
     /// No sun.
     #[arg(long)]
@@ -97,27 +97,27 @@ pub struct RenderArgs {
     /// The sky: `R,G,B` (constant), `R,G,B:R,G,B` (zenith to horizon), `preetham` or
     /// `preetham:T` (Preetham daylight of turbidity T, default 3), `uniform:R,G,B` (also
     /// below the horizon).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     sky: Option<SkySetting>,
     /// The sky from a photograph: an equirectangular panorama (PNG/JPEG), `FILE[:SCALE]`.
-    #[arg(long, value_name = "FILE[:SCALE]")]
+    #[arg(long, value_name = "FILE[:SCALE]", allow_hyphen_values = true)]
     sky_photo: Option<SkyPhoto>,
     /// No sky.
     #[arg(long)]
     no_sky: bool,
     /// A ground plane of this albedo under the plant.
-    #[arg(long, value_name = "R,G,B")]
+    #[arg(long, value_name = "R,G,B", allow_hyphen_values = true)]
     ground: Option<LinearRgb>,
     /// What is seen where rays miss: `sky`, or a colour `R,G,B` (default: the model's
     /// background colour).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     background: Option<Background>,
 }
 
 /// The option a setting out of range comes from.
 fn option(e: &SettingsError) -> &'static str {
     match e {
-        SettingsError::Size { .. } => "--size",
+        SettingsError::Size { .. } | SettingsError::Memory { .. } => "--size",
         SettingsError::Spp(_) => "--spp",
         SettingsError::ClampIndirect(_) => "--clamp-indirect",
         SettingsError::Ambient(_) => "--ambient",
@@ -254,6 +254,12 @@ pub fn run(mut args: Args) -> Result<(), String> {
             return Err(format!(
                 "error: `{}`: with --tile the output is an OpenEXR part (`.exr`) for `sprig merge`",
                 args.output.display()
+            ));
+        }
+        if n > settings.height {
+            return Err(format!(
+                "error: `--tile {k}/{n}`: the image has {} rows, fewer than {n} tiles",
+                settings.height
             ));
         }
         settings.rows = Some(sprig_render::tile_rows(k - 1, n, settings.height));

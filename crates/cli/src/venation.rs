@@ -19,11 +19,11 @@ pub struct Args {
     #[arg(long)]
     closed: bool,
     /// The pattern's seed (the clouds of the colour texture follow it too).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     seed: u64,
     /// Texture size, WIDTHxHEIGHT pixels (u across, v along); default 1024 along and
     /// across by the blade's aspect.
-    #[arg(long, value_name = "WxH")]
+    #[arg(long, value_name = "WxH", allow_hyphen_values = true)]
     size: Option<ImageSize>,
     /// n in the pipe model w^n = Σ w_child^n (2 to 3).
     #[arg(
@@ -45,7 +45,7 @@ pub struct Args {
     step: Option<f32>,
     /// `uniform`, `basipetal` (the base grows fastest), `acropetal`, or a .func file of
     /// relative growth rates along v (1: uniform).
-    #[arg(long, default_value = "uniform", value_name = "PROFILE")]
+    #[arg(long, default_value = "uniform", value_name = "PROFILE", allow_hyphen_values = true)]
     growth: String,
     /// A vein tip's width, in the leaf's units (default length / 1000).
     #[arg(long, value_name = "W", allow_negative_numbers = true)]

@@ -88,7 +88,9 @@ pub fn render(
     let mut pass = 1u32;
     let stop =
         || cancel.load(Ordering::Relaxed) || schedule.time_limit.is_some_and(|l| t0.elapsed() >= l);
-    while done < schedule.spp && !stop() {
+    // No pixels (an empty band of rows): nothing to sample, and no sample count would
+    // ever reach the target.
+    while done < schedule.spp && !all.is_empty() && !stop() {
         let n = pass.min(schedule.spp - done);
         let results: Vec<Option<(Vec<[f64; 3]>, u64)>> = all
             .par_iter()

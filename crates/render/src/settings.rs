@@ -16,6 +16,12 @@ use std::time::Duration;
 pub const MAX_SIZE: u32 = 16384;
 /// The most samples per pixel.
 pub const MAX_SPP: u32 = 1 << 20;
+/// What a render holds per pixel: the film's radiance sums and sample count (28 bytes),
+/// the 8-bit PNG (3) and an EXR's linear channels (16), rounded up.
+pub const BYTES_PER_PIXEL: u64 = 48;
+/// The most a render's images may take ([`BYTES_PER_PIXEL`] per pixel): 8 GiB, as the
+/// preview's samples (`sprig_preview::MAX_SAMPLE_BYTES`).
+pub const MAX_IMAGE_BYTES: u64 = 8 << 30;
 /// Preetham's turbidity when `preetham` names none.
 pub const TURBIDITY: f32 = 3.0;
 /// The zenith luminance of a Preetham sky given as text.
@@ -239,6 +245,12 @@ impl FromStr for Seconds {
 pub enum SettingsError {
     #[error("the image is {width}x{height}; width and height must be 1 to {MAX_SIZE} pixels")]
     Size { width: u32, height: u32 },
+    #[error(
+        "a {width}x{height} render needs {:.1} GiB for its images, more than the {} GiB allowed; lower the size",
+        *bytes as f64 / (1u64 << 30) as f64,
+        MAX_IMAGE_BYTES >> 30
+    )]
+    Memory { width: u32, height: u32, bytes: u64 },
     #[error("the samples per pixel are 1 to {MAX_SPP}, not {0}")]
     Spp(u32),
     #[error("the indirect clamp is a positive luminance, not {0}")]
@@ -324,6 +336,14 @@ impl RenderSettings {
             return Err(SettingsError::Size {
                 width: self.width,
                 height: self.height,
+            });
+        }
+        let bytes = self.width as u64 * self.height as u64 * BYTES_PER_PIXEL;
+        if bytes > MAX_IMAGE_BYTES {
+            return Err(SettingsError::Memory {
+                width: self.width,
+                height: self.height,
+                bytes,
             });
         }
         if !(1..=MAX_SPP).contains(&self.spp) {
