@@ -26,6 +26,12 @@ pub fn run(mut args: Args) -> Result<(), String> {
             hair.branch_moves
         );
     }
+    if hair.non_finite > 0 && !args.model.quiet {
+        eprintln!(
+            "warning: {} commands with a parameter that is not a finite number (NaN or infinite) are left out",
+            hair.non_finite
+        );
+    }
     let mut text = Vec::new();
     sprig_companion::write_hair_axis(&hair.axis, &mut text)
         .and_then(|()| std::fs::File::create(&args.output)?.write_all(&text))

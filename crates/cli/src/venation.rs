@@ -2,7 +2,7 @@
 //! 2005) and writes its textures (Appendix A automated) and its graph.
 
 use sprig_render::settings::ImageSize;
-use sprig_venation::{Blade, Growth, Pattern, TextureParams, VenationParams};
+use sprig_venation::{Blade, Growth, Pattern, TextureParams, VenationError, VenationParams};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -88,8 +88,10 @@ impl Args {
     /// Everything checked before anything is grown or written.
     fn setup(&self) -> Result<(Blade, VenationParams, TextureParams), String> {
         let width = read_function(&self.width_function, "width function")?;
-        let blade = Blade::new(width.sampled(257), self.length)
-            .map_err(|e| format!("`{}`: {e}", self.width_function.display()))?;
+        let blade = Blade::new(width.sampled(257), self.length).map_err(|e| match e {
+            VenationError::OutOfRange { name: "length", .. } => format!("--length: {e}"),
+            e => format!("`{}`: {e}", self.width_function.display()),
+        })?;
         let kill = self.kill_distance.unwrap_or(self.length / 250.0);
         let birth = self.birth_distance.unwrap_or(4.0 * kill);
         let step = self.step.unwrap_or(kill / 2.0);
@@ -105,7 +107,10 @@ impl Args {
             seed: self.seed,
             ..VenationParams::for_blade(&blade, pattern, kill, birth, step)
         };
-        params.validate(&blade).map_err(|e| e.to_string())?;
+        params.validate(&blade).map_err(|e| match e {
+            VenationError::Growth(_) => format!("--growth `{}`: {e}", self.growth),
+            e => e.to_string(),
+        })?;
         let (width, height) = match self.size {
             Some(s) => (s.width, s.height),
             None => (

@@ -11,6 +11,8 @@ use sprig_turtle::hair_path::HairPath;
 pub struct HairTemplateOutcome {
     pub axis: HairAxis,
     pub branch_moves: usize,
+    /// Commands left out for a NaN or infinite parameter.
+    pub non_finite: usize,
 }
 
 impl Model {
@@ -40,6 +42,7 @@ impl Model {
                 radius_scales,
             },
             branch_moves: path.branch_moves,
+            non_finite: path.non_finite,
         })
     }
 }

@@ -12,6 +12,7 @@ pub use scene::Built;
 pub use sprig_turtle::{GeometrySettings, SurfaceDef};
 
 use sprig_companion::{Curve, Function};
+use sprig_lsystem::preprocess::MAX_FILE_BYTES;
 use sprig_lsystem::{Derivation, DeriveOptions, Error, LSystem, Library, LoadOptions};
 use sprig_material::{Override, OverrideError};
 use sprig_scene::{Color, ColorTable};
@@ -43,13 +44,30 @@ pub fn find(path: &Path) -> Result<ModelFiles, Error> {
         });
     }
     if !path.is_dir() {
-        return Err(Error::plain(format!(
-            "`{}` is neither an L-system file nor a model folder",
-            path.display()
-        )));
+        // Why not: missing, unreadable (a loop of symbolic links), or neither kind.
+        return Err(Error::plain(match std::fs::metadata(path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                format!("`{}` does not exist", path.display())
+            }
+            Err(e) => format!("`{}` cannot be read: {e}", path.display()),
+            Ok(_) => format!(
+                "`{}` is neither an L-system file nor a model folder (a device or a pipe?)",
+                path.display()
+            ),
+        }));
     }
     let spec = path.join("specifications");
-    if let Ok(text) = std::fs::read_to_string(&spec)
+    let spec_text = match sprig_lsystem::preprocess::read_limited(&spec, MAX_FILE_BYTES) {
+        Ok(bytes) => Some(String::from_utf8_lossy(&bytes).into_owned()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => {
+            return Err(Error::plain(format!(
+                "`{}` cannot be read: {e}",
+                spec.display()
+            )));
+        }
+    };
+    if let Some(text) = spec_text
         && let Some(args) = text.lines().find_map(parse_cpfg_command)
         && let Some(l) = &args.lsystem
     {

@@ -3,6 +3,10 @@
 use crate::math::{Vec2, Vec3};
 use std::path::Path;
 
+/// The most pixels an image file may have: 2²⁶ (8192 × 8192). Decoded to linear RGB a
+/// pixel takes 12 bytes, so an image at the limit holds 768 MiB.
+pub const MAX_IMAGE_PIXELS: u64 = 1 << 26;
+
 #[derive(Debug, Clone)]
 pub struct Texture {
     pub width: usize,
@@ -29,10 +33,33 @@ impl Texture {
         }
     }
 
+    /// Reads an image file (PNG, JPEG) of at most [`MAX_IMAGE_PIXELS`]: its header is read
+    /// first, so a small file that claims a larger image (a decompression bomb) is refused
+    /// before anything is decoded.
     pub fn open(path: &Path) -> Result<Texture, String> {
-        let img = image::open(path)
-            .map_err(|e| format!("cannot read texture `{}`: {e}", path.display()))?
-            .to_rgb8();
+        let cannot = |e: &dyn std::fmt::Display| format!("cannot read texture `{}`: {e}", path.display());
+        let reader = || {
+            image::ImageReader::open(path)
+                .and_then(|r| r.with_guessed_format())
+                .map_err(|e| cannot(&e))
+        };
+        let (w, h) = reader()?.into_dimensions().map_err(|e| cannot(&e))?;
+        let pixels = w as u64 * h as u64;
+        if pixels > MAX_IMAGE_PIXELS {
+            return Err(cannot(&format!(
+                "it is {w}x{h}, {:.0} M pixels, more than the {} M pixels an image may have",
+                pixels as f64 / 1e6,
+                MAX_IMAGE_PIXELS >> 20
+            )));
+        }
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(w);
+        limits.max_image_height = Some(h);
+        // The decoder's own buffers: up to 16-bit RGBA.
+        limits.max_alloc = Some(pixels.max(1) * 8 + (1 << 20));
+        let mut reader = reader()?;
+        reader.limits(limits);
+        let img = reader.decode().map_err(|e| cannot(&e))?.to_rgb8();
         let (w, h) = img.dimensions();
         let texels = img
             .pixels()

@@ -16,6 +16,8 @@ pub struct HairPath {
     depth: usize,
     /// Moves inside branches, which the path leaves out.
     pub branch_moves: usize,
+    /// Commands left out for a NaN or infinite parameter.
+    pub non_finite: usize,
 }
 
 impl HairPath {
@@ -25,6 +27,7 @@ impl HairPath {
             points: Vec::new(),
             depth: 0,
             branch_moves: 0,
+            non_finite: 0,
         }
     }
 
@@ -54,12 +57,17 @@ impl Interpreter for HairPath {
         self.points.clear();
         self.depth = 0;
         self.branch_moves = 0;
+        self.non_finite = 0;
     }
 
     fn command(&mut self, modules: &[Module<'_>], origin: u32) {
         let Some(m) = modules.first() else {
             return;
         };
+        if crate::has_non_finite(modules) {
+            self.non_finite += 1;
+            return;
+        }
         let moves = matches!(m.symbol, b'F' | b'f' | b'G' | b'g');
         // The base: where the first move starts, with the width it starts with.
         if moves && self.depth == 0 && self.points.is_empty() {

@@ -534,6 +534,12 @@ impl Turtle {
     }
 }
 
+/// Whether a command has a NaN or infinite parameter (`F(sqrt(-1))`), which would put
+/// NaN into every position after it: interpreters that build geometry leave it out.
+pub(crate) fn has_non_finite(modules: &[Module<'_>]) -> bool {
+    modules.iter().any(|m| m.params().any(|p| !p.is_finite()))
+}
+
 impl Interpreter for Turtle {
     fn begin(&mut self) {
         self.reset();

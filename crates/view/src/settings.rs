@@ -604,10 +604,18 @@ impl ViewSettings {
                     .args
                     .split_whitespace()
                     .map(|h| match h.rsplit_once(':') {
-                        Some((f, p)) if p.parse::<f64>().is_ok() => (dir.join(f), p.parse().ok()),
-                        _ => (dir.join(h), None),
+                        Some((f, p)) if let Ok(x) = p.parse::<f64>() => {
+                            if x.is_finite() {
+                                Ok((dir.join(f), Some(x)))
+                            } else {
+                                Err(format!(
+                                    "gives `{h}` a probability `{p}`, which is not a finite number"
+                                ))
+                            }
+                        }
+                        _ => Ok((dir.join(h), None)),
                     })
-                    .collect();
+                    .collect::<Result<_, _>>()?;
             }
             _ => {}
         }

@@ -468,7 +468,7 @@ impl Interpreter for SceneBuilder {
         if self.material_command(modules, origin) {
             return;
         }
-        if modules.iter().any(|m| m.params().any(|p| !p.is_finite())) {
+        if crate::has_non_finite(modules) {
             // A NaN or infinite parameter (`F(sqrt(-1))`) would put NaN in every position
             // after it; the command is left out and counted.
             if self.odd.non_finite == 0 {
