@@ -45,7 +45,12 @@ pub struct Args {
     step: Option<f32>,
     /// `uniform`, `basipetal` (the base grows fastest), `acropetal`, or a .func file of
     /// relative growth rates along v (1: uniform).
-    #[arg(long, default_value = "uniform", value_name = "PROFILE", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value = "uniform",
+        value_name = "PROFILE",
+        allow_hyphen_values = true
+    )]
     growth: String,
     /// A vein tip's width, in the leaf's units (default length / 1000).
     #[arg(long, value_name = "W", allow_negative_numbers = true)]

@@ -223,12 +223,16 @@ fn unescape(text: &str) -> Vec<u8> {
     let mut out = Vec::with_capacity(b.len());
     let mut i = 0;
     while i < b.len() {
-        if b[i] == b'\\' && b.get(i + 1) == Some(&b'x') && i + 4 <= b.len() {
-            if let Ok(v) = u8::from_str_radix(&text[i + 2..i + 4], 16) {
-                out.push(v);
-                i += 4;
-                continue;
-            }
+        if b[i] == b'\\'
+            && b.get(i + 1) == Some(&b'x')
+            && i + 4 <= b.len()
+            && let Some(v) = std::str::from_utf8(&b[i + 2..i + 4])
+                .ok()
+                .and_then(|h| u8::from_str_radix(h, 16).ok())
+        {
+            out.push(v);
+            i += 4;
+            continue;
         }
         out.push(b[i]);
         i += 1;
@@ -464,6 +468,8 @@ fn run_sprig(dir: &Path, args: &[String]) -> Run {
         });
     }
     let start = Instant::now();
+    // Reaped by `wait4` below (which also gives its peak memory), not by `Child::wait`.
+    #[allow(clippy::zombie_processes)]
     let mut child = command.spawn().expect("sprig starts");
     let pid = child.id() as libc::pid_t;
     let mut out = child.stdout.take().unwrap();
@@ -736,6 +742,10 @@ fn the_catalogue() {
         failures.join("\n")
     );
     if filter.is_none() {
-        assert!(cases.len() >= 150, "the catalogue holds {} cases", cases.len());
+        assert!(
+            cases.len() >= 150,
+            "the catalogue holds {} cases",
+            cases.len()
+        );
     }
 }

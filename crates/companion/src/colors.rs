@@ -11,7 +11,6 @@ pub fn read_colormap(path: &Path) -> Result<Vec<[f32; 3]>, ParseError> {
     parse_colormap(path, &read_bytes(path)?)
 }
 
-
 /// Parses a colormap's bytes (`path` names it in errors).
 pub fn parse_colormap(path: &Path, bytes: &[u8]) -> Result<Vec<[f32; 3]>, ParseError> {
     if bytes.len() != 768 {

@@ -37,7 +37,8 @@ impl Texture {
     /// first, so a small file that claims a larger image (a decompression bomb) is refused
     /// before anything is decoded.
     pub fn open(path: &Path) -> Result<Texture, String> {
-        let cannot = |e: &dyn std::fmt::Display| format!("cannot read texture `{}`: {e}", path.display());
+        let cannot =
+            |e: &dyn std::fmt::Display| format!("cannot read texture `{}`: {e}", path.display());
         let reader = || {
             image::ImageReader::open(path)
                 .and_then(|r| r.with_guessed_format())

@@ -317,14 +317,20 @@ impl ViewSettings {
         let mut s = ViewSettings::default();
         let mut warnings = Vec::new();
         let warn = |c: &Command, msg: String| {
-            Diagnostic::warning(Some(c.origin), format!("`{}:` {msg}", c.name)).with_len(c.name.len())
+            Diagnostic::warning(Some(c.origin), format!("`{}:` {msg}", c.name))
+                .with_len(c.name.len())
         };
         for c in &view.commands {
             if let Err(msg) = s.apply(c, &dir) {
                 warnings.push(warn(c, format!("{msg}; ignored")));
             }
         }
-        let last = |names: &[&str]| view.commands.iter().rev().find(|c| names.contains(&c.name.as_str()));
+        let last = |names: &[&str]| {
+            view.commands
+                .iter()
+                .rev()
+                .find(|c| names.contains(&c.name.as_str()))
+        };
         let d = ViewSettings::default();
         if s.viewpoint == s.view_reference_point {
             if let Some(c) = last(&["viewpoint", "view reference point"]) {

@@ -526,7 +526,13 @@ impl Interpreter for SceneBuilder {
 impl SceneBuilder {
     /// The pass's counted problems as one warning each.
     fn warn_oddities(&mut self) {
-        let times = |n: usize| if n == 1 { String::new() } else { format!(" ({n} times)") };
+        let times = |n: usize| {
+            if n == 1 {
+                String::new()
+            } else {
+                format!(" ({n} times)")
+            }
+        };
         if self.odd.non_finite > 0 {
             self.warn(format!(
                 "a module parameter is not a finite number (NaN or infinite), so the module is left out: `{}`{}",
