@@ -581,6 +581,18 @@ mod tests {
             check(&|s| s.spp = 0),
             "the samples per pixel are 1 to 1048576, not 0"
         );
+        // Within the sides' limit, the images' memory: 16384² would take 12 GiB.
+        let big = |s: &mut RenderSettings| {
+            s.width = MAX_SIZE;
+            s.height = MAX_SIZE;
+        };
+        assert_eq!(
+            check(&big),
+            "a 16384x16384 render needs 12.0 GiB for its images, more than the 8 GiB allowed; lower the size"
+        );
+        let mut fits = RenderSettings::default();
+        (fits.width, fits.height) = (13000, 13000);
+        assert_eq!(fits.validate(), Ok(()));
         assert_eq!(
             check(&|s| s.clamp_indirect = Some(-1.0)),
             "the indirect clamp is a positive luminance, not -1"

@@ -889,6 +889,38 @@ mod tests {
     }
 
     #[test]
+    fn non_finite_numbers_and_degenerate_views_are_warned_about() {
+        // Each line is ignored with a warning at it; the default stays.
+        for line in [
+            "viewpoint: nan 0 1",
+            "angle increment: 1e999",
+            "initial line width: inf polygon",
+            "tropism: T: 0 -1 0 A: nan",
+            "light: V: 0 -inf 0",
+            "light direction: 0 0 0",
+            "light: V: 0 0 0",
+            "tropism direction: 0 0 0",
+            "box: x: nan,1 y: 0,1 z: 0,1",
+        ] {
+            let (s, w) = settings(&format!("{line}\n"));
+            assert_eq!(w.len(), 1, "{line}: {w:?}");
+            assert_eq!(s, ViewSettings::default(), "{line}");
+        }
+        // A camera with no direction or an impossible angle: warned, then the defaults'.
+        let (s, w) =
+            settings("viewpoint: 1 2 3\nview reference point: 1 2 3\nviewing angle: 180\n");
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert_eq!(s.viewpoint, [1.0, 2.0, 4.0]);
+        assert_eq!(s.viewing_angle, ViewSettings::default().viewing_angle);
+        let ([nx, ny, nz], _) = s.view_vectors();
+        assert!([nx, ny, nz].iter().all(|x| x.is_finite()));
+        // A point light at the origin leaves the light direction as it was.
+        let (s, w) = settings("light: O: 0 0 0\n");
+        assert!(w.is_empty(), "{w:?}");
+        assert_eq!(s.light_direction, ViewSettings::default().light_direction);
+    }
+
+    #[test]
     fn cpfg_defaults_and_quirks() {
         let (s, _) = settings("initial line width: 0.1\n");
         assert_eq!(s.line_style, LineStyle::Polygon);

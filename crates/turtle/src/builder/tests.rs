@@ -646,3 +646,54 @@ fn an_unknown_modulating_function_is_warned_about() {
         "{w:?}"
     );
 }
+
+/// The builder's warnings after interpreting an axiom.
+fn warnings(axiom: &str, geometry: GeometrySettings) -> Vec<String> {
+    let text = format!("Lsystem: 1\nderivation length: 0\nAxiom: {axiom}\nendlsystem\n");
+    let ls = LSystem::from_source("t.l", &text, &LoadOptions::default())
+        .unwrap_or_else(|e| panic!("{}", e.render()));
+    let mut d = Derivation::new(&ls, DeriveOptions::default()).unwrap();
+    let mut b = SceneBuilder::new(Turtle::new(Settings::default()), geometry);
+    d.interpret(&mut b).unwrap();
+    b.warnings()
+}
+
+#[test]
+fn non_finite_parameters_brackets_and_unknown_ids_are_warned_about() {
+    // F(sqrt(-1)) is left out (counted), so no position is NaN.
+    let s = build(
+        "F(1) F(sqrt(-1)) +(exp(1000)) F(1)",
+        GeometrySettings::default(),
+    );
+    assert!(
+        s.lines
+            .iter()
+            .all(|l| l.start.iter().chain(&l.end).all(|x| x.is_finite())),
+        "{:?}",
+        s.lines
+    );
+    let w = warnings(
+        "F(1) F(sqrt(-1)) +(exp(1000)) F(1)",
+        GeometrySettings::default(),
+    );
+    assert!(
+        w.iter()
+            .any(|w| w.contains("not a finite number") && w.contains("(2 times)")),
+        "{w:?}"
+    );
+    let w = warnings("[F [F ] ] ] F", GeometrySettings::default());
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].contains("`]` without a `[`"), "{w:?}");
+    let w = warnings("[F [F [F", GeometrySettings::default());
+    assert!(w.iter().any(|w| w.contains("3 `[` not closed")), "{w:?}");
+    let w = warnings("@#(99) @Gs F(1) @Gc(2) F(1) @Ge(2) ~q", cylinders());
+    assert!(
+        w.iter().any(|w| w.contains("contour 99 is not defined")),
+        "{w:?}"
+    );
+    assert!(
+        w.iter().any(|w| w.contains("surface `q` is not defined")),
+        "{w:?}"
+    );
+    assert!(warnings("[F] @Gs F(1) @Gc(2) @Ge(2)", cylinders()).is_empty());
+}
