@@ -123,6 +123,12 @@ pub fn merge(paths: &[std::path::PathBuf]) -> Result<Film, String> {
             .from_file(path)
             .map_err(|e| cannot(&e))?;
         let display = image.attributes.display_window;
+        // The display window comes from the file: checked before the film is allocated.
+        crate::settings::check_image_size(
+            display.size.width() as u64,
+            display.size.height() as u64,
+        )
+        .map_err(|e| cannot(&format!("its display window: {e}")))?;
         let (w, h) = (display.size.width() as u32, display.size.height() as u32);
         let f = film.get_or_insert_with(|| Film::new(w, h));
         if (f.width, f.height) != (w, h) {

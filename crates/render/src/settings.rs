@@ -327,25 +327,39 @@ impl LightSettings {
     }
 }
 
+/// An image of `width × height` pixels: 1 to [`MAX_SIZE`] a side and at most
+/// [`MAX_IMAGE_BYTES`] at [`BYTES_PER_PIXEL`] (a render's size, or the display window of
+/// the parts `sprig merge` joins).
+pub fn check_image_size(width: u64, height: u64) -> Result<(), SettingsError> {
+    let side = |x: u64| (1..=MAX_SIZE as u64).contains(&x);
+    // Sides beyond u32 (from a file) are shown as u32::MAX: refused either way.
+    let (w, h) = (
+        width.min(u32::MAX as u64) as u32,
+        height.min(u32::MAX as u64) as u32,
+    );
+    if !side(width) || !side(height) {
+        return Err(SettingsError::Size {
+            width: w,
+            height: h,
+        });
+    }
+    let bytes = width * height * BYTES_PER_PIXEL;
+    if bytes > MAX_IMAGE_BYTES {
+        return Err(SettingsError::Memory {
+            width: w,
+            height: h,
+            bytes,
+        });
+    }
+    Ok(())
+}
+
 impl RenderSettings {
     /// Checks that the settings describe a render: an image of 1 to [`MAX_SIZE`] pixels a
     /// side, 1 to [`MAX_SPP`] samples per pixel, a positive indirect clamp, and finite,
     /// non-negative colours and a sun of a direction and a size.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        if !(1..=MAX_SIZE).contains(&self.width) || !(1..=MAX_SIZE).contains(&self.height) {
-            return Err(SettingsError::Size {
-                width: self.width,
-                height: self.height,
-            });
-        }
-        let bytes = self.width as u64 * self.height as u64 * BYTES_PER_PIXEL;
-        if bytes > MAX_IMAGE_BYTES {
-            return Err(SettingsError::Memory {
-                width: self.width,
-                height: self.height,
-                bytes,
-            });
-        }
+        check_image_size(self.width as u64, self.height as u64)?;
         if !(1..=MAX_SPP).contains(&self.spp) {
             return Err(SettingsError::Spp(self.spp));
         }
