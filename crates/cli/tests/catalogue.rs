@@ -609,6 +609,17 @@ fn observed(run: &Run) -> &'static str {
     }
 }
 
+/// At most 3000 characters of a long output: its start and its end.
+fn shorten(text: &str) -> String {
+    let chars: Vec<char> = text.chars().collect();
+    if chars.len() <= 3000 {
+        return text.to_string();
+    }
+    let head: String = chars[..1500].iter().collect();
+    let tail: String = chars[chars.len() - 1500..].iter().collect();
+    format!("{head}\n[… {} characters …]\n{tail}", chars.len() - 3000)
+}
+
 fn all_cases() -> Vec<Case> {
     let folder = common::root().join("crates/cli/tests/catalogue");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&folder)
@@ -704,7 +715,7 @@ fn the_catalogue() {
                 run.signal,
                 run.seconds,
                 run.peak >> 20,
-                run.stderr.trim_end().replace('\n', "\n          ")
+                shorten(run.stderr.trim_end()).replace('\n', "\n          ")
             ));
         }
     }

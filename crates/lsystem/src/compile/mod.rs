@@ -92,7 +92,12 @@ impl Compiler {
                 }
                 HeaderItem::DerivationLength => {
                     if let Some(e) = &ls.derivation_length {
-                        sys.derivation_length = self.const_int(e).clamp(0, i32::MAX as i64) as i32;
+                        let n = self.const_int(e);
+                        if n < 0 {
+                            // Negative, or beyond C's `int` (cpfg's conversion gives INT_MIN).
+                            self.warn(e.at, e.len, "a derivation length below 0 or beyond 2147483647 (C's `int`): no step is derived");
+                        }
+                        sys.derivation_length = n.clamp(0, i32::MAX as i64) as i32;
                     }
                     if main {
                         *globals = true;

@@ -14,7 +14,11 @@ impl Preprocessor<'_> {
             self.error(at.origin, at.text.len(), "`#if` with no expression");
             return false;
         }
-        let mut p = Parser { toks: &toks, i: 0 };
+        let mut p = Parser {
+            toks: &toks,
+            i: 0,
+            depth: 0,
+        };
         match p.ternary().and_then(|v| {
             if p.i < toks.len() {
                 Err((
@@ -75,9 +79,15 @@ impl Preprocessor<'_> {
 
 type PResult = Result<i64, (usize, String)>;
 
+/// How deep `#if` expressions may nest (parentheses, unary operators, `?:`): the
+/// evaluator recurses, so a line of 100 000 `(` would overflow the stack.
+const MAX_IF_DEPTH: usize = 200;
+
 struct Parser<'t> {
     toks: &'t [Token],
     i: usize,
+    /// Nesting of the recursion, for [`MAX_IF_DEPTH`].
+    depth: usize,
 }
 
 /// Binary operators by precedence level, loosest first.
@@ -111,6 +121,10 @@ impl Parser<'_> {
     }
 
     fn ternary(&mut self) -> PResult {
+        self.nested(Self::ternary_inner)
+    }
+
+    fn ternary_inner(&mut self) -> PResult {
         let c = self.binary(0)?;
         if self.op().is_some_and(|(o, _)| o == "?") {
             self.i += 1;
@@ -143,6 +157,24 @@ impl Parser<'_> {
     }
 
     fn unary(&mut self) -> PResult {
+        self.nested(Self::unary_inner)
+    }
+
+    /// `f` one level deeper, an error past [`MAX_IF_DEPTH`].
+    fn nested(&mut self, f: fn(&mut Self) -> PResult) -> PResult {
+        if self.depth >= MAX_IF_DEPTH {
+            return Err((
+                self.i,
+                format!("`#if` expression nested more than {MAX_IF_DEPTH} deep"),
+            ));
+        }
+        self.depth += 1;
+        let v = f(self);
+        self.depth -= 1;
+        v
+    }
+
+    fn unary_inner(&mut self) -> PResult {
         let Some(t) = self.toks.get(self.i) else {
             return Err((self.i, "`#if` expression ends early".into()));
         };
