@@ -30,6 +30,10 @@ pub enum Outcome {
     Skipped(String),
 }
 
+/// How deep a shade tree may nest (`%m` within `%m`): the thesis's trees are a few
+/// levels deep, and backends compile and print trees recursively.
+pub const MAX_TREE_DEPTH: usize = 64;
+
 /// A node whose `%m` parameters are not all filled yet.
 #[derive(Debug)]
 struct Partial {
@@ -140,6 +144,17 @@ impl Binder {
             waiting: waiting.into(),
         };
         if !partial.waiting.is_empty() {
+            if self.stack.len() >= MAX_TREE_DEPTH {
+                let root = self.stack[0].node.shader.clone();
+                // The rest of the tree's sub-material modules are skipped, not each an
+                // error of its own.
+                self.skip = partial.waiting.len()
+                    + self.stack.iter().map(|p| p.waiting.len()).sum::<usize>();
+                self.stack.clear();
+                return Err(format!(
+                    "material `{root}` nests sub-materials more than {MAX_TREE_DEPTH} deep (every backend walks a shade tree recursively)"
+                ));
+            }
             self.stack.push(partial);
             return Ok(Outcome::Pending);
         }
