@@ -135,7 +135,13 @@ struct Oddities {
     first_non_finite: String,
     /// `]` with no `[` to close.
     unopened: usize,
+    /// Moves left out because they would take the turtle beyond [`MAX_COORDINATE`].
+    far: usize,
 }
+
+/// How far from the origin the turtle may draw: scenes are 32-bit floats (at most
+/// 3.4·10³⁸), and a vertex beyond would be infinite in every output.
+pub const MAX_COORDINATE: f64 = 1e30;
 
 /// Most sides and strips a cylinder segment gets (beyond, the model asks for more
 /// triangles than any picture needs; the values are clamped with a warning).
@@ -478,6 +484,7 @@ impl Interpreter for SceneBuilder {
             return;
         }
         match m.symbol {
+            b'F' | b'f' | b'G' | b'g' if self.too_far(m) => self.odd.far += 1,
             b'F' | b'f' | b'G' | b'g' => self.forward(modules, origin),
             b'[' => {
                 self.end_line();
@@ -540,6 +547,12 @@ impl SceneBuilder {
                 times(self.odd.non_finite)
             ));
         }
+        if self.odd.far > 0 {
+            self.warn(format!(
+                "moves beyond {MAX_COORDINATE:e} from the origin are left out (the scene's coordinates are 32-bit floats){}",
+                times(self.odd.far)
+            ));
+        }
         if self.odd.unopened > 0 {
             self.warn(format!(
                 "`]` without a `[` to close: the turtle stays where it is{}",
@@ -558,6 +571,16 @@ impl SceneBuilder {
                 "contour {id} is not defined (no `contour: {id} FILE` in the view file); a circle is used"
             ));
         }
+    }
+}
+
+impl SceneBuilder {
+    /// Whether a move `F(l)` would end beyond [`MAX_COORDINATE`].
+    fn too_far(&self, m: &Module) -> bool {
+        let s = &self.turtle.state;
+        let step = if m.param_count() > 0 { m.param(0) } else { 1.0 };
+        let end = s.position + s.heading * (step * s.scale) as f64;
+        !(end.abs().max_element() <= MAX_COORDINATE)
     }
 }
 

@@ -696,4 +696,19 @@ fn non_finite_parameters_brackets_and_unknown_ids_are_warned_about() {
         "{w:?}"
     );
     assert!(warnings("[F] @Gs F(1) @Gc(2) @Ge(2)", cylinders()).is_empty());
+    // Moves that would leave 32-bit floats are left out: no vertex is infinite.
+    let s = build(
+        "F(1) F(1e38) F(1e38) F(1e38) F(1e38)",
+        GeometrySettings::default(),
+    );
+    assert_eq!(s.lines.len(), 1);
+    let w = warnings(
+        "F(1) F(1e38) F(1e38) F(1e38) F(1e38)",
+        GeometrySettings::default(),
+    );
+    assert!(
+        w.iter()
+            .any(|w| w.contains("beyond 1e30") && w.contains("(4 times)")),
+        "{w:?}"
+    );
 }
