@@ -580,7 +580,8 @@ impl SceneBuilder {
         let s = &self.turtle.state;
         let step = if m.param_count() > 0 { m.param(0) } else { 1.0 };
         let end = s.position + s.heading * (step * s.scale) as f64;
-        !(end.abs().max_element() <= MAX_COORDINATE)
+        // NaN (a far turtle met an opposite move) counts as too far.
+        !end.is_finite() || end.abs().max_element() > MAX_COORDINATE
     }
 }
 
