@@ -70,6 +70,9 @@ fn parse_frames(s: &str) -> Result<(u32, u32), String> {
 
 /// `pattern` with its `%d`/`%0Nd` replaced by `step`; an error where it has none (all
 /// frames would overwrite one file) or another conversion.
+/// The widest `%0Nd` a frame pattern may ask for.
+const MAX_FRAME_WIDTH: usize = 16;
+
 fn frame_path(pattern: &str, step: u32) -> Result<PathBuf, String> {
     let Some(start) = pattern.find('%') else {
         return Err(format!(
@@ -83,7 +86,15 @@ fn frame_path(pattern: &str, step: u32) -> Result<PathBuf, String> {
             "error: `{pattern}`: the output takes one `%d` or `%0Nd` for the frame number"
         ));
     }
-    let width: usize = rest[..width_len].parse().unwrap_or(0);
+    // A frame number has at most 10 digits; a wider field is a typo (and Rust's
+    // formatting refuses widths past 65 535).
+    let width: usize = rest[..width_len].parse().unwrap_or(usize::MAX);
+    if width > MAX_FRAME_WIDTH && width_len > 0 {
+        return Err(format!(
+            "error: `{pattern}`: the frame number's width is at most {MAX_FRAME_WIDTH} digits"
+        ));
+    }
+    let width = if width_len == 0 { 0 } else { width };
     Ok(PathBuf::from(format!(
         "{}{step:0width$}{}",
         &pattern[..start],
