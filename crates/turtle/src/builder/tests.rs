@@ -6,15 +6,20 @@ use sprig_scene::vector::Unit;
 use sprig_scene::{Mesh, MeshKind, Side};
 use std::collections::HashMap;
 
-/// The scene of an axiom (no productions).
-fn build(axiom: &str, geometry: GeometrySettings) -> Scene {
+/// The builder after interpreting an axiom (no productions).
+fn built(axiom: &str, geometry: GeometrySettings) -> SceneBuilder {
     let text = format!("Lsystem: 1\nderivation length: 0\nAxiom: {axiom}\nendlsystem\n");
     let ls = LSystem::from_source("t.l", &text, &LoadOptions::default())
         .unwrap_or_else(|e| panic!("{}", e.render()));
     let mut d = Derivation::new(&ls, DeriveOptions::default()).unwrap();
     let mut b = SceneBuilder::new(Turtle::new(Settings::default()), geometry);
     d.interpret(&mut b).unwrap();
-    b.into_scene()
+    b
+}
+
+/// The scene of an axiom (no productions).
+fn build(axiom: &str, geometry: GeometrySettings) -> Scene {
+    built(axiom, geometry).into_scene()
 }
 
 fn cylinders() -> GeometrySettings {
@@ -649,13 +654,7 @@ fn an_unknown_modulating_function_is_warned_about() {
 
 /// The builder's warnings after interpreting an axiom.
 fn warnings(axiom: &str, geometry: GeometrySettings) -> Vec<String> {
-    let text = format!("Lsystem: 1\nderivation length: 0\nAxiom: {axiom}\nendlsystem\n");
-    let ls = LSystem::from_source("t.l", &text, &LoadOptions::default())
-        .unwrap_or_else(|e| panic!("{}", e.render()));
-    let mut d = Derivation::new(&ls, DeriveOptions::default()).unwrap();
-    let mut b = SceneBuilder::new(Turtle::new(Settings::default()), geometry);
-    d.interpret(&mut b).unwrap();
-    b.warnings()
+    built(axiom, geometry).warnings()
 }
 
 #[test]
