@@ -29,9 +29,11 @@ use veins::{Footprint, Veins};
 
 /// Largest image side the parameters accept.
 pub const MAX_SIDE: u32 = 16384;
-/// Largest pixel count the parameters accept (2^28: about 7 GiB of maps, already a
-/// mistake rather than a leaf).
-pub const MAX_PIXELS: u64 = 1 << 28;
+/// Largest pixel count the parameters accept: 2^26 (8192², the budget of the image files
+/// sprig reads). The maps take 24 bytes a pixel (mask, colour, bump, specular) and their
+/// PNGs a few more, so this is about 1.8 GiB; 16384² would take 7 GiB, a mistake rather
+/// than a leaf.
+pub const MAX_PIXELS: u64 = 1 << 26;
 
 /// The thinnest vein's share of the vein colour; the thickest has all of it. Between,
 /// the share grows as √(w / w_max), so fine veinlets fade toward the blade colour, as
@@ -105,7 +107,7 @@ impl TextureParams {
             return Err(out_of_range(
                 "width × height",
                 pixels as f64,
-                "at most 2^28 pixels",
+                "at most 2^26 pixels (8192²; the maps take about 28 bytes a pixel)",
             ));
         }
         for c in &self.blade_colors {
