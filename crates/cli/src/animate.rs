@@ -21,20 +21,20 @@ pub struct Args {
     render: RenderArgs,
     /// The frames' file names: a pattern with a C-style `%d` or `%04d` that becomes the
     /// frame's derivation step, e.g. `frames/frame%04d.png`.
-    #[arg(short, long)]
+    #[arg(short, long, allow_hyphen_values = true)]
     output: String,
     /// `preview` (the rasterizer, quick) or `render` (the path tracer). (`--renderer`
     /// names, as in every command, whose shader descriptions the materials use.)
-    #[arg(long, default_value = "preview", value_parser = parse_engine)]
+    #[arg(long, default_value = "preview", value_parser = parse_engine, allow_hyphen_values = true)]
     engine: Engine,
     /// The animation file (instead of the one the model's cpfg command names with `-a`).
     #[arg(long)]
     animation: Option<PathBuf>,
     /// Only the frames of these derivation steps, `A..B` (both included) or `N`.
-    #[arg(long, value_parser = parse_frames)]
+    #[arg(long, value_parser = parse_frames, allow_hyphen_values = true)]
     frames: Option<(u32, u32)>,
     /// Multiplies the radiance before it is written (`--engine render`).
-    #[arg(long, default_value = "1")]
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
     exposure: Exposure,
 }
 
@@ -70,6 +70,9 @@ fn parse_frames(s: &str) -> Result<(u32, u32), String> {
 
 /// `pattern` with its `%d`/`%0Nd` replaced by `step`; an error where it has none (all
 /// frames would overwrite one file) or another conversion.
+/// The widest `%0Nd` a frame pattern may ask for.
+const MAX_FRAME_WIDTH: usize = 16;
+
 fn frame_path(pattern: &str, step: u32) -> Result<PathBuf, String> {
     let Some(start) = pattern.find('%') else {
         return Err(format!(
@@ -83,7 +86,15 @@ fn frame_path(pattern: &str, step: u32) -> Result<PathBuf, String> {
             "error: `{pattern}`: the output takes one `%d` or `%0Nd` for the frame number"
         ));
     }
-    let width: usize = rest[..width_len].parse().unwrap_or(0);
+    // A frame number has at most 10 digits; a wider field is a typo (and Rust's
+    // formatting refuses widths past 65 535).
+    let width: usize = rest[..width_len].parse().unwrap_or(usize::MAX);
+    if width > MAX_FRAME_WIDTH && width_len > 0 {
+        return Err(format!(
+            "error: `{pattern}`: the frame number's width is at most {MAX_FRAME_WIDTH} digits"
+        ));
+    }
+    let width = if width_len == 0 { 0 } else { width };
     Ok(PathBuf::from(format!(
         "{}{step:0width$}{}",
         &pattern[..start],
@@ -128,12 +139,20 @@ pub fn run(mut args: Args) -> Result<(), String> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let cancel = AtomicBool::new(false);
+    // Each frame's warnings once for the whole animation (the derivation's of the longest
+    // frame: its counts include the shorter frames' places).
+    let mut warnings = std::collections::BTreeSet::new();
+    let mut derivation_warnings: (u32, Vec<String>) = (0, Vec::new());
     for frame in &frames {
         let path = frame_path(&args.output, frame.step)?;
         bar.set_message(path.display().to_string());
         let mut o = opts.clone();
         o.steps = Some(frame.step);
         let mut built = model.scene_for(o, renderer).map_err(|e| e.render())?;
+        warnings.extend(std::mem::take(&mut built.warnings));
+        if frame.step >= derivation_warnings.0 {
+            derivation_warnings = (frame.step, std::mem::take(&mut built.derivation_warnings));
+        }
         if args.render.no_hairs() {
             built.scene.hairs.clear();
         }
@@ -168,6 +187,8 @@ pub fn run(mut args: Args) -> Result<(), String> {
     }
     bar.finish_and_clear();
     if !args.model.quiet {
+        let warnings: Vec<String> = warnings.into_iter().collect();
+        crate::common::print_warnings(&derivation_warnings.1, &warnings);
         eprintln!(
             "{} frames (steps {} to {}) in {:.2} s",
             frames.len(),

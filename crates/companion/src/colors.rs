@@ -2,21 +2,13 @@
 //! (vlab tools manual, cpfg-files notes §3). cpfg keeps up to 12 sets of 256 entries; a
 //! colour index in the L-system or view file is relative to set 1 (absolute = 256 + index).
 
-use crate::ParseError;
+use crate::{ParseError, read_bytes};
 use sprig_material::{ColorSpace, MaterialColor};
 use std::path::Path;
 
 /// Reads a colormap: exactly 768 bytes, entry i at bytes 3i..3i+3 (sRGB, 0..1).
 pub fn read_colormap(path: &Path) -> Result<Vec<[f32; 3]>, ParseError> {
     parse_colormap(path, &read_bytes(path)?)
-}
-
-fn read_bytes(path: &Path) -> Result<Vec<u8>, ParseError> {
-    std::fs::read(path).map_err(|e| ParseError {
-        path: path.to_path_buf(),
-        line: 0,
-        message: format!("cannot read: {e}"),
-    })
 }
 
 /// Parses a colormap's bytes (`path` names it in errors).

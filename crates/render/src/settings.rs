@@ -16,6 +16,12 @@ use std::time::Duration;
 pub const MAX_SIZE: u32 = 16384;
 /// The most samples per pixel.
 pub const MAX_SPP: u32 = 1 << 20;
+/// What a render holds per pixel: the film's radiance sums and sample count (28 bytes),
+/// the 8-bit PNG (3) and an EXR's linear channels (16), rounded up.
+pub const BYTES_PER_PIXEL: u64 = 48;
+/// The most a render's images may take ([`BYTES_PER_PIXEL`] per pixel): 8 GiB, as the
+/// preview's samples (`sprig_preview::MAX_SAMPLE_BYTES`).
+pub const MAX_IMAGE_BYTES: u64 = 8 << 30;
 /// Preetham's turbidity when `preetham` names none.
 pub const TURBIDITY: f32 = 3.0;
 /// The zenith luminance of a Preetham sky given as text.
@@ -239,6 +245,12 @@ impl FromStr for Seconds {
 pub enum SettingsError {
     #[error("the image is {width}x{height}; width and height must be 1 to {MAX_SIZE} pixels")]
     Size { width: u32, height: u32 },
+    #[error(
+        "a {width}x{height} render needs {:.1} GiB for its images, more than the {} GiB allowed; lower the size",
+        *bytes as f64 / (1u64 << 30) as f64,
+        MAX_IMAGE_BYTES >> 30
+    )]
+    Memory { width: u32, height: u32, bytes: u64 },
     #[error("the samples per pixel are 1 to {MAX_SPP}, not {0}")]
     Spp(u32),
     #[error("the indirect clamp is a positive luminance, not {0}")]
@@ -315,17 +327,39 @@ impl LightSettings {
     }
 }
 
+/// An image of `width × height` pixels: 1 to [`MAX_SIZE`] a side and at most
+/// [`MAX_IMAGE_BYTES`] at [`BYTES_PER_PIXEL`] (a render's size, or the display window of
+/// the parts `sprig merge` joins).
+pub fn check_image_size(width: u64, height: u64) -> Result<(), SettingsError> {
+    let side = |x: u64| (1..=MAX_SIZE as u64).contains(&x);
+    // Sides beyond u32 (from a file) are shown as u32::MAX: refused either way.
+    let (w, h) = (
+        width.min(u32::MAX as u64) as u32,
+        height.min(u32::MAX as u64) as u32,
+    );
+    if !side(width) || !side(height) {
+        return Err(SettingsError::Size {
+            width: w,
+            height: h,
+        });
+    }
+    let bytes = width * height * BYTES_PER_PIXEL;
+    if bytes > MAX_IMAGE_BYTES {
+        return Err(SettingsError::Memory {
+            width: w,
+            height: h,
+            bytes,
+        });
+    }
+    Ok(())
+}
+
 impl RenderSettings {
     /// Checks that the settings describe a render: an image of 1 to [`MAX_SIZE`] pixels a
     /// side, 1 to [`MAX_SPP`] samples per pixel, a positive indirect clamp, and finite,
     /// non-negative colours and a sun of a direction and a size.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        if !(1..=MAX_SIZE).contains(&self.width) || !(1..=MAX_SIZE).contains(&self.height) {
-            return Err(SettingsError::Size {
-                width: self.width,
-                height: self.height,
-            });
-        }
+        check_image_size(self.width as u64, self.height as u64)?;
         if !(1..=MAX_SPP).contains(&self.spp) {
             return Err(SettingsError::Spp(self.spp));
         }
@@ -561,6 +595,18 @@ mod tests {
             check(&|s| s.spp = 0),
             "the samples per pixel are 1 to 1048576, not 0"
         );
+        // Within the sides' limit, the images' memory: 16384² would take 12 GiB.
+        let big = |s: &mut RenderSettings| {
+            s.width = MAX_SIZE;
+            s.height = MAX_SIZE;
+        };
+        assert_eq!(
+            check(&big),
+            "a 16384x16384 render needs 12.0 GiB for its images, more than the 8 GiB allowed; lower the size"
+        );
+        let mut fits = RenderSettings::default();
+        (fits.width, fits.height) = (13000, 13000);
+        assert_eq!(fits.validate(), Ok(()));
         assert_eq!(
             check(&|s| s.clamp_indirect = Some(-1.0)),
             "the indirect clamp is a positive luminance, not -1"
