@@ -64,15 +64,7 @@ pub const ROUND_SIDES: std::ops::RangeInclusive<i64> = 3..=256;
 /// A built scene's warnings: the derivation's (rendered with their snippets), then the
 /// scene's plain messages.
 pub fn print_warnings(derivation: &[String], plain: &[String]) {
-    for w in derivation {
-        eprint!("{w}");
-        if !w.ends_with('\n') {
-            eprintln!();
-        }
-    }
-    for w in plain {
-        eprintln!("warning: {w}");
-    }
+    eprint!("{}", sprig_model::warnings_report(derivation, plain));
 }
 
 pub fn parse_size(s: &str) -> Result<usize, String> {

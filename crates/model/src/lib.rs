@@ -8,7 +8,7 @@ mod hair;
 mod scene;
 
 pub use args::{Colormap, ColormapError, CpfgArgs, MAX_COLORMAP, parse_cpfg_command};
-pub use scene::Built;
+pub use scene::{Built, warnings_report};
 pub use sprig_turtle::{GeometrySettings, SurfaceDef};
 
 use sprig_companion::{Curve, Function};

@@ -413,6 +413,22 @@ fn add_background(scene: &mut Scene, bg: &BackgroundScene) {
     }
 }
 
+/// Every warning as sprig's commands print them: the derivation's (rendered with their
+/// snippets) first, then the scene's with a `warning:` prefix; one per line.
+pub fn warnings_report(derivation: &[String], plain: &[String]) -> String {
+    let mut out = String::new();
+    for w in derivation {
+        out += w;
+        if !w.ends_with('\n') {
+            out.push('\n');
+        }
+    }
+    for w in plain {
+        out += &format!("warning: {w}\n");
+    }
+    out
+}
+
 /// A derived model, its scene built.
 #[derive(Debug)]
 pub struct Built {

@@ -90,9 +90,10 @@ fn load(args: &LoadArgs) -> Result<(Model, sprig_scene::Scene, u32), String> {
         .scene_for(opts, sprig_material::Renderer::OpenGl)
         .map_err(|e| e.render())?;
     if !args.quiet {
-        for w in &built.warnings {
-            eprintln!("warning: {w}");
-        }
+        eprint!(
+            "{}",
+            sprig_model::warnings_report(&built.derivation_warnings, &built.warnings)
+        );
     }
     Ok((model, built.scene, built.steps))
 }
