@@ -59,8 +59,9 @@ struct Binary {
 
 /// Builds over `prims` (primitive id = index; triangles first).
 pub fn build(prims: &[Prim]) -> Result<Built, String> {
-    let (boxes, refs, skipped) = references(prims);
-    if boxes.is_empty() {
+    let (groups, skipped) = references(prims);
+    let refs: Vec<u32> = groups.iter().flat_map(|g| g.1.iter().copied()).collect();
+    if refs.is_empty() {
         return Ok(Built {
             nodes: Vec::new(),
             tris: Vec::new(),
@@ -77,7 +78,7 @@ pub fn build(prims: &[Prim]) -> Result<Built, String> {
     // pages never written are never backed.
     let (triangles, others) = refs_by_kind(prims, &refs);
     let mut out = Built {
-        nodes: crate::accel::huge::vec(boxes.len() + 1),
+        nodes: crate::accel::huge::vec(refs.len() + 1),
         tris: crate::accel::huge::vec(triangles),
         tri_ids: Vec::with_capacity(triangles),
         prims: Vec::with_capacity(others),
@@ -87,7 +88,7 @@ pub fn build(prims: &[Prim]) -> Result<Built, String> {
         skipped,
     };
     let mut tops = Vec::new();
-    for (boxes, refs) in by_size(boxes, refs) {
+    for (boxes, refs) in groups {
         let binary = Binary::new(binary_tree(&boxes, refs), prims);
         tops.push(collapse(&binary, prims, &mut out)?);
     }
@@ -148,55 +149,71 @@ fn by_size(boxes: Vec<Aabb>, refs: Vec<u32>) -> Vec<(Vec<Aabb>, Vec<u32>)> {
     vec![small, big]
 }
 
-/// Reference boxes and the primitive each one is of; triangles split where that tightens
-/// them. Primitives with non-finite bounds, or beyond `accel::LIMIT`, are left out (and counted).
-fn references(prims: &[Prim]) -> (Vec<Aabb>, Vec<u32>, usize) {
-    let finite = crate::accel::usable;
-    let mut triangles = Vec::new();
+/// Reference boxes and the primitive each one is of, in one group or two (see
+/// [`by_size`]); the triangles of the first group split where that tightens them.
+/// Primitives with non-finite bounds, or beyond `accel::LIMIT`, are left out (and counted).
+fn references(prims: &[Prim]) -> (Vec<(Vec<Aabb>, Vec<u32>)>, usize) {
     let mut boxes = Vec::new();
     let mut refs = Vec::new();
     let mut skipped = 0;
     for (i, p) in prims.iter().enumerate() {
-        if let Prim::Triangle { v0, e1, e2 } = *p {
-            let b = p.aabb();
-            if finite(&b) {
-                // split_aabbs_preset indexes its triangles by the references' values.
-                while triangles.len() < i {
-                    triangles.push(Triangle::default());
-                }
-                triangles.push(Triangle {
-                    v0: v0.into(),
-                    v1: (v0 + e1).into(),
-                    v2: (v0 + e2).into(),
-                });
-                boxes.push(b);
-                refs.push(i as u32);
-            } else {
-                skipped += 1;
-            }
+        let b = p.aabb();
+        if crate::accel::usable(&b) {
+            boxes.push(b);
+            refs.push(i as u32);
+        } else {
+            skipped += 1;
         }
     }
-    if !boxes.is_empty() {
+    let mut groups = by_size(boxes, refs);
+    // The large primitives (a ground plane) stay whole: split like the rest, its two
+    // triangles became thousands of references, a tree every ray towards the ground
+    // descended (the canopy rendered 1.6× Embree's time with a ground, 1.4× without).
+    if let Some(first) = groups.first_mut() {
+        split_triangles(prims, first);
+    }
+    (groups, skipped)
+}
+
+/// Splits the references of long thin triangles (obvhs' early split clipping, the
+/// pre-build counterpart of SBVH's spatial splits); other primitives' stay as they are.
+fn split_triangles(prims: &[Prim], (boxes, refs): &mut (Vec<Aabb>, Vec<u32>)) {
+    let mut tri_boxes = Vec::new();
+    let mut tri_refs = Vec::new();
+    let mut other_boxes = Vec::new();
+    let mut other_refs = Vec::new();
+    // split_aabbs_preset indexes its triangles by the references' values.
+    let mut triangles = Vec::new();
+    for (b, &r) in boxes.iter().zip(refs.iter()) {
+        if let Prim::Triangle { v0, e1, e2 } = prims[r as usize] {
+            if triangles.len() <= r as usize {
+                triangles.resize(r as usize + 1, Triangle::default());
+            }
+            triangles[r as usize] = Triangle {
+                v0: v0.into(),
+                v1: (v0 + e1).into(),
+                v2: (v0 + e2).into(),
+            };
+            tri_boxes.push(*b);
+            tri_refs.push(r);
+        } else {
+            other_boxes.push(*b);
+            other_refs.push(r);
+        }
+    }
+    if !tri_boxes.is_empty() {
         let (mut largest, mut sum) = (0f32, 0f64);
-        for b in &boxes {
+        for b in &tri_boxes {
             largest = largest.max(b.half_area());
             sum += b.half_area() as f64;
         }
-        let average = (sum / boxes.len() as f64) as f32;
-        split_aabbs_preset(&mut boxes, &mut refs, &triangles, average, largest);
+        let average = (sum / tri_boxes.len() as f64) as f32;
+        split_aabbs_preset(&mut tri_boxes, &mut tri_refs, &triangles, average, largest);
     }
-    for (i, p) in prims.iter().enumerate() {
-        if !matches!(p, Prim::Triangle { .. }) {
-            let b = p.aabb();
-            if finite(&b) {
-                boxes.push(b);
-                refs.push(i as u32);
-            } else {
-                skipped += 1;
-            }
-        }
-    }
-    (boxes, refs, skipped)
+    tri_boxes.extend(other_boxes);
+    tri_refs.extend(other_refs);
+    *boxes = tri_boxes;
+    *refs = tri_refs;
 }
 
 impl Binary {
