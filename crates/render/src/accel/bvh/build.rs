@@ -112,6 +112,9 @@ fn refs_by_kind(prims: &[Prim], refs: &[u32]) -> (usize, usize) {
     (triangles, refs.len() - triangles)
 }
 
+/// Reference boxes and the primitive each one is of, built into one tree.
+type Group = (Vec<Aabb>, Vec<u32>);
+
 /// PLOC, then reinsertion.
 fn binary_tree(boxes: &[Aabb], refs: Vec<u32>) -> Bvh2 {
     let mut bvh = PlocBuilder::with_capacity(boxes.len()).build(
@@ -130,7 +133,7 @@ fn binary_tree(boxes: &[Aabb], refs: Vec<u32>) -> Bvh2 {
 /// span (a ground plane under a plant) apart. PLOC orders primitives by Morton codes over
 /// the bounds of all boxes: a ground 100 times the plant's size left the plant a hundredth
 /// of the grid on two axes, and its tree traced at a third of the speed.
-fn by_size(boxes: Vec<Aabb>, refs: Vec<u32>) -> Vec<(Vec<Aabb>, Vec<u32>)> {
+fn by_size(boxes: Vec<Aabb>, refs: Vec<u32>) -> Vec<Group> {
     let mut centres = Aabb::empty();
     for b in &boxes {
         centres.extend(b.center());
@@ -152,7 +155,7 @@ fn by_size(boxes: Vec<Aabb>, refs: Vec<u32>) -> Vec<(Vec<Aabb>, Vec<u32>)> {
 /// Reference boxes and the primitive each one is of, in one group or two (see
 /// [`by_size`]); the triangles of the first group split where that tightens them.
 /// Primitives with non-finite bounds, or beyond `accel::LIMIT`, are left out (and counted).
-fn references(prims: &[Prim]) -> (Vec<(Vec<Aabb>, Vec<u32>)>, usize) {
+fn references(prims: &[Prim]) -> (Vec<Group>, usize) {
     let mut boxes = Vec::new();
     let mut refs = Vec::new();
     let mut skipped = 0;
@@ -177,7 +180,7 @@ fn references(prims: &[Prim]) -> (Vec<(Vec<Aabb>, Vec<u32>)>, usize) {
 
 /// Splits the references of long thin triangles (obvhs' early split clipping, the
 /// pre-build counterpart of SBVH's spatial splits); other primitives' stay as they are.
-fn split_triangles(prims: &[Prim], (boxes, refs): &mut (Vec<Aabb>, Vec<u32>)) {
+fn split_triangles(prims: &[Prim], (boxes, refs): &mut Group) {
     let mut tri_boxes = Vec::new();
     let mut tri_refs = Vec::new();
     let mut other_boxes = Vec::new();
