@@ -2,7 +2,7 @@
 //! 2005) and writes its textures (Appendix A automated) and its graph.
 
 use sprig_render::settings::ImageSize;
-use sprig_venation::{Blade, Growth, Pattern, TextureParams, VenationParams};
+use sprig_venation::{Blade, Growth, Pattern, TextureParams, VenationError, VenationParams};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -19,11 +19,11 @@ pub struct Args {
     #[arg(long)]
     closed: bool,
     /// The pattern's seed (the clouds of the colour texture follow it too).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     seed: u64,
     /// Texture size, WIDTHxHEIGHT pixels (u across, v along); default 1024 along and
     /// across by the blade's aspect.
-    #[arg(long, value_name = "WxH")]
+    #[arg(long, value_name = "WxH", allow_hyphen_values = true)]
     size: Option<ImageSize>,
     /// n in the pipe model w^n = Σ w_child^n (2 to 3).
     #[arg(
@@ -45,7 +45,12 @@ pub struct Args {
     step: Option<f32>,
     /// `uniform`, `basipetal` (the base grows fastest), `acropetal`, or a .func file of
     /// relative growth rates along v (1: uniform).
-    #[arg(long, default_value = "uniform", value_name = "PROFILE")]
+    #[arg(
+        long,
+        default_value = "uniform",
+        value_name = "PROFILE",
+        allow_hyphen_values = true
+    )]
     growth: String,
     /// A vein tip's width, in the leaf's units (default length / 1000).
     #[arg(long, value_name = "W", allow_negative_numbers = true)]
@@ -88,8 +93,10 @@ impl Args {
     /// Everything checked before anything is grown or written.
     fn setup(&self) -> Result<(Blade, VenationParams, TextureParams), String> {
         let width = read_function(&self.width_function, "width function")?;
-        let blade = Blade::new(width.sampled(257), self.length)
-            .map_err(|e| format!("`{}`: {e}", self.width_function.display()))?;
+        let blade = Blade::new(width.sampled(257), self.length).map_err(|e| match e {
+            VenationError::OutOfRange { name: "length", .. } => format!("--length: {e}"),
+            e => format!("`{}`: {e}", self.width_function.display()),
+        })?;
         let kill = self.kill_distance.unwrap_or(self.length / 250.0);
         let birth = self.birth_distance.unwrap_or(4.0 * kill);
         let step = self.step.unwrap_or(kill / 2.0);
@@ -105,7 +112,10 @@ impl Args {
             seed: self.seed,
             ..VenationParams::for_blade(&blade, pattern, kill, birth, step)
         };
-        params.validate(&blade).map_err(|e| e.to_string())?;
+        params.validate(&blade).map_err(|e| match e {
+            VenationError::Growth(_) => format!("--growth `{}`: {e}", self.growth),
+            e => e.to_string(),
+        })?;
         let (width, height) = match self.size {
             Some(s) => (s.width, s.height),
             None => (

@@ -104,9 +104,10 @@ fn load(
     opts.seed = args.seed;
     let built = model.scene_for(opts, renderer).map_err(|e| e.render())?;
     if !args.quiet {
-        for w in &built.warnings {
-            eprintln!("warning: {w}");
-        }
+        eprint!(
+            "{}",
+            sprig_model::warnings_report(&built.derivation_warnings, &built.warnings)
+        );
     }
     Ok((model, built.scene, built.steps))
 }
