@@ -7,6 +7,7 @@
 
 pub mod geometry;
 pub mod gpu;
+pub mod overlay;
 pub mod refine;
 pub mod window;
 

@@ -110,6 +110,8 @@ pub fn save(film: &Film, png: &Path, exr: &Path) -> Result<(), String> {
 /// window shows the traced pixels as they are.
 pub struct Blit {
     pipeline: wgpu::RenderPipeline,
+    /// The same, blending the image over what is drawn by its alpha (the error overlay).
+    over: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
 }
 
@@ -135,6 +137,13 @@ fn fs(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
     let size = vec2<i32>(textureDimensions(image));
     let at = clamp(vec2<i32>(p.xy), vec2<i32>(0), size - vec2<i32>(1));
     return vec4<f32>(textureLoad(image, at, 0).rgb, 1.0);
+}
+
+@fragment
+fn fs_over(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
+    let size = vec2<i32>(textureDimensions(image));
+    let at = clamp(vec2<i32>(p.xy), vec2<i32>(0), size - vec2<i32>(1));
+    return textureLoad(image, at, 0);
 }
 "#;
 
@@ -164,32 +173,40 @@ impl Blit {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("sprig-view refined image pipeline"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        Blit { pipeline, layout }
+        let pipeline_for = |entry: &str, blend: Option<wgpu::BlendState>| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("sprig-view refined image pipeline"),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: Default::default(),
+                depth_stencil: None,
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let pipeline = pipeline_for("fs", None);
+        let over = pipeline_for("fs_over", Some(wgpu::BlendState::ALPHA_BLENDING));
+        Blit {
+            pipeline,
+            over,
+            layout,
+        }
     }
 
     /// Uploads `image` (8-bit sRGB, as [`Film::to_rgb8`] makes it) into an sRGB texture, so
@@ -197,6 +214,19 @@ impl Blit {
     /// were.
     pub fn upload(&self, gpu: &Gpu, image: &image::RgbImage) -> Shown {
         let (w, h) = image.dimensions();
+        let mut rgba = Vec::with_capacity(w as usize * h as usize * 4);
+        for p in image.pixels() {
+            rgba.extend_from_slice(&[p[0], p[1], p[2], 255]);
+        }
+        self.upload_rgba(gpu, &rgba, (w, h))
+    }
+
+    /// Uploads an 8-bit sRGB image with alpha (for [`Blit::draw_over`]).
+    pub fn upload_overlay(&self, gpu: &Gpu, image: &image::RgbaImage) -> Shown {
+        self.upload_rgba(gpu, image.as_raw(), image.dimensions())
+    }
+
+    fn upload_rgba(&self, gpu: &Gpu, pixels: &[u8], (w, h): (u32, u32)) -> Shown {
         let (w, h) = (w.max(1), h.max(1));
         let extent = wgpu::Extent3d {
             width: w,
@@ -214,11 +244,8 @@ impl Blit {
             view_formats: &[],
             texture_binding_view_dimension: None,
         });
-        let mut rgba = Vec::with_capacity(w as usize * h as usize * 4);
-        for p in image.pixels() {
-            rgba.extend_from_slice(&[p[0], p[1], p[2], 255]);
-        }
         // An empty image (no pixels) leaves the texture black.
+        let mut rgba = pixels.to_vec();
         rgba.resize(w as usize * h as usize * 4, 0);
         gpu.queue.write_texture(
             wgpu::TexelCopyTextureInfo {
@@ -257,6 +284,27 @@ impl Blit {
         target: &wgpu::TextureView,
         shown: &Shown,
     ) {
+        self.pass(encoder, target, shown, false);
+    }
+
+    /// Records blending `shown` (uploaded by [`Blit::upload_overlay`]) over what `target`
+    /// holds.
+    pub fn draw_over(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        shown: &Shown,
+    ) {
+        self.pass(encoder, target, shown, true);
+    }
+
+    fn pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        shown: &Shown,
+        over: bool,
+    ) {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("sprig-view refined image pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -264,7 +312,11 @@ impl Blit {
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    load: if over {
+                        wgpu::LoadOp::Load
+                    } else {
+                        wgpu::LoadOp::Clear(wgpu::Color::BLACK)
+                    },
                     store: wgpu::StoreOp::Store,
                 },
             })],
@@ -273,7 +325,7 @@ impl Blit {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(&self.pipeline);
+        pass.set_pipeline(if over { &self.over } else { &self.pipeline });
         pass.set_bind_group(0, &shown.bindings, &[]);
         pass.draw(0..3, 0..1);
     }

@@ -104,6 +104,7 @@ pub fn run(scene: Scene, steps: u32, load: Loader, options: Options) -> Result<(
         camera: None,
         state: None,
         error: None,
+        load_error: None,
         reloading: false,
         again: false,
         saved: None,
@@ -197,6 +198,8 @@ struct App {
     state: Option<State>,
     /// An error that closed the window.
     error: Option<String>,
+    /// The model's error since the last reload failed, drawn over the last good plant.
+    load_error: Option<String>,
     reloading: bool,
     /// A file changed while the model was being loaded.
     again: bool,
@@ -212,6 +215,8 @@ struct State {
     gpu: Gpu,
     pipelines: Pipelines,
     blit: Blit,
+    /// [`App::load_error`] as an image of the window's size, once drawn.
+    overlay: Option<((u32, u32), Shown)>,
     /// The buffers and whether they were built for the current view.
     buffers: Option<Buffers>,
     /// A new scene waits to be built (the old one is drawn until it is).
@@ -476,6 +481,7 @@ impl App {
             gpu,
             pipelines,
             blit,
+            overlay: None,
             buffers: None,
             new_scene: false,
             current: false,
@@ -600,6 +606,15 @@ impl App {
             self.error = Some(format!("error: {e}"));
             event_loop.exit();
             return;
+        }
+        if let Some(message) = &self.load_error {
+            if state.overlay.as_ref().is_none_or(|(at, _)| *at != size) {
+                let image = crate::overlay::error_image(message, size.0, size.1);
+                state.overlay = Some((size, state.blit.upload_overlay(&state.gpu, &image)));
+            }
+            if let Some((_, shown)) = &state.overlay {
+                state.blit.draw_over(&mut encoder, &target, shown);
+            }
         }
         state.gpu.queue.submit([encoder.finish()]);
         state.window.pre_present_notify();
@@ -767,6 +782,7 @@ impl ApplicationHandler<UserEvent> for App {
                         );
                         self.scene = *scene;
                         self.shown = steps;
+                        self.load_error = None;
                         self.awaiting_frame = self.saved.is_some();
                         if let Some(s) = &mut self.state {
                             s.new_scene = true;
@@ -775,12 +791,16 @@ impl ApplicationHandler<UserEvent> for App {
                     }
                     Err(e) => {
                         eprintln!("{e}");
+                        self.load_error = Some(e);
                         format!(
-                            "{} — the model has an error (see the terminal); the last good plant",
+                            "{} — the model has an error; the last good plant",
                             self.options.title
                         )
                     }
                 };
+                if let Some(s) = &mut self.state {
+                    s.overlay = None;
+                }
                 if let Some(s) = &self.state
                     && self.refining.is_none()
                 {
