@@ -151,21 +151,6 @@ fn mesh_writes_obj_and_mtl_with_the_material_tables_colours() {
     assert!(stderr(&o).contains("triangles"), "{}", stderr(&o));
 }
 
-fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
-    assert_eq!(a.dimensions(), b.dimensions());
-    let mse: f64 = a
-        .as_raw()
-        .iter()
-        .zip(b.as_raw())
-        .map(|(x, y)| (*x as f64 - *y as f64).powi(2))
-        .sum::<f64>()
-        / a.as_raw().len() as f64;
-    if mse == 0.0 {
-        return f64::INFINITY;
-    }
-    10.0 * (255.0f64 * 255.0 / mse).log10()
-}
-
 #[test]
 fn preview_matches_the_golden_image() {
     let dir = scratch("preview");
@@ -186,7 +171,7 @@ fn preview_matches_the_golden_image() {
     let golden = image::open(root().join("crates/cli/tests/golden/flowering-stem.png"))
         .unwrap()
         .to_rgb8();
-    let p = psnr(&got, &golden);
+    let p = sprig_preview::psnr(&got, &golden).expect("the golden image's size");
     assert!(p > 35.0, "PSNR against the golden image: {p:.1} dB");
     // Green stem and leaves, pink petals.
     let c = |p: &image::Rgb<u8>| p.0.map(i32::from);
@@ -294,7 +279,7 @@ fn the_backlit_leaf_matches_its_golden_render() {
     let golden = image::open(root().join("crates/cli/tests/golden/backlit-leaf.png"))
         .unwrap()
         .to_rgb8();
-    let p = psnr(&got, &golden);
+    let p = sprig_preview::psnr(&got, &golden).expect("the golden image's size");
     assert!(p > 40.0, "PSNR against the golden render: {p:.1} dB");
 }
 

@@ -359,9 +359,41 @@ fn linear_to_srgb(c: f32) -> f32 {
     }
 }
 
+/// Peak signal-to-noise ratio of two 8-bit RGB images over their channels, in dB
+/// (infinite where they are equal; `None` where their sizes differ): how golden images
+/// and the GPU viewer's screenshots are compared with the preview's, never byte for byte.
+pub fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> Option<f64> {
+    if a.dimensions() != b.dimensions() {
+        return None;
+    }
+    let n = a.as_raw().len().max(1) as f64;
+    let sum: f64 = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(&x, &y)| (x as f64 - y as f64).powi(2))
+        .sum();
+    if sum == 0.0 {
+        return Some(f64::INFINITY);
+    }
+    Some(10.0 * (255.0f64 * 255.0 / (sum / n)).log10())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn psnr_is_infinite_for_equal_images_and_falls_with_noise() {
+        let a = image::RgbImage::from_pixel(4, 4, image::Rgb([10, 20, 30]));
+        assert_eq!(psnr(&a, &a), Some(f64::INFINITY));
+        let mut b = a.clone();
+        b.put_pixel(0, 0, image::Rgb([10, 20, 30 + 51]));
+        // MSE = 51² / 48: PSNR = 10 log10(255² · 48 / 51²) = 30.79 dB.
+        let p = psnr(&a, &b).unwrap_or(0.0);
+        assert!((p - 30.79).abs() < 0.01, "{p}");
+        assert_eq!(psnr(&a, &image::RgbImage::new(2, 2)), None);
+    }
 
     #[test]
     fn previews_beyond_the_memory_budget_are_refused() {

@@ -22,34 +22,6 @@ const EXAMPLES: &[&str] = &[
 const SIZE: u32 = 320;
 const MIN_PSNR: f64 = 25.0;
 
-/// Peak signal-to-noise ratio of two images of one size over their 8-bit RGB channels
-/// (infinite where they are equal).
-fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
-    assert_eq!(a.dimensions(), b.dimensions());
-    let n = a.as_raw().len() as f64;
-    let sum: f64 = a
-        .as_raw()
-        .iter()
-        .zip(b.as_raw())
-        .map(|(&x, &y)| (x as f64 - y as f64).powi(2))
-        .sum();
-    let mse = sum / n;
-    if mse == 0.0 {
-        return f64::INFINITY;
-    }
-    10.0 * (255.0f64 * 255.0 / mse).log10()
-}
-
-#[test]
-fn psnr_is_infinite_for_equal_images_and_falls_with_noise() {
-    let a = image::RgbImage::from_pixel(4, 4, image::Rgb([10, 20, 30]));
-    assert_eq!(psnr(&a, &a), f64::INFINITY);
-    let mut b = a.clone();
-    b.put_pixel(0, 0, image::Rgb([10, 20, 30 + 51]));
-    // MSE = 51² / 48: PSNR = 10 log10(255² · 48 / 51²) = 30.79 dB.
-    assert!((psnr(&a, &b) - 30.79).abs() < 0.01, "{}", psnr(&a, &b));
-}
-
 fn examples() -> Vec<PathBuf> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
     match std::env::var("SPRIG_VIEW_EXAMPLES").as_deref() {
@@ -132,7 +104,7 @@ fn screenshots_match_the_preview() {
             .save(out.join(format!("{name}-preview.png")))
             .unwrap();
         shot.save(out.join(format!("{name}-view.png"))).unwrap();
-        let p = psnr(&preview, &shot);
+        let p = sprig_preview::psnr(&preview, &shot).expect("equal sizes");
         let drawn = covered(&shot, scene.background);
         eprintln!(
             "{name}: PSNR {p:.2} dB, {drawn} of {} pixels drawn",

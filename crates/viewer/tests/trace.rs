@@ -14,22 +14,6 @@ const SIZE: u32 = 96;
 const SPP: u32 = 4;
 const MIN_PSNR: f64 = 30.0;
 
-/// Peak signal-to-noise ratio over 8-bit RGB channels (infinite for equal images).
-fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
-    assert_eq!(a.dimensions(), b.dimensions());
-    let n = a.as_raw().len() as f64;
-    let sum: f64 = a
-        .as_raw()
-        .iter()
-        .zip(b.as_raw())
-        .map(|(&x, &y)| (x as f64 - y as f64).powi(2))
-        .sum();
-    if sum == 0.0 {
-        return f64::INFINITY;
-    }
-    10.0 * (255.0f64 * 255.0 / (sum / n)).log10()
-}
-
 /// What `sprig render MODEL --size SIZExSIZE --spp SPP -o …` writes: the scene built for
 /// the path tracer, prepared through the view file's camera, tone-mapped at exposure 1.
 fn sprig_render(path: &Path) -> image::RgbImage {
@@ -77,7 +61,7 @@ fn the_traced_screenshot_is_what_sprig_render_makes() {
         reference
             .save(out.join(format!("{name}-render.png")))
             .unwrap();
-        let p = psnr(&traced, &reference);
+        let p = sprig_preview::psnr(&traced, &reference).expect("equal sizes");
         eprintln!("{name}: PSNR {p:.2} dB against sprig render ({SIZE}x{SIZE}, {SPP} spp)");
         assert!(p >= MIN_PSNR, "{name}: PSNR {p:.2} dB");
         // The plant is there, not only the background.
