@@ -4,6 +4,8 @@
 //! files meet; the CLI and the conformance suite load models through it.
 
 mod args;
+#[cfg(feature = "clap")]
+pub mod command_line;
 mod hair;
 mod scene;
 

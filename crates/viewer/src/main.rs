@@ -4,7 +4,8 @@
 //! instead (no GPU needed), as the window's `T` key makes it.
 
 use clap::Parser;
-use sprig_model::{Model, Warning};
+use sprig_model::Model;
+use sprig_model::command_line::{ModelArgs, SeedArg};
 use sprig_preview::Shading;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -16,17 +17,11 @@ use std::time::Instant;
     about = "Draw a cpfg model on the GPU (sprig's viewer)"
 )]
 struct Args {
-    /// An L-system file (`.l`) or a model folder (its `specifications` file names the files).
-    model: PathBuf,
-    /// The view file (instead of the one the model names).
-    #[arg(long)]
-    view: Option<PathBuf>,
-    /// Number of derivation steps (instead of the file's `derivation length:`).
-    #[arg(short = 'n', long = "steps")]
-    steps: Option<u32>,
-    /// Seed for stochastic productions (instead of the file's `seed:`).
-    #[arg(long)]
-    seed: Option<i64>,
+    /// The model and how to load it, as `sprig`'s commands take them.
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    seed: SeedArg,
     /// Draw one frame offscreen into this PNG file and exit.
     #[arg(long, value_name = "FILE.png")]
     screenshot: Option<PathBuf>,
@@ -49,9 +44,6 @@ struct Args {
     /// (OpenEXR, with each pixel's sample count).
     #[arg(long, value_name = "FILE.exr", requires = "trace")]
     exr: Option<PathBuf>,
-    /// Do not print warnings.
-    #[arg(short, long)]
-    quiet: bool,
     /// Close the window after this many frames (for tests).
     #[arg(long, hide = true)]
     exit_after: Option<u64>,
@@ -84,42 +76,15 @@ fn main() -> ExitCode {
 /// Samples per pixel `T` refines to where `--trace` does not say.
 const TRACE_SPP: u32 = 256;
 
-/// Loads, derives and builds the model (printing warnings unless `quiet`), its materials
-/// for `renderer`: the model, its scene and the steps derived, or a message.
+/// Loads, derives and builds the model as `sprig`'s commands do (warnings printed unless
+/// `--quiet`), its materials for `renderer` (or `--renderer`): the model, its scene and the
+/// steps derived, or a message.
 fn load(
-    args: &LoadArgs,
+    args: &ModelArgs,
     renderer: sprig_material::Renderer,
 ) -> Result<(Model, sprig_scene::Scene, u32), String> {
-    let model = Model::open(&args.model, args.view.as_deref()).map_err(|e| e.render())?;
-    if !args.quiet {
-        for w in model.warnings() {
-            match w {
-                Warning::Diagnostic(d) => eprintln!("{}", d.trim_end_matches('\n')),
-                Warning::Message(m) => eprintln!("warning: {m}"),
-            }
-        }
-    }
-    let mut opts = model.derive_options();
-    opts.steps = args.steps;
-    opts.seed = args.seed;
-    let built = model.scene_for(opts, renderer).map_err(|e| e.render())?;
-    if !args.quiet {
-        eprint!(
-            "{}",
-            sprig_model::warnings_report(&built.derivation_warnings, &built.warnings)
-        );
-    }
+    let (model, built) = args.scene(renderer)?;
     Ok((model, built.scene, built.steps))
-}
-
-/// What [`load`] needs, apart from the rest of the arguments (it runs again on a thread).
-#[derive(Clone)]
-struct LoadArgs {
-    model: PathBuf,
-    view: Option<PathBuf>,
-    steps: Option<u32>,
-    seed: Option<i64>,
-    quiet: bool,
 }
 
 fn run(args: Args) -> Result<(), String> {
@@ -131,20 +96,16 @@ fn run(args: Args) -> Result<(), String> {
         );
     }
     let t0 = Instant::now();
-    let load_args = LoadArgs {
-        model: args.model.clone(),
-        view: args.view.clone(),
-        steps: args.steps,
-        seed: args.seed,
-        quiet: args.quiet,
-    };
+    let mut load_args = args.model.clone();
+    load_args.seed = args.seed.seed;
+    let quiet = load_args.quiet;
     let renderer = if args.screenshot.is_some() && args.trace.is_some() {
         sprig_material::Renderer::Sprig
     } else {
         sprig_material::Renderer::OpenGl
     };
     let (model, scene, steps) = load(&load_args, renderer)?;
-    if scene.render_mode == sprig_scene::RenderMode::Wireframe && !args.quiet {
+    if scene.render_mode == sprig_scene::RenderMode::Wireframe && !quiet {
         eprintln!(
             "warning: the viewer draws `render mode: wireframe` filled (sprig preview draws edges)"
         );
@@ -157,7 +118,7 @@ fn run(args: Args) -> Result<(), String> {
         let parents = [
             Some(&model.files.lsystem),
             model.files.view.as_ref(),
-            args.view.as_ref(),
+            args.model.view.as_ref(),
         ];
         let dirs = std::iter::once(model.files.dir.clone()).chain(
             parents
@@ -176,10 +137,8 @@ fn run(args: Args) -> Result<(), String> {
             }
         }
         let loader: sprig_viewer::window::Loader = std::sync::Arc::new(move |steps, renderer| {
-            let args = LoadArgs {
-                steps,
-                ..load_args.clone()
-            };
+            let mut args = load_args.clone();
+            args.steps = steps;
             load(&args, renderer).map(|(_, scene, steps)| (scene, steps))
         });
         return sprig_viewer::window::run(
@@ -190,17 +149,17 @@ fn run(args: Args) -> Result<(), String> {
                 size: args.size,
                 shading: args.shading,
                 watch,
-                steps: args.steps,
+                steps: args.model.steps,
                 exit_after: args.exit_after,
-                title: format!("sprig-view {}", args.model.display()),
+                title: format!("sprig-view {}", args.model.path.display()),
                 trace_spp: args.trace.unwrap_or(TRACE_SPP),
                 save_folder: PathBuf::from("."),
-                save_stem: stem(&args.model),
+                save_stem: stem(&args.model.path),
             },
         );
     };
     if let Some(spp) = args.trace {
-        return trace(&scene, args.size, spp, out, args.exr.as_deref(), args.quiet);
+        return trace(&scene, args.size, spp, out, args.exr.as_deref(), quiet);
     }
     let gpu = sprig_viewer::gpu::Gpu::new().map_err(|e| format!("error: {e}"))?;
     let supersample = args
@@ -219,7 +178,7 @@ fn run(args: Args) -> Result<(), String> {
     image
         .save(out)
         .map_err(|e| format!("error: cannot write `{}`: {e}", out.display()))?;
-    if !args.quiet {
+    if !quiet {
         eprintln!(
             "{}: {}x{} on {}, {} triangles, {} lines, {} hairs (scene {:.2} s, frame {:.3} s)",
             out.display(),
