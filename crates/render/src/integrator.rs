@@ -462,7 +462,12 @@ impl Integrator<'_> {
     /// to `paths` while they run; the branches' radiance is added to their paths at the
     /// end and `paths` gets its length back.
     pub fn radiance_batch(&self, paths: &mut Vec<Path>, rays: &mut u64) {
-        SCRATCH.with_borrow_mut(|s| self.radiance_batch_in(paths, rays, s));
+        SCRATCH.with(|cell| match cell.try_borrow_mut() {
+            Ok(mut s) => self.radiance_batch_in(paths, rays, &mut s),
+            // Called again from within a batch on this thread (nothing does today): fresh
+            // buffers rather than a panic.
+            Err(_) => self.radiance_batch_in(paths, rays, &mut Scratch::default()),
+        });
     }
 
     fn radiance_batch_in(&self, paths: &mut Vec<Path>, rays: &mut u64, scratch: &mut Scratch) {

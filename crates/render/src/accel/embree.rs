@@ -228,10 +228,18 @@ thread_local! {
     static STREAMS: std::cell::RefCell<Streams> = std::cell::RefCell::new(Streams::default());
 }
 
+/// Runs `f` with this thread's streams (fresh ones should a batch ever run inside another).
+fn with_streams(f: impl FnOnce(&mut Streams)) {
+    STREAMS.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut s) => f(&mut s),
+        Err(_) => f(&mut Streams::default()),
+    });
+}
+
 impl Accelerator for EmbreeAccel {
     /// One `rtcIntersect1M` stream for the whole batch.
     fn intersect_batch(&self, queries: &mut [Query]) {
-        STREAMS.with_borrow_mut(|s| {
+        with_streams(|s| {
             s.hits.clear();
             s.lengths.clear();
             for q in queries.iter() {
@@ -248,7 +256,7 @@ impl Accelerator for EmbreeAccel {
 
     /// One `rtcOccluded1M` stream for the whole batch.
     fn occluded_batch(&self, queries: &mut [Query]) {
-        STREAMS.with_borrow_mut(|s| {
+        with_streams(|s| {
             s.rays.clear();
             s.rays.extend(queries.iter().map(|q| stream_ray(q).0));
             self.scene.occluded_stream(&mut s.rays);
