@@ -96,6 +96,31 @@ impl Gpu {
     }
 
     /// The adapter's name and backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
+    /// A texture of `size` drawn into only (a depth buffer, a multisampled frame).
+    pub fn attachment(
+        &self,
+        label: &str,
+        size: (u32, u32),
+        samples: u32,
+        format: wgpu::TextureFormat,
+    ) -> wgpu::Texture {
+        self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: size.0,
+                height: size.1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: samples,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+            texture_binding_view_dimension: None,
+        })
+    }
+
     pub fn name(&self) -> String {
         let info = self.adapter.get_info();
         format!("{} ({:?})", info.name, info.backend)
@@ -393,21 +418,7 @@ impl Buffers {
             .iter()
             .find(|s| s.samples == samples)
             .ok_or_else(|| Error::Device(format!("no pipelines for {samples} samples a pixel")))?;
-        let depth = gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("sprig-view depth"),
-            size: wgpu::Extent3d {
-                width: size.0,
-                height: size.1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: samples,
-            dimension: wgpu::TextureDimension::D2,
-            format: DEPTH_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-            texture_binding_view_dimension: None,
-        });
+        let depth = gpu.attachment("sprig-view depth", size, samples, DEPTH_FORMAT);
         let depth_view = depth.create_view(&Default::default());
         let [r, g, b] = background.map(|c| c as f64);
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {

@@ -233,6 +233,26 @@ struct State {
     frames_since: u64,
 }
 
+impl State {
+    /// The window's next frame to draw into, or None (a redraw requested) where the
+    /// surface has none now; a lost or outdated surface is configured again.
+    fn frame(&self) -> Option<wgpu::SurfaceTexture> {
+        match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => Some(f),
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                self.surface.configure(&self.gpu.device, &self.config);
+                self.window.request_redraw();
+                None
+            }
+            _ => {
+                self.window.request_redraw();
+                None
+            }
+        }
+    }
+}
+
 /// Samples a pixel when the camera is still; while it is dragged, one (software GPUs take
 /// about as long for 4× multisampling as for four times the pixels).
 const SAMPLES: u32 = 4;
@@ -543,18 +563,8 @@ impl App {
             return;
         };
         buffers.set_view(&state.gpu, &view);
-        let frame = match state.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(f)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                state.surface.configure(&state.gpu.device, &state.config);
-                state.window.request_redraw();
-                return;
-            }
-            _ => {
-                state.window.request_redraw();
-                return;
-            }
+        let Some(frame) = state.frame() else {
+            return;
         };
         let target = frame.texture.create_view(&Default::default());
         let samples = if dragging { 1 } else { SAMPLES };
@@ -574,21 +584,10 @@ impl App {
             )
         } else {
             let msaa = state.msaa.get_or_insert_with(|| {
-                state.gpu.device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("sprig-view multisampled frame"),
-                    size: wgpu::Extent3d {
-                        width: size.0,
-                        height: size.1,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: samples,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: state.config.format,
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                    view_formats: &[],
-                    texture_binding_view_dimension: None,
-                })
+                let format = state.config.format;
+                state
+                    .gpu
+                    .attachment("sprig-view multisampled frame", size, samples, format)
             });
             let msaa_view = msaa.create_view(&Default::default());
             buffers.draw(
@@ -667,18 +666,8 @@ impl App {
         if shown.size != (state.config.width, state.config.height) {
             return false;
         }
-        let frame = match state.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(f)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                state.surface.configure(&state.gpu.device, &state.config);
-                state.window.request_redraw();
-                return true;
-            }
-            _ => {
-                state.window.request_redraw();
-                return true;
-            }
+        let Some(frame) = state.frame() else {
+            return true;
         };
         let target = frame.texture.create_view(&Default::default());
         let mut encoder = state.gpu.device.create_command_encoder(&Default::default());

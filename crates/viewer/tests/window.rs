@@ -45,8 +45,11 @@ fn xvfb() -> Option<Xvfb> {
     };
     let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
     let t0 = Instant::now();
-    // Ours once the socket is there and our server still runs (not another's socket).
-    while !socket.exists() || x.child.try_wait().ok()?.is_some() {
+    // Ours once the socket takes connections and our server still runs (not another's
+    // socket; the file appears before the server listens on it).
+    while std::os::unix::net::UnixStream::connect(&socket).is_err()
+        || x.child.try_wait().ok()?.is_some()
+    {
         if t0.elapsed() > Duration::from_secs(10) {
             return None;
         }
@@ -118,8 +121,21 @@ fn the_window_opens_and_draws() {
 
 /// Polls a log file until it holds `text` (after `from` bytes).
 fn wait_for(log: &Path, from: usize, text: &str, child: &mut Child) -> usize {
+    wait_saving(log, from, text, child, || {})
+}
+
+/// [`wait_for`], calling `save` now and every few seconds until `text` appears: a save the
+/// watcher saw only half of (the file read between its truncation and its writing) is
+/// made again, as an editor's next save would.
+fn wait_saving(log: &Path, from: usize, text: &str, child: &mut Child, save: impl Fn()) -> usize {
     let t0 = Instant::now();
+    let mut saved = Instant::now();
+    save();
     loop {
+        if saved.elapsed() > Duration::from_secs(5) {
+            save();
+            saved = Instant::now();
+        }
         let s = std::fs::read_to_string(log).unwrap_or_default();
         if let Some(i) = s.get(from..).and_then(|rest| rest.find(text)) {
             return from + i + text.len();
@@ -159,13 +175,16 @@ fn a_saved_lsystem_is_derived_again_and_an_error_keeps_the_window() {
         .unwrap();
     let at = wait_for(&log, 0, "drawing on", &mut child);
     std::thread::sleep(Duration::from_millis(500));
-    std::fs::write(&lsystem, format!("{good}\ngarbage --> (((\n")).unwrap();
-    let at = wait_for(&log, at, "expected `Lsystem:`", &mut child);
+    let broken = format!("{good}\ngarbage --> (((\n");
+    let at = wait_saving(&log, at, "expected `Lsystem:`", &mut child, || {
+        std::fs::write(&lsystem, &broken).unwrap()
+    });
     assert!(child.try_wait().unwrap().is_none(), "the window closed");
     let fixed = good.replace("derivation length: N + 1", "derivation length: 3");
     assert_ne!(fixed, good, "the example's derivation length changed");
-    std::fs::write(&lsystem, fixed).unwrap();
-    wait_for(&log, at, "reloaded (", &mut child);
+    wait_saving(&log, at, "reloaded (", &mut child, || {
+        std::fs::write(&lsystem, &fixed).unwrap()
+    });
     let _ = child.kill();
     let _ = child.wait();
 }
