@@ -13,13 +13,25 @@ fn lone_sprig(name: &str) -> std::path::PathBuf {
     sprig
 }
 
+/// Runs `cmd`, again while Linux says "text file busy": another test's thread copying
+/// its executable may have forked a child that holds that copy open for writing until
+/// the child execs (a known race of copying then running an executable in one process).
+fn output(cmd: &mut Command) -> std::process::Output {
+    for _ in 0..100 {
+        match cmd.output() {
+            Err(e) if e.kind() == std::io::ErrorKind::ExecutableFileBusy => {
+                std::thread::sleep(std::time::Duration::from_millis(20))
+            }
+            r => return r.expect("the copy of sprig runs"),
+        }
+    }
+    panic!("the copy of sprig stayed busy for 2 s");
+}
+
 #[test]
 fn a_missing_viewer_says_how_to_build_it() {
     let sprig = lone_sprig("view-missing");
-    let o = Command::new(&sprig)
-        .args(["view", "examples/bush"])
-        .output()
-        .unwrap();
+    let o = output(Command::new(&sprig).args(["view", "examples/bush"]));
     assert!(!o.status.success());
     let e = common::stderr(&o);
     assert!(
@@ -45,10 +57,15 @@ fn the_viewer_gets_the_arguments_and_gives_its_status() {
     )
     .unwrap();
     std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
-    let o = Command::new(&sprig)
-        .args(["view", "m", "--screenshot", "a b.png", "--help", "-n", "2"])
-        .output()
-        .unwrap();
+    let o = output(Command::new(&sprig).args([
+        "view",
+        "m",
+        "--screenshot",
+        "a b.png",
+        "--help",
+        "-n",
+        "2",
+    ]));
     assert_eq!(o.status.code(), Some(3), "{}", common::stderr(&o));
     let got = std::fs::read_to_string(&log).unwrap();
     assert_eq!(got, "m\n--screenshot\na b.png\n--help\n-n\n2\n");
