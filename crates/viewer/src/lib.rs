@@ -12,7 +12,6 @@ pub mod refine;
 pub mod window;
 
 use gpu::{Buffers, Gpu, Pipelines};
-use sprig_preview::Shading;
 use sprig_preview::camera::View;
 use sprig_preview::raster::Frame;
 use sprig_scene::Scene;
@@ -33,40 +32,20 @@ pub enum Error {
     Gpu(String),
 }
 
-/// What [`screenshot`] draws.
-#[derive(Debug, Clone)]
-pub struct Options {
-    pub width: u32,
-    pub height: u32,
-    /// `None`: as the scene's render mode says.
-    pub shading: Option<Shading>,
-    /// Samples per pixel along each axis (1 to 4), as the preview's supersampling.
-    pub supersample: u32,
-}
-
-impl Default for Options {
-    fn default() -> Self {
-        Options {
-            width: 800,
-            height: 800,
-            shading: None,
-            supersample: 2,
-        }
-    }
-}
+/// What [`screenshot`] draws: the preview's options (size, shading, supersampling), one
+/// record for both (`wireframe` is not drawn yet: an error).
+pub use sprig_preview::Options;
 
 /// Draws `scene` offscreen and returns the image (sRGB, 8 bits), sampled and averaged as
 /// `sprig_preview::render` does with the same options.
 pub fn screenshot(gpu: &Gpu, scene: &Scene, opts: &Options) -> Result<image::RgbImage, Error> {
     // The preview's limits: 1 to 4 samples along each axis, samples within its budget.
-    sprig_preview::Options {
-        width: opts.width,
-        height: opts.height,
-        supersample: opts.supersample,
-        ..Default::default()
+    opts.check().map_err(Error::Options)?;
+    if opts.wireframe {
+        return Err(Error::Options(
+            "the viewer draws no wireframes yet (sprig preview --wireframe does)".into(),
+        ));
     }
-    .check()
-    .map_err(Error::Options)?;
     let ss = opts.supersample;
     let (w, h) = (opts.width.max(1) * ss, opts.height.max(1) * ss);
     let limits = gpu.device.limits();

@@ -170,6 +170,7 @@ fn run(args: Args) -> Result<(), String> {
         height: args.size.1,
         shading: args.shading,
         supersample,
+        wireframe: false,
     };
     let t1 = Instant::now();
     let image =

@@ -95,8 +95,8 @@ fn screenshots_match_the_preview() {
             &sprig_viewer::Options {
                 width: SIZE,
                 height: SIZE,
-                shading: None,
                 supersample,
+                ..Default::default()
             },
         )
         .unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -137,8 +137,8 @@ fn impossible_sizes_are_errors_not_panics() {
             &sprig_viewer::Options {
                 width,
                 height,
-                shading: None,
                 supersample,
+                ..Default::default()
             },
         )
     };

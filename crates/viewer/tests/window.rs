@@ -229,9 +229,17 @@ fn t_refines_the_view_and_s_saves_it() {
     let window = xdotool(&x.display, &["search", "--sync", "--name", "sprig-view"])
         .and_then(|w| w.lines().next().map(String::from))
         .expect("the window");
+    // xdotool's key now and then fails while the window is busy (seen once in ten runs
+    // beside a fuzzer); it is sent again, a few times.
     let key = |k: &str| {
-        xdotool(&x.display, &["windowfocus", "--sync", &window]);
-        xdotool(&x.display, &["key", "--window", &window, k]).expect("xdotool key");
+        for _ in 0..10 {
+            xdotool(&x.display, &["windowfocus", "--sync", &window]);
+            if xdotool(&x.display, &["key", "--window", &window, k]).is_some() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(200));
+        }
+        panic!("xdotool could not send `{k}` in ten tries");
     };
     key("t");
     let at = wait_for(&log, at, "traced 8 samples per pixel", &mut child);
