@@ -4,64 +4,40 @@
 use std::path::Path;
 use std::process::Command;
 
-fn sprig_view(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sprig-view"))
-        .args(args)
+/// A traced 8×8 screenshot of `model` (no GPU needed) with `extra` options: whether it
+/// succeeded, and its stderr.
+fn traced(model: &str, extra: &[&str]) -> (bool, String) {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-options.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_sprig-view"))
+        .arg(model)
+        .arg("--screenshot")
+        .arg(&out)
+        .args(["--trace", "1", "--size", "8x8"])
+        .args(extra)
         .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
         .output()
-        .expect("sprig-view runs")
+        .expect("sprig-view runs");
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 #[test]
 fn the_model_options_reach_the_loading() {
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-options.png");
-    let out = out.to_str().expect("a UTF-8 path");
-    // The traced screenshot needs no GPU. A memory limit the canopy outgrows stops it.
-    let o = sprig_view(&[
-        "examples/canopy",
-        "--screenshot",
-        out,
-        "--trace",
-        "1",
-        "--size",
-        "8x8",
-        "--max-memory",
-        "1K",
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "{err}");
+    // A memory limit the canopy outgrows stops it.
+    let (ok, err) = traced("examples/canopy", &["--max-memory", "1K"]);
+    assert!(!ok, "{err}");
     assert!(err.contains("--max-memory"), "{err}");
     // A missing colormap is the warning `sprig` gives, and the screenshot is still drawn.
-    let o = sprig_view(&[
-        "examples/flowering-stem",
-        "--screenshot",
-        out,
-        "--trace",
-        "1",
-        "--size",
-        "8x8",
-        "-m",
-        "no-such.map",
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{err}");
+    let (ok, err) = traced("examples/flowering-stem", &["-m", "no-such.map"]);
+    assert!(ok, "{err}");
     assert!(
         err.contains("colormap") && err.contains("does not exist"),
         "{err}"
     );
     // `--set` where the view file has material modules off: `sprig`'s warning.
-    let o = sprig_view(&[
-        "examples/flowering-stem",
-        "--screenshot",
-        out,
-        "--trace",
-        "1",
-        "--size",
-        "8x8",
-        "--set",
-        "phong.shininess=5",
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{err}");
+    let (ok, err) = traced("examples/flowering-stem", &["--set", "phong.shininess=5"]);
+    assert!(ok, "{err}");
     assert!(err.contains("--set has no effect"), "{err}");
 }
