@@ -670,6 +670,11 @@ fn the_catalogue() {
                     write_files(&dir, case);
                     let run = run_sprig(&dir, &case.args);
                     let verdict = judge(case, &dir, &run);
+                    // A passing case's files go at once (some cases write large files
+                    // and CI's disk is small); a failing one's stay to be looked at.
+                    if verdict.is_ok() {
+                        let _ = std::fs::remove_dir_all(&dir);
+                    }
                     results.lock().unwrap().push((i, run, verdict));
                 }
             });
