@@ -64,6 +64,11 @@ const BRANCH_JITTER: f32 = 0.3;
 /// A daylily's 24 veins × 20 control points need 480, a hyacinth's 3 branchings 7 200.
 const TABLE_LIMIT: u64 = 1 << 16;
 
+/// Values before the bounds in [`ParallelVeins::packed`].
+pub const PACKED_HEADER: usize = 12;
+/// Values a band takes in [`ParallelVeins::packed`].
+pub const PACKED_BAND: usize = 8;
+
 /// The parameters of a vein pattern, as the shader call gives them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VeinParams {
@@ -480,6 +485,72 @@ impl ParallelVeins {
             c = next;
         }
         (sum / (z - a)).clamp(0.0, 1.0)
+    }
+
+    /// The pattern as one array of floats for a GPU shader to sample (the viewer's
+    /// `pv_weight` in WGSL, which runs [`ParallelVeins::weight`]'s point-sampled
+    /// formulas on it), or `None` where it would take more than `max_words` values.
+    /// Layout ([`PACKED_HEADER`] values first): band count, control points, width,
+    /// ln(width_decay), fade, jitter, then the offsets (from the start) of the bounds,
+    /// the bands ([`PACKED_BAND`] values each: start, transition end, 1 / transition,
+    /// regions, region width, amplitude, first region, widest), the ends and the
+    /// control table (every control value, region after region; empty when the veins
+    /// are straight). Counts and indices are whole numbers below 2^24, exact in f32.
+    pub fn packed(&self, max_words: usize) -> Option<Vec<f32>> {
+        let regions = self
+            .bands
+            .last()
+            .map_or(0, |b| b.first_region + b.regions as usize);
+        let table = if self.jitter > 0.0 {
+            regions * self.control_points as usize
+        } else {
+            0
+        };
+        let bounds_at = PACKED_HEADER;
+        let bands_at = bounds_at + self.bounds.len();
+        let ends_at = bands_at + PACKED_BAND * self.bands.len();
+        let table_at = ends_at + self.ends.len();
+        let total = table_at + table;
+        if total > max_words || regions >= 1 << 24 {
+            return None;
+        }
+        let mut out = Vec::with_capacity(total);
+        out.extend([
+            self.bands.len() as f32,
+            self.control_points as f32,
+            self.width,
+            self.ln_decay,
+            self.fade,
+            self.jitter,
+            bounds_at as f32,
+            bands_at as f32,
+            ends_at as f32,
+            table_at as f32,
+            0.0,
+            0.0,
+        ]);
+        out.extend(&self.bounds);
+        for b in &self.bands {
+            out.extend([
+                b.start,
+                b.transition_end,
+                b.inv_transition,
+                b.regions as f32,
+                b.region_width,
+                b.amplitude,
+                b.first_region as f32,
+                b.widest,
+            ]);
+        }
+        out.extend(&self.ends);
+        if table > 0 {
+            if self.table.len() == table {
+                out.extend(&self.table);
+            } else {
+                out.extend((0..table as u64).map(|i| self.control(i)));
+            }
+        }
+        Some(out)
     }
 
     /// The vein centres at v, in u, from the first edge to the other.

@@ -157,6 +157,9 @@ pub struct Triangle {
     pub lit: bool,
     /// A bicubic surface's (colormaps light them with their own rule).
     pub surface: bool,
+    /// A hair's ribbon: the hair's unit tangent there (the GPU viewer shades hairs by
+    /// it; the preview draws them flat).
+    pub hair_tangent: Option<Vec3>,
 }
 
 /// Every triangle the preview draws of the scene, in drawing order, for `view` (lines drawn
@@ -184,6 +187,7 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
                 side: mesh.sides[i],
                 lit: true,
                 surface: patch,
+                hair_tangent: None,
             });
         }
     }
@@ -227,6 +231,7 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
                 side: Side::Front,
                 lit,
                 surface: false,
+                hair_tangent: None,
             });
         }
     }
@@ -240,6 +245,7 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
                 side: Side::Front,
                 lit: true,
                 surface: false,
+                hair_tangent: None,
             });
         }
     }
@@ -258,6 +264,7 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
                 side: Side::Front,
                 lit: true,
                 surface: false,
+                hair_tangent: None,
             });
         }
     }
@@ -273,6 +280,8 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
             tris.clear();
             let ((p, r0), (q, r1)) = (w[0], w[1]);
             ribbon(view, p, q, 2.0 * r0, 2.0 * r1, false, &mut tris);
+            let t = glam::Vec3::from(q) - glam::Vec3::from(p);
+            let hair_tangent = (t.length() > 0.0).then(|| (t / t.length()).into());
             for t in &tris {
                 out(&Triangle {
                     vertices: *t,
@@ -280,6 +289,7 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
                     side: Side::Front,
                     lit: false,
                     surface: false,
+                    hair_tangent,
                 });
             }
         }

@@ -4,6 +4,7 @@
 //! colormap) or, for shade trees, the OpenGL material at each corner of its triangle
 //! (evaluated here on the CPU, interpolated across the triangle on the GPU).
 
+use crate::shade_tree::Programs;
 use bytemuck::{Pod, Zeroable};
 use glam::{Vec2, Vec3};
 use sprig_preview::camera::View;
@@ -21,6 +22,10 @@ pub const COLORMAP_SURFACE: u32 = 2;
 pub const TREE: u32 = 3;
 /// Never lit (pixel lines and hairs).
 pub const UNLIT: u32 = 4;
+/// A hair's ribbon, whose normal is the hair's tangent (Kajiya–Kay).
+pub const HAIR: u32 = 8;
+/// The back side of a surface (the leaf BDF's back colour).
+pub const BACK: u32 = 16;
 
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -33,6 +38,10 @@ pub struct Vertex {
     /// Colour index seen from the back (`back[0]`).
     pub back: [u32; 3],
     pub flags: u32,
+    pub uv: [f32; 2],
+    /// The material's program (start and length, `crate::shade_tree::Programs`), for
+    /// [`TREE`] vertices; empty for others.
+    pub program: [u32; 2],
 }
 
 /// A material as the shader reads it (`Material` in `shader.wgsl`).
@@ -110,7 +119,14 @@ impl Materials {
 
 /// Builds the vertices of every triangle the preview would draw of `scene` in `view`
 /// (`ss` samples a pixel along each axis), with `shading` (`None`: as the scene says).
-pub fn build(scene: &Scene, view: &View, ss: u32, shading: Option<Shading>) -> Geometry {
+/// Shade trees draw with `programs` (the scene's, compiled).
+pub fn build(
+    scene: &Scene,
+    view: &View,
+    ss: u32,
+    shading: Option<Shading>,
+    programs: &Programs,
+) -> Geometry {
     let shading = shading.unwrap_or_else(|| sprig_preview::shading_for(scene));
     let shader = Shader::new(scene, shading);
     let table_len = scene.colors.len().max(1);
@@ -132,6 +148,11 @@ pub fn build(scene: &Scene, view: &View, ss: u32, shading: Option<Shading>) -> G
             .copied()
             .unwrap_or_default();
         let lit = if t.lit { 0 } else { UNLIT };
+        let hair = if t.hair_tangent.is_some() { HAIR } else { 0 };
+        let back_side = if t.side == Side::Back { BACK } else { 0 };
+        let program = programs
+            .program(look.material)
+            .map_or([0; 2], |(a, n)| [a, n]);
         let (kind, front, back) = match shader.material(&look) {
             Some(GlTree::Flat(m)) => {
                 let root = look.material.unwrap_or(u32::MAX);
@@ -161,10 +182,12 @@ pub fn build(scene: &Scene, view: &View, ss: u32, shading: Option<Shading>) -> G
             far = far.max(z);
             vertices.push(Vertex {
                 position: v.position,
-                normal: v.normal,
+                normal: t.hair_tangent.unwrap_or(v.normal),
                 front,
                 back,
-                flags: kind | lit,
+                flags: kind | lit | hair | back_side,
+                uv: v.uv,
+                program,
             });
         }
     });

@@ -2,8 +2,9 @@
 //! depth bias, so that the back of a two-sided surface loses against its front as in the
 //! preview), buffers of a [`Geometry`], and drawing into a colour target.
 
-use crate::Error;
 use crate::geometry::{Geometry, GpuLight, GpuMaterial, Vertex};
+use crate::shade_tree::Programs;
+use crate::{Error, Look};
 use bytemuck::{Pod, Zeroable};
 use sprig_preview::Shading;
 use sprig_preview::camera::View;
@@ -137,6 +138,7 @@ struct Uniforms {
     light_dir: [f32; 4],
     params: [f32; 4],
     counts: [u32; 4],
+    background: [f32; 4],
 }
 
 /// The pipelines, independent of any scene: for each sample count, faces seen from the
@@ -159,7 +161,7 @@ impl Pipelines {
         let device = &gpu.device;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("sprig-view shader"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(shader_source().into()),
         });
         let storage = |binding| wgpu::BindGroupLayoutEntry {
             binding,
@@ -186,6 +188,25 @@ impl Pipelines {
                 },
                 storage(1),
                 storage(2),
+                storage(3),
+                storage(4),
+                storage(7),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 5,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 6,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -194,7 +215,8 @@ impl Pipelines {
             immediate_size: 0,
         });
         let attributes = wgpu::vertex_attr_array![
-            0 => Float32x3, 1 => Float32x3, 2 => Uint32x3, 3 => Uint32x3, 4 => Uint32
+            0 => Float32x3, 1 => Float32x3, 2 => Uint32x3, 3 => Uint32x3, 4 => Uint32,
+            5 => Float32x2, 6 => Uint32x2
         ];
         let pipeline = |cull, bias, samples| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -260,11 +282,18 @@ impl Pipelines {
     }
 }
 
+/// The whole shader: the preview's shading and the shade trees' machine.
+pub fn shader_source() -> String {
+    [include_str!("shader.wgsl"), include_str!("materials.wgsl")].join("\n")
+}
+
 /// A geometry's buffers on the GPU.
 pub struct Buffers {
     /// Vertex buffers, each within the device's buffer size limit.
     vertices: Vec<(wgpu::Buffer, u32)>,
     uniforms: wgpu::Buffer,
+    /// The shade trees' parameters (`P`), which the sliders write.
+    params: wgpu::Buffer,
     bindings: wgpu::BindGroup,
     geometry_depths: (f64, f64),
     info: Info,
@@ -278,6 +307,7 @@ struct Info {
     light_direction: [f32; 3],
     params: [f32; 3],
     shading: Shading,
+    background: [f32; 3],
 }
 
 impl Buffers {
@@ -286,6 +316,7 @@ impl Buffers {
         pipelines: &Pipelines,
         geometry: &Geometry,
         scene: &sprig_scene::Scene,
+        programs: &Programs,
     ) -> Result<Buffers, Error> {
         let device = &gpu.device;
         let limit = device.limits().max_buffer_size;
@@ -323,7 +354,43 @@ impl Buffers {
             })
         };
         let materials = storage("sprig-view materials", bytemuck::cast_slice(materials));
-        let lights_buffer = storage("sprig-view lights", bytemuck::cast_slice(lights));
+        // Bindings may not be empty: one zero where there are no lights, parameters or
+        // packed patterns.
+        let zero = [0u8; 64];
+        let or_zero = |b: &'_ [u8]| -> Vec<u8> {
+            if b.is_empty() {
+                zero.to_vec()
+            } else {
+                b.to_vec()
+            }
+        };
+        let lights_buffer = storage("sprig-view lights", &or_zero(bytemuck::cast_slice(lights)));
+        let bytes = std::mem::size_of_val(programs.packed.as_slice()) as u64;
+        if bytes > storage_limit {
+            return Err(Error::TooLarge(format!(
+                "vein patterns of {bytes} bytes, more than the GPU's {storage_limit}"
+            )));
+        }
+        let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("sprig-view shade tree parameters"),
+            contents: &or_zero(bytemuck::cast_slice(&programs.params)),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        });
+        let packed = storage(
+            "sprig-view vein patterns",
+            &or_zero(bytemuck::cast_slice(&programs.packed)),
+        );
+        let ops = storage(
+            "sprig-view shade tree programs",
+            &or_zero(bytemuck::cast_slice(&programs.encoded())),
+        );
+        let layers = upload_layers(gpu, programs)?;
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("sprig-view bilinear"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("sprig-view uniforms"),
             size: std::mem::size_of::<Uniforms>() as u64,
@@ -346,11 +413,32 @@ impl Buffers {
                     binding: 2,
                     resource: lights_buffer.as_entire_binding(),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: packed.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::TextureView(&layers),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::Sampler(&sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 7,
+                    resource: ops.as_entire_binding(),
+                },
             ],
         });
         Ok(Buffers {
             vertices,
             uniforms,
+            params,
             bindings,
             geometry_depths: geometry.depths,
             info: Info {
@@ -363,12 +451,21 @@ impl Buffers {
                     scene.surface_diffuse,
                 ],
                 shading: geometry.shading,
+                background: scene.background,
             },
         })
     }
 
-    /// Sets the view the next draw uses.
-    pub fn set_view(&self, gpu: &Gpu, view: &View) {
+    /// Sets the shade trees' parameters (the sliders'; as many as compiled).
+    pub fn set_params(&self, gpu: &Gpu, params: &[[f32; 4]]) {
+        if !params.is_empty() {
+            gpu.queue
+                .write_buffer(&self.params, 0, bytemuck::cast_slice(params));
+        }
+    }
+
+    /// Sets the view and the look the next draw uses.
+    pub fn set_view(&self, gpu: &Gpu, view: &View, look: Look) {
         let m = view.clip_matrix(self.geometry_depths).as_mat4();
         let (eye, forward) = (view.eye().as_vec3(), view.forward().as_vec3());
         let i = &self.info;
@@ -391,8 +488,12 @@ impl Buffers {
                     Shading::Flat => 1,
                     Shading::Smooth => 2,
                 },
-                0,
+                match look {
+                    Look::Preview => 0,
+                    Look::Materials => 1,
+                },
             ],
+            background: [i.background[0], i.background[1], i.background[2], 0.0],
         };
         gpu.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
@@ -454,4 +555,50 @@ impl Buffers {
         }
         Ok(())
     }
+}
+
+/// The texture layers as one array texture (a white texel where there are none).
+fn upload_layers(gpu: &Gpu, programs: &Programs) -> Result<wgpu::TextureView, Error> {
+    let white = vec![vec![255u8; 4]];
+    let (side, layers) = if programs.layers.is_empty() {
+        (1, &white)
+    } else {
+        (programs.layer_side, &programs.layers)
+    };
+    let limits = gpu.device.limits();
+    if layers.len() as u32 > limits.max_texture_array_layers
+        || side > limits.max_texture_dimension_2d
+    {
+        return Err(Error::TooLarge(format!(
+            "{} texture layers of {side}² texels; this GPU holds {} of at most {}²",
+            layers.len(),
+            limits.max_texture_array_layers,
+            limits.max_texture_dimension_2d
+        )));
+    }
+    let texels: Vec<u8> = layers.iter().flatten().copied().collect();
+    let texture = gpu.device.create_texture_with_data(
+        &gpu.queue,
+        &wgpu::TextureDescriptor {
+            label: Some("sprig-view texture layers"),
+            size: wgpu::Extent3d {
+                width: side,
+                height: side,
+                depth_or_array_layers: layers.len() as u32,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+            texture_binding_view_dimension: Some(wgpu::TextureViewDimension::D2Array),
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        &texels,
+    );
+    Ok(texture.create_view(&wgpu::TextureViewDescriptor {
+        dimension: Some(wgpu::TextureViewDimension::D2Array),
+        ..Default::default()
+    }))
 }

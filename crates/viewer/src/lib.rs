@@ -9,12 +9,26 @@ pub mod geometry;
 pub mod gpu;
 pub mod overlay;
 pub mod refine;
+pub mod shade_tree;
 pub mod window;
 
 use gpu::{Buffers, Gpu, Pipelines};
 use sprig_preview::camera::View;
 use sprig_preview::raster::Frame;
 use sprig_scene::Scene;
+
+/// How shade trees are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Look {
+    /// As `sprig preview` draws them: each tree's OpenGL material (evaluated at the
+    /// triangles' corners), hairs unlit.
+    Preview,
+    /// Compiled to GPU shaders (`shade_tree`): the path tracer's formulas per pixel
+    /// (textures, bumps, the leaf BDF's translucency, outlines, veins), hairs by
+    /// Kajiya–Kay.
+    #[default]
+    Materials,
+}
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -38,7 +52,12 @@ pub use sprig_preview::Options;
 
 /// Draws `scene` offscreen and returns the image (sRGB, 8 bits), sampled and averaged as
 /// `sprig_preview::render` does with the same options.
-pub fn screenshot(gpu: &Gpu, scene: &Scene, opts: &Options) -> Result<image::RgbImage, Error> {
+pub fn screenshot(
+    gpu: &Gpu,
+    scene: &Scene,
+    opts: &Options,
+    look: Look,
+) -> Result<image::RgbImage, Error> {
     // The preview's limits: 1 to 4 samples along each axis, samples within its budget.
     opts.check().map_err(Error::Options)?;
     if opts.wireframe {
@@ -65,14 +84,22 @@ pub fn screenshot(gpu: &Gpu, scene: &Scene, opts: &Options) -> Result<image::Rgb
         )));
     }
     let view = View::new(&scene.camera, &scene.view_volume, w, h);
-    let geometry = geometry::build(scene, &view, ss, opts.shading);
+    // The preview's look needs no programs (and grows no venation patterns for them).
+    let programs = match look {
+        Look::Materials => shade_tree::Programs::compile(scene),
+        Look::Preview => shade_tree::Programs::default(),
+    };
+    let geometry = geometry::build(scene, &view, ss, opts.shading, &programs);
     // The GPU's own errors (out of memory, limits) as errors, not the default panic.
     let oom = gpu.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let validation = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    for w in &programs.warnings {
+        eprintln!("warning: {w}");
+    }
     let frame = (|| {
         let pipelines = Pipelines::new(gpu, gpu.color_format(), &[1]);
-        let buffers = Buffers::new(gpu, &pipelines, &geometry, scene)?;
-        buffers.set_view(gpu, &view);
+        let buffers = Buffers::new(gpu, &pipelines, &geometry, scene, &programs)?;
+        buffers.set_view(gpu, &view, look);
         draw_offscreen(gpu, &pipelines, &buffers, (w, h), scene.background)
     })();
     let errors = [

@@ -35,6 +35,11 @@ struct Args {
     /// says `antialiasing: on`, as `sprig preview`.
     #[arg(long)]
     supersample: Option<u32>,
+    /// How materials are drawn: `materials` compiles the shade trees to GPU shaders (the
+    /// path tracer's formulas per pixel, hairs by Kajiya–Kay); `preview` draws them as
+    /// `sprig preview` does. In the window, `M` switches.
+    #[arg(long, value_enum, default_value_t = sprig_viewer::Look::Materials)]
+    look: sprig_viewer::Look,
     /// Samples per pixel of the path-traced refinement: with `--screenshot`, the
     /// screenshot is traced (the viewer's camera, the path tracer; no GPU) instead of
     /// drawn, and `--exr` may write its linear radiance; in the window, what `T` refines to.
@@ -148,6 +153,7 @@ fn run(args: Args) -> Result<(), String> {
             sprig_viewer::window::Options {
                 size: args.size,
                 shading: args.shading,
+                look: args.look,
                 watch,
                 steps: args.model.steps,
                 exit_after: args.exit_after,
@@ -173,8 +179,8 @@ fn run(args: Args) -> Result<(), String> {
         wireframe: false,
     };
     let t1 = Instant::now();
-    let image =
-        sprig_viewer::screenshot(&gpu, &scene, &view_opts).map_err(|e| format!("error: {e}"))?;
+    let image = sprig_viewer::screenshot(&gpu, &scene, &view_opts, args.look)
+        .map_err(|e| format!("error: {e}"))?;
     let t_frame = t1.elapsed();
     image
         .save(out)

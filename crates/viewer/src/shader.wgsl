@@ -12,8 +12,11 @@ struct Uniforms {
     light_dir: vec4<f32>,
     // x: diffuse reflection (colormaps); y, z: surface ambient and diffuse.
     params: vec4<f32>,
-    // x: colour table entries; y: lights; z: shading (0 unlit, 1 flat, 2 smooth).
+    // x: colour table entries; y: lights; z: shading (0 unlit, 1 flat, 2 smooth);
+    // w: the look (0 the preview's, 1 shade trees compiled, `shade_tree.rs`).
     counts: vec4<u32>,
+    // xyz: the background (linear).
+    background: vec4<f32>,
 }
 
 struct Material {
@@ -46,6 +49,9 @@ const COLORMAP_SURFACE: u32 = 2u;
 const TREE: u32 = 3u;
 // flags & 4: never lit (pixel lines, hairs).
 const UNLIT: u32 = 4u;
+// flags & 8: a hair, whose normal is its tangent; flags & 16: the back side of a surface.
+const HAIR: u32 = 8u;
+const BACK: u32 = 16u;
 
 struct VsIn {
     @location(0) position: vec3<f32>,
@@ -53,6 +59,9 @@ struct VsIn {
     @location(2) front: vec3<u32>,
     @location(3) back: vec3<u32>,
     @location(4) flags: u32,
+    @location(5) uv: vec2<f32>,
+    // The material's program (start and length in O, `shade_tree`), for TREE vertices.
+    @location(6) program: vec2<u32>,
 }
 
 struct VsOut {
@@ -63,6 +72,8 @@ struct VsOut {
     @location(3) @interpolate(flat) front: vec3<u32>,
     @location(4) @interpolate(flat) back: vec3<u32>,
     @location(5) @interpolate(flat) flags: u32,
+    @location(6) uv: vec2<f32>,
+    @location(7) @interpolate(flat) program: vec2<u32>,
 }
 
 @vertex
@@ -77,6 +88,8 @@ fn vs(v: VsIn, @builtin(vertex_index) i: u32) -> VsOut {
     o.front = v.front;
     o.back = v.back;
     o.flags = v.flags;
+    o.uv = v.uv;
+    o.program = v.program;
     return o;
 }
 
@@ -145,8 +158,50 @@ fn fs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4
     if dot(g, e) < 0.0 {
         g = -g;
     }
+    // The triangle's derivatives of position by u and v (linear over it), from the
+    // screen derivatives: [dp/du dp/dv] = [dp/dx dp/dy] J⁻¹, J = ∂(u, v)/∂(x, y).
+    let px = dpdx(in.world);
+    let py = dpdy(in.world);
+    let tx = dpdx(in.uv);
+    let ty = dpdy(in.uv);
+    let det = tx.x * ty.y - tx.y * ty.x;
+    var dpdu = vec3<f32>(0.0);
+    var dpdv = vec3<f32>(0.0);
+    if abs(det) > 1e-30 {
+        dpdu = (ty.y * px - tx.y * py) / det;
+        dpdv = (tx.x * py - ty.x * px) / det;
+    }
     let kind = in.flags & 3u;
     let lit = (in.flags & UNLIT) == 0u && u.counts.z != 0u;
+    let hair = (in.flags & HAIR) != 0u;
+    if u.counts.w == 1u && (kind == TREE || hair) && u.counts.z != 0u {
+        var s: Surf;
+        s.p = in.world;
+        s.g = g;
+        s.n = g;
+        if u.counts.z == 2u && !hair {
+            s.n = normalize(in.normal);
+            if dot(s.n, g) < 0.0 {
+                s.n = -s.n;
+            }
+        }
+        s.e = e;
+        s.uv = in.uv;
+        s.dpdu = dpdu;
+        s.dpdv = dpdv;
+        s.front = front_facing == ((in.flags & BACK) == 0u);
+        s.hair = hair;
+        s.t = in.normal;
+        s.fp = 0.5 * max(abs(tx.x), abs(ty.x));
+        var c: vec3<f32>;
+        if kind == TREE {
+            c = shade_tree(in.program.x, in.program.y, s);
+        } else {
+            let m = table(select(in.back.x, in.front.x, front_facing));
+            c = kajiya_kay(s, m.diffuse.xyz, vec3<f32>(0.0), 0.0, 0.0);
+        }
+        return vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    }
     var m: Material;
     if kind == TREE {
         let a = materials[in.front.x];

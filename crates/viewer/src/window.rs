@@ -15,15 +15,18 @@
 //! `STEM-trace-K.png` (tone-mapped as `sprig render` writes it) and `STEM-trace-K.exr`
 //! (linear, with sample counts) in the current folder.
 
+use crate::Look;
 use crate::geometry;
 use crate::gpu::{Buffers, Gpu, Pipelines};
 use crate::refine::{self, Blit, Shown, ViewCamera};
+use crate::shade_tree::Programs;
 use glam::{DQuat, DVec3};
 use sprig_material::Renderer;
 use sprig_preview::Shading;
 use sprig_preview::camera::View;
 use sprig_render::{Film, Progress};
 use sprig_scene::{LineStyle, Scene};
+use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -45,6 +48,8 @@ pub type Loader = Arc<dyn Fn(Option<u32>, Renderer) -> Result<(Scene, u32), Stri
 pub struct Options {
     pub size: (u32, u32),
     pub shading: Option<Shading>,
+    /// How shade trees are drawn at first (`M` switches).
+    pub look: Look,
     /// Folders to watch for saved files.
     pub watch: Vec<PathBuf>,
     /// The steps the scene was derived with (`None`: the file's derivation length).
@@ -109,6 +114,9 @@ pub fn run(scene: Scene, steps: u32, load: Loader, options: Options) -> Result<(
         again: false,
         saved: None,
         awaiting_frame: false,
+        programs: None,
+        slider: 0,
+        factors: HashMap::new(),
     };
     event_loop
         .run_app(&mut app)
@@ -206,6 +214,12 @@ struct App {
     /// When the last save was seen, and whether its plant has yet to be drawn.
     saved: Option<Instant>,
     awaiting_frame: bool,
+    /// The scene's shade trees compiled (`None`: not yet, for a new scene).
+    programs: Option<Programs>,
+    /// The slider `[` and `]` select, and each slider's factor by name (kept across
+    /// reloads).
+    slider: usize,
+    factors: HashMap<String, f32>,
 }
 
 struct State {
@@ -256,6 +270,9 @@ impl State {
 /// Samples a pixel when the camera is still; while it is dragged, one (software GPUs take
 /// about as long for 4× multisampling as for four times the pixels).
 const SAMPLES: u32 = 4;
+
+/// How much `+` and `-` scale a shader parameter.
+const SLIDER_STEP: f32 = 1.1;
 
 /// Whether the scene's triangles depend on the view (lines as ribbons, discs facing the
 /// viewer, hairs), so that they are built again when the camera moves.
@@ -537,8 +554,16 @@ impl App {
             return;
         };
         if rebuild {
-            let g = geometry::build(&self.scene, &view, 1, self.options.shading);
-            match Buffers::new(&state.gpu, &state.pipelines, &g, &self.scene) {
+            if state.new_scene || self.programs.is_none() {
+                let programs = Programs::compile(&self.scene);
+                for w in &programs.warnings {
+                    eprintln!("warning: {w}");
+                }
+                self.programs = Some(programs);
+            }
+            let programs = self.programs.get_or_insert_with(Programs::default);
+            let g = geometry::build(&self.scene, &view, 1, self.options.shading, programs);
+            match Buffers::new(&state.gpu, &state.pipelines, &g, &self.scene, programs) {
                 Ok(b) => {
                     state.buffers = Some(b);
                     state.current = true;
@@ -562,7 +587,10 @@ impl App {
         let Some(buffers) = &state.buffers else {
             return;
         };
-        buffers.set_view(&state.gpu, &view);
+        if rebuild && let Some(p) = &self.programs {
+            buffers.set_params(&state.gpu, &p.with_factors(&self.factors));
+        }
+        buffers.set_view(&state.gpu, &view, self.options.look);
         let Some(frame) = state.frame() else {
             return;
         };
@@ -709,6 +737,57 @@ impl App {
     }
 
     /// Derives `steps` steps (`None`: the file's derivation length) from the axiom again.
+    /// Selects the next (`1`) or previous (`-1`) shader parameter for `-` and `+`.
+    fn select_slider(&mut self, by: isize) {
+        let Some(p) = &self.programs else { return };
+        let n = p.sliders.len();
+        if n == 0 {
+            eprintln!("sprig-view: the scene's materials have no parameters to slide");
+            return;
+        }
+        self.slider = (self.slider as isize + by).rem_euclid(n as isize) as usize;
+        self.report_slider();
+    }
+
+    /// Scales the selected shader parameter by `factor`, live.
+    fn slide(&mut self, factor: f32) {
+        let Some(p) = &self.programs else { return };
+        let Some(slider) = p.sliders.get(self.slider) else {
+            return self.select_slider(0);
+        };
+        *self.factors.entry(slider.name.clone()).or_insert(1.0) *= factor;
+        let params = p.with_factors(&self.factors);
+        self.stop_trace();
+        if let Some(s) = &self.state
+            && let Some(b) = &s.buffers
+        {
+            b.set_params(&s.gpu, &params);
+            s.window.request_redraw();
+        }
+        self.report_slider();
+    }
+
+    /// Names the selected parameter and its value (the first node's) as `--set` gives it.
+    fn report_slider(&self) {
+        let Some(p) = &self.programs else { return };
+        let Some(slider) = p.sliders.get(self.slider) else {
+            return;
+        };
+        let factor = self.factors.get(&slider.name).copied().unwrap_or(1.0);
+        let line = format!(
+            "{} ({} of {}, ×{factor:.3}): --set {}={}",
+            slider.name,
+            self.slider + 1,
+            p.sliders.len(),
+            slider.name,
+            p.value(slider, factor)
+        );
+        eprintln!("sprig-view: {line}");
+        if let Some(s) = &self.state {
+            s.window.set_title(&format!("{} — {line}", self.title));
+        }
+    }
+
     fn derive(&mut self, steps: Option<u32>) {
         self.stop_trace();
         self.steps = steps;
@@ -770,6 +849,7 @@ impl ApplicationHandler<UserEvent> for App {
                             took.as_secs_f64()
                         );
                         self.scene = *scene;
+                        self.programs = None;
                         self.shown = steps;
                         self.load_error = None;
                         self.awaiting_frame = self.saved.is_some();
@@ -897,6 +977,21 @@ impl ApplicationHandler<UserEvent> for App {
                         }
                     }
                     Key::Character("s") => self.save_trace(),
+                    Key::Character("m") => {
+                        self.options.look = match self.options.look {
+                            Look::Preview => Look::Materials,
+                            Look::Materials => Look::Preview,
+                        };
+                        eprintln!("sprig-view: look {:?}", self.options.look);
+                        self.stop_trace();
+                        if let Some(s) = &self.state {
+                            s.window.request_redraw();
+                        }
+                    }
+                    Key::Character("[") => self.select_slider(-1),
+                    Key::Character("]") => self.select_slider(1),
+                    Key::Character("-") => self.slide(1.0 / SLIDER_STEP),
+                    Key::Character("=") | Key::Character("+") => self.slide(SLIDER_STEP),
                     Key::Character("r") => {
                         self.stop_trace();
                         self.camera = None;

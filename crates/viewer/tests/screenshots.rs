@@ -98,6 +98,7 @@ fn screenshots_match_the_preview() {
                 supersample,
                 ..Default::default()
             },
+            sprig_viewer::Look::Preview,
         )
         .unwrap_or_else(|e| panic!("{name}: {e}"));
         preview
@@ -140,6 +141,7 @@ fn impossible_sizes_are_errors_not_panics() {
                 supersample,
                 ..Default::default()
             },
+            sprig_viewer::Look::Preview,
         )
     };
     let e = shot(100, 100, 0).unwrap_err().to_string();
