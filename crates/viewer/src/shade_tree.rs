@@ -951,3 +951,79 @@ impl<'a> Compiler<'a> {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sprig_material::{Node, Value};
+
+    /// A library of one `leaf_bdf` material.
+    fn leaf_scene(translucency: f32) -> Scene {
+        let mut lib = MaterialLibrary::default();
+        let leaf = lib.intern(Node::new(
+            "leaf_bdf",
+            [("translucency", Value::Float(translucency))],
+        ));
+        lib.add_material(leaf);
+        Scene {
+            materials: lib,
+            ..Scene::default()
+        }
+    }
+
+    #[test]
+    fn a_leaf_compiles_to_one_balanced_program_with_its_sliders() {
+        let p = Programs::compile(&leaf_scene(0.7));
+        assert_eq!(p.check(), Ok(()));
+        assert_eq!(p.programs.len(), 1);
+        assert_eq!(p.ops.last(), Some(&Op::Leaf));
+        let names: Vec<&str> = p.sliders.iter().map(|s| s.name.as_str()).collect();
+        assert!(names.contains(&"leaf_bdf.translucency"), "{names:?}");
+        assert!(names.contains(&"leaf_bdf.diffuse"), "{names:?}");
+    }
+
+    #[test]
+    fn sliders_scale_their_slots_and_say_the_value() {
+        let p = Programs::compile(&leaf_scene(0.5));
+        let k = p
+            .sliders
+            .iter()
+            .position(|s| s.name == "leaf_bdf.translucency")
+            .unwrap();
+        let slot = p.sliders[k].slots[0] as usize;
+        let factors = HashMap::from([("leaf_bdf.translucency".to_string(), 1.5f32)]);
+        let scaled = p.with_factors(&factors);
+        assert_eq!(scaled[slot][0], 0.75);
+        // Every other slot is as compiled.
+        let changed = (0..p.params.len())
+            .filter(|&i| scaled[i] != p.params[i])
+            .count();
+        assert_eq!(changed, 1);
+        assert_eq!(p.value(&p.sliders[k], 1.5), "0.75");
+    }
+
+    #[test]
+    fn unbalanced_or_out_of_range_programs_are_refused() {
+        let mut p = Programs::compile(&leaf_scene(0.5));
+        let (start, len) = p.programs.values().next().copied().unwrap();
+        // One value too few for the leaf BDF.
+        p.ops.remove(start as usize);
+        let root = *p.programs.keys().next().unwrap();
+        p.programs.insert(root, (start, len - 1));
+        assert!(
+            p.check().unwrap_err().contains("pops 8 of 7"),
+            "{:?}",
+            p.check()
+        );
+        let mut q = Programs::compile(&leaf_scene(0.5));
+        q.ops[0] = Op::Layer {
+            layer: 3,
+            wrap: true,
+        };
+        assert!(
+            q.check().unwrap_err().contains("layer 3 of 0"),
+            "{:?}",
+            q.check()
+        );
+    }
+}

@@ -201,6 +201,70 @@ fn xdotool(display: &str, args: &[&str]) -> Option<String> {
         .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
+/// Presses key `k` in `window`. xdotool's key now and then fails while the window is
+/// busy (seen once in ten runs beside a fuzzer); it is sent again, a few times.
+fn press(display: &str, window: &str, k: &str) {
+    for _ in 0..10 {
+        xdotool(display, &["windowfocus", "--sync", window]);
+        if xdotool(display, &["key", "--window", window, k]).is_some() {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    panic!("xdotool could not send `{k}` in ten tries");
+}
+
+/// `]` selects a shader parameter, `+` scales it live (the window says the `--set` that
+/// gives the same), `M` switches between the compiled materials and the preview's look.
+#[test]
+fn sliders_and_m_change_the_materials_live() {
+    let Some(x) = ready() else {
+        return;
+    };
+    if xdotool(&x.display, &["version"]).is_none() {
+        eprintln!("skipped: no xdotool (install xdotool) to press the window's keys");
+        return;
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-sliders");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let log = dir.join("stderr.txt");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sprig-view"))
+        .arg(example("backlit-leaf"))
+        .args(["--size", "120x100"])
+        .current_dir(&dir)
+        .env("DISPLAY", &x.display)
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .unwrap();
+    let at = wait_for(&log, 0, "drawing on", &mut child);
+    let window = xdotool(&x.display, &["search", "--sync", "--name", "sprig-view"])
+        .and_then(|w| w.lines().next().map(String::from))
+        .expect("the window");
+    let key = |k: &str| press(&x.display, &window, k);
+    key("bracketright");
+    let at = wait_for(&log, at, "--set ", &mut child);
+    key("equal");
+    let at = wait_for(&log, at, "×1.100", &mut child);
+    let text = std::fs::read_to_string(&log).unwrap();
+    let line = text
+        .lines()
+        .rev()
+        .find(|l| l.contains("×1.100"))
+        .unwrap()
+        .to_string();
+    assert!(line.contains("(2 of "), "{line}");
+    let title = xdotool(&x.display, &["getwindowname", &window]).unwrap();
+    assert!(title.contains("×1.100"), "{title}");
+    key("m");
+    let at = wait_for(&log, at, "look Preview", &mut child);
+    key("m");
+    wait_for(&log, at, "look Materials", &mut child);
+    key("q");
+    let status = wait(&mut child, Duration::from_secs(30));
+    assert!(status.success());
+}
+
 /// `T` refines the view in the window and `S` saves it: the saved PNG is the headless
 /// `--screenshot --trace` of the same view and size; an orbit goes back to the rasterized
 /// view, and `T` then traces the moved view.
@@ -229,18 +293,7 @@ fn t_refines_the_view_and_s_saves_it() {
     let window = xdotool(&x.display, &["search", "--sync", "--name", "sprig-view"])
         .and_then(|w| w.lines().next().map(String::from))
         .expect("the window");
-    // xdotool's key now and then fails while the window is busy (seen once in ten runs
-    // beside a fuzzer); it is sent again, a few times.
-    let key = |k: &str| {
-        for _ in 0..10 {
-            xdotool(&x.display, &["windowfocus", "--sync", &window]);
-            if xdotool(&x.display, &["key", "--window", &window, k]).is_some() {
-                return;
-            }
-            std::thread::sleep(Duration::from_millis(200));
-        }
-        panic!("xdotool could not send `{k}` in ten tries");
-    };
+    let key = |k: &str| press(&x.display, &window, k);
     key("t");
     let at = wait_for(&log, at, "traced 8 samples per pixel", &mut child);
     let title = xdotool(&x.display, &["getwindowname", &window]).unwrap();
