@@ -151,13 +151,20 @@ pub struct Pipelines {
 struct PipelineSet {
     /// Samples a pixel (multisampling).
     samples: u32,
-    front: wgpu::RenderPipeline,
-    back: wgpu::RenderPipeline,
+    look: Look,
+    /// Faces seen from the front, then from the back.
+    faces: [wgpu::RenderPipeline; 2],
 }
 
 impl Pipelines {
-    /// Pipelines drawing into `format` with each of `samples` samples a pixel (1 or 4).
-    pub fn new(gpu: &Gpu, format: wgpu::TextureFormat, samples: &[u32]) -> Pipelines {
+    /// Pipelines drawing into `format` with each of `samples` samples a pixel (1 or 4),
+    /// in each of `looks`.
+    pub fn new(
+        gpu: &Gpu,
+        format: wgpu::TextureFormat,
+        samples: &[u32],
+        looks: &[Look],
+    ) -> Pipelines {
         let device = &gpu.device;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("sprig-view shader"),
@@ -218,7 +225,7 @@ impl Pipelines {
             0 => Float32x3, 1 => Float32x3, 2 => Uint32x3, 3 => Uint32x3, 4 => Uint32,
             5 => Float32x2, 6 => Uint32x2
         ];
-        let pipeline = |cull, bias, samples| {
+        let pipeline = |cull, bias, samples, fragment| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("sprig-view pipeline"),
                 layout: Some(&pipeline_layout),
@@ -252,7 +259,7 @@ impl Pipelines {
                 },
                 fragment: Some(wgpu::FragmentState {
                     module: &module,
-                    entry_point: Some("fs"),
+                    entry_point: Some(fragment),
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format,
@@ -270,14 +277,23 @@ impl Pipelines {
             slope_scale: -1.0,
             clamp: 0.0,
         };
-        let sets = samples
-            .iter()
-            .map(|&samples| PipelineSet {
-                samples,
-                front: pipeline(wgpu::Face::Back, Default::default(), samples),
-                back: pipeline(wgpu::Face::Front, back_bias, samples),
-            })
-            .collect();
+        let mut sets = Vec::new();
+        for &samples in samples {
+            for &look in looks {
+                let fragment = match look {
+                    Look::Preview => "fs",
+                    Look::Materials => "fs_materials",
+                };
+                sets.push(PipelineSet {
+                    samples,
+                    look,
+                    faces: [
+                        pipeline(wgpu::Face::Back, Default::default(), samples, fragment),
+                        pipeline(wgpu::Face::Front, back_bias, samples, fragment),
+                    ],
+                });
+            }
+        }
         Pipelines { sets, layout }
     }
 }
@@ -464,8 +480,8 @@ impl Buffers {
         }
     }
 
-    /// Sets the view and the look the next draw uses.
-    pub fn set_view(&self, gpu: &Gpu, view: &View, look: Look) {
+    /// Sets the view the next draw uses.
+    pub fn set_view(&self, gpu: &Gpu, view: &View) {
         let m = view.clip_matrix(self.geometry_depths).as_mat4();
         let (eye, forward) = (view.eye().as_vec3(), view.forward().as_vec3());
         let i = &self.info;
@@ -488,10 +504,7 @@ impl Buffers {
                     Shading::Flat => 1,
                     Shading::Smooth => 2,
                 },
-                match look {
-                    Look::Preview => 0,
-                    Look::Materials => 1,
-                },
+                0,
             ],
             background: [i.background[0], i.background[1], i.background[2], 0.0],
         };
@@ -500,8 +513,8 @@ impl Buffers {
     }
 
     /// Records drawing into `target` (cleared to `background`, linear RGB) with `samples`
-    /// samples a pixel (one of the pipelines' counts), resolved into `resolve` where that
-    /// is more than one.
+    /// samples a pixel (one of the pipelines' counts) in `look`, resolved into `resolve`
+    /// where that is more than one.
     #[allow(clippy::too_many_arguments)]
     pub fn draw(
         &self,
@@ -511,14 +524,19 @@ impl Buffers {
         target: &wgpu::TextureView,
         resolve: Option<&wgpu::TextureView>,
         samples: u32,
+        look: Look,
         size: (u32, u32),
         background: [f32; 3],
     ) -> Result<(), Error> {
         let set = pipelines
             .sets
             .iter()
-            .find(|s| s.samples == samples)
-            .ok_or_else(|| Error::Device(format!("no pipelines for {samples} samples a pixel")))?;
+            .find(|s| s.samples == samples && s.look == look)
+            .ok_or_else(|| {
+                Error::Device(format!(
+                    "no pipelines for {samples} samples a pixel in {look:?}"
+                ))
+            })?;
         let depth = gpu.attachment("sprig-view depth", size, samples, DEPTH_FORMAT);
         let depth_view = depth.create_view(&Default::default());
         let [r, g, b] = background.map(|c| c as f64);
@@ -546,7 +564,7 @@ impl Buffers {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bindings, &[]);
-        for pipeline in [&set.front, &set.back] {
+        for pipeline in &set.faces {
             pass.set_pipeline(pipeline);
             for (buffer, n) in &self.vertices {
                 pass.set_vertex_buffer(0, buffer.slice(..));

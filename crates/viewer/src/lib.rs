@@ -97,10 +97,10 @@ pub fn screenshot(
         eprintln!("warning: {w}");
     }
     let frame = (|| {
-        let pipelines = Pipelines::new(gpu, gpu.color_format(), &[1]);
+        let pipelines = Pipelines::new(gpu, gpu.color_format(), &[1], &[look]);
         let buffers = Buffers::new(gpu, &pipelines, &geometry, scene, &programs)?;
-        buffers.set_view(gpu, &view, look);
-        draw_offscreen(gpu, &pipelines, &buffers, (w, h), scene.background)
+        buffers.set_view(gpu, &view);
+        draw_offscreen(gpu, &pipelines, &buffers, (w, h), look, scene.background)
     })();
     let errors = [
         pollster::block_on(validation.pop()),
@@ -143,6 +143,7 @@ fn draw_offscreen(
     pipelines: &Pipelines,
     buffers: &Buffers,
     (w, h): (u32, u32),
+    look: Look,
     background: [f32; 3],
 ) -> Result<Frame, Error> {
     let device = &gpu.device;
@@ -181,6 +182,7 @@ fn draw_offscreen(
         &view,
         None,
         1,
+        look,
         (w, h),
         background,
     )?;

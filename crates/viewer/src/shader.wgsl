@@ -13,7 +13,7 @@ struct Uniforms {
     // x: diffuse reflection (colormaps); y, z: surface ambient and diffuse.
     params: vec4<f32>,
     // x: colour table entries; y: lights; z: shading (0 unlit, 1 flat, 2 smooth);
-    // w: the look (0 the preview's, 1 shade trees compiled, `shade_tree.rs`).
+    // w: unused.
     counts: vec4<u32>,
     // xyz: the background (linear).
     background: vec4<f32>,
@@ -149,19 +149,35 @@ fn corner_mix(a: vec4<f32>, b: vec4<f32>, c: vec4<f32>, w: vec3<f32>) -> vec4<f3
     return a * w.x + b * w.y + c * w.z;
 }
 
-@fragment
-fn fs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
-    // The triangle's normal turned towards the viewer (derivatives before any branch).
-    let e = to_eye(in.world);
-    var g = cross(dpdx(in.world), dpdy(in.world));
+// The triangle's normal turned towards the viewer.
+fn facing(e: vec3<f32>, px: vec3<f32>, py: vec3<f32>) -> vec3<f32> {
+    var g = cross(px, py);
     g = g / max(length(g), 1e-30);
     if dot(g, e) < 0.0 {
         g = -g;
     }
+    return g;
+}
+
+// The preview's look (`Look::Preview`): nothing of the shade trees' machine is compiled
+// into it, so that plants without materials draw as fast as before it existed.
+@fragment
+fn fs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    // Derivatives before any branch.
+    let e = to_eye(in.world);
+    let g = facing(e, dpdx(in.world), dpdy(in.world));
+    return preview_shade(in, front_facing, g, e);
+}
+
+// The materials look (`Look::Materials`): shade trees and hairs by their programs.
+@fragment
+fn fs_materials(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    let e = to_eye(in.world);
     // The triangle's derivatives of position by u and v (linear over it), from the
     // screen derivatives: [dp/du dp/dv] = [dp/dx dp/dy] J⁻¹, J = ∂(u, v)/∂(x, y).
     let px = dpdx(in.world);
     let py = dpdy(in.world);
+    let g = facing(e, px, py);
     let tx = dpdx(in.uv);
     let ty = dpdy(in.uv);
     let det = tx.x * ty.y - tx.y * ty.x;
@@ -174,7 +190,7 @@ fn fs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4
     let kind = in.flags & 3u;
     let lit = (in.flags & UNLIT) == 0u && u.counts.z != 0u;
     let hair = (in.flags & HAIR) != 0u;
-    if u.counts.w == 1u && (kind == TREE || hair) && u.counts.z != 0u {
+    if (kind == TREE || hair) && u.counts.z != 0u {
         var s: Surf;
         s.p = in.world;
         s.g = g;
@@ -202,6 +218,14 @@ fn fs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4
         }
         return vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
     }
+    return preview_shade(in, front_facing, g, e);
+}
+
+// The preview's shading of a fragment: corner materials of trees, colour tables,
+// colormaps, unlit colours.
+fn preview_shade(in: VsOut, front_facing: bool, g: vec3<f32>, e: vec3<f32>) -> vec4<f32> {
+    let kind = in.flags & 3u;
+    let lit = (in.flags & UNLIT) == 0u && u.counts.z != 0u;
     var m: Material;
     if kind == TREE {
         let a = materials[in.front.x];

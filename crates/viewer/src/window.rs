@@ -508,7 +508,12 @@ impl App {
         gpu.device.on_uncaptured_error(Arc::new(|e: wgpu::Error| {
             eprintln!("sprig-view: GPU error: {e}");
         }));
-        let pipelines = Pipelines::new(&gpu, format, &[1, SAMPLES]);
+        let pipelines = Pipelines::new(
+            &gpu,
+            format,
+            &[1, SAMPLES],
+            &[Look::Preview, Look::Materials],
+        );
         let blit = Blit::new(&gpu, format);
         eprintln!("sprig-view: drawing on {}", gpu.name());
         Ok(State {
@@ -590,7 +595,7 @@ impl App {
         if rebuild && let Some(p) = &self.programs {
             buffers.set_params(&state.gpu, &p.with_factors(&self.factors));
         }
-        buffers.set_view(&state.gpu, &view, self.options.look);
+        buffers.set_view(&state.gpu, &view);
         let Some(frame) = state.frame() else {
             return;
         };
@@ -607,6 +612,7 @@ impl App {
                 &target,
                 None,
                 1,
+                self.options.look,
                 size,
                 background,
             )
@@ -625,6 +631,7 @@ impl App {
                 &msaa_view,
                 Some(&target),
                 samples,
+                self.options.look,
                 size,
                 background,
             )
