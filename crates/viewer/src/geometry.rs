@@ -79,10 +79,29 @@ pub struct GpuLight {
     pub attenuation: [f32; 4],
 }
 
+/// How the materials look shades a triangle: each class is drawn by its own fragment
+/// shader (`fs`, `fs_hairs`, `fs_materials`), so that plants without shade trees pay
+/// nothing for them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Class {
+    /// Colour tables and colormaps, as the preview shades them.
+    Plain,
+    /// Hairs without a material or with a `hair` node of constants (Kajiya–Kay).
+    Hair,
+    /// Shade trees (their programs), hairs with a material among them.
+    Tree,
+}
+
+impl Class {
+    pub const ALL: [Class; 3] = [Class::Plain, Class::Hair, Class::Tree];
+}
+
 /// Everything the GPU draws a scene with, for one view.
 #[derive(Debug, Clone)]
 pub struct Geometry {
+    /// The triangles' vertices, class by class (`classes`: how many vertices each).
     pub vertices: Vec<Vertex>,
+    pub classes: [usize; 3],
     /// The colour table's entries first (`table_len` of them), then shade trees'.
     pub materials: Vec<GpuMaterial>,
     pub table_len: u32,
@@ -139,7 +158,11 @@ pub fn build(
     };
     // Flat shade trees by root node: one entry each.
     let mut flat: HashMap<u32, u32> = HashMap::new();
-    let mut vertices = Vec::with_capacity(scene.triangle_count() * 3);
+    let mut classes: [Vec<Vertex>; 3] = [
+        Vec::with_capacity(scene.triangle_count() * 3),
+        Vec::new(),
+        Vec::new(),
+    ];
     let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
     sprig_preview::triangles(scene, view, ss, &mut |t: &Triangle| {
         let look = scene
@@ -176,6 +199,16 @@ pub fn build(
                 (kind, [f; 3], [b; 3])
             }
         };
+        let plain_hair = programs
+            .program(look.material)
+            .is_none_or(|p| programs.is_plain_hair(p));
+        let class = match (kind, t.hair_tangent.is_some()) {
+            (_, true) if plain_hair => Class::Hair,
+            (TREE, _) => Class::Tree,
+            (_, true) => Class::Hair,
+            _ => Class::Plain,
+        };
+        let vertices = &mut classes[class as usize];
         for v in &t.vertices {
             let z = view.camera_space(v.position).z;
             near = near.min(z);
@@ -215,8 +248,13 @@ pub fn build(
     } else {
         (0.0, 1.0)
     };
+    let counts = [0, 1, 2].map(|i| classes[i].len());
+    let [mut vertices, hairs, trees] = classes;
+    vertices.extend(hairs);
+    vertices.extend(trees);
     Geometry {
         vertices,
+        classes: counts,
         materials: materials.list,
         table_len: table_len as u32,
         lights,

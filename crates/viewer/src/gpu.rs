@@ -2,7 +2,7 @@
 //! depth bias, so that the back of a two-sided surface loses against its front as in the
 //! preview), buffers of a [`Geometry`], and drawing into a colour target.
 
-use crate::geometry::{Geometry, GpuLight, GpuMaterial, Vertex};
+use crate::geometry::{Class, Geometry, GpuLight, GpuMaterial, Vertex};
 use crate::shade_tree::Programs;
 use crate::{Error, Look};
 use bytemuck::{Pod, Zeroable};
@@ -151,9 +151,19 @@ pub struct Pipelines {
 struct PipelineSet {
     /// Samples a pixel (multisampling).
     samples: u32,
-    look: Look,
+    /// The fragment shader's entry point.
+    fragment: &'static str,
     /// Faces seen from the front, then from the back.
     faces: [wgpu::RenderPipeline; 2],
+}
+
+/// The fragment shader a class of triangles is drawn with in a look.
+fn fragment(look: Look, class: Class) -> &'static str {
+    match (look, class) {
+        (Look::Preview, _) | (Look::Materials, Class::Plain) => "fs",
+        (Look::Materials, Class::Hair) => "fs_hairs",
+        (Look::Materials, Class::Tree) => "fs_materials",
+    }
 }
 
 impl Pipelines {
@@ -277,16 +287,21 @@ impl Pipelines {
             slope_scale: -1.0,
             clamp: 0.0,
         };
+        let mut fragments: Vec<&'static str> = Vec::new();
+        for &look in looks {
+            for class in Class::ALL {
+                let f = fragment(look, class);
+                if !fragments.contains(&f) {
+                    fragments.push(f);
+                }
+            }
+        }
         let mut sets = Vec::new();
         for &samples in samples {
-            for &look in looks {
-                let fragment = match look {
-                    Look::Preview => "fs",
-                    Look::Materials => "fs_materials",
-                };
+            for &fragment in &fragments {
                 sets.push(PipelineSet {
                     samples,
-                    look,
+                    fragment,
                     faces: [
                         pipeline(wgpu::Face::Back, Default::default(), samples, fragment),
                         pipeline(wgpu::Face::Front, back_bias, samples, fragment),
@@ -306,7 +321,7 @@ pub fn shader_source() -> String {
 /// A geometry's buffers on the GPU.
 pub struct Buffers {
     /// Vertex buffers, each within the device's buffer size limit.
-    vertices: Vec<(wgpu::Buffer, u32)>,
+    vertices: Vec<(wgpu::Buffer, u32, Class)>,
     uniforms: wgpu::Buffer,
     /// The shade trees' parameters (`P`), which the sliders write.
     params: wgpu::Buffer,
@@ -339,19 +354,21 @@ impl Buffers {
         let per_triangle = 3 * std::mem::size_of::<Vertex>() as u64;
         // At least one triangle a buffer: any device allows buffers of 256 MiB.
         let triangles_per_buffer = (limit / per_triangle).clamp(1, u32::MAX as u64 / 3) as usize;
-        let vertices = geometry
-            .vertices
-            .chunks(triangles_per_buffer * 3)
-            .map(|chunk| {
+        let mut vertices = Vec::new();
+        let mut from = 0;
+        for (class, n) in Class::ALL.into_iter().zip(geometry.classes) {
+            let of_class = &geometry.vertices[from..from + n];
+            from += n;
+            for chunk in of_class.chunks(triangles_per_buffer * 3) {
                 let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("sprig-view vertices"),
                     contents: bytemuck::cast_slice(chunk),
                     usage: wgpu::BufferUsages::VERTEX,
                 });
                 // A chunk holds at most u32::MAX vertices (clamped above).
-                (b, chunk.len() as u32)
-            })
-            .collect();
+                vertices.push((b, chunk.len() as u32, class));
+            }
+        }
         let storage_limit = device.limits().max_storage_buffer_binding_size;
         let material_bytes = std::mem::size_of_val(geometry.materials.as_slice()) as u64;
         if material_bytes > storage_limit {
@@ -528,15 +545,20 @@ impl Buffers {
         size: (u32, u32),
         background: [f32; 3],
     ) -> Result<(), Error> {
-        let set = pipelines
-            .sets
-            .iter()
-            .find(|s| s.samples == samples && s.look == look)
-            .ok_or_else(|| {
-                Error::Device(format!(
-                    "no pipelines for {samples} samples a pixel in {look:?}"
-                ))
-            })?;
+        let set = |class| {
+            let f = fragment(look, class);
+            pipelines
+                .sets
+                .iter()
+                .find(|s| s.samples == samples && s.fragment == f)
+                .ok_or_else(|| {
+                    Error::Device(format!(
+                        "no pipelines for {samples} samples a pixel in {look:?}"
+                    ))
+                })
+        };
+        // Every pipeline needed, before the pass begins.
+        let sets: Vec<&PipelineSet> = Class::ALL.into_iter().map(set).collect::<Result<_, _>>()?;
         let depth = gpu.attachment("sprig-view depth", size, samples, DEPTH_FORMAT);
         let depth_view = depth.create_view(&Default::default());
         let [r, g, b] = background.map(|c| c as f64);
@@ -564,11 +586,13 @@ impl Buffers {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bindings, &[]);
-        for pipeline in &set.faces {
-            pass.set_pipeline(pipeline);
-            for (buffer, n) in &self.vertices {
-                pass.set_vertex_buffer(0, buffer.slice(..));
-                pass.draw(0..*n, 0..1);
+        for face in 0..2 {
+            for (class, set) in Class::ALL.into_iter().zip(&sets) {
+                pass.set_pipeline(&set.faces[face]);
+                for (buffer, n, _) in self.vertices.iter().filter(|v| v.2 == class) {
+                    pass.set_vertex_buffer(0, buffer.slice(..));
+                    pass.draw(0..*n, 0..1);
+                }
             }
         }
         Ok(())

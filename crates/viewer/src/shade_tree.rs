@@ -289,6 +289,22 @@ impl Programs {
         Ok(())
     }
 
+    /// Whether a program is a `hair` node of constants (four `Const`s, then `Hair`),
+    /// which `fs_hairs` draws without the machine.
+    pub fn is_plain_hair(&self, (start, len): (u32, u32)) -> bool {
+        let ops = self.ops.get(start as usize..(start + len) as usize);
+        matches!(
+            ops,
+            Some([
+                Op::Const { .. },
+                Op::Const { .. },
+                Op::Const { .. },
+                Op::Const { .. },
+                Op::Hair
+            ])
+        )
+    }
+
     /// The instructions as `O` holds them.
     pub fn encoded(&self) -> Vec<[u32; 4]> {
         self.ops.iter().map(|o| o.encode()).collect()

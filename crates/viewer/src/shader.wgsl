@@ -169,7 +169,38 @@ fn fs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4
     return preview_shade(in, front_facing, g, e);
 }
 
-// The materials look (`Look::Materials`): shade trees and hairs by their programs.
+// Hairs in the materials look without a material or with a `hair` node of constants
+// (the usual `@Hm`): Kajiya–Kay of their colour, or of the node's parameters read
+// straight from its program. Apart from `fs_materials`, whose machine makes every
+// fragment several times slower on a software GPU (lavapipe runs every case of its
+// switch for every instruction).
+@fragment
+fn fs_hairs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    let e = to_eye(in.world);
+    let g = facing(e, dpdx(in.world), dpdy(in.world));
+    if u.counts.z == 0u {
+        return preview_shade(in, front_facing, g, e);
+    }
+    var s: Surf;
+    s.p = in.world;
+    s.g = g;
+    s.n = g;
+    s.e = e;
+    s.hair = true;
+    s.t = in.normal;
+    var c: vec3<f32>;
+    if in.program.y == 5u {
+        // A `hair` node of constants (`Programs::is_plain_hair`): four Consts, then Hair.
+        let o = in.program.x;
+        c = kajiya_kay(s, P[O[o].y].xyz, P[O[o + 1u].y].xyz, P[O[o + 2u].y].x, P[O[o + 3u].y].x);
+    } else {
+        let m = table(select(in.back.x, in.front.x, front_facing));
+        c = kajiya_kay(s, m.diffuse.xyz, vec3<f32>(0.0), 0.0, 0.0);
+    }
+    return vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+}
+
+// The materials look (`Look::Materials`) of shade trees: their programs.
 @fragment
 fn fs_materials(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
     let e = to_eye(in.world);
