@@ -79,29 +79,26 @@ pub struct GpuLight {
     pub attenuation: [f32; 4],
 }
 
-/// How the materials look shades a triangle: each class is drawn by its own fragment
-/// shader (`fs`, `fs_hairs`, `fs_materials`), so that plants without shade trees pay
-/// nothing for them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Class {
+/// How the materials look shades a triangle: each group is drawn by its own fragment
+/// shader (`fs`, `fs_hairs`, each program shape's `fs_materials`), so that plants
+/// without shade trees pay nothing for them and no shader branches on the material.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Group {
     /// Colour tables and colormaps, as the preview shades them.
     Plain,
     /// Hairs without a material or with a `hair` node of constants (Kajiya–Kay).
     Hair,
-    /// Shade trees (their programs), hairs with a material among them.
-    Tree,
-}
-
-impl Class {
-    pub const ALL: [Class; 3] = [Class::Plain, Class::Hair, Class::Tree];
+    /// Shade trees of program shape k (`shade_tree::Programs::shapes`).
+    Shape(u32),
 }
 
 /// Everything the GPU draws a scene with, for one view.
 #[derive(Debug, Clone)]
 pub struct Geometry {
-    /// The triangles' vertices, class by class (`classes`: how many vertices each).
+    /// The triangles' vertices, group by group (`groups`: how many vertices each, in
+    /// order).
     pub vertices: Vec<Vertex>,
-    pub classes: [usize; 3],
+    pub groups: Vec<(Group, usize)>,
     /// The colour table's entries first (`table_len` of them), then shade trees'.
     pub materials: Vec<GpuMaterial>,
     pub table_len: u32,
@@ -158,11 +155,8 @@ pub fn build(
     };
     // Flat shade trees by root node: one entry each.
     let mut flat: HashMap<u32, u32> = HashMap::new();
-    let mut classes: [Vec<Vertex>; 3] = [
-        Vec::with_capacity(scene.triangle_count() * 3),
-        Vec::new(),
-        Vec::new(),
-    ];
+    let mut groups: std::collections::BTreeMap<Group, Vec<Vertex>> = Default::default();
+    groups.insert(Group::Plain, Vec::with_capacity(scene.triangle_count() * 3));
     let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
     sprig_preview::triangles(scene, view, ss, &mut |t: &Triangle| {
         let look = scene
@@ -202,13 +196,15 @@ pub fn build(
         let plain_hair = programs
             .program(look.material)
             .is_none_or(|p| programs.is_plain_hair(p));
-        let class = match (kind, t.hair_tangent.is_some()) {
-            (_, true) if plain_hair => Class::Hair,
-            (TREE, _) => Class::Tree,
-            (_, true) => Class::Hair,
-            _ => Class::Plain,
+        let shape = look.material.and_then(|r| programs.shape_of.get(&r));
+        let group = match (kind, t.hair_tangent.is_some(), shape) {
+            (_, true, _) if plain_hair => Group::Hair,
+            // Shapes are far fewer than u32::MAX (each a distinct program).
+            (TREE, _, Some(&k)) => Group::Shape(k as u32),
+            (_, true, _) => Group::Hair,
+            _ => Group::Plain,
         };
-        let vertices = &mut classes[class as usize];
+        let vertices = groups.entry(group).or_default();
         for v in &t.vertices {
             let z = view.camera_space(v.position).z;
             near = near.min(z);
@@ -248,13 +244,11 @@ pub fn build(
     } else {
         (0.0, 1.0)
     };
-    let counts = [0, 1, 2].map(|i| classes[i].len());
-    let [mut vertices, hairs, trees] = classes;
-    vertices.extend(hairs);
-    vertices.extend(trees);
+    let counts = groups.iter().map(|(g, v)| (*g, v.len())).collect();
+    let vertices = groups.into_values().flatten().collect();
     Geometry {
         vertices,
-        classes: counts,
+        groups: counts,
         materials: materials.list,
         table_len: table_len as u32,
         lights,

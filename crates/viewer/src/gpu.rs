@@ -2,7 +2,7 @@
 //! depth bias, so that the back of a two-sided surface loses against its front as in the
 //! preview), buffers of a [`Geometry`], and drawing into a colour target.
 
-use crate::geometry::{Class, Geometry, GpuLight, GpuMaterial, Vertex};
+use crate::geometry::{Geometry, GpuLight, GpuMaterial, Group, Vertex};
 use crate::shade_tree::Programs;
 use crate::{Error, Look};
 use bytemuck::{Pod, Zeroable};
@@ -141,11 +141,18 @@ struct Uniforms {
     background: [f32; 4],
 }
 
-/// The pipelines, independent of any scene: for each sample count, faces seen from the
-/// front and faces seen from the back.
+/// The pipelines: for each sample count and fragment shader, faces seen from the front
+/// and faces seen from the back. The base shader's (`fs`, `fs_hairs`, and `fs_materials`
+/// drawing grey) do not depend on the scene; each program shape of the scene's materials
+/// has its own shader ([`Pipelines::set_shapes`]).
 pub struct Pipelines {
     sets: Vec<PipelineSet>,
+    /// Each shape's WGSL and pipelines (`fs_materials` of its shader).
+    shapes: Vec<(String, Vec<PipelineSet>)>,
     layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    format: wgpu::TextureFormat,
+    samples: Vec<u32>,
 }
 
 struct PipelineSet {
@@ -157,18 +164,23 @@ struct PipelineSet {
     faces: [wgpu::RenderPipeline; 2],
 }
 
-/// The fragment shader a class of triangles is drawn with in a look.
-fn fragment(look: Look, class: Class) -> &'static str {
-    match (look, class) {
-        (Look::Preview, _) | (Look::Materials, Class::Plain) => "fs",
-        (Look::Materials, Class::Hair) => "fs_hairs",
-        (Look::Materials, Class::Tree) => "fs_materials",
+/// The fragment shader a group of triangles is drawn with in a look.
+fn fragment(look: Look, group: Group) -> &'static str {
+    match (look, group) {
+        (Look::Preview, _) | (Look::Materials, Group::Plain) => "fs",
+        (Look::Materials, Group::Hair) => "fs_hairs",
+        (Look::Materials, Group::Shape(_)) => "fs_materials",
     }
 }
 
+const ATTRIBUTES: [wgpu::VertexAttribute; 7] = wgpu::vertex_attr_array![
+    0 => Float32x3, 1 => Float32x3, 2 => Uint32x3, 3 => Uint32x3, 4 => Uint32,
+    5 => Float32x2, 6 => Uint32x2
+];
+
 impl Pipelines {
     /// Pipelines drawing into `format` with each of `samples` samples a pixel (1 or 4),
-    /// in each of `looks`.
+    /// in each of `looks`, before any shape is known.
     pub fn new(
         gpu: &Gpu,
         format: wgpu::TextureFormat,
@@ -176,10 +188,6 @@ impl Pipelines {
         looks: &[Look],
     ) -> Pipelines {
         let device = &gpu.device;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("sprig-view shader"),
-            source: wgpu::ShaderSource::Wgsl(shader_source().into()),
-        });
         let storage = |binding| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::FRAGMENT,
@@ -231,22 +239,94 @@ impl Pipelines {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let attributes = wgpu::vertex_attr_array![
-            0 => Float32x3, 1 => Float32x3, 2 => Uint32x3, 3 => Uint32x3, 4 => Uint32,
-            5 => Float32x2, 6 => Uint32x2
-        ];
-        let pipeline = |cull, bias, samples, fragment| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        let mut p = Pipelines {
+            sets: Vec::new(),
+            shapes: Vec::new(),
+            layout,
+            pipeline_layout,
+            format,
+            samples: samples.to_vec(),
+        };
+        let mut fragments: Vec<&'static str> = Vec::new();
+        for &look in looks {
+            for group in [Group::Plain, Group::Hair, Group::Shape(0)] {
+                let f = fragment(look, group);
+                if !fragments.contains(&f) {
+                    fragments.push(f);
+                }
+            }
+        }
+        p.sets = p.compile(gpu, &crate::shade_tree::fallback_wgsl(), &fragments);
+        p
+    }
+
+    /// Pipelines of each fragment shader in `fragments`, for every sample count, from the
+    /// shader with `shade_tree` as given.
+    fn compile(&self, gpu: &Gpu, shade_tree: &str, fragments: &[&'static str]) -> Vec<PipelineSet> {
+        let module = gpu
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("sprig-view shader"),
+                source: wgpu::ShaderSource::Wgsl(shader_source(shade_tree).into()),
+            });
+        // Faces seen from the back are drawn second and pushed away a little.
+        let back_bias = wgpu::DepthBiasState {
+            constant: -4,
+            slope_scale: -1.0,
+            clamp: 0.0,
+        };
+        let mut sets = Vec::new();
+        for &samples in &self.samples {
+            for &fragment in fragments {
+                let faces = [
+                    self.pipeline(
+                        gpu,
+                        &module,
+                        wgpu::Face::Back,
+                        Default::default(),
+                        samples,
+                        fragment,
+                    ),
+                    self.pipeline(
+                        gpu,
+                        &module,
+                        wgpu::Face::Front,
+                        back_bias,
+                        samples,
+                        fragment,
+                    ),
+                ];
+                sets.push(PipelineSet {
+                    samples,
+                    fragment,
+                    faces,
+                });
+            }
+        }
+        sets
+    }
+
+    fn pipeline(
+        &self,
+        gpu: &Gpu,
+        module: &wgpu::ShaderModule,
+        cull: wgpu::Face,
+        bias: wgpu::DepthBiasState,
+        samples: u32,
+        fragment: &str,
+    ) -> wgpu::RenderPipeline {
+        gpu.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("sprig-view pipeline"),
-                layout: Some(&pipeline_layout),
+                layout: Some(&self.pipeline_layout),
                 vertex: wgpu::VertexState {
-                    module: &module,
+                    module,
                     entry_point: Some("vs"),
                     compilation_options: Default::default(),
                     buffers: &[Some(wgpu::VertexBufferLayout {
                         array_stride: std::mem::size_of::<Vertex>() as u64,
                         step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &attributes,
+                        attributes: &ATTRIBUTES,
                     })],
                 },
                 primitive: wgpu::PrimitiveState {
@@ -268,11 +348,11 @@ impl Pipelines {
                     ..Default::default()
                 },
                 fragment: Some(wgpu::FragmentState {
-                    module: &module,
+                    module,
                     entry_point: Some(fragment),
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
-                        format,
+                        format: self.format,
                         blend: None,
                         write_mask: wgpu::ColorWrites::ALL,
                     })],
@@ -280,48 +360,37 @@ impl Pipelines {
                 multiview_mask: None,
                 cache: None,
             })
-        };
-        // Faces seen from the back are drawn second and pushed away a little.
-        let back_bias = wgpu::DepthBiasState {
-            constant: -4,
-            slope_scale: -1.0,
-            clamp: 0.0,
-        };
-        let mut fragments: Vec<&'static str> = Vec::new();
-        for &look in looks {
-            for class in Class::ALL {
-                let f = fragment(look, class);
-                if !fragments.contains(&f) {
-                    fragments.push(f);
-                }
-            }
+    }
+
+    /// Pipelines for each of `shapes` (in order): those of shapes already compiled are
+    /// kept (a reload whose materials keep their shapes compiles nothing).
+    pub fn set_shapes(&mut self, gpu: &Gpu, shapes: &[crate::shade_tree::Shape]) {
+        let mut old = std::mem::take(&mut self.shapes);
+        for shape in shapes {
+            let sets = match old.iter().position(|(w, _)| *w == shape.wgsl) {
+                Some(i) => old.swap_remove(i).1,
+                None => self.compile(gpu, &shape.wgsl, &["fs_materials"]),
+            };
+            self.shapes.push((shape.wgsl.clone(), sets));
         }
-        let mut sets = Vec::new();
-        for &samples in samples {
-            for &fragment in &fragments {
-                sets.push(PipelineSet {
-                    samples,
-                    fragment,
-                    faces: [
-                        pipeline(wgpu::Face::Back, Default::default(), samples, fragment),
-                        pipeline(wgpu::Face::Front, back_bias, samples, fragment),
-                    ],
-                });
-            }
-        }
-        Pipelines { sets, layout }
     }
 }
 
-/// The whole shader: the preview's shading and the shade trees' machine.
-pub fn shader_source() -> String {
-    [include_str!("shader.wgsl"), include_str!("materials.wgsl")].join("\n")
+/// The whole shader: the preview's shading and the materials', with `shade_tree` (a
+/// program shape's, `shade_tree::shape_wgsl`, or `shade_tree::fallback_wgsl`).
+pub fn shader_source(shade_tree: &str) -> String {
+    [
+        include_str!("shader.wgsl"),
+        include_str!("materials.wgsl"),
+        shade_tree,
+    ]
+    .join("\n")
 }
 
 /// A geometry's buffers on the GPU.
 pub struct Buffers {
     /// Vertex buffers, each within the device's buffer size limit.
-    vertices: Vec<(wgpu::Buffer, u32, Class)>,
+    vertices: Vec<(wgpu::Buffer, u32, Group)>,
     uniforms: wgpu::Buffer,
     /// The shade trees' parameters (`P`), which the sliders write.
     params: wgpu::Buffer,
@@ -356,17 +425,17 @@ impl Buffers {
         let triangles_per_buffer = (limit / per_triangle).clamp(1, u32::MAX as u64 / 3) as usize;
         let mut vertices = Vec::new();
         let mut from = 0;
-        for (class, n) in Class::ALL.into_iter().zip(geometry.classes) {
-            let of_class = &geometry.vertices[from..from + n];
+        for &(group, n) in &geometry.groups {
+            let of_group = &geometry.vertices[from..from + n];
             from += n;
-            for chunk in of_class.chunks(triangles_per_buffer * 3) {
+            for chunk in of_group.chunks(triangles_per_buffer * 3) {
                 let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("sprig-view vertices"),
                     contents: bytemuck::cast_slice(chunk),
                     usage: wgpu::BufferUsages::VERTEX,
                 });
                 // A chunk holds at most u32::MAX vertices (clamped above).
-                vertices.push((b, chunk.len() as u32, class));
+                vertices.push((b, chunk.len() as u32, group));
             }
         }
         let storage_limit = device.limits().max_storage_buffer_binding_size;
@@ -545,11 +614,19 @@ impl Buffers {
         size: (u32, u32),
         background: [f32; 3],
     ) -> Result<(), Error> {
-        let set = |class| {
-            let f = fragment(look, class);
-            pipelines
-                .sets
-                .iter()
+        // A group's pipelines: a shape's own (the base shader's grey where none was
+        // compiled for it), else the base shader's.
+        let set = |group: Group| -> Result<&PipelineSet, Error> {
+            let f = fragment(look, group);
+            let shape = match group {
+                Group::Shape(k) if look == Look::Materials => pipelines.shapes.get(k as usize),
+                _ => None,
+            };
+            shape
+                .map(|(_, sets)| sets)
+                .into_iter()
+                .chain([&pipelines.sets])
+                .flatten()
                 .find(|s| s.samples == samples && s.fragment == f)
                 .ok_or_else(|| {
                     Error::Device(format!(
@@ -558,7 +635,11 @@ impl Buffers {
                 })
         };
         // Every pipeline needed, before the pass begins.
-        let sets: Vec<&PipelineSet> = Class::ALL.into_iter().map(set).collect::<Result<_, _>>()?;
+        let sets: Vec<&PipelineSet> = self
+            .vertices
+            .iter()
+            .map(|v| set(v.2))
+            .collect::<Result<_, _>>()?;
         let depth = gpu.attachment("sprig-view depth", size, samples, DEPTH_FORMAT);
         let depth_view = depth.create_view(&Default::default());
         let [r, g, b] = background.map(|c| c as f64);
@@ -587,12 +668,10 @@ impl Buffers {
         });
         pass.set_bind_group(0, &self.bindings, &[]);
         for face in 0..2 {
-            for (class, set) in Class::ALL.into_iter().zip(&sets) {
+            for ((buffer, n, _), set) in self.vertices.iter().zip(&sets) {
                 pass.set_pipeline(&set.faces[face]);
-                for (buffer, n, _) in self.vertices.iter().filter(|v| v.2 == class) {
-                    pass.set_vertex_buffer(0, buffer.slice(..));
-                    pass.draw(0..*n, 0..1);
-                }
+                pass.set_vertex_buffer(0, buffer.slice(..));
+                pass.draw(0..*n, 0..1);
             }
         }
         Ok(())

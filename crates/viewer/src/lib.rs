@@ -97,7 +97,8 @@ pub fn screenshot(
         eprintln!("warning: {w}");
     }
     let frame = (|| {
-        let pipelines = Pipelines::new(gpu, gpu.color_format(), &[1], &[look]);
+        let mut pipelines = Pipelines::new(gpu, gpu.color_format(), &[1], &[look]);
+        pipelines.set_shapes(gpu, &programs.shapes);
         let buffers = Buffers::new(gpu, &pipelines, &geometry, scene, &programs)?;
         buffers.set_view(gpu, &view);
         draw_offscreen(gpu, &pipelines, &buffers, (w, h), look, scene.background)

@@ -1,7 +1,8 @@
-// Shade trees on the GPU: `shade_tree` runs a material's program (`shade_tree.rs`, whose
-// `Op` numbers the instructions as the switch below does) at a shading point, with the
-// lights of `shader.wgsl`, the parameters the sliders change (P), packed vein patterns
-// and width functions (V) and texture layers. Each formula is the path tracer's
+// What the shade trees compiled by `shade_tree.rs` are written with: each distinct
+// program shape becomes a `shade_tree` function of its own (straight-line code reading
+// its instructions' operands from O), in a shader of its own, with the lights of
+// `shader.wgsl`, the parameters the sliders change (P), packed vein patterns and width
+// functions (V) and texture layers. Each formula is the path tracer's
 // (`sprig-render`, `sprig-pattern`) for one light at a time, lit as OpenGL lights are.
 
 @group(0) @binding(7) var<storage, read> O: array<vec4<u32>>;
@@ -394,119 +395,20 @@ fn bump_normal(s: Surf, index: u32, channel: vec4<f32>, texel: vec2<f32>, scale:
     return b;
 }
 
-// The machine's stack (`STACK` of shade_tree.rs).
-const STACK: u32 = 16u;
+// A `hair` node: Kajiya–Kay on a hair, Phong of its colours on a surface (as the path
+// tracer shades it there).
+fn hair_shade(s: Surf, diffuse: vec3<f32>, specular: vec3<f32>, power: f32, backscatter: f32) -> vec3<f32> {
+    if s.hair {
+        return kajiya_kay(s, diffuse, specular, power, backscatter);
+    }
+    return lit_phong(s, diffuse, diffuse, specular, power);
+}
 
-// Runs the program of `count` instructions at O[start..]: the light the material sends
-// to the eye from the shading point.
-fn shade_tree(start: u32, count: u32, s0: Surf) -> vec3<f32> {
-    var s = s0;
-    var st: array<vec4<f32>, STACK>;
-    var sp = 0u;
-    // Normals before the bump maps in effect.
-    var normals: array<vec3<f32>, 4>;
-    var bumps = 0u;
-    for (var pc = start; pc < start + count; pc++) {
-        let op = O[pc];
-        switch op.x {
-            // Const
-            case 0u: {
-                st[sp] = P[op.y];
-                sp++;
-            }
-            // Layer
-            case 1u: {
-                st[sp] = layer(op.y, s.uv, op.z != 0u);
-                sp++;
-            }
-            // LayerAlpha
-            case 2u: {
-                st[sp] = vec4<f32>(layer(op.y, s.uv, false).w);
-                sp++;
-            }
-            // Outline: pops the softness and the width.
-            case 3u: {
-                let w = outline_weight(s.uv.x, blade_width(s, op.y), st[sp - 2u].x, st[sp - 1u].x, s.fp);
-                sp -= 1u;
-                st[sp - 1u] = vec4<f32>(w);
-            }
-            // Veins
-            case 4u: {
-                st[sp] = vec4<f32>(pv_weight(op.y, s.uv.x, s.uv.y, blade_width(s, op.z), s.fp));
-                sp++;
-            }
-            // Mix: w · a + (1 − w) · b.
-            case 5u: {
-                let w = clamp(st[sp - 1u].x, 0.0, 1.0);
-                st[sp - 3u] = mix(st[sp - 3u], st[sp - 2u], w);
-                sp -= 2u;
-            }
-            // Mean
-            case 6u: {
-                st[sp - 1u] = vec4<f32>(dot(st[sp - 1u].xyz, vec3<f32>(1.0 / 3.0)));
-            }
-            // Scale
-            case 7u: {
-                st[sp - 2u] = st[sp - 2u] * st[sp - 1u].x;
-                sp -= 1u;
-            }
-            // Phong: diffuse, ambient, specular, exponent.
-            case 8u: {
-                let c = lit_phong(s, st[sp - 3u].xyz, st[sp - 4u].xyz, st[sp - 2u].xyz, st[sp - 1u].x);
-                sp -= 3u;
-                st[sp - 1u] = vec4<f32>(c, 0.0);
-            }
-            // Leaf: front, back, specular, exponent, value, saturation, translucency,
-            // transparency.
-            case 9u: {
-                let d = select(st[sp - 7u].xyz, st[sp - 8u].xyz, s.front);
-                let c = lit_leaf(s, d, st[sp - 6u].xyz, st[sp - 5u].x, st[sp - 4u].x,
-                                 st[sp - 3u].x, st[sp - 2u].x, st[sp - 1u].x);
-                sp -= 7u;
-                st[sp - 1u] = vec4<f32>(c, 0.0);
-            }
-            // Transmit
-            case 10u: {
-                st[sp - 1u] = vec4<f32>(lit_transmit(s, st[sp - 1u].xyz), 0.0);
-            }
-            // Hair: diffuse, specular, exponent, backscatter; Phong on a surface.
-            case 11u: {
-                let d = st[sp - 4u].xyz;
-                let spec = st[sp - 3u].xyz;
-                let p = st[sp - 2u].x;
-                var c: vec3<f32>;
-                if s.hair {
-                    c = kajiya_kay(s, d, spec, p, st[sp - 1u].x);
-                } else {
-                    c = lit_phong(s, d, d, spec, p);
-                }
-                sp -= 3u;
-                st[sp - 1u] = vec4<f32>(c, 0.0);
-            }
-            // Bump: pops the scale.
-            case 12u: {
-                let scale = st[sp - 1u].x;
-                sp -= 1u;
-                normals[min(bumps, 3u)] = s.n;
-                bumps++;
-                var channel = vec4<f32>(1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0, 0.0);
-                if (op.w & 1u) != 0u {
-                    channel = vec4<f32>(0.0, 0.0, 0.0, 1.0);
-                }
-                s.n = bump_normal(s, op.y, channel, P[op.z].xy, scale, (op.w & 2u) != 0u);
-            }
-            // Unbump
-            case 13u: {
-                if bumps > 0u {
-                    bumps--;
-                    s.n = normals[min(bumps, 3u)];
-                }
-            }
-            default: {}
-        }
+// A bump map's height channel: an image's mean of RGB, or (flag 1) a venation
+// pattern's alpha.
+fn bump_channel(flags: u32) -> vec4<f32> {
+    if (flags & 1u) != 0u {
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
     }
-    if sp == 0u {
-        return lit_phong(s, vec3<f32>(0.2), vec3<f32>(0.8), vec3<f32>(0.0), 0.0);
-    }
-    return st[sp - 1u].xyz;
+    return vec4<f32>(1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0, 0.0);
 }

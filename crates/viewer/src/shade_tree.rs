@@ -4,14 +4,20 @@
 //! materials is the thesis's future work (Ch. 8).
 //!
 //! A material becomes a program of a small stack machine ([`Op`], postfix: a node's
-//! inputs, then the node) that one fixed WGSL function, `shade_tree` in `materials.wgsl`,
-//! runs for each pixel. The formulas are the path tracer's, one light at a time: lambert,
-//! phong, `GL`, textures, blends, bump maps, the leaf BDF with its front and back colours
-//! and translucency, outlines, parallel veins, venation textures, transmission and hairs
-//! (Kajiya–Kay). A program, not WGSL written for each scene, because GPU drivers inline
-//! every call: a scene of a dozen materials each calling the vein pattern would be a
-//! shader that a software GPU (lavapipe's LLVM) takes many minutes to compile; the
-//! machine is compiled once, whatever the scene, and a reload only uploads buffers.
+//! inputs, then the node), checked on the CPU ([`Programs::check`]). Programs of the same
+//! *shape* (the same instructions, whatever their operands: the daylily's nine materials
+//! are one shape) are compiled to one WGSL function ([`shape_wgsl`]), straight-line code
+//! that reads its operands from the program, in a shader of its own, and the triangles of
+//! each shape are drawn with its pipeline. The formulas are the path tracer's, one light
+//! at a time (`materials.wgsl`): lambert, phong, `GL`, textures, blends, bump maps, the
+//! leaf BDF with its front and back colours and translucency, outlines, parallel veins,
+//! venation textures, transmission and hairs (Kajiya–Kay).
+//!
+//! Why shapes: one shader for every material (a `switch` on the material, or a loop
+//! interpreting the programs) is what a software GPU runs worst — lavapipe executes every
+//! branch of a switch under a mask, so an interpreter made the daylily's leaves 40 times
+//! slower than the preview's look — and WGSL for each material inlines the vein pattern
+//! once per material, a shader that lavapipe's LLVM had not compiled after ten minutes.
 //!
 //! Numbers and colours are read from a buffer (`P`), so that the window's sliders change
 //! them without compiling anything again; [`Programs::sliders`] says which entries each
@@ -23,6 +29,7 @@ use sprig_material::shade_node::{
 use sprig_material::{CreateMaterial, Input, MaterialLibrary, NodeId, Renderer, Rgb, ShadeNode};
 use sprig_scene::Scene;
 use std::collections::{BTreeMap, HashMap};
+use std::fmt::Write as _;
 use std::path::Path;
 
 /// The most values of vein patterns and width functions (`V`): 64 MiB.
@@ -33,14 +40,15 @@ const MAX_LAYER_SIDE: u32 = 1024;
 pub const MAX_LAYERS: usize = 128;
 /// How deep trees are followed (the library's own cap is 64).
 const MAX_DEPTH: u32 = 64;
-/// The machine's stack (`STACK` in `materials.wgsl`).
+/// The most values a program holds at once (a bound on its shader's size).
 pub const STACK: usize = 16;
 /// Samples of a width function over v (as the path tracer's `WidthTable`).
 const WIDTH_SAMPLES: usize = 257;
 
-/// The stack machine's instructions, as `materials.wgsl` numbers them. "Push" puts a
-/// vec4 on the stack (colours in xyz, numbers in x); the lighting instructions push the
-/// light the surface sends to the eye.
+/// The stack machine's instructions. "Push" puts a vec4 on the stack (colours in xyz,
+/// numbers in x); the lighting instructions push the light the surface sends to the eye.
+/// [`shape_wgsl`] turns a sequence of them into WGSL, whose code reads each
+/// instruction's operands from `O` ([`Op::encode`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Op {
     /// `P[slot]`.
@@ -86,7 +94,8 @@ pub enum Op {
 }
 
 impl Op {
-    /// The instruction as `materials.wgsl` reads it: code, then three arguments.
+    /// The instruction as `O` holds it: code (what a shape is made of), then three
+    /// operands (what the shape's code reads).
     pub fn encode(self) -> [u32; 4] {
         let f = |o: Option<u32>| o.map_or(0, |x| x + 1);
         match self {
@@ -148,6 +157,9 @@ pub struct Programs {
     pub sliders: Vec<Slider>,
     /// What could not be compiled as the path tracer shades it.
     pub warnings: Vec<String>,
+    /// The programs' distinct shapes, and each program's shape by its root.
+    pub shapes: Vec<Shape>,
+    pub shape_of: HashMap<u32, usize>,
 }
 
 /// A shader parameter of the scene's trees (what `--set shader.param=…` changes).
@@ -173,11 +185,143 @@ impl Default for Programs {
             layer_side: 1,
             sliders: Vec::new(),
             warnings: Vec::new(),
+            shapes: Vec::new(),
+            shape_of: HashMap::new(),
         }
     }
 }
 
+/// Where shape `k`'s programs are drawn from: its WGSL `shade_tree` function.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shape {
+    /// The instructions' codes (what the generated code depends on).
+    pub codes: Vec<u32>,
+    pub wgsl: String,
+}
+
+/// `shade_tree` for the triangles of no program (a shader needs one): neutral grey.
+pub fn fallback_wgsl() -> String {
+    "fn shade_tree(o: u32, s0: Surf) -> vec3<f32> {\n    return lit_phong(s0, vec3<f32>(0.2), vec3<f32>(0.8), vec3<f32>(0.0), 0.0);\n}\n".into()
+}
+
+/// A program shape as WGSL: `shade_tree(o, s)`, the program at O[o..] run as straight-line
+/// code, the stack resolved at compile time into `let`s. `None` where the instructions do
+/// not balance (`Programs::check` refuses such programs).
+pub fn shape_wgsl(ops: &[Op]) -> Option<String> {
+    let mut code =
+        String::from("fn shade_tree(o: u32, s0: Surf) -> vec3<f32> {\n    var s = s0;\n");
+    let mut stack: Vec<String> = Vec::new();
+    let mut bumps: Vec<String> = Vec::new();
+    for (i, op) in ops.iter().enumerate() {
+        let arg = |k: char| format!("O[o + {i}u].{k}");
+        let r = format!("r{i}");
+        let mut pop = || stack.pop();
+        let value = match op {
+            Op::Const { .. } => format!("P[{}]", arg('y')),
+            Op::Layer { .. } => format!("layer({}, s.uv, {} != 0u)", arg('y'), arg('z')),
+            Op::LayerAlpha { .. } => format!("vec4<f32>(layer({}, s.uv, false).w)", arg('y')),
+            Op::Outline { .. } => {
+                let (k, w) = (pop()?, pop()?);
+                format!(
+                    "vec4<f32>(outline_weight(s.uv.x, blade_width(s, {}), {w}.x, {k}.x, s.fp))",
+                    arg('y')
+                )
+            }
+            Op::Veins { .. } => format!(
+                "vec4<f32>(pv_weight({}, s.uv.x, s.uv.y, blade_width(s, {}), s.fp))",
+                arg('y'),
+                arg('z')
+            ),
+            Op::Mix => {
+                let (w, a, b) = (pop()?, pop()?, pop()?);
+                format!("mix({b}, {a}, clamp({w}.x, 0.0, 1.0))")
+            }
+            Op::Mean => format!("vec4<f32>(dot({}.xyz, vec3<f32>(1.0 / 3.0)))", pop()?),
+            Op::Scale => {
+                let (k, c) = (pop()?, pop()?);
+                format!("{c} * {k}.x")
+            }
+            Op::Phong => {
+                let (e, sp, a, d) = (pop()?, pop()?, pop()?, pop()?);
+                format!("vec4<f32>(lit_phong(s, {a}.xyz, {d}.xyz, {sp}.xyz, {e}.x), 0.0)")
+            }
+            Op::Leaf => {
+                let (tp, tl, sat, val, pw, sp, back, front) = (
+                    pop()?,
+                    pop()?,
+                    pop()?,
+                    pop()?,
+                    pop()?,
+                    pop()?,
+                    pop()?,
+                    pop()?,
+                );
+                format!(
+                    "vec4<f32>(lit_leaf(s, select({back}.xyz, {front}.xyz, s.front), {sp}.xyz, {pw}.x, {val}.x, {sat}.x, {tl}.x, {tp}.x), 0.0)"
+                )
+            }
+            Op::Transmit => format!("vec4<f32>(lit_transmit(s, {}.xyz), 0.0)", pop()?),
+            Op::Hair => {
+                let (k, p, sp, d) = (pop()?, pop()?, pop()?, pop()?);
+                format!("vec4<f32>(hair_shade(s, {d}.xyz, {sp}.xyz, {p}.x, {k}.x), 0.0)")
+            }
+            Op::Bump { .. } => {
+                let scale = pop()?;
+                let saved = format!("n{i}");
+                let _ = writeln!(
+                    code,
+                    "    let {saved} = s.n;\n    s.n = bump_normal(s, {}, bump_channel({}), P[{}].xy, {scale}.x, ({} & 2u) != 0u);",
+                    arg('y'),
+                    arg('w'),
+                    arg('z'),
+                    arg('w')
+                );
+                bumps.push(saved);
+                continue;
+            }
+            Op::Unbump => {
+                if let Some(n) = bumps.pop() {
+                    let _ = writeln!(code, "    s.n = {n};");
+                }
+                continue;
+            }
+        };
+        let _ = writeln!(code, "    let {r} = {value};");
+        stack.push(r);
+    }
+    let last = stack.pop()?;
+    if !stack.is_empty() {
+        return None;
+    }
+    let _ = write!(code, "    return {last}.xyz;\n}}\n");
+    Some(code)
+}
+
 impl Programs {
+    /// The distinct shapes of the programs, and each program's shape by its root.
+    fn find_shapes(&self) -> (Vec<Shape>, HashMap<u32, usize>) {
+        let mut shapes: Vec<Shape> = Vec::new();
+        let mut of = HashMap::new();
+        let mut roots: Vec<_> = self.programs.iter().collect();
+        roots.sort();
+        for (&root, &(start, len)) in roots {
+            let ops = &self.ops[start as usize..(start + len) as usize];
+            let codes: Vec<u32> = ops.iter().map(|o| o.encode()[0]).collect();
+            let k = match shapes.iter().position(|s| s.codes == codes) {
+                Some(k) => k,
+                None => {
+                    let Some(wgsl) = shape_wgsl(ops) else {
+                        continue;
+                    };
+                    shapes.push(Shape { codes, wgsl });
+                    shapes.len() - 1
+                }
+            };
+            of.insert(root, k);
+        }
+        (shapes, of)
+    }
+
     /// Compiles every material of `scene` (its library's roots).
     pub fn compile(scene: &Scene) -> Programs {
         let mut c = Compiler::new(&scene.materials, &scene.asset_dir);
@@ -191,7 +335,7 @@ impl Programs {
             .into_iter()
             .map(|(name, (slots, color))| Slider { name, slots, color })
             .collect();
-        Programs {
+        let mut p = Programs {
             ops: c.ops,
             programs,
             params: c.params,
@@ -200,7 +344,11 @@ impl Programs {
             layers: c.layers,
             sliders,
             warnings: c.warnings,
-        }
+            shapes: Vec::new(),
+            shape_of: HashMap::new(),
+        };
+        (p.shapes, p.shape_of) = p.find_shapes();
+        p
     }
 
     /// The program of the material rooted at `root`: its start and length, or `None`

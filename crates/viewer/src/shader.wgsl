@@ -242,7 +242,7 @@ fn fs_materials(in: VsOut, @builtin(front_facing) front_facing: bool) -> @locati
         s.fp = 0.5 * max(abs(tx.x), abs(ty.x));
         var c: vec3<f32>;
         if kind == TREE {
-            c = shade_tree(in.program.x, in.program.y, s);
+            c = shade_tree(in.program.x, s);
         } else {
             let m = table(select(in.back.x, in.front.x, front_facing));
             c = kajiya_kay(s, m.diffuse.xyz, vec3<f32>(0.0), 0.0, 0.0);

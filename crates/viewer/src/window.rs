@@ -564,6 +564,7 @@ impl App {
                 for w in &programs.warnings {
                     eprintln!("warning: {w}");
                 }
+                state.pipelines.set_shapes(&state.gpu, &programs.shapes);
                 self.programs = Some(programs);
             }
             let programs = self.programs.get_or_insert_with(Programs::default);

@@ -35,17 +35,24 @@ fn gpu() -> Option<Gpu> {
     }
 }
 
-#[test]
-fn the_shader_is_valid_wgsl() {
-    let source = shader_source();
+fn validate(name: &str, shade_tree: &str) {
+    let source = shader_source(shade_tree);
     let module = naga::front::wgsl::parse_str(&source)
-        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&source)));
+        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&source)));
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::default(),
     )
     .validate(&module)
-    .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&source)));
+    .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&source)));
+}
+
+#[test]
+fn the_shader_is_valid_wgsl() {
+    validate(
+        "the base shader",
+        &sprig_viewer::shade_tree::fallback_wgsl(),
+    );
 }
 
 #[test]
@@ -75,9 +82,15 @@ fn every_examples_shade_trees_compile_to_programs_that_check() {
             );
         }
         assert_eq!(programs.check(), Ok(()), "{name}");
+        // Every program has a shape, each shape's shader validates.
+        assert_eq!(programs.shape_of.len(), programs.programs.len(), "{name}");
+        for (k, shape) in programs.shapes.iter().enumerate() {
+            validate(&format!("{name}, shape {k}"), &shape.wgsl);
+        }
         assert!(!programs.sliders.is_empty(), "{name}: sliders");
         eprintln!(
-            "{name}: {roots} materials, {} instructions, {} parameters, {} packed values, {} layers, {} sliders; warnings: {:?}",
+            "{name}: {roots} materials, {} shapes, {} instructions, {} parameters, {} packed values, {} layers, {} sliders; warnings: {:?}",
+            programs.shapes.len(),
             programs.ops.len(),
             programs.params.len(),
             programs.packed.len(),
@@ -135,7 +148,7 @@ fn gpu_weights(gpu: &Gpu, packed: &[f32], points: &[[f32; 4]]) -> Vec<[f32; 2]> 
     use wgpu::util::DeviceExt;
     let source = format!(
         "{}\n{}",
-        shader_source(),
+        shader_source(&sprig_viewer::shade_tree::fallback_wgsl()),
         "@group(1) @binding(0) var<storage, read> points: array<vec4<f32>>;
 @group(1) @binding(1) var<storage, read_write> out: array<vec2<f32>>;
 @compute @workgroup_size(64)
