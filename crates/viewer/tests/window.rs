@@ -214,29 +214,42 @@ fn press(display: &str, window: &str, k: &str) {
     panic!("xdotool could not send `{k}` in ten tries");
 }
 
-/// `]` selects a shader parameter, `+` scales it live (the window says the `--set` that
-/// gives the same), `M` switches between the compiled materials and the preview's look.
-#[test]
-fn sliders_and_m_change_the_materials_live() {
-    let Some(x) = ready() else {
-        return;
-    };
+/// [`ready`], where `xdotool` (which presses the window's keys) is there too.
+fn ready_with_keys() -> Option<Xvfb> {
+    let x = ready()?;
     if xdotool(&x.display, &["version"]).is_none() {
         eprintln!("skipped: no xdotool (install xdotool) to press the window's keys");
-        return;
+        return None;
     }
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-sliders");
+    Some(x)
+}
+
+/// Opens `model` in a window on `x` with `args`, run in a fresh `folder` of the test
+/// target's, its stderr in `stderr.txt` there.
+fn open(x: &Xvfb, folder: &str, model: &str, args: &[&str]) -> (PathBuf, PathBuf, Child) {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(folder);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let log = dir.join("stderr.txt");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sprig-view"))
-        .arg(example("backlit-leaf"))
-        .args(["--size", "120x100"])
+    let child = Command::new(env!("CARGO_BIN_EXE_sprig-view"))
+        .arg(example(model))
+        .args(args)
         .current_dir(&dir)
         .env("DISPLAY", &x.display)
         .stderr(std::fs::File::create(&log).unwrap())
         .spawn()
         .unwrap();
+    (dir, log, child)
+}
+
+/// `]` selects a shader parameter, `+` scales it live (the window says the `--set` that
+/// gives the same), `M` switches between the compiled materials and the preview's look.
+#[test]
+fn sliders_and_m_change_the_materials_live() {
+    let Some(x) = ready_with_keys() else {
+        return;
+    };
+    let (_, log, mut child) = open(&x, "viewer-sliders", "backlit-leaf", &["--size", "120x100"]);
     let at = wait_for(&log, 0, "drawing on", &mut child);
     let window = xdotool(&x.display, &["search", "--sync", "--name", "sprig-view"])
         .and_then(|w| w.lines().next().map(String::from))
@@ -270,25 +283,15 @@ fn sliders_and_m_change_the_materials_live() {
 /// view, and `T` then traces the moved view.
 #[test]
 fn t_refines_the_view_and_s_saves_it() {
-    let Some(x) = ready() else {
+    let Some(x) = ready_with_keys() else {
         return;
     };
-    if xdotool(&x.display, &["version"]).is_none() {
-        eprintln!("skipped: no xdotool (install xdotool) to press the window's keys");
-        return;
-    }
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-refine");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let log = dir.join("stderr.txt");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sprig-view"))
-        .arg(example("flowering-stem"))
-        .args(["--size", "120x100", "--trace", "8"])
-        .current_dir(&dir)
-        .env("DISPLAY", &x.display)
-        .stderr(std::fs::File::create(&log).unwrap())
-        .spawn()
-        .unwrap();
+    let (dir, log, mut child) = open(
+        &x,
+        "viewer-refine",
+        "flowering-stem",
+        &["--size", "120x100", "--trace", "8"],
+    );
     let at = wait_for(&log, 0, "drawing on", &mut child);
     let window = xdotool(&x.display, &["search", "--sync", "--name", "sprig-view"])
         .and_then(|w| w.lines().next().map(String::from))
