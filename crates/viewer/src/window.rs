@@ -3,7 +3,10 @@
 //! camera's target, right or middle drag (or shift + left) pans, the wheel zooms, `R` goes
 //! back to the view file's camera, `Q` or Escape closes. cpfg's derivation controls: `N` or
 //! → one step more, `P` or ← one fewer, `A` or Home the axiom, `E` or End the last step
-//! (the file's derivation length); each derives from the axiom again. The model's folders are watched
+//! (the file's derivation length); each derives from the axiom again. Space runs (cpfg's
+//! Run): one step more after each is drawn, to the derivation length (from the axiom
+//! where the last step is shown); Space again stops. `M` switches the look of shade
+//! trees; `[` and `]` select a shader parameter, `+` and `-` scale it. The model's folders are watched
 //! (`notify`): on a save the model is loaded, derived and built again on a thread; an
 //! error is printed and named in the title while the last good plant stays on screen. The
 //! window's size and the camera (once moved) are kept across reloads.
@@ -117,7 +120,12 @@ pub fn run(scene: Scene, steps: u32, load: Loader, options: Options) -> Result<(
         programs: None,
         slider: 0,
         factors: HashMap::new(),
+        running: false,
+        length: None,
     };
+    if app.options.steps.is_none() {
+        app.length = Some(app.shown);
+    }
     event_loop
         .run_app(&mut app)
         .map_err(|e| format!("error: the window's event loop: {e}"))?;
@@ -220,6 +228,10 @@ struct App {
     /// reloads).
     slider: usize,
     factors: HashMap<String, f32>,
+    /// cpfg's Run: one step more after each derivation, to the derivation length.
+    running: bool,
+    /// The file's derivation length, once a derivation to it was made.
+    length: Option<u32>,
 }
 
 struct State {
@@ -796,7 +808,44 @@ impl App {
         }
     }
 
+    /// While running: the next step, or the end of the run at the derivation length.
+    fn run_on(&mut self) {
+        if !self.running {
+            return;
+        }
+        if self.length.is_some_and(|l| self.shown >= l) {
+            self.running = false;
+            eprintln!("sprig-view: run ended at step {}", self.shown);
+        } else {
+            self.steps = Some(self.shown.saturating_add(1));
+            self.saved = None;
+            self.again = self.reloading;
+            if !self.reloading {
+                self.reload();
+            }
+        }
+    }
+
+    /// Space: cpfg's Run from the step shown (from the axiom where the last step is
+    /// shown), or stops a run.
+    fn toggle_run(&mut self) {
+        self.running = !self.running;
+        if !self.running {
+            eprintln!("sprig-view: run stopped at step {}", self.shown);
+            return;
+        }
+        self.stop_trace();
+        if self.length.is_some_and(|l| self.shown >= l) {
+            self.steps = Some(0);
+            self.saved = None;
+            self.reload();
+        } else {
+            self.run_on();
+        }
+    }
+
     fn derive(&mut self, steps: Option<u32>) {
+        self.running = false;
         self.stop_trace();
         self.steps = steps;
         self.saved = None;
@@ -859,6 +908,10 @@ impl ApplicationHandler<UserEvent> for App {
                         self.scene = *scene;
                         self.programs = None;
                         self.shown = steps;
+                        if self.steps.is_none() {
+                            self.length = Some(steps);
+                        }
+                        self.run_on();
                         self.load_error = None;
                         self.awaiting_frame = self.saved.is_some();
                         if let Some(s) = &mut self.state {
@@ -868,6 +921,7 @@ impl ApplicationHandler<UserEvent> for App {
                     }
                     Err(e) => {
                         eprintln!("{e}");
+                        self.running = false;
                         self.load_error = Some(e);
                         format!(
                             "{} — the model has an error; the last good plant",
@@ -985,6 +1039,7 @@ impl ApplicationHandler<UserEvent> for App {
                         }
                     }
                     Key::Character("s") => self.save_trace(),
+                    Key::Named(NamedKey::Space) => self.toggle_run(),
                     Key::Character("m") => {
                         self.options.look = match self.options.look {
                             Look::Preview => Look::Materials,

@@ -243,9 +243,10 @@ fn open(x: &Xvfb, folder: &str, model: &str, args: &[&str]) -> (PathBuf, PathBuf
 }
 
 /// `]` selects a shader parameter, `+` scales it live (the window says the `--set` that
-/// gives the same), `M` switches between the compiled materials and the preview's look.
+/// gives the same), `M` switches between the compiled materials and the preview's look,
+/// Space runs the derivation.
 #[test]
-fn sliders_and_m_change_the_materials_live() {
+fn sliders_m_and_space_work_live() {
     let Some(x) = ready_with_keys() else {
         return;
     };
@@ -272,7 +273,12 @@ fn sliders_and_m_change_the_materials_live() {
     key("m");
     let at = wait_for(&log, at, "look Preview", &mut child);
     key("m");
-    wait_for(&log, at, "look Materials", &mut child);
+    let at = wait_for(&log, at, "look Materials", &mut child);
+    // Space runs from the axiom (the last step is shown) to the derivation length, 1.
+    key("space");
+    let at = wait_for(&log, at, "reloaded (step 0", &mut child);
+    let at = wait_for(&log, at, "reloaded (step 1", &mut child);
+    wait_for(&log, at, "run ended at step 1", &mut child);
     key("q");
     let status = wait(&mut child, Duration::from_secs(30));
     assert!(status.success());
