@@ -269,6 +269,36 @@ pub enum SetOverridesError {
 }
 
 impl Model {
+    /// Every file the model reads as its view file and options name them: the
+    /// L-system and view files, functions and function sets, curves, contours, surfaces,
+    /// textures, background scenes, the shader file, hair templates, colormaps and the
+    /// material table (what a viewer watches for saves). Paths as resolved for reading.
+    pub fn files_read(&self) -> Vec<PathBuf> {
+        let mut files = vec![self.files.lsystem.clone()];
+        files.extend(self.files.view.clone());
+        if let Some(v) = &self.view {
+            for f in &v.functions {
+                files.push(match f {
+                    sprig_view::FunctionEntry::File { path, .. } => path.clone(),
+                    sprig_view::FunctionEntry::Set(path) => path.clone(),
+                });
+            }
+            files.extend(v.curves.iter().map(|(p, _)| p.clone()));
+        }
+        let s = &self.settings;
+        files.extend(s.contours.iter().map(|c| c.path.clone()));
+        files.extend(s.surfaces.iter().map(|c| c.path.clone()));
+        files.extend(s.textures.iter().map(|c| c.path.clone()));
+        files.extend(s.background_scenes.iter().cloned());
+        files.extend(s.shader.clone());
+        files.extend(s.hairs.iter().map(|(p, _)| p.clone()));
+        let args = &self.files.args;
+        files.extend(args.colormaps.iter().map(|(_, p)| self.files.dir.join(p)));
+        files.extend(args.materials.iter().map(|p| self.files.dir.join(p)));
+        files.dedup();
+        files
+    }
+
     /// Loads a model; `view` overrides the view file the model names.
     pub fn load(files: ModelFiles, view: Option<&Path>) -> Result<Model, Error> {
         let mut files = files;

@@ -117,18 +117,13 @@ fn run(args: Args) -> Result<(), String> {
     }
     let t_scene = t0.elapsed();
     let Some(out) = &args.screenshot else {
-        // The folders of the model, its L-system and view files (companion files are
-        // found beside them).
+        // The folders of the model and of every file it reads (L-system, view file,
+        // companion files, shader file, textures, hair templates, colour files).
         let mut watch: Vec<PathBuf> = Vec::new();
-        let parents = [
-            Some(&model.files.lsystem),
-            model.files.view.as_ref(),
-            args.model.view.as_ref(),
-        ];
+        let mut read = model.files_read();
+        read.extend(args.model.view.clone());
         let dirs = std::iter::once(model.files.dir.clone()).chain(
-            parents
-                .into_iter()
-                .flatten()
+            read.iter()
                 .map(|f| f.parent().map(PathBuf::from).unwrap_or_default()),
         );
         for dir in dirs {
