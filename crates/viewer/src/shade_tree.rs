@@ -17,7 +17,7 @@
 //! interpreting the programs) is what a software GPU runs worst — lavapipe executes every
 //! branch of a switch under a mask, so an interpreter made the daylily's leaves 40 times
 //! slower than the preview's look — and WGSL for each material inlines the vein pattern
-//! once per material, a shader that lavapipe's LLVM had not compiled after ten minutes.
+//! once per material, a shader that lavapipe's LLVM had not compiled after two hours.
 //!
 //! Numbers and colours are read from a buffer (`P`), so that the window's sliders change
 //! them without compiling anything again; [`Programs::sliders`] says which entries each
