@@ -126,15 +126,27 @@ impl Op {
 
     /// How the instruction changes the stack's depth.
     fn depth_change(self) -> i32 {
+        self.pushes() - self.pops()
+    }
+
+    /// The values the instruction takes from the stack.
+    fn pops(self) -> i32 {
         match self {
-            Op::Const { .. } | Op::Layer { .. } | Op::LayerAlpha { .. } | Op::Veins { .. } => 1,
-            Op::Outline { .. } => -1,
-            Op::Mix => -2,
-            Op::Mean | Op::Transmit | Op::Unbump => 0,
-            Op::Scale => -1,
-            Op::Phong | Op::Hair => -3,
-            Op::Leaf => -7,
-            Op::Bump { .. } => -1,
+            Op::Const { .. } | Op::Layer { .. } | Op::LayerAlpha { .. } | Op::Veins { .. } => 0,
+            Op::Unbump => 0,
+            Op::Mean | Op::Transmit | Op::Bump { .. } => 1,
+            Op::Outline { .. } | Op::Scale => 2,
+            Op::Mix => 3,
+            Op::Phong | Op::Hair => 4,
+            Op::Leaf => 8,
+        }
+    }
+
+    /// The values it leaves (the bump instructions change the normal, not the stack).
+    fn pushes(self) -> i32 {
+        match self {
+            Op::Bump { .. } | Op::Unbump => 0,
+            _ => 1,
         }
     }
 }
@@ -370,18 +382,7 @@ impl Programs {
             for (pc, op) in ops.iter().enumerate() {
                 let fault =
                     |what: String| format!("material {root}, instruction {pc} ({op:?}): {what}");
-                let pops = match op {
-                    Op::Const { .. }
-                    | Op::Layer { .. }
-                    | Op::LayerAlpha { .. }
-                    | Op::Veins { .. } => 0,
-                    Op::Unbump => 0,
-                    Op::Mean | Op::Transmit | Op::Bump { .. } => 1,
-                    Op::Outline { .. } | Op::Scale => 2,
-                    Op::Mix => 3,
-                    Op::Phong | Op::Hair => 4,
-                    Op::Leaf => 8,
-                };
+                let pops = op.pops();
                 if depth < pops {
                     return Err(fault(format!("pops {pops} of {depth} values")));
                 }
