@@ -2,7 +2,8 @@
 //! closest hit and shadow (any hit), one core, on two sets of incoherent rays (diffuse
 //! bounces, cosine-distributed about the surface normal): from random points of all
 //! leaves (most of them deep inside the canopy), and from the points the camera sees
-//! (the first bounce of a render). The BVH build is timed too.
+//! (the first bounce of a render); and the coherent rays a render traces first: from the
+//! camera, and from what it sees towards the sun. The BVH build is timed too.
 //! Issue 4's target: at least 2 M incoherent rays per second per core. Both backends
 //! where sprig was built with Embree (found by build.rs).
 
@@ -12,7 +13,8 @@ use sprig_render::math::{Frame, Vec2, Vec3, cosine_hemisphere};
 use std::path::Path;
 use std::time::Duration;
 
-fn canopy() -> (Geometry, sprig_render::camera::RayCamera) {
+/// The scene's triangles, its camera and the direction towards its sun.
+fn canopy() -> (Geometry, sprig_render::camera::RayCamera, Vec3) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/canopy");
     let model = sprig_model::Model::open(&dir, None).expect("the canopy example loads");
     let built = model
@@ -28,7 +30,68 @@ fn canopy() -> (Geometry, sprig_render::camera::RayCamera) {
         triangles: p.scene.tris.iter().map(|t| t.p).collect(),
         ..Geometry::default()
     };
-    (g, p.camera)
+    let sun = p.lights.suns.first().map_or(Vec3::Y, |s| s.direction);
+    (g, p.camera, sun)
+}
+
+/// Camera rays through the centres of a 256² image's pixels, tile by tile (16²), and a
+/// shadow ray towards the sun from each point they hit.
+fn camera_and_sun_rays(
+    g: &Geometry,
+    camera: &sprig_render::camera::RayCamera,
+    sun: Vec3,
+    accel: &dyn sprig_render::accel::Accelerator,
+) -> (Vec<Query>, Vec<Query>) {
+    let mut cam = Vec::new();
+    for tile in 0..256u32 {
+        for i in 0..256u32 {
+            let x = (tile % 16) * 16 + i % 16;
+            let y = (tile / 16) * 16 + i / 16;
+            let (o, d) = camera.ray(x as f32 + 0.5, y as f32 + 0.5);
+            cam.push(Query::new(o, d, f32::INFINITY));
+        }
+    }
+    let mut hits = cam.clone();
+    accel.intersect_batch(&mut hits);
+    let sun = hits
+        .iter()
+        .filter_map(|q| {
+            let h = q.hit?;
+            let t = g.triangles[h.primitive as usize];
+            let mut n = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or(Vec3::Y);
+            if n.dot(q.dir) > 0.0 {
+                n = -n;
+            }
+            Some(Query::new(
+                q.origin + q.dir * h.t + n * 1e-4,
+                sun,
+                f32::INFINITY,
+            ))
+        })
+        .collect();
+    (cam, sun)
+}
+
+/// Traces `rays` in batches of 256 (the integrator's batches hold a tile's paths);
+/// returns the hit count.
+fn traced_in_batches(
+    accel: &dyn sprig_render::accel::Accelerator,
+    rays: &[Query],
+    closest: bool,
+) -> usize {
+    let mut hits = 0;
+    let mut batch = Vec::with_capacity(256);
+    for chunk in rays.chunks(256) {
+        batch.clear();
+        batch.extend_from_slice(chunk);
+        if closest {
+            accel.intersect_batch(&mut batch);
+        } else {
+            accel.occluded_batch(&mut batch);
+        }
+        hits += batch.iter().filter(|q| q.hit.is_some()).count();
+    }
+    hits
 }
 
 /// Diffuse bounces from what the camera sees: one jittered camera ray per pixel of a
@@ -84,7 +147,7 @@ fn incoherent_rays(g: &Geometry, n: usize) -> Vec<(Vec3, Vec3)> {
 }
 
 fn bench(c: &mut Criterion) {
-    let (g, camera) = canopy();
+    let (g, camera, sun_dir) = canopy();
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -158,6 +221,17 @@ fn bench(c: &mut Criterion) {
                 accel.occluded_batch(&mut q);
                 q.iter().filter(|q| q.hit.is_some()).count()
             })
+        });
+        // What a render traces first: camera rays (one per pixel), and from their hits
+        // shadow rays towards the sun (one direction for all), in the tiles' order.
+        let (cam, sun) = camera_and_sun_rays(&g, &camera, sun_dir, accel.as_ref());
+        group.throughput(Throughput::Elements(cam.len() as u64));
+        group.bench_function("camera closest hit, batched", |b| {
+            b.iter(|| traced_in_batches(accel.as_ref(), &cam, true))
+        });
+        group.throughput(Throughput::Elements(sun.len() as u64));
+        group.bench_function("sun shadow rays, batched", |b| {
+            b.iter(|| traced_in_batches(accel.as_ref(), &sun, false))
         });
         group.finish();
         let mut build_group = c.benchmark_group(format!("build/{name}"));

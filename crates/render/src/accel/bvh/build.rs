@@ -4,8 +4,9 @@
 //!    each a piece of the triangle clipped to a slab (`obvhs::splits`, after Ernst and
 //!    Greiner 2007, "Early split clipping"; what spatial splits achieve inside a build,
 //!    decided before it). A triangle then lies in several leaves.
-//! 2. **A binary BVH** over the references: `obvhs`'s parallel PLOC build (Meister and
-//!    Bittner 2018) refined by reinsertion (Bittner et al. 2013), both minimising SAH.
+//! 2. **A binary BVH** over the references, top-down by binned SAH (`sah.rs`). (It
+//!    replaced `obvhs`'s PLOC with reinsertion, whose trees took 5–13 % longer to trace
+//!    on the canopy's sun and camera rays, and no less time to build.)
 //! 3. **Collapse to eight-wide nodes** (as Embree's builders do): bottom-up, each binary
 //!    subtree gets its SAH cost as a leaf or as a node; top-down, a node opens its largest
 //!    child until it has eight, children cheaper as leaves become leaves, whose triangles
@@ -18,8 +19,6 @@ use crate::accel::Prim;
 use glam::Vec3A;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
-use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
-use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
 use obvhs::triangle::Triangle;
 use obvhs::{Boundable, splits::split_aabbs_preset};
 
@@ -115,24 +114,16 @@ fn refs_by_kind(prims: &[Prim], refs: &[u32]) -> (usize, usize) {
 /// Reference boxes and the primitive each one is of, built into one tree.
 type Group = (Vec<Aabb>, Vec<u32>);
 
-/// PLOC, then reinsertion.
+/// The binary tree over a group's references (binned SAH, `sah.rs`).
 fn binary_tree(boxes: &[Aabb], refs: Vec<u32>) -> Bvh2 {
-    let mut bvh = PlocBuilder::with_capacity(boxes.len()).build(
-        PlocSearchDistance::Medium,
-        boxes,
-        refs,
-        SortPrecision::U64,
-        3,
-    );
-    bvh.uses_spatial_splits = true;
-    ReinsertionOptimizer::default().run(&mut bvh, 0.05, None);
-    bvh
+    super::sah::build(boxes, &refs)
 }
 
 /// The references in one group, or two: those far larger than the scene their centres
-/// span (a ground plane under a plant) apart. PLOC orders primitives by Morton codes over
-/// the bounds of all boxes: a ground 100 times the plant's size left the plant a hundredth
-/// of the grid on two axes, and its tree traced at a third of the speed.
+/// span (a ground plane under a plant) apart, so that every ray towards the ground meets
+/// its box at the root. (PLOC, the binary build before, ordered primitives by Morton
+/// codes over the bounds of all boxes: a ground 100 times the plant's size left the plant
+/// a hundredth of the grid on two axes, and its tree traced at a third of the speed.)
 fn by_size(boxes: Vec<Aabb>, refs: Vec<u32>) -> Vec<Group> {
     let mut centres = Aabb::empty();
     for b in &boxes {
@@ -291,8 +282,8 @@ impl Binary {
     }
 }
 
-/// The primitives of a binary leaf. PLOC's leaves hold one reference each and name its
-/// value (our primitive id) directly, not its position in `primitive_indices`.
+/// The primitives of a binary leaf. The binary tree's leaves hold one reference each and
+/// name its value (our primitive id) directly, not its position in `primitive_indices`.
 fn leaf_prims(node: &obvhs::bvh2::node::Bvh2Node) -> std::ops::Range<u32> {
     node.first_index..node.first_index + node.prim_count
 }
@@ -397,7 +388,7 @@ fn collapse(b: &Binary, prims: &[Prim], out: &mut Built) -> Result<(Child, Bound
 
 /// A leaf of a binary subtree: its triangles packed in blocks, or its other primitives.
 /// The subtree holds one kind: `Binary::new` never marks a subtree mixing both a leaf, and
-/// PLOC's own leaves hold one reference each.
+/// the binary tree's own leaves hold one reference each.
 fn leaf(b: &Binary, i: usize, prims: &[Prim], out: &mut Built) -> Result<Child, String> {
     let ids = b.gather(i);
     let first_kind = kind(&prims[ids[0] as usize]);

@@ -6,6 +6,7 @@
 
 mod build;
 mod node;
+mod sah;
 mod traverse;
 mod tri4;
 
@@ -97,19 +98,22 @@ fn avx2() -> bool {
 fn prefetch_child(bvh: &Bvh, c: Child) {
     if c & LEAF == 0 {
         if let Some(n) = bvh.nodes.get(c as usize) {
-            super::prefetch(n);
+            // The node's four cache lines.
+            let p = n as *const node::Node as *const u8;
+            super::prefetch(p);
+            super::prefetch(p.wrapping_add(128));
         }
     } else {
         let (first, count, kind) = leaf_parts(c);
         if kind != KIND_PRIMS
-            && let Some(blocks) = bvh.tris.get(first..first + count)
+            && let Some(block) = bvh.tris.get(first)
         {
-            // Every cache line of the leaf's blocks (a block straddles three or four).
-            let bytes = std::mem::size_of_val(blocks);
-            let p = blocks.as_ptr() as *const u8;
-            for line in (0..bytes).step_by(128) {
-                super::prefetch(p.wrapping_add(line));
-            }
+            // The first block's cache lines and the next block's first (a block is 144
+            // bytes; prefetching every line of a leaf of four cost more than it saved).
+            let _ = count;
+            let p = block as *const Tri4 as *const u8;
+            super::prefetch(p);
+            super::prefetch(p.wrapping_add(128));
         }
     }
 }

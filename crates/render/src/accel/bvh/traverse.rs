@@ -249,12 +249,14 @@ fn run<const AVX2: bool>(bvh: &Bvh, queries: &mut [Query], mode: Mode) {
         // One ray: nothing to interleave with.
         q.hit = None;
         if let Some(mut l) = Lane::new(bvh, 0, q, 0) {
-            if depth <= SMALL_STACK {
-                let mut stack = [Entry::default(); SMALL_STACK];
-                l.single::<AVX2>(bvh, &mut stack, mode);
+            // The stack is zeroed for each ray: as small as the tree allows (1024 entries
+            // took longer to clear than a ray that misses everything takes to trace).
+            if depth <= 128 {
+                l.single::<AVX2>(bvh, &mut [Entry::default(); 128], mode);
+            } else if depth <= SMALL_STACK {
+                l.single::<AVX2>(bvh, &mut [Entry::default(); SMALL_STACK], mode);
             } else {
-                let mut stack = vec![Entry::default(); depth];
-                l.single::<AVX2>(bvh, &mut stack, mode);
+                l.single::<AVX2>(bvh, &mut vec![Entry::default(); depth], mode);
             }
             q.hit = l.best;
         }
