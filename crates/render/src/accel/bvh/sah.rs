@@ -1,8 +1,9 @@
 //! A top-down binary BVH build by binned SAH (Wald 2007, "On fast construction of
 //! SAH-based bounding volume hierarchies"): each node's references are split along the
 //! axis and bin boundary of least surface-area cost, recursively, down to one reference
-//! a leaf (the collapse to wide nodes decides which subtrees become leaves). Large nodes
-//! are split on several threads.
+//! a leaf (the collapse to wide nodes decides which subtrees become leaves). The
+//! references themselves are partitioned, so that every pass reads memory in order, and
+//! one pass bins all three axes; large nodes are split on several threads.
 
 use glam::Vec3A;
 use obvhs::aabb::Aabb;
@@ -14,19 +15,32 @@ const BINS: usize = 32;
 /// Nodes with fewer references are built on the thread that split their parent.
 const PARALLEL_MIN: usize = 1 << 14;
 
+/// A reference: its box, the box's centre, and the value a leaf names.
+#[derive(Clone, Copy)]
+struct Item {
+    bounds: Aabb,
+    centre: Vec3A,
+    value: u32,
+}
+
 /// A binary tree over `boxes`: leaves hold one reference each, named by its value in
 /// `refs` (what the collapse in `build.rs` reads).
 pub fn build(boxes: &[Aabb], refs: &[u32]) -> Bvh2 {
-    let centres: Vec<Vec3A> = boxes.iter().map(|b| b.center()).collect();
-    let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
-    let input = Input {
-        boxes,
-        refs,
-        centres: &centres,
-    };
-    let mut nodes = Vec::with_capacity(2 * boxes.len());
+    let mut items: Vec<Item> = boxes
+        .iter()
+        .zip(refs)
+        .map(|(b, &value)| Item {
+            bounds: *b,
+            centre: b.center(),
+            value,
+        })
+        .collect();
+    let mut nodes = Vec::with_capacity(2 * items.len());
     nodes.push(Bvh2Node::default());
-    subtree(&input, &mut order, &mut nodes, 0);
+    if !items.is_empty() {
+        let (bounds, centres) = extent(&items);
+        subtree(&mut items, bounds, centres, &mut nodes, 0);
+    }
     Bvh2 {
         nodes,
         uses_spatial_splits: true,
@@ -34,27 +48,26 @@ pub fn build(boxes: &[Aabb], refs: &[u32]) -> Bvh2 {
     }
 }
 
-struct Input<'a> {
-    boxes: &'a [Aabb],
-    refs: &'a [u32],
-    centres: &'a [Vec3A],
-}
-
-/// Writes the subtree over `order` with its root at `slot` (already in `nodes`), its
-/// other nodes appended.
-fn subtree(input: &Input, order: &mut [u32], nodes: &mut Vec<Bvh2Node>, slot: usize) {
-    let (bounds, centres) = extent(input, order);
-    if order.len() == 1 {
+/// Writes the subtree over `items` (bounds and centre bounds given) with its root at
+/// `slot` (already in `nodes`), its other nodes appended.
+fn subtree(
+    items: &mut [Item],
+    bounds: Aabb,
+    centres: Aabb,
+    nodes: &mut Vec<Bvh2Node>,
+    slot: usize,
+) {
+    if let [one] = items {
         nodes[slot] = Bvh2Node {
-            aabb: bounds,
+            aabb: one.bounds,
             prim_count: 1,
-            first_index: input.refs[order[0] as usize],
+            first_index: one.value,
             ..Bvh2Node::default()
         };
         return;
     }
-    let mid = split(input, order, &centres);
-    let (left, right) = order.split_at_mut(mid);
+    let mid = split(items, &centres);
+    let (left, right) = items.split_at_mut(mid);
     // The children sit side by side: the left one at `first`, the right one after it.
     let first = nodes.len();
     nodes[slot] = Bvh2Node {
@@ -65,18 +78,19 @@ fn subtree(input: &Input, order: &mut [u32], nodes: &mut Vec<Bvh2Node>, slot: us
     };
     nodes.push(Bvh2Node::default());
     nodes.push(Bvh2Node::default());
+    let ((lb, lc), (rb, rc)) = (extent(left), extent(right));
     if left.len() + right.len() < PARALLEL_MIN {
-        subtree(input, left, nodes, first);
-        subtree(input, right, nodes, first + 1);
+        subtree(left, lb, lc, nodes, first);
+        subtree(right, rb, rc, nodes, first + 1);
         return;
     }
-    let alone = |part: &mut [u32]| {
+    let alone = |part: &mut [Item], b: Aabb, c: Aabb| {
         let mut v = Vec::with_capacity(2 * part.len());
         v.push(Bvh2Node::default());
-        subtree(input, part, &mut v, 0);
+        subtree(part, b, c, &mut v, 0);
         v
     };
-    let (l, r) = rayon::join(|| alone(left), || alone(right));
+    let (l, r) = rayon::join(|| alone(left, lb, lc), || alone(right, rb, rc));
     place(l, first, nodes);
     place(r, first + 1, nodes);
 }
@@ -98,72 +112,140 @@ fn place(sub: Vec<Bvh2Node>, slot: usize, nodes: &mut Vec<Bvh2Node>) {
     nodes.extend(it.map(fix));
 }
 
-/// The bounds of the references' boxes and of their centres.
-fn extent(input: &Input, order: &[u32]) -> (Aabb, Aabb) {
+/// The bounds of the items' boxes and of their centres.
+fn extent(items: &[Item]) -> (Aabb, Aabb) {
     let (mut b, mut c) = (Aabb::empty(), Aabb::empty());
-    for &i in order {
-        b = b.union(&input.boxes[i as usize]);
-        c.extend(input.centres[i as usize]);
+    for it in items {
+        b = b.union(&it.bounds);
+        c.extend(it.centre);
     }
     (b, c)
 }
 
-/// Reorders `order` into two non-empty parts by the cheapest binned split; returns where
-/// the second starts. References whose centres coincide are halved by count.
-fn split(input: &Input, order: &mut [u32], centres: &Aabb) -> usize {
+/// The bins of all three axes, filled in one pass.
+struct Bins {
+    count: [[u32; BINS]; 3],
+    bounds: [[Aabb; BINS]; 3],
+}
+
+/// Reorders `items` into two non-empty parts by the cheapest binned split; returns where
+/// the second starts. Items whose centres coincide are halved by count.
+fn split(items: &mut [Item], centres: &Aabb) -> usize {
     let extent = centres.max - centres.min;
+    let scale = Vec3A::select(
+        extent.cmpgt(Vec3A::ZERO),
+        Vec3A::splat(BINS as f32) / extent,
+        Vec3A::ZERO,
+    );
+    let mut bins = Bins {
+        count: [[0; BINS]; 3],
+        bounds: [[Aabb::empty(); BINS]; 3],
+    };
+    for it in items.iter() {
+        let k = bin3(it.centre, centres.min, scale);
+        for (axis, &b) in k.iter().enumerate() {
+            bins.count[axis][b] += 1;
+            bins.bounds[axis][b] = bins.bounds[axis][b].union(&it.bounds);
+        }
+    }
     let mut best: Option<(f32, usize, usize)> = None; // cost, axis, bin boundary
-    for axis in 0..3 {
-        if extent[axis] <= 0.0 {
-            continue;
-        }
-        let scale = BINS as f32 / extent[axis];
-        let mut count = [0u32; BINS];
-        let mut bins = [Aabb::empty(); BINS];
-        for &i in order.iter() {
-            let k = bin(input.centres[i as usize][axis], centres.min[axis], scale);
-            count[k] += 1;
-            bins[k] = bins[k].union(&input.boxes[i as usize]);
-        }
-        // Right-to-left areas and counts, then the left-to-right sweep.
-        let mut right_area = [0f32; BINS];
-        let mut right_count = [0u32; BINS];
-        let (mut acc, mut n) = (Aabb::empty(), 0);
-        for k in (1..BINS).rev() {
-            acc = acc.union(&bins[k]);
-            n += count[k];
-            right_area[k] = acc.half_area();
-            right_count[k] = n;
-        }
-        let (mut acc, mut n) = (Aabb::empty(), 0);
-        for k in 1..BINS {
-            acc = acc.union(&bins[k - 1]);
-            n += count[k - 1];
-            if n == 0 || right_count[k] == 0 {
-                continue;
-            }
-            let cost = acc.half_area() * n as f32 + right_area[k] * right_count[k] as f32;
-            if best.is_none_or(|b| cost < b.0) {
-                best = Some((cost, axis, k));
-            }
+    for axis in (0..3).filter(|&a| extent[a] > 0.0) {
+        if let Some((cost, k)) = sweep(&bins.count[axis], &bins.bounds[axis])
+            && best.is_none_or(|b| cost < b.0)
+        {
+            best = Some((cost, axis, k));
         }
     }
     let Some((_, axis, k)) = best else {
-        return order.len() / 2;
+        return items.len() / 2;
     };
-    let scale = BINS as f32 / extent[axis];
-    let (lo, c) = (centres.min[axis], input.centres);
     let mut mid = 0;
-    for j in 0..order.len() {
-        if bin(c[order[j] as usize][axis], lo, scale) < k {
-            order.swap(mid, j);
+    for j in 0..items.len() {
+        if bin(items[j].centre[axis], centres.min[axis], scale[axis]) < k {
+            items.swap(mid, j);
             mid += 1;
         }
     }
     mid
 }
 
+/// The cheapest boundary of one axis' bins (cost, first bin of the right side), if any
+/// leaves both sides non-empty.
+fn sweep(count: &[u32; BINS], bounds: &[Aabb; BINS]) -> Option<(f32, usize)> {
+    let mut right_area = [0f32; BINS];
+    let mut right_count = [0u32; BINS];
+    let (mut acc, mut n) = (Aabb::empty(), 0);
+    for k in (1..BINS).rev() {
+        acc = acc.union(&bounds[k]);
+        n += count[k];
+        right_area[k] = acc.half_area();
+        right_count[k] = n;
+    }
+    let mut best: Option<(f32, usize)> = None;
+    let (mut acc, mut n) = (Aabb::empty(), 0);
+    for k in 1..BINS {
+        acc = acc.union(&bounds[k - 1]);
+        n += count[k - 1];
+        if n == 0 || right_count[k] == 0 {
+            continue;
+        }
+        let cost = acc.half_area() * n as f32 + right_area[k] * right_count[k] as f32;
+        if best.is_none_or(|b| cost < b.0) {
+            best = Some((cost, k));
+        }
+    }
+    best
+}
+
 #[inline(always)]
 fn bin(x: f32, lo: f32, scale: f32) -> usize {
     (((x - lo) * scale) as usize).min(BINS - 1)
+}
+
+#[inline(always)]
+fn bin3(x: Vec3A, lo: Vec3A, scale: Vec3A) -> [usize; 3] {
+    let b = (x - lo) * scale;
+    [0, 1, 2].map(|a| (b[a] as usize).min(BINS - 1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_reference_in_one_leaf_and_boxes_nest() {
+        // More than PARALLEL_MIN, so that subtrees are built apart and placed; a third
+        // of them at z = 0, many with equal centres.
+        let n = 2 * PARALLEL_MIN as u32;
+        let boxes: Vec<Aabb> = (0..n)
+            .map(|i| {
+                let x = (i % 20) as f32;
+                let y = ((i / 20) % 20) as f32;
+                let z = (i / 400) as f32 * if i % 3 == 0 { 0.0 } else { 1.0 };
+                Aabb::new(Vec3A::new(x, y, z), Vec3A::new(x + 0.5, y + 0.5, z + 0.5))
+            })
+            .collect();
+        let refs: Vec<u32> = (0..n).map(|i| 7 * i).collect();
+        let bvh = build(&boxes, &refs);
+        let mut seen = Vec::new();
+        let mut todo = vec![0usize];
+        while let Some(i) = todo.pop() {
+            let n = bvh.nodes[i];
+            if n.prim_count > 0 {
+                assert_eq!(n.prim_count, 1);
+                let r = n.first_index;
+                let b = boxes[(r / 7) as usize];
+                assert_eq!((n.aabb.min, n.aabb.max), (b.min, b.max));
+                seen.push(r);
+                continue;
+            }
+            for c in [n.first_index as usize, n.first_index as usize + 1] {
+                let k = bvh.nodes[c].aabb;
+                assert!(n.aabb.min.cmple(k.min).all() && n.aabb.max.cmpge(k.max).all());
+                todo.push(c);
+            }
+        }
+        seen.sort_unstable();
+        assert_eq!(seen, refs);
+    }
 }

@@ -35,8 +35,6 @@ struct Lane {
     boxes: RayBoxes,
     origin: Vec3A,
     dir: Vec3A,
-    o: [f32; 3],
-    d: [f32; 3],
     tmax: f32,
     best: Option<Hit>,
     next: Child,
@@ -55,8 +53,6 @@ impl Lane {
             boxes: RayBoxes::new(origin, dir),
             origin,
             dir,
-            o: origin.to_array(),
-            d: dir.to_array(),
             tmax: q.tmax,
             best: None,
             next: bvh.root,
@@ -99,15 +95,7 @@ impl Lane {
     /// a shadow ray has found its hit.
     #[inline(always)]
     fn leaf(&mut self, bvh: &Bvh, stack: &[Entry], child: Child, mode: Mode) -> bool {
-        if let Some(h) = leaf(
-            bvh,
-            child,
-            &self.o,
-            &self.d,
-            self.origin,
-            self.dir,
-            self.tmax,
-        ) {
+        if let Some(h) = leaf(bvh, child, self.origin, self.dir, self.tmax, mode) {
             self.tmax = h.t;
             self.best = Some(h);
             if mode == Mode::Any {
@@ -301,18 +289,11 @@ fn interleave<const AVX2: bool>(
     }
 }
 
-/// The nearest hit in a leaf.
+/// The nearest hit in a leaf (in `Mode::Any`, the first found, its primitive unnamed).
 #[inline(always)]
-fn leaf(
-    bvh: &Bvh,
-    child: Child,
-    o: &[f32; 3],
-    d: &[f32; 3],
-    origin: Vec3A,
-    dir: Vec3A,
-    tmax: f32,
-) -> Option<Hit> {
+fn leaf(bvh: &Bvh, child: Child, origin: Vec3A, dir: Vec3A, tmax: f32, mode: Mode) -> Option<Hit> {
     let (first, count, kind) = leaf_parts(child);
+    let (o, d) = (&origin.to_array(), &dir.to_array());
     let mut best: Option<Hit> = None;
     let mut tmax = tmax;
     if kind == KIND_PRIMS {
@@ -336,6 +317,16 @@ fn leaf(
             .zip(&bvh.tri_ids[first..first + count])
         {
             if let Some(h) = b.intersect(o, d, 0.0, tmax) {
+                if mode == Mode::Any {
+                    // Only whether something was hit matters (`Query::blocked`): the ids,
+                    // kept apart, would cost a cache miss.
+                    return Some(Hit {
+                        primitive: 0,
+                        t: h.t,
+                        u: 0.0,
+                        v: 0.0,
+                    });
+                }
                 tmax = h.t;
                 best = Some(Hit {
                     primitive: ids[h.lane],
