@@ -88,7 +88,7 @@ pub fn build(prims: &[Prim]) -> Result<Built, String> {
     };
     let mut tops = Vec::new();
     for (boxes, refs) in groups {
-        let binary = Binary::new(binary_tree(&boxes, refs), prims);
+        let binary = Binary::new(binary_tree(boxes, refs), prims);
         tops.push(collapse(&binary, prims, &mut out)?);
     }
     out.root = match tops[..] {
@@ -115,8 +115,8 @@ fn refs_by_kind(prims: &[Prim], refs: &[u32]) -> (usize, usize) {
 type Group = (Vec<Aabb>, Vec<u32>);
 
 /// The binary tree over a group's references (binned SAH, `sah.rs`).
-fn binary_tree(boxes: &[Aabb], refs: Vec<u32>) -> Bvh2 {
-    super::sah::build(boxes, &refs)
+fn binary_tree(boxes: Vec<Aabb>, refs: Vec<u32>) -> Bvh2 {
+    super::sah::build(boxes, refs)
 }
 
 /// The references in one group, or two: those far larger than the scene their centres

@@ -15,26 +15,30 @@ const BINS: usize = 32;
 /// Nodes with fewer references are built on the thread that split their parent.
 const PARALLEL_MIN: usize = 1 << 14;
 
-/// A reference: its box, the box's centre, and the value a leaf names.
+/// A reference: its box and the value a leaf names (48 bytes; the centre is computed
+/// where it is needed, which costs less than the memory to keep it).
 #[derive(Clone, Copy)]
 struct Item {
     bounds: Aabb,
-    centre: Vec3A,
     value: u32,
+}
+
+impl Item {
+    #[inline(always)]
+    fn centre(&self) -> Vec3A {
+        (self.bounds.min + self.bounds.max) * 0.5
+    }
 }
 
 /// A binary tree over `boxes`: leaves hold one reference each, named by its value in
 /// `refs` (what the collapse in `build.rs` reads).
-pub fn build(boxes: &[Aabb], refs: &[u32]) -> Bvh2 {
+pub fn build(boxes: Vec<Aabb>, refs: Vec<u32>) -> Bvh2 {
     let mut items: Vec<Item> = boxes
         .iter()
-        .zip(refs)
-        .map(|(b, &value)| Item {
-            bounds: *b,
-            centre: b.center(),
-            value,
-        })
+        .zip(&refs)
+        .map(|(b, &value)| Item { bounds: *b, value })
         .collect();
+    drop((boxes, refs));
     let mut nodes = Vec::with_capacity(2 * items.len());
     nodes.push(Bvh2Node::default());
     if !items.is_empty() {
@@ -117,7 +121,7 @@ fn extent(items: &[Item]) -> (Aabb, Aabb) {
     let (mut b, mut c) = (Aabb::empty(), Aabb::empty());
     for it in items {
         b = b.union(&it.bounds);
-        c.extend(it.centre);
+        c.extend(it.centre());
     }
     (b, c)
 }
@@ -142,7 +146,7 @@ fn split(items: &mut [Item], centres: &Aabb) -> usize {
         bounds: [[Aabb::empty(); BINS]; 3],
     };
     for it in items.iter() {
-        let k = bin3(it.centre, centres.min, scale);
+        let k = bin3(it.centre(), centres.min, scale);
         for (axis, &b) in k.iter().enumerate() {
             bins.count[axis][b] += 1;
             bins.bounds[axis][b] = bins.bounds[axis][b].union(&it.bounds);
@@ -161,7 +165,7 @@ fn split(items: &mut [Item], centres: &Aabb) -> usize {
     };
     let mut mid = 0;
     for j in 0..items.len() {
-        if bin(items[j].centre[axis], centres.min[axis], scale[axis]) < k {
+        if bin(items[j].centre()[axis], centres.min[axis], scale[axis]) < k {
             items.swap(mid, j);
             mid += 1;
         }
@@ -226,7 +230,7 @@ mod tests {
             })
             .collect();
         let refs: Vec<u32> = (0..n).map(|i| 7 * i).collect();
-        let bvh = build(&boxes, &refs);
+        let bvh = build(boxes.clone(), refs.clone());
         let mut seen = Vec::new();
         let mut todo = vec![0usize];
         while let Some(i) = todo.pop() {
