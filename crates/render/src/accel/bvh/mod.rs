@@ -1,6 +1,7 @@
 //! sprig's own BVH, built to trace incoherent rays on a CPU as Embree does: eight-wide
-//! nodes with quantized boxes (`node.rs`), triangles four to a leaf block for SIMD tests
-//! (`tri4.rs`), a build with split references, SAH collapse (`build.rs`), and ordered
+//! nodes with float boxes (`node.rs`), triangles four to a leaf block for SIMD tests
+//! (`tri4.rs`), a build with split references, a binned SAH binary tree (`sah.rs`) and
+//! its SAH collapse (`build.rs`), and ordered
 //! traversal compiled for AVX2 where the processor has it (`traverse.rs`). Spheres and
 //! curve segments (hairs) sit in leaves of their own.
 
