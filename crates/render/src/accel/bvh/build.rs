@@ -24,9 +24,11 @@ use obvhs::{Boundable, splits::split_aabbs_preset};
 
 /// SAH cost of testing one leaf block (four triangles, or one other primitive), relative
 /// to a binary node's box test. An eight-wide node replaces about three levels of binary
-/// nodes with one visit, so a binary node costs less than a block here.
+/// nodes with one visit, so a binary node costs less than a block here. (With float
+/// nodes and the SAH build, 0.5 traced the canopy's sun rays 7–15 % faster than 0.35 and
+/// its camera and leaf rays 2–5 % faster; 0.7 was slower on the leaves' rays.)
 const COST_BLOCK: f32 = 1.0;
-const COST_NODE: f32 = 0.35;
+const COST_NODE: f32 = 0.5;
 /// The most triangles in a leaf (in blocks of four), and the most other primitives.
 const MAX_LEAF_TRIANGLES: u32 = 16;
 const MAX_LEAF_PRIMS: u32 = 4;
