@@ -6,7 +6,8 @@
 //!    decided before it). A triangle then lies in several leaves.
 //! 2. **A binary BVH** over the references, top-down by binned SAH (`sah.rs`). (It
 //!    replaced `obvhs`'s PLOC with reinsertion, whose trees took 5–13 % longer to trace
-//!    on the canopy's sun and camera rays, and no less time to build.)
+//!    on the canopy's sun and camera rays; the canopy's build on one thread takes about
+//!    2.0 s instead of 1.6 s, on two about the same.)
 //! 3. **Collapse to eight-wide nodes** (as Embree's builders do): bottom-up, each binary
 //!    subtree gets its SAH cost as a leaf or as a node; top-down, a node opens its largest
 //!    child until it has eight, children cheaper as leaves become leaves, whose triangles

@@ -1,9 +1,9 @@
 //! sprig's own BVH, built to trace incoherent rays on a CPU as Embree does: eight-wide
 //! nodes with float boxes (`node.rs`), triangles four to a leaf block for SIMD tests
 //! (`tri4.rs`), a build with split references, a binned SAH binary tree (`sah.rs`) and
-//! its SAH collapse (`build.rs`), and ordered
-//! traversal compiled for AVX2 where the processor has it (`traverse.rs`). Spheres and
-//! curve segments (hairs) sit in leaves of their own.
+//! its SAH collapse (`build.rs`), and ordered traversal compiled for AVX2 where the
+//! processor has it (`traverse.rs`). Spheres and curve segments (hairs) sit in leaves of
+//! their own.
 
 mod build;
 mod node;
@@ -105,13 +105,12 @@ fn prefetch_child(bvh: &Bvh, c: Child) {
             super::prefetch(p.wrapping_add(128));
         }
     } else {
-        let (first, count, kind) = leaf_parts(c);
+        let (first, _, kind) = leaf_parts(c);
         if kind != KIND_PRIMS
             && let Some(block) = bvh.tris.get(first)
         {
             // The first block's cache lines and the next block's first (a block is 144
             // bytes; prefetching every line of a leaf of four cost more than it saved).
-            let _ = count;
             let p = block as *const Tri4 as *const u8;
             super::prefetch(p);
             super::prefetch(p.wrapping_add(128));
