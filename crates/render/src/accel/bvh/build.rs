@@ -5,8 +5,8 @@
 //!    Greiner 2007, "Early split clipping"; what spatial splits achieve inside a build,
 //!    decided before it). A triangle then lies in several leaves.
 //! 2. **A binary BVH** over the references, top-down by binned SAH (`sah.rs`). (It
-//!    replaced `obvhs`'s PLOC with reinsertion, whose trees took 5–13 % longer to trace
-//!    on the canopy's sun and camera rays; the canopy's build on one thread takes about
+//!    replaced `obvhs`'s PLOC with reinsertion, whose trees took 7–13 % longer to trace
+//!    on the canopy's sun rays (1–2 % on its camera rays); the canopy's build on one thread takes about
 //!    2.0 s instead of 1.6 s, on two about the same.)
 //! 3. **Collapse to eight-wide nodes** (as Embree's builders do): bottom-up, each binary
 //!    subtree gets its SAH cost as a leaf or as a node; top-down, a node opens its largest
