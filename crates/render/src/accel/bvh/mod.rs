@@ -206,7 +206,26 @@ mod tests {
         g
     }
 
+    /// Random rays, then runs of eight of one direction (shadow rays towards one light),
+    /// some with a ray that cannot hit (no direction or a NaN origin).
     fn rays() -> Vec<Query> {
+        let mut rays = random_rays();
+        for i in 0..1600 {
+            let g = 3000 + i / 8;
+            let d = Vec3::new(r(g, 26), r(g, 27), r(g, 28)) * 2.0 - Vec3::ONE;
+            let o = Vec3::new(r(i, 29), r(i, 30), r(i, 31)) * 12.0 - Vec3::ONE;
+            let q = match (g % 9, i % 8) {
+                (0, 3) => Query::new(Vec3::splat(f32::NAN), d, f32::INFINITY),
+                (1, 5) => Query::new(o, Vec3::ZERO, f32::INFINITY),
+                (2, _) => Query::new(o, Vec3::new(d.x, 0.0, -0.0), 4.0),
+                _ => Query::new(o, d, if g % 4 == 0 { 3.0 } else { f32::INFINITY }),
+            };
+            rays.push(q);
+        }
+        rays
+    }
+
+    fn random_rays() -> Vec<Query> {
         (0..3000)
             .map(|i| {
                 let o = Vec3::new(r(i, 20), r(i, 21), r(i, 22)) * 12.0 - Vec3::ONE;
@@ -228,6 +247,9 @@ mod tests {
 
     /// Every primitive tested against every ray: the answers the BVH must give.
     fn brute(prims: &[Prim], q: &Query) -> Vec<(u32, f32)> {
+        if !q.origin.is_finite() || q.dir == Vec3::ZERO {
+            return Vec::new(); // no ray: nothing hit
+        }
         let ray = Ray::new(
             Vec3A::from(q.origin),
             super::super::positive_zeros(Vec3A::from(q.dir)),
