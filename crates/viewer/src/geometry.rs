@@ -26,6 +26,8 @@ pub const UNLIT: u32 = 4;
 pub const HAIR: u32 = 8;
 /// The back side of a surface (the leaf BDF's back colour).
 pub const BACK: u32 = 16;
+/// An edge of a wireframe (`Group::Wire`): its normal holds its colour.
+pub const WIRE: u32 = 32;
 
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -90,6 +92,8 @@ pub enum Group {
     Hair,
     /// Shade trees of program shape k (`shade_tree::Programs::shapes`).
     Shape(u32),
+    /// Wireframe edges (vertex pairs, [`WIRE`]), drawn in order on top of everything.
+    Wire,
 }
 
 /// Everything the GPU draws a scene with, for one view.
@@ -133,16 +137,27 @@ impl Materials {
     }
 }
 
+/// How [`build`] draws: the lighting, and whether as a wireframe.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Drawing {
+    /// `None`: as the scene's render mode says.
+    pub shading: Option<Shading>,
+    /// Each triangle's edges instead of the triangle, in the colour of its colour index,
+    /// as `sprig preview --wireframe` (and cpfg's `render mode: wireframe`) draws them.
+    pub wireframe: bool,
+}
+
 /// Builds the vertices of every triangle the preview would draw of `scene` in `view`
-/// (`ss` samples a pixel along each axis), with `shading` (`None`: as the scene says).
-/// Shade trees draw with `programs` (the scene's, compiled).
+/// (`ss` samples a pixel along each axis), lit and shaded as `drawing` says. Shade
+/// trees draw with `programs` (the scene's, compiled).
 pub fn build(
     scene: &Scene,
     view: &View,
     ss: u32,
-    shading: Option<Shading>,
+    drawing: Drawing,
     programs: &Programs,
 ) -> Geometry {
+    let shading = drawing.shading;
     let shading = shading.unwrap_or_else(|| sprig_preview::shading_for(scene));
     let shader = Shader::new(scene, shading);
     let table_len = scene.colors.len().max(1);
@@ -156,7 +171,12 @@ pub fn build(
     // Flat shade trees by root node: one entry each.
     let mut flat: HashMap<u32, u32> = HashMap::new();
     let mut groups: std::collections::BTreeMap<Group, Vec<Vertex>> = Default::default();
-    groups.insert(Group::Plain, Vec::with_capacity(scene.triangle_count() * 3));
+    let (first, corners) = if drawing.wireframe {
+        (Group::Wire, 6)
+    } else {
+        (Group::Plain, 3)
+    };
+    groups.insert(first, Vec::with_capacity(scene.triangle_count() * corners));
     let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
     sprig_preview::triangles(scene, view, ss, &mut |t: &Triangle| {
         let look = scene
@@ -164,6 +184,18 @@ pub fn build(
             .get(t.appearance as usize)
             .copied()
             .unwrap_or_default();
+        if drawing.wireframe {
+            let vertices = groups.entry(Group::Wire).or_default();
+            push_edges(
+                vertices,
+                t,
+                scene.colors.get(look.color).diffuse,
+                view,
+                &mut near,
+                &mut far,
+            );
+            return;
+        }
         let lit = if t.lit { 0 } else { UNLIT };
         let hair = if t.hair_tangent.is_some() { HAIR } else { 0 };
         let back_side = if t.side == Side::Back { BACK } else { 0 };
@@ -255,6 +287,34 @@ pub fn build(
         light_direction: shader.light_direction().into(),
         shading,
         depths,
+    }
+}
+
+/// A triangle's three edges as pairs of [`WIRE`] vertices of colour `color` (linear), the
+/// camera depths they span widening `near..far`.
+fn push_edges(
+    out: &mut Vec<Vertex>,
+    t: &Triangle,
+    color: [f32; 3],
+    view: &View,
+    near: &mut f64,
+    far: &mut f64,
+) {
+    for k in 0..3 {
+        for v in [&t.vertices[k], &t.vertices[(k + 1) % 3]] {
+            let z = view.camera_space(v.position).z;
+            *near = near.min(z);
+            *far = far.max(z);
+            out.push(Vertex {
+                position: v.position,
+                normal: color,
+                front: [0; 3],
+                back: [0; 3],
+                flags: WIRE,
+                uv: v.uv,
+                program: [0; 2],
+            });
+        }
     }
 }
 

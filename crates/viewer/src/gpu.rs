@@ -167,11 +167,15 @@ struct PipelineSet {
 /// The fragment shader a group of triangles is drawn with in a look.
 fn fragment(look: Look, group: Group) -> &'static str {
     match (look, group) {
+        (_, Group::Wire) => FS_WIRE,
         (Look::Preview, _) | (Look::Materials, Group::Plain) => "fs",
         (Look::Materials, Group::Hair) => "fs_hairs",
         (Look::Materials, Group::Shape(_)) => "fs_materials",
     }
 }
+
+/// The fragment shader of wireframe edges, whose pipelines draw lines over everything.
+const FS_WIRE: &str = "fs_wire";
 
 const ATTRIBUTES: [wgpu::VertexAttribute; 7] = wgpu::vertex_attr_array![
     0 => Float32x3, 1 => Float32x3, 2 => Uint32x3, 3 => Uint32x3, 4 => Uint32,
@@ -249,7 +253,7 @@ impl Pipelines {
         };
         let mut fragments: Vec<&'static str> = Vec::new();
         for &look in looks {
-            for group in [Group::Plain, Group::Hair, Group::Shape(0)] {
+            for group in [Group::Plain, Group::Hair, Group::Shape(0), Group::Wire] {
                 let f = fragment(look, group);
                 if !fragments.contains(&f) {
                     fragments.push(f);
@@ -315,6 +319,7 @@ impl Pipelines {
         samples: u32,
         fragment: &str,
     ) -> wgpu::RenderPipeline {
+        let wire = fragment == FS_WIRE;
         gpu.device
             .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("sprig-view pipeline"),
@@ -330,18 +335,27 @@ impl Pipelines {
                     })],
                 },
                 primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    topology: if wire {
+                        wgpu::PrimitiveTopology::LineList
+                    } else {
+                        wgpu::PrimitiveTopology::TriangleList
+                    },
                     front_face: wgpu::FrontFace::Ccw,
-                    cull_mode: Some(cull),
+                    cull_mode: (!wire).then_some(cull),
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    // Reversed depth: 1 nearest.
-                    depth_compare: Some(wgpu::CompareFunction::Greater),
+                    depth_write_enabled: Some(!wire),
+                    // Reversed depth: 1 nearest. Edges are drawn over everything, later
+                    // over earlier, as the preview draws them.
+                    depth_compare: Some(if wire {
+                        wgpu::CompareFunction::Always
+                    } else {
+                        wgpu::CompareFunction::Greater
+                    }),
                     stencil: Default::default(),
-                    bias,
+                    bias: if wire { Default::default() } else { bias },
                 }),
                 multisample: wgpu::MultisampleState {
                     count: samples,
@@ -422,13 +436,15 @@ impl Buffers {
         let limit = device.limits().max_buffer_size;
         let per_triangle = 3 * std::mem::size_of::<Vertex>() as u64;
         // At least one triangle a buffer: any device allows buffers of 256 MiB.
-        let triangles_per_buffer = (limit / per_triangle).clamp(1, u32::MAX as u64 / 3) as usize;
+        let triangles_per_buffer = (limit / per_triangle).clamp(2, u32::MAX as u64 / 3) as usize;
+        // Whole triangles and whole edges (vertex pairs) in each buffer.
+        let per_buffer = triangles_per_buffer / 2 * 6;
         let mut vertices = Vec::new();
         let mut from = 0;
         for &(group, n) in &geometry.groups {
             let of_group = &geometry.vertices[from..from + n];
             from += n;
-            for chunk in of_group.chunks(triangles_per_buffer * 3) {
+            for chunk in of_group.chunks(per_buffer) {
                 let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("sprig-view vertices"),
                     contents: bytemuck::cast_slice(chunk),
@@ -668,7 +684,10 @@ impl Buffers {
         });
         pass.set_bind_group(0, &self.bindings, &[]);
         for face in 0..2 {
-            for ((buffer, n, _), set) in self.vertices.iter().zip(&sets) {
+            for ((buffer, n, group), set) in self.vertices.iter().zip(&sets) {
+                if face == 1 && *group == Group::Wire {
+                    continue; // lines have no back
+                }
                 pass.set_pipeline(&set.faces[face]);
                 pass.set_vertex_buffer(0, buffer.slice(..));
                 pass.draw(0..*n, 0..1);

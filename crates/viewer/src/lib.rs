@@ -46,8 +46,8 @@ pub enum Error {
     Gpu(String),
 }
 
-/// What [`screenshot`] draws: the preview's options (size, shading, supersampling), one
-/// record for both (`wireframe` is not drawn yet: an error).
+/// What [`screenshot`] draws: the preview's options (size, shading, supersampling,
+/// wireframe), one record for both.
 pub use sprig_preview::Options;
 
 /// Draws `scene` offscreen and returns the image (sRGB, 8 bits), sampled and averaged as
@@ -60,11 +60,6 @@ pub fn screenshot(
 ) -> Result<image::RgbImage, Error> {
     // The preview's limits: 1 to 4 samples along each axis, samples within its budget.
     opts.check().map_err(Error::Options)?;
-    if opts.wireframe {
-        return Err(Error::Options(
-            "the viewer draws no wireframes yet (sprig preview --wireframe does)".into(),
-        ));
-    }
     let ss = opts.supersample;
     let (w, h) = (opts.width.max(1) * ss, opts.height.max(1) * ss);
     let limits = gpu.device.limits();
@@ -89,7 +84,11 @@ pub fn screenshot(
         Look::Materials => shade_tree::Programs::compile(scene),
         Look::Preview => shade_tree::Programs::default(),
     };
-    let geometry = geometry::build(scene, &view, ss, opts.shading, &programs);
+    let drawing = geometry::Drawing {
+        shading: opts.shading,
+        wireframe: opts.wireframe || scene.render_mode == sprig_scene::RenderMode::Wireframe,
+    };
+    let geometry = geometry::build(scene, &view, ss, drawing, &programs);
     // The GPU's own errors (out of memory, limits) as errors, not the default panic.
     let oom = gpu.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let validation = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);

@@ -31,6 +31,11 @@ struct Args {
     /// Lighting: `unlit`, `flat` or `smooth`; by default as the view file's `render mode:`.
     #[arg(long)]
     shading: Option<Shading>,
+    /// Draw each triangle's edges in its colour, on top of everything, as `sprig preview
+    /// --wireframe` does (also where the view file says `render mode: wireframe`). In
+    /// the window, `W` switches.
+    #[arg(long)]
+    wireframe: bool,
     /// Samples per pixel along each axis (1 to 4); default 2, or 4 where the view file
     /// says `antialiasing: on`, as `sprig preview`.
     #[arg(long)]
@@ -110,11 +115,6 @@ fn run(args: Args) -> Result<(), String> {
         sprig_material::Renderer::OpenGl
     };
     let (model, scene, steps) = load(&load_args, renderer)?;
-    if scene.render_mode == sprig_scene::RenderMode::Wireframe && !quiet {
-        eprintln!(
-            "warning: the viewer draws `render mode: wireframe` filled (sprig preview draws edges)"
-        );
-    }
     let t_scene = t0.elapsed();
     let Some(out) = &args.screenshot else {
         // The folders of the model and of every file it reads (L-system, view file,
@@ -148,6 +148,7 @@ fn run(args: Args) -> Result<(), String> {
             sprig_viewer::window::Options {
                 size: args.size,
                 shading: args.shading,
+                wireframe: args.wireframe,
                 look: args.look,
                 watch,
                 steps: args.model.steps,
@@ -171,7 +172,7 @@ fn run(args: Args) -> Result<(), String> {
         height: args.size.1,
         shading: args.shading,
         supersample,
-        wireframe: false,
+        wireframe: args.wireframe,
     };
     let t1 = Instant::now();
     let image = sprig_viewer::screenshot(&gpu, &scene, &view_opts, args.look)

@@ -49,7 +49,8 @@ const COLORMAP_SURFACE: u32 = 2u;
 const TREE: u32 = 3u;
 // flags & 4: never lit (pixel lines, hairs).
 const UNLIT: u32 = 4u;
-// flags & 8: a hair, whose normal is its tangent; flags & 16: the back side of a surface.
+// flags & 8: a hair, whose normal is its tangent; flags & 16: the back side of a surface;
+// flags & 32: a wireframe edge, whose normal is its colour.
 const HAIR: u32 = 8u;
 const BACK: u32 = 16u;
 
@@ -167,6 +168,12 @@ fn fs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4
     let e = to_eye(in.world);
     let g = facing(e, dpdx(in.world), dpdy(in.world));
     return preview_shade(in, front_facing, g, e);
+}
+
+// Wireframe edges (`geometry::WIRE`): their colour, unlit, carried in the normal.
+@fragment
+fn fs_wire(in: VsOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(in.normal, 1.0);
 }
 
 // Hairs in the materials look without a material or with a `hair` node of constants

@@ -6,7 +6,8 @@
 //! (the file's derivation length); each derives from the axiom again. Space runs (cpfg's
 //! Run): one step more after each is drawn, to the derivation length (from the axiom
 //! where the last step is shown); Space again stops. `M` switches the look of shade
-//! trees; `[` and `]` select a shader parameter, `+` and `-` scale it. The model's folders are watched
+//! trees, `W` the wireframe; `[` and `]` select a shader parameter, `+` and `-` scale it.
+//! The model's folders are watched
 //! (`notify`): on a save the model is loaded, derived and built again on a thread; an
 //! error is printed and named in the title while the last good plant stays on screen. The
 //! window's size and the camera (once moved) are kept across reloads.
@@ -28,7 +29,7 @@ use sprig_material::Renderer;
 use sprig_preview::Shading;
 use sprig_preview::camera::View;
 use sprig_render::{Film, Progress};
-use sprig_scene::{LineStyle, Scene};
+use sprig_scene::{LineStyle, RenderMode, Scene};
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -51,6 +52,9 @@ pub type Loader = Arc<dyn Fn(Option<u32>, Renderer) -> Result<(Scene, u32), Stri
 pub struct Options {
     pub size: (u32, u32),
     pub shading: Option<Shading>,
+    /// Draw triangles' edges (as `--wireframe`; the view file's `render mode: wireframe`
+    /// does too). `W` switches.
+    pub wireframe: bool,
     /// How shade trees are drawn at first (`M` switches).
     pub look: Look,
     /// Folders to watch for saved files.
@@ -122,6 +126,7 @@ pub fn run(scene: Scene, steps: u32, load: Loader, options: Options) -> Result<(
         factors: HashMap::new(),
         running: false,
         length: None,
+        wireframe: None,
     };
     if app.options.steps.is_none() {
         app.length = Some(app.shown);
@@ -232,6 +237,8 @@ struct App {
     running: bool,
     /// The file's derivation length, once a derivation to it was made.
     length: Option<u32>,
+    /// Wireframe as `W` set it (`None`: as the options and the view file say).
+    wireframe: Option<bool>,
 }
 
 struct State {
@@ -247,6 +254,8 @@ struct State {
     buffers: Option<Buffers>,
     /// A new scene waits to be built (the old one is drawn until it is).
     new_scene: bool,
+    /// The scene waits to be built again, drawn otherwise (wireframe switched).
+    redo: bool,
     current: bool,
     msaa: Option<wgpu::Texture>,
     drag: Option<(MouseButton, PhysicalPosition<f64>)>,
@@ -295,6 +304,20 @@ fn view_dependent(scene: &Scene) -> bool {
 }
 
 impl App {
+    /// Wireframe on where the plant is drawn filled, and off where it is drawn as edges.
+    fn toggle_wireframe(&mut self) {
+        let now = self
+            .wireframe
+            .unwrap_or(self.options.wireframe || self.scene.render_mode == RenderMode::Wireframe);
+        self.wireframe = Some(!now);
+        eprintln!("sprig-view: wireframe {}", if now { "off" } else { "on" });
+        self.stop_trace();
+        if let Some(s) = &mut self.state {
+            s.redo = true;
+            s.window.request_redraw();
+        }
+    }
+
     fn navigation(&self) -> ViewCamera {
         self.camera.unwrap_or(ViewCamera::of(&self.scene))
     }
@@ -538,6 +561,7 @@ impl App {
             overlay: None,
             buffers: None,
             new_scene: false,
+            redo: false,
             current: false,
             msaa: None,
             drag: None,
@@ -565,6 +589,7 @@ impl App {
         let rebuild = self.state.as_ref().is_some_and(|s| {
             s.buffers.is_none()
                 || s.new_scene
+                || s.redo
                 || (!s.current && !dragging && view_dependent(&self.scene))
         });
         let Some(state) = &mut self.state else {
@@ -580,7 +605,14 @@ impl App {
                 self.programs = Some(programs);
             }
             let programs = self.programs.get_or_insert_with(Programs::default);
-            let g = geometry::build(&self.scene, &view, 1, self.options.shading, programs);
+            let drawing = geometry::Drawing {
+                shading: self.options.shading,
+                wireframe: self.wireframe.unwrap_or(
+                    self.options.wireframe || self.scene.render_mode == RenderMode::Wireframe,
+                ),
+            };
+            state.redo = false;
+            let g = geometry::build(&self.scene, &view, 1, drawing, programs);
             match Buffers::new(&state.gpu, &state.pipelines, &g, &self.scene, programs) {
                 Ok(b) => {
                     state.buffers = Some(b);
@@ -1051,6 +1083,7 @@ impl ApplicationHandler<UserEvent> for App {
                             s.window.request_redraw();
                         }
                     }
+                    Key::Character("w") => self.toggle_wireframe(),
                     Key::Character("[") => self.select_slider(-1),
                     Key::Character("]") => self.select_slider(1),
                     Key::Character("-") => self.slide(1.0 / SLIDER_STEP),

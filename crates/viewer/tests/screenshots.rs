@@ -80,27 +80,7 @@ fn screenshots_match_the_preview() {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let (scene, antialiasing) = scene(&path);
         let supersample = if antialiasing { 4 } else { 2 };
-        let preview = sprig_preview::render(
-            &scene,
-            &sprig_preview::Options {
-                width: SIZE,
-                height: SIZE,
-                supersample,
-                ..Default::default()
-            },
-        );
-        let shot = sprig_viewer::screenshot(
-            &gpu,
-            &scene,
-            &sprig_viewer::Options {
-                width: SIZE,
-                height: SIZE,
-                supersample,
-                ..Default::default()
-            },
-            sprig_viewer::Look::Preview,
-        )
-        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let (preview, shot) = pair(&gpu, &scene, supersample, false);
         preview
             .save(out.join(format!("{name}-preview.png")))
             .unwrap();
@@ -118,6 +98,61 @@ fn screenshots_match_the_preview() {
     }
     eprintln!("screenshots in {}", out.display());
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// The preview's image of `scene` and the viewer's screenshot, at [`SIZE`]², filled or
+/// as a wireframe.
+fn pair(
+    gpu: &Gpu,
+    scene: &Scene,
+    supersample: u32,
+    wireframe: bool,
+) -> (image::RgbImage, image::RgbImage) {
+    let opts = sprig_preview::Options {
+        width: SIZE,
+        height: SIZE,
+        supersample,
+        wireframe,
+        ..Default::default()
+    };
+    let preview = sprig_preview::render(scene, &opts);
+    let shot = sprig_viewer::screenshot(gpu, scene, &opts, sprig_viewer::Look::Preview)
+        .unwrap_or_else(|e| panic!("{e}"));
+    (preview, shot)
+}
+
+#[test]
+fn wireframes_match_the_preview() {
+    let gpu = match Gpu::new() {
+        Ok(gpu) => gpu,
+        Err(sprig_viewer::Error::NoAdapter(e)) => {
+            eprintln!("skipped: no GPU adapter (install mesa-vulkan-drivers): {e}");
+            return;
+        }
+        Err(e) => panic!("{e}"),
+    };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-screenshots");
+    std::fs::create_dir_all(&out).expect("a folder for the screenshots");
+    for name in ["flowering-stem", "daylily"] {
+        let (scene, _) = scene(&root.join(name));
+        let (preview, shot) = pair(&gpu, &scene, 2, true);
+        let (_, filled) = pair(&gpu, &scene, 2, false);
+        shot.save(out.join(format!("{name}-wireframe-view.png")))
+            .unwrap();
+        let p = sprig_preview::psnr(&preview, &shot).expect("equal sizes");
+        let (edges, faces) = (
+            covered(&shot, scene.background),
+            covered(&filled, scene.background),
+        );
+        eprintln!("{name} wireframe: PSNR {p:.2} dB, {edges} pixels drawn ({faces} filled)");
+        assert!(p >= MIN_PSNR, "{name}: PSNR {p:.2} dB");
+        // Edges, not faces: the background shows between them.
+        assert!(
+            edges > 100 && edges < faces,
+            "{name}: {edges} vs {faces} pixels"
+        );
+    }
 }
 
 #[test]

@@ -244,7 +244,7 @@ fn open(x: &Xvfb, folder: &str, model: &str, args: &[&str]) -> (PathBuf, PathBuf
 
 /// `]` selects a shader parameter, `+` scales it live (the window says the `--set` that
 /// gives the same), `M` switches between the compiled materials and the preview's look,
-/// Space runs the derivation.
+/// `W` to the wireframe and back, Space runs the derivation.
 #[test]
 fn sliders_m_and_space_work_live() {
     let Some(x) = ready_with_keys() else {
@@ -274,6 +274,10 @@ fn sliders_m_and_space_work_live() {
     let at = wait_for(&log, at, "look Preview", &mut child);
     key("m");
     let at = wait_for(&log, at, "look Materials", &mut child);
+    key("w");
+    let at = wait_for(&log, at, "wireframe on", &mut child);
+    key("w");
+    let at = wait_for(&log, at, "wireframe off", &mut child);
     // Space runs from the axiom (the last step is shown) to the derivation length, 1.
     key("space");
     let at = wait_for(&log, at, "reloaded (step 0", &mut child);
@@ -282,6 +286,8 @@ fn sliders_m_and_space_work_live() {
     key("q");
     let status = wait(&mut child, Duration::from_secs(30));
     assert!(status.success());
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(!text.contains("GPU error"), "{text}");
 }
 
 /// `T` refines the view in the window and `S` saves it: the saved PNG is the headless
