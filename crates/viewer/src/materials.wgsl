@@ -199,6 +199,26 @@ fn blade_width(s: Surf, f: u32) -> f32 {
     return length(s.dpdu);
 }
 
+// dW/dl at the point, the rate at which the blade widens along its length: the width
+// function at V[f − 1]'s slope over v (of its samples, as sprig-render's `WidthTable`)
+// over the blade's length per v; 0 without a width function or a length.
+fn blade_slope(s: Surf, f: u32) -> f32 {
+    let len = length(s.dpdv);
+    if f == 0u || !(len > 0.0) {
+        return 0.0;
+    }
+    let x = clamp(s.uv.y, 0.0, 1.0) * f32(WIDTH_SAMPLES - 1u);
+    let i = f - 1u + min(u32(x), WIDTH_SAMPLES - 2u);
+    return (V[i + 1u] - V[i]) * f32(WIDTH_SAMPLES - 1u) / len;
+}
+
+// How much more of u a rim measured perpendicular to the edge covers than one measured
+// across u, where the blade widens by `slope` (dW/dl): each edge leans by slope / 2
+// (sprig_pattern::Outline::weight with a slope).
+fn outline_lean(slope: f32) -> f32 {
+    return sqrt(1.0 + 0.25 * slope * slope);
+}
+
 // The translucent rim of a blade (thesis §6.2.1; sprig_pattern::Outline::weight): 1 on
 // the rim, 0 inside, a smooth step of `softness` times the rim between, widened to the
 // pixel's footprint in u (`fp`, half-width) so that a far rim does not alias.

@@ -58,7 +58,11 @@ pub enum Op {
     /// A layer's alpha as all four components (a venation pattern's mask or height).
     LayerAlpha { layer: u32 },
     /// The outline's weight (`outline_weight`); pops the softness and the width.
-    Outline { width_function: Option<u32> },
+    Outline {
+        width_function: Option<u32>,
+        /// The rim measured perpendicular to the edge (with a width function).
+        perpendicular: bool,
+    },
     /// The parallel veins' weight (`pv_weight`) of the pattern packed at `V[pattern]`.
     Veins {
         pattern: u32,
@@ -102,7 +106,10 @@ impl Op {
             Op::Const { slot } => [0, slot, 0, 0],
             Op::Layer { layer, wrap } => [1, layer, wrap as u32, 0],
             Op::LayerAlpha { layer } => [2, layer, 0, 0],
-            Op::Outline { width_function } => [3, f(width_function), 0, 0],
+            Op::Outline {
+                width_function,
+                perpendicular,
+            } => [3, f(width_function), perpendicular as u32, 0],
             Op::Veins {
                 pattern,
                 width_function,
@@ -234,9 +241,11 @@ pub fn shape_wgsl(ops: &[Op]) -> Option<String> {
             Op::LayerAlpha { .. } => format!("vec4<f32>(layer({}, s.uv, false).w)", arg('y')),
             Op::Outline { .. } => {
                 let (k, w) = (pop()?, pop()?);
+                let (f, perpendicular) = (arg('y'), arg('z'));
                 format!(
-                    "vec4<f32>(outline_weight(s.uv.x, blade_width(s, {}), {w}.x, {k}.x, s.fp))",
-                    arg('y')
+                    "vec4<f32>(outline_weight(s.uv.x, blade_width(s, {f}), {w}.x * \
+                     select(1.0, outline_lean(blade_slope(s, {f})), {perpendicular} != 0u), \
+                     {k}.x, s.fp))"
                 )
             }
             Op::Veins { .. } => format!(
@@ -421,6 +430,7 @@ impl Programs {
                     }
                     Op::Outline {
                         width_function: Some(f),
+                        ..
                     } => within(
                         f + WIDTH_SAMPLES as u32 - 1,
                         self.packed.len(),
@@ -914,16 +924,16 @@ impl<'a> Compiler<'a> {
     }
 
     fn outline(&mut self, o: &Outline) {
-        if o.perpendicular != 0 {
-            self.warn("`outline` with `perpendicular` 1 is drawn across u in the viewer".into());
-        }
         let width_function = o
             .width_function
             .as_deref()
             .and_then(|f| self.width_function(f));
         self.number(Outline::SHADER, "width", o.width);
         self.number(Outline::SHADER, "softness", o.softness);
-        self.push(Op::Outline { width_function });
+        self.push(Op::Outline {
+            width_function,
+            perpendicular: o.perpendicular != 0,
+        });
     }
 
     fn parallel_veins(&mut self, p: &ParallelVeins) {

@@ -123,7 +123,8 @@ fn the_daylilys_veins_and_outlines_are_packed_and_the_textures_layered() {
         has(&|o| matches!(
             o,
             Op::Outline {
-                width_function: Some(_)
+                width_function: Some(_),
+                ..
             }
         )),
         "outlines with their width function"
@@ -143,20 +144,23 @@ fn scene_with_texture() -> Scene {
 
 /// Evaluates `outline_weight` and `pv_weight` of `materials.wgsl` (the pattern packed
 /// first in V) on the GPU at points (u, v, blade width, footprint) and returns the
-/// weights.
-fn gpu_weights(gpu: &Gpu, packed: &[f32], points: &[[f32; 4]]) -> Vec<[f32; 2]> {
+/// weights: the outline across u, the veins, and the outline measured perpendicular to
+/// an edge that widens by 4 (v − ½).
+fn gpu_weights(gpu: &Gpu, packed: &[f32], points: &[[f32; 4]]) -> Vec<[f32; 4]> {
     use wgpu::util::DeviceExt;
     let source = format!(
         "{}\n{}",
         shader_source(&sprig_viewer::shade_tree::fallback_wgsl()),
         "@group(1) @binding(0) var<storage, read> points: array<vec4<f32>>;
-@group(1) @binding(1) var<storage, read_write> out: array<vec2<f32>>;
+@group(1) @binding(1) var<storage, read_write> out: array<vec4<f32>>;
 @compute @workgroup_size(64)
 fn check(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
     if i >= arrayLength(&points) { return; }
     let q = points[i];
-    out[i] = vec2<f32>(outline_weight(q.x, q.z, 0.05, 0.3, q.w), pv_weight(0u, q.x, q.y, q.z, q.w));
+    let lean = outline_lean((q.y - 0.5) * 4.0);
+    out[i] = vec4<f32>(outline_weight(q.x, q.z, 0.05, 0.3, q.w), pv_weight(0u, q.x, q.y, q.z, q.w),
+        outline_weight(q.x, q.z, 0.05 * lean, 0.3, q.w), 0.0);
 }"
     );
     let device = &gpu.device;
@@ -181,7 +185,7 @@ fn check(@builtin(global_invocation_id) id: vec3<u32>) {
     };
     let v = storage(bytemuck::cast_slice(packed), wgpu::BufferUsages::STORAGE);
     let input = storage(bytemuck::cast_slice(points), wgpu::BufferUsages::STORAGE);
-    let size = (points.len() * 8) as u64;
+    let size = (points.len() * 16) as u64;
     let output = device.create_buffer(&wgpu::BufferDescriptor {
         label: None,
         size,
@@ -237,7 +241,7 @@ fn check(@builtin(global_invocation_id) id: vec3<u32>) {
         .poll(wgpu::PollType::wait_indefinitely())
         .expect("the GPU finished");
     let data = slice.get_mapped_range().expect("the readback mapped");
-    bytemuck::cast_slice::<u8, [f32; 2]>(&data).to_vec()
+    bytemuck::cast_slice::<u8, [f32; 4]>(&data).to_vec()
 }
 
 #[test]
@@ -295,7 +299,9 @@ fn the_gpus_outlines_and_parallel_veins_are_the_path_tracers() {
         for (q, g) in points.iter().zip(&got) {
             let o = outline.weight(q[0], q[2], None, q[3]);
             let v = pv.weight(q[0], q[1], q[2], q[3]);
-            worst_o = worst_o.max((o - g[0]).abs());
+            // Measured perpendicular to the edge, the blade widening by 4 (v − ½).
+            let lean = outline.weight(q[0], q[2], Some((q[1] - 0.5) * 4.0), q[3]);
+            worst_o = worst_o.max((o - g[0]).abs()).max((lean - g[2]).abs());
             worst_v = worst_v.max((v - g[1]).abs());
             on_vein += usize::from(v > 0.5);
         }
@@ -455,6 +461,41 @@ fn parallel_veins_show_as_stripes() {
     assert!(
         (6..=10).contains(&runs),
         "{runs} veins across the blade (8 start at its base)"
+    );
+}
+
+/// Red pixels of an image (a blend towards red where a weight is 1).
+fn red_pixels(img: &image::RgbImage) -> usize {
+    img.pixels()
+        .filter(|p| p.0[0] > p.0[1].saturating_add(40))
+        .count()
+}
+
+#[test]
+fn an_outline_measured_perpendicular_to_the_edge_widens_where_the_blade_does() {
+    let Some(gpu) = gpu() else { return };
+    let red = |perpendicular: u32| {
+        let dir = leaf_with(&format!(
+            "@Mt(\"blend\", \"%m\", 0.9, 0.05, 0.05, 0.05, 0.6, 0.05)\n\t\t             @Ms(\"outline\", width = 0.25, width_function = \"steep.func\",              perpendicular = {perpendicular})"
+        ));
+        // The blade's width (as the outline reads it) grows by 8 along its length of
+        // about 6: each edge leans by 0.67, the rim 1.2 times wider.
+        std::fs::write(
+            dir.join("steep.func"),
+            "fver 1 1\nname: steep\nsamples: 20\nflip: off\npoints: 4\n0 0.5\n0.25 2.5\n0.75 6.5\n1 8.5\n",
+        )
+        .unwrap();
+        let img = shot(&gpu, &scene(&dir), Look::Materials);
+        img.save(dir.join(format!("outline-{perpendicular}.png")))
+            .unwrap();
+        red_pixels(&img)
+    };
+    let (across, perpendicular) = (red(0), red(1));
+    eprintln!("rim pixels: {across} across u, {perpendicular} perpendicular to the edge");
+    assert!(across > 200, "the rim shows: {across} pixels");
+    assert!(
+        perpendicular as f64 > 1.1 * across as f64,
+        "{perpendicular} vs {across}"
     );
 }
 
