@@ -507,6 +507,7 @@ impl Buffers {
             label: Some("sprig-view bilinear"),
             mag_filter: wgpu::FilterMode::Linear,
             min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
             ..Default::default()
         });
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
@@ -716,7 +717,18 @@ fn upload_layers(gpu: &Gpu, programs: &Programs) -> Result<wgpu::TextureView, Er
             limits.max_texture_dimension_2d
         )));
     }
-    let texels: Vec<u8> = layers.iter().flatten().copied().collect();
+    // Each layer's whole mip chain, layer after layer (wgpu's layer-major order).
+    let levels = mip_levels(side);
+    let mut texels: Vec<u8> = Vec::new();
+    for layer in layers.iter() {
+        let mut level = layer.clone();
+        for k in 0..levels {
+            texels.extend_from_slice(&level);
+            if k + 1 < levels {
+                level = half(&level, (side >> k).max(1));
+            }
+        }
+    }
     let texture = gpu.device.create_texture_with_data(
         &gpu.queue,
         &wgpu::TextureDescriptor {
@@ -726,7 +738,7 @@ fn upload_layers(gpu: &Gpu, programs: &Programs) -> Result<wgpu::TextureView, Er
                 height: side,
                 depth_or_array_layers: layers.len() as u32,
             },
-            mip_level_count: 1,
+            mip_level_count: levels,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: wgpu::TextureFormat::Rgba8UnormSrgb,
@@ -741,4 +753,67 @@ fn upload_layers(gpu: &Gpu, programs: &Programs) -> Result<wgpu::TextureView, Er
         dimension: Some(wgpu::TextureViewDimension::D2Array),
         ..Default::default()
     }))
+}
+
+/// Mip levels of a `side`² texture: down to one texel.
+fn mip_levels(side: u32) -> u32 {
+    32 - side.max(1).leading_zeros()
+}
+
+/// The next mip level of a `side`² RGBA level (sRGB colour, linear alpha): each texel
+/// the mean of (up to) four, averaged as light is (in linear colour), so that a fine
+/// pattern far away looks as bright as its mean, as the path tracer's samples of it do.
+fn half(level: &[u8], side: u32) -> Vec<u8> {
+    let to_linear: Vec<f32> = (0..=255u8)
+        .map(|b| sprig_material::color::srgb_to_linear(b as f32 / 255.0))
+        .collect();
+    let to_byte = |x: f32| (sprig_material::color::linear_to_srgb(x) * 255.0).round() as u8;
+    let (side, next) = (side as usize, (side as usize / 2).max(1));
+    let mut out = Vec::with_capacity(next * next * 4);
+    for y in 0..next {
+        for x in 0..next {
+            let mut sum = [0f32; 4];
+            for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                // A side of 1 repeats its texel.
+                let (sx, sy) = ((2 * x + dx).min(side - 1), (2 * y + dy).min(side - 1));
+                let t = &level[(sy * side + sx) * 4..][..4];
+                for c in 0..3 {
+                    sum[c] += to_linear[t[c] as usize];
+                }
+                sum[3] += t[3] as f32 / 255.0;
+            }
+            out.extend([0, 1, 2].map(|c| to_byte(sum[c] / 4.0)));
+            out.push((sum[3] / 4.0 * 255.0).round() as u8);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mip_levels_average_light_down_to_one_texel() {
+        assert_eq!(mip_levels(1), 1);
+        assert_eq!(mip_levels(256), 9);
+        assert_eq!(mip_levels(300), 9);
+        // A black and white checkerboard: its mean is half the light, sRGB 188.
+        let side = 4u32;
+        let mut level: Vec<u8> = Vec::new();
+        for y in 0..side {
+            for x in 0..side {
+                let v = if (x + y) % 2 == 0 { 255 } else { 0 };
+                level.extend([v, v, v, 128]);
+            }
+        }
+        let next = half(&level, side);
+        assert_eq!(next.len(), 2 * 2 * 4);
+        assert!(
+            next.chunks(4).all(|t| t == [188, 188, 188, 128]),
+            "{next:?}"
+        );
+        let last = half(&half(&next, 2), 1);
+        assert_eq!(last, vec![188, 188, 188, 128]);
+    }
 }

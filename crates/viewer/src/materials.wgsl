@@ -29,6 +29,8 @@ struct Surf {
     t: vec3<f32>,
     // The pixel's footprint in u: half its extent.
     fp: f32,
+    // The mip level of the texture layers the pixel's footprint covers.
+    lod: f32,
 }
 
 // One light at a shading point: its direction and the factor of distance attenuation.
@@ -166,8 +168,9 @@ fn kajiya_kay(s: Surf, diffuse: vec3<f32>, specular: vec3<f32>, power: f32, back
     return c;
 }
 
-// A texture layer at uv (bilinear), wrapping or clamped (every image fills a layer).
-fn layer(index: u32, uv: vec2<f32>, wrap: bool) -> vec4<f32> {
+// A texture layer at uv, wrapping or clamped (every image fills a layer): trilinear at
+// mip level `lod` (0: the image itself, bilinear).
+fn layer(index: u32, uv: vec2<f32>, wrap: bool, lod: f32) -> vec4<f32> {
     var t = uv;
     if wrap {
         t = fract(t);
@@ -175,7 +178,7 @@ fn layer(index: u32, uv: vec2<f32>, wrap: bool) -> vec4<f32> {
         t = clamp(t, vec2<f32>(0.0), vec2<f32>(1.0));
     }
     // Row 0 of an image is v = 1.
-    return textureSampleLevel(layers, bilinear, vec2<f32>(t.x, 1.0 - t.y), index, 0.0);
+    return textureSampleLevel(layers, bilinear, vec2<f32>(t.x, 1.0 - t.y), index, lod);
 }
 
 // A width function sampled at `n` points over v in [0, 1] at V[o..], linearly
@@ -398,8 +401,9 @@ fn bump_normal(s: Surf, index: u32, channel: vec4<f32>, texel: vec2<f32>, scale:
     }
     let du = vec2<f32>(texel.x, 0.0);
     let dv = vec2<f32>(0.0, texel.y);
-    let hu = dot(layer(index, s.uv + du, wrap), channel) - dot(layer(index, s.uv - du, wrap), channel);
-    let hv = dot(layer(index, s.uv + dv, wrap), channel) - dot(layer(index, s.uv - dv, wrap), channel);
+    // Heights of the image itself, as the path tracer reads them.
+    let hu = dot(layer(index, s.uv + du, wrap, 0.0), channel) - dot(layer(index, s.uv - du, wrap, 0.0), channel);
+    let hv = dot(layer(index, s.uv + dv, wrap, 0.0), channel) - dot(layer(index, s.uv - dv, wrap, 0.0), channel);
     let k = scale * 0.01 * (length(s.dpdu) + length(s.dpdv)) / 2.0;
     let pu = s.dpdu + s.n * (hu / (2.0 * texel.x) * k);
     let pv = s.dpdv + s.n * (hv / (2.0 * texel.y) * k);

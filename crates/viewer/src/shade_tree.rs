@@ -237,8 +237,10 @@ pub fn shape_wgsl(ops: &[Op]) -> Option<String> {
         let mut pop = || stack.pop();
         let value = match op {
             Op::Const { .. } => format!("P[{}]", arg('y')),
-            Op::Layer { .. } => format!("layer({}, s.uv, {} != 0u)", arg('y'), arg('z')),
-            Op::LayerAlpha { .. } => format!("vec4<f32>(layer({}, s.uv, false).w)", arg('y')),
+            Op::Layer { .. } => format!("layer({}, s.uv, {} != 0u, s.lod)", arg('y'), arg('z')),
+            Op::LayerAlpha { .. } => {
+                format!("vec4<f32>(layer({}, s.uv, false, s.lod).w)", arg('y'))
+            }
             Op::Outline { .. } => {
                 let (k, w) = (pop()?, pop()?);
                 let (f, perpendicular) = (arg('y'), arg('z'));

@@ -247,6 +247,9 @@ fn fs_materials(in: VsOut, @builtin(front_facing) front_facing: bool) -> @locati
         s.hair = hair;
         s.t = in.normal;
         s.fp = 0.5 * max(abs(tx.x), abs(ty.x));
+        // Texels of a layer across the pixel, along its longer side.
+        let texels = max(length(tx), length(ty)) * f32(textureDimensions(layers).x);
+        s.lod = log2(max(texels, 1.0));
         var c: vec3<f32>;
         if kind == TREE {
             c = shade_tree(in.program.x, s);

@@ -499,6 +499,53 @@ fn an_outline_measured_perpendicular_to_the_edge_widens_where_the_blade_does() {
     );
 }
 
+/// The mean difference of green between horizontal neighbours, both on the blade and
+/// away from its edges: smooth shading changes little from pixel to pixel, aliasing a lot.
+fn green_jitter(img: &image::RgbImage, background: [u8; 3]) -> (f64, usize) {
+    let on = |x: u32, y: u32| {
+        let p = img.get_pixel(x, y).0;
+        p.iter().zip(background).any(|(&a, b)| a.abs_diff(b) > 2)
+    };
+    let (mut sum, mut n) = (0.0, 0);
+    for y in 0..img.height() {
+        for x in 2..img.width().saturating_sub(2) {
+            if (x - 2..=x + 2).all(|x| on(x, y)) {
+                let (a, b) = (img.get_pixel(x, y).0[1], img.get_pixel(x + 1, y).0[1]);
+                sum += a.abs_diff(b) as f64;
+                n += 1;
+            }
+        }
+    }
+    (sum / n.max(1) as f64, n)
+}
+
+#[test]
+fn a_fine_texture_far_away_is_its_mean_not_noise() {
+    let Some(gpu) = gpu() else { return };
+    let dir = leaf_with("@Mt(\"lambert\", \"%m\") @Ms(\"texture_rgb\", \"fine.png\")");
+    // One-texel squares of green and black: 1024 of them across a blade some 80 samples
+    // wide.
+    image::RgbImage::from_fn(1024, 1024, |x, y| {
+        image::Rgb(if (x + y) % 2 == 0 {
+            [0, 255, 0]
+        } else {
+            [0, 0, 0]
+        })
+    })
+    .save(dir.join("fine.png"))
+    .unwrap();
+    let scene = scene(&dir);
+    let img = shot(&gpu, &scene, Look::Materials);
+    img.save(dir.join("fine-view.png")).unwrap();
+    let (jitter, n) = green_jitter(&img, background(&scene));
+    eprintln!("the blade's green changes by {jitter:.2} levels a pixel over {n} pixels");
+    assert!(n > 1000, "{n} pixels of the blade");
+    assert!(
+        jitter < 3.0,
+        "the squares alias: {jitter:.2} levels a pixel"
+    );
+}
+
 #[test]
 fn hairs_are_drawn_with_kajiya_kay() {
     let Some(gpu) = gpu() else { return };
