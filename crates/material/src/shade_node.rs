@@ -508,7 +508,40 @@ impl VenationJob {
         let v = sprig_venation::grow(&self.blade, &self.params).map_err(|e| e.to_string())?;
         sprig_venation::rasterize(&v, &self.blade, &self.textures).map_err(|e| e.to_string())
     }
+
+    /// [`VenationJob::run`], shared: the textures of the last [`SHARED_VENATIONS`]
+    /// patterns grown in this process are kept by key, so that backends drawing the same
+    /// scene (the viewer's preview colours and its compiled shade trees, each rebuild)
+    /// grow a pattern once. Growth runs outside the lock.
+    pub fn run_shared(&self) -> Result<std::sync::Arc<sprig_venation::VeinTextures>, String> {
+        use std::sync::{Arc, Mutex};
+        type Shared = Mutex<Vec<(String, Arc<sprig_venation::VeinTextures>)>>;
+        static GROWN: Shared = Mutex::new(Vec::new());
+        let find = || {
+            // A panic elsewhere while holding the lock leaves a usable list.
+            let grown = GROWN.lock().unwrap_or_else(|e| e.into_inner());
+            grown
+                .iter()
+                .find(|(k, _)| *k == self.key)
+                .map(|(_, t)| t.clone())
+        };
+        if let Some(t) = find() {
+            return Ok(t);
+        }
+        let t = Arc::new(self.run()?);
+        let mut grown = GROWN.lock().unwrap_or_else(|e| e.into_inner());
+        if !grown.iter().any(|(k, _)| *k == self.key) {
+            if grown.len() >= SHARED_VENATIONS {
+                grown.remove(0);
+            }
+            grown.push((self.key.clone(), t.clone()));
+        }
+        Ok(t)
+    }
 }
+
+/// Venation patterns [`VenationJob::run_shared`] keeps (the oldest dropped first).
+pub const SHARED_VENATIONS: usize = 8;
 
 /// What a `venation` node gives (its `output`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -704,6 +737,28 @@ mod tests {
                 d.name
             );
         }
+    }
+
+    #[test]
+    fn a_shared_venation_is_grown_once() {
+        let file = ShaderFile::defaults();
+        let node = Node {
+            params: vec![
+                ("resolution".into(), Value::Int(32)),
+                ("seed".into(), Value::Int(12345)),
+            ],
+            ..default_node(file.find("venation", Renderer::Sprig).unwrap())
+        };
+        let ShadeNode::Venation(v) = ShadeNode::from_node(&node).unwrap() else {
+            panic!()
+        };
+        let widths: Vec<f32> = (0..257)
+            .map(|i| (i as f32 / 256.0 * 3.1).sin() * 0.4)
+            .collect();
+        let job = v.job(&widths).unwrap();
+        let (a, b) = (job.run_shared().unwrap(), job.run_shared().unwrap());
+        assert!(std::sync::Arc::ptr_eq(&a, &b), "grown twice");
+        assert_eq!(a.width, job.run().unwrap().width);
     }
 
     #[test]

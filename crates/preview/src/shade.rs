@@ -318,7 +318,7 @@ impl<'a> GlMaterials<'a> {
         let job = v.job(&f.sampled(257)).ok()?;
         self.venations
             .entry(job.key.clone())
-            .or_insert_with(|| job.run().ok().map(Arc::new))
+            .or_insert_with(|| job.run_shared().ok())
             .clone()
     }
 }

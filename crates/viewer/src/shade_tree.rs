@@ -1092,7 +1092,7 @@ impl<'a> Compiler<'a> {
         if let Some(l) = self.venations.get(&job.key) {
             return *l;
         }
-        let layers = match job.run() {
+        let layers = match job.run_shared() {
             Ok(t) => self.vein_layers(&t),
             Err(e) => {
                 self.warn(e);

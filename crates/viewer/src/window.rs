@@ -74,7 +74,9 @@ pub struct Options {
 enum UserEvent {
     /// A watched file changed.
     Changed,
-    Reloaded(Result<(Box<Scene>, u32), String>, Duration),
+    /// A reload finished: the scene, the steps derived and its shade trees compiled
+    /// (venation patterns grown), all on the reload's thread; or why it failed.
+    Reloaded(Result<(Box<Scene>, u32, Box<Programs>), String>, Duration),
     /// A pass of refinement `generation` finished: its film and the film tone-mapped.
     Pass {
         generation: u64,
@@ -597,7 +599,11 @@ impl App {
         };
         if rebuild {
             if state.new_scene || self.programs.is_none() {
-                let programs = Programs::compile(&self.scene);
+                // A reload's, compiled on its thread; the first scene's, here.
+                let programs = self
+                    .programs
+                    .take()
+                    .unwrap_or_else(|| Programs::compile(&self.scene));
                 for w in &programs.warnings {
                     eprintln!("warning: {w}");
                 }
@@ -895,8 +901,12 @@ impl App {
             // Editors write a file in several steps: wait for the last.
             std::thread::sleep(Duration::from_millis(100));
             let t0 = Instant::now();
-            let result =
-                load(steps, Renderer::OpenGl).map(|(scene, steps)| (Box::new(scene), steps));
+            // The programs too: growing a venation pattern may take seconds, which the
+            // window's thread would spend not drawing.
+            let result = load(steps, Renderer::OpenGl).map(|(scene, steps)| {
+                let programs = Box::new(Programs::compile(&scene));
+                (Box::new(scene), steps, programs)
+            });
             let _ = proxy.send_event(UserEvent::Reloaded(result, t0.elapsed()));
         });
     }
@@ -930,7 +940,7 @@ impl ApplicationHandler<UserEvent> for App {
             UserEvent::Reloaded(result, took) => {
                 self.reloading = false;
                 self.title = match result {
-                    Ok((scene, steps)) => {
+                    Ok((scene, steps, programs)) => {
                         self.stop_trace();
                         eprintln!(
                             "sprig-view: reloaded (step {steps}, {} triangles, {:.2} s)",
@@ -938,7 +948,7 @@ impl ApplicationHandler<UserEvent> for App {
                             took.as_secs_f64()
                         );
                         self.scene = *scene;
-                        self.programs = None;
+                        self.programs = Some(*programs);
                         self.shown = steps;
                         if self.steps.is_none() {
                             self.length = Some(steps);
