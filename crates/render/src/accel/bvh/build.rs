@@ -30,8 +30,11 @@ use obvhs::{Boundable, splits::split_aabbs_preset};
 /// its camera and leaf rays 2–5 % faster; 0.7 was slower on the leaves' rays.)
 const COST_BLOCK: f32 = 1.0;
 const COST_NODE: f32 = 0.5;
-/// The most triangles in a leaf (in blocks of four), and the most other primitives.
-const MAX_LEAF_TRIANGLES: u32 = 16;
+/// The most triangles in a leaf (in blocks of four: one block, as Embree's leaves), and
+/// the most other primitives. (Leaves of up to four blocks traced the rays benchmark's
+/// sets 5–25 % slower on the quiet machine, the canopy's render 2 % slower, with 9 %
+/// less memory for the tree.)
+const MAX_LEAF_TRIANGLES: u32 = 4;
 const MAX_LEAF_PRIMS: u32 = 4;
 
 /// What the build makes.
