@@ -3,11 +3,9 @@
 
 use crate::common::ModelArgs;
 use indicatif::{ProgressBar, ProgressStyle};
-use sprig_render::settings::{Exposure, ImageSize, LinearRgb, Seconds, SkyPhoto};
-use sprig_render::{
-    Background, LightSettings, Mode, RenderSettings, SettingsError, SkySetting, SunSetting,
-    prepare, render,
-};
+use sprig_render::light_args::LightArgs;
+use sprig_render::settings::{Exposure, ImageSize, LinearRgb, Seconds};
+use sprig_render::{Background, Mode, RenderSettings, SettingsError, prepare, render};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -82,32 +80,8 @@ pub struct RenderArgs {
     /// Direct light plus this constant ambient light instead of indirect light (Fig. 5.10b).
     #[arg(long, value_name = "R,G,B", allow_hyphen_values = true)]
     ambient: Option<LinearRgb>,
-    /// Direction towards the sun (instead of the view file's lights).
-    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
-    sun: Option<SunSetting>,
-    /// The sun's angular diameter in degrees.
-    #[arg(long, value_name = "DEG", default_value_t = sprig_render::SUN_SIZE, allow_hyphen_values = true)]
-    sun_size: f32,
-    /// The sun's radiance (default: what gives an irradiance of 2.4 on a surface facing it).
-    #[arg(long, value_name = "R,G,B", allow_hyphen_values = true)]
-    sun_radiance: Option<LinearRgb>,
-    /// No sun.
-    #[arg(long)]
-    no_sun: bool,
-    /// The sky: `R,G,B` (constant), `R,G,B:R,G,B` (zenith to horizon), `preetham` or
-    /// `preetham:T` (Preetham daylight of turbidity T, default 3), `uniform:R,G,B` (also
-    /// below the horizon).
-    #[arg(long, allow_hyphen_values = true)]
-    sky: Option<SkySetting>,
-    /// The sky from a photograph: an equirectangular panorama (PNG/JPEG), `FILE[:SCALE]`.
-    #[arg(long, value_name = "FILE[:SCALE]", allow_hyphen_values = true)]
-    sky_photo: Option<SkyPhoto>,
-    /// No sky.
-    #[arg(long)]
-    no_sky: bool,
-    /// A ground plane of this albedo under the plant.
-    #[arg(long, value_name = "R,G,B", allow_hyphen_values = true)]
-    ground: Option<LinearRgb>,
+    #[command(flatten)]
+    lights: LightArgs,
     /// What is seen where rays miss: `sky`, or a colour `R,G,B` (default: the model's
     /// background colour).
     #[arg(long, allow_hyphen_values = true)]
@@ -134,27 +108,7 @@ fn option(e: &SettingsError) -> &'static str {
 impl RenderArgs {
     /// The render settings, checked; `time_limit` from the caller.
     pub fn settings(&self, time_limit: Option<Seconds>) -> Result<RenderSettings, String> {
-        let mut lights = LightSettings {
-            sun_size: self.sun_size,
-            sun_radiance: self.sun_radiance.map(Into::into),
-            ground: self.ground.map(Into::into),
-            ..LightSettings::default()
-        };
-        if let Some(sun) = &self.sun {
-            lights.sun = sun.clone();
-        }
-        if self.no_sun {
-            lights.sun = SunSetting::Off;
-        }
-        if let Some(s) = &self.sky {
-            lights.sky = s.clone();
-        }
-        if let Some(p) = &self.sky_photo {
-            lights.sky = p.clone().into();
-        }
-        if self.no_sky {
-            lights.sky = SkySetting::Off;
-        }
+        let lights = self.lights.lights();
         let mode = match (self.direct, self.ambient) {
             (true, Some(_)) => {
                 return Err("error: --direct and --ambient exclude each other".into());

@@ -21,6 +21,8 @@ pub mod hair_bsdf;
 pub mod hair_chiang;
 pub mod integrator;
 pub mod light;
+#[cfg(feature = "cli")]
+pub mod light_args;
 pub mod math;
 pub mod mitsuba;
 pub mod prepare;

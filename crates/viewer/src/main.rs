@@ -54,6 +54,10 @@ struct Args {
     /// (OpenEXR, with each pixel's sample count).
     #[arg(long, value_name = "FILE.exr", requires = "trace")]
     exr: Option<PathBuf>,
+    /// The lights of the path-traced refinement (`T`, `--trace`), as `sprig render`
+    /// takes them.
+    #[command(flatten)]
+    lights: sprig_render::light_args::LightArgs,
     /// Close the window after this many frames (for tests).
     #[arg(long, hide = true)]
     exit_after: Option<u64>,
@@ -114,6 +118,10 @@ fn run(args: Args) -> Result<(), String> {
     } else {
         sprig_material::Renderer::OpenGl
     };
+    let lights = args.lights.lights();
+    sprig_viewer::refine::settings(1, 1, 1, &lights)
+        .validate()
+        .map_err(|e| format!("error: {e}"))?;
     let (model, scene, steps) = load(&load_args, renderer)?;
     let t_scene = t0.elapsed();
     let Some(out) = &args.screenshot else {
@@ -155,13 +163,22 @@ fn run(args: Args) -> Result<(), String> {
                 exit_after: args.exit_after,
                 title: format!("sprig-view {}", args.model.path.display()),
                 trace_spp: args.trace.unwrap_or(TRACE_SPP),
+                lights,
                 save_folder: PathBuf::from("."),
                 save_stem: stem(&args.model.path),
             },
         );
     };
     if let Some(spp) = args.trace {
-        return trace(&scene, args.size, spp, out, args.exr.as_deref(), quiet);
+        return trace(
+            &scene,
+            args.size,
+            spp,
+            &lights,
+            out,
+            args.exr.as_deref(),
+            quiet,
+        );
     }
     let gpu = sprig_viewer::gpu::Gpu::new().map_err(|e| format!("error: {e}"))?;
     let supersample = args
@@ -215,12 +232,13 @@ fn trace(
     scene: &sprig_scene::Scene,
     size: (u32, u32),
     spp: u32,
+    lights: &sprig_render::LightSettings,
     png: &std::path::Path,
     exr: Option<&std::path::Path>,
     quiet: bool,
 ) -> Result<(), String> {
     let t0 = Instant::now();
-    let settings = sprig_viewer::refine::settings(size.0, size.1, spp);
+    let settings = sprig_viewer::refine::settings(size.0, size.1, spp, lights);
     let camera = sprig_viewer::refine::ViewCamera::of(scene);
     let cancel = std::sync::atomic::AtomicBool::new(false);
     let mut passes = 0;

@@ -8,7 +8,7 @@
 use crate::gpu::Gpu;
 use sprig_preview::camera::View;
 use sprig_render::camera::RayCamera;
-use sprig_render::{Film, Progress, RenderSettings};
+use sprig_render::{Film, LightSettings, Progress, RenderSettings};
 use sprig_scene::{Camera, Scene};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -59,12 +59,15 @@ impl ViewCamera {
 }
 
 /// The render settings of a refinement: `sprig render`'s defaults at this size and sample
-/// count, so that a refined image is the one `sprig render --size WxH --spp N` makes.
-pub fn settings(width: u32, height: u32, spp: u32) -> RenderSettings {
+/// count with `lights` (`--sun`, `--sky`, `--ground`… as `sprig render` takes them), so
+/// that a refined image is the one `sprig render --size WxH --spp N` with the same light
+/// options makes.
+pub fn settings(width: u32, height: u32, spp: u32, lights: &LightSettings) -> RenderSettings {
     RenderSettings {
         width,
         height,
         spp,
+        lights: lights.clone(),
         ..RenderSettings::default()
     }
 }

@@ -66,6 +66,8 @@ pub struct Options {
     pub title: String,
     /// Samples per pixel a refinement (`T`) stops at.
     pub trace_spp: u32,
+    /// A refinement's lights (checked: `RenderSettings::validate`).
+    pub lights: sprig_render::LightSettings,
     /// Where `S` saves the refined image, and the start of its file names.
     pub save_folder: PathBuf,
     pub save_stem: String,
@@ -354,11 +356,12 @@ impl App {
             .window
             .set_title(&format!("{} — tracing {w}x{h}…", self.title));
         eprintln!("sprig-view: tracing the view at {w}x{h}, {spp} samples per pixel");
-        let (load, proxy, steps, camera) = (
+        let (load, proxy, steps, camera, lights) = (
             self.load.clone(),
             self.proxy.clone(),
             self.shown,
             self.navigation(),
+            self.options.lights.clone(),
         );
         std::thread::spawn(move || {
             let result = (|| {
@@ -366,7 +369,7 @@ impl App {
                 if cancel.load(Ordering::Relaxed) {
                     return Ok(Vec::new());
                 }
-                let settings = refine::settings(w, h, spp);
+                let settings = refine::settings(w, h, spp, &lights);
                 let mut on_pass = |progress: &Progress, film: &Film| {
                     // Fails only once the event loop is gone, when nothing needs the pass.
                     let _ = proxy.send_event(UserEvent::Pass {

@@ -16,7 +16,7 @@ const MIN_PSNR: f64 = 30.0;
 
 /// What `sprig render MODEL --size SIZExSIZE --spp SPP -o …` writes: the scene built for
 /// the path tracer, prepared through the view file's camera, tone-mapped at exposure 1.
-fn sprig_render(path: &Path) -> image::RgbImage {
+fn sprig_render(path: &Path, lights: &sprig_render::LightSettings) -> image::RgbImage {
     let model = Model::open(path, None).unwrap_or_else(|e| panic!("{}", e.render()));
     let built = model
         .scene_for(model.derive_options(), Renderer::Sprig)
@@ -25,6 +25,7 @@ fn sprig_render(path: &Path) -> image::RgbImage {
         width: SIZE,
         height: SIZE,
         spp: SPP,
+        lights: lights.clone(),
         ..Default::default()
     };
     let prepared = sprig_render::prepare(&built.scene, &settings).expect("prepared");
@@ -57,7 +58,7 @@ fn the_traced_screenshot_is_what_sprig_render_makes() {
             String::from_utf8_lossy(&run.stderr)
         );
         let traced = image::open(&png).expect("the traced PNG").to_rgb8();
-        let reference = sprig_render(&model);
+        let reference = sprig_render(&model, &Default::default());
         reference
             .save(out.join(format!("{name}-render.png")))
             .unwrap();
@@ -81,4 +82,57 @@ fn the_traced_screenshot_is_what_sprig_render_makes() {
             "{name}: the EXR is the PNG's radiance"
         );
     }
+}
+
+/// The refinement's lights are `sprig render`'s options: `--sun`, `--no-sky`, `--ground`
+/// give the image `sprig render` makes with them, unlike the default lights'; an
+/// impossible one is an error.
+#[test]
+fn the_refinement_takes_sprig_renders_light_options() {
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/flowering-stem");
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-trace");
+    std::fs::create_dir_all(&out).expect("a folder for the images");
+    let png = out.join("flowering-stem-lights.png");
+    let options = ["--sun", "1,0.2,0.5", "--no-sky", "--ground", "0.3,0.3,0.3"];
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_sprig-view"))
+            .arg(&model)
+            .arg("--screenshot")
+            .arg(&png)
+            .args([
+                "--size",
+                &format!("{SIZE}x{SIZE}"),
+                "--trace",
+                &SPP.to_string(),
+            ])
+            .args(extra)
+            .arg("--quiet")
+            .output()
+            .expect("sprig-view runs")
+    };
+    let done = run(&options);
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let traced = image::open(&png).expect("the traced PNG").to_rgb8();
+    let lights = sprig_render::light_args::LightArgs {
+        sun: Some("1,0.2,0.5".parse().unwrap()),
+        no_sky: true,
+        ground: Some("0.3,0.3,0.3".parse().unwrap()),
+        ..Default::default()
+    }
+    .lights();
+    let p = sprig_preview::psnr(&traced, &sprig_render(&model, &lights)).expect("equal sizes");
+    let q = sprig_preview::psnr(&traced, &sprig_render(&model, &Default::default()))
+        .expect("equal sizes");
+    eprintln!("with the options: PSNR {p:.2} dB against sprig render with them, {q:.2} without");
+    assert!(
+        p >= MIN_PSNR && q < p - 3.0,
+        "{p:.2} dB, {q:.2} dB without the options"
+    );
+    let bad = run(&["--sun", "0,0,0"]);
+    let text = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success() && text.contains("error"), "{text}");
 }
