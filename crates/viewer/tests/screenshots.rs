@@ -62,16 +62,21 @@ fn covered(img: &image::RgbImage, background: [f32; 3]) -> usize {
         .count()
 }
 
-#[test]
-fn screenshots_match_the_preview() {
-    let gpu = match Gpu::new() {
-        Ok(gpu) => gpu,
+/// The GPU, or None (the test passes, saying why) where there is no adapter.
+fn gpu() -> Option<Gpu> {
+    match Gpu::new() {
+        Ok(gpu) => Some(gpu),
         Err(sprig_viewer::Error::NoAdapter(e)) => {
             eprintln!("skipped: no GPU adapter (install mesa-vulkan-drivers): {e}");
-            return;
+            None
         }
         Err(e) => panic!("{e}"),
-    };
+    }
+}
+
+#[test]
+fn screenshots_match_the_preview() {
+    let Some(gpu) = gpu() else { return };
     eprintln!("GPU: {}", gpu.name());
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-screenshots");
     std::fs::create_dir_all(&out).expect("a folder for the screenshots");
@@ -123,14 +128,7 @@ fn pair(
 
 #[test]
 fn wireframes_match_the_preview() {
-    let gpu = match Gpu::new() {
-        Ok(gpu) => gpu,
-        Err(sprig_viewer::Error::NoAdapter(e)) => {
-            eprintln!("skipped: no GPU adapter (install mesa-vulkan-drivers): {e}");
-            return;
-        }
-        Err(e) => panic!("{e}"),
-    };
+    let Some(gpu) = gpu() else { return };
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-screenshots");
     std::fs::create_dir_all(&out).expect("a folder for the screenshots");
@@ -157,14 +155,7 @@ fn wireframes_match_the_preview() {
 
 #[test]
 fn impossible_sizes_are_errors_not_panics() {
-    let gpu = match Gpu::new() {
-        Ok(gpu) => gpu,
-        Err(sprig_viewer::Error::NoAdapter(e)) => {
-            eprintln!("skipped: no GPU adapter (install mesa-vulkan-drivers): {e}");
-            return;
-        }
-        Err(e) => panic!("{e}"),
-    };
+    let Some(gpu) = gpu() else { return };
     let scene = Scene::default();
     let shot = |width, height, supersample| {
         sprig_viewer::screenshot(
