@@ -58,6 +58,10 @@ struct Args {
     /// takes them.
     #[command(flatten)]
     lights: sprig_render::light_args::LightArgs,
+    /// Multiplies the refinement's radiance before it is shown and written as PNG (as
+    /// `sprig render --exposure`).
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
+    exposure: sprig_render::settings::Exposure,
     /// Close the window after this many frames (for tests).
     #[arg(long, hide = true)]
     exit_after: Option<u64>,
@@ -164,17 +168,22 @@ fn run(args: Args) -> Result<(), String> {
                 title: format!("sprig-view {}", args.model.path.display()),
                 trace_spp: args.trace.unwrap_or(TRACE_SPP),
                 lights,
+                exposure: args.exposure.0,
                 save_folder: PathBuf::from("."),
                 save_stem: stem(&args.model.path),
             },
         );
     };
     if let Some(spp) = args.trace {
+        let lit = Lit {
+            lights: &lights,
+            exposure: args.exposure.0,
+        };
         return trace(
             &scene,
             args.size,
             spp,
-            &lights,
+            &lit,
             out,
             args.exr.as_deref(),
             quiet,
@@ -226,19 +235,25 @@ fn stem(model: &std::path::Path) -> String {
         .unwrap_or_else(|| "sprig-view".into())
 }
 
+/// How a refinement is lit and tone-mapped.
+struct Lit<'a> {
+    lights: &'a sprig_render::LightSettings,
+    exposure: f32,
+}
+
 /// The headless refinement: the view file's camera at `size`, traced to `spp` samples a
 /// pixel as the window's `T` traces it, written as PNG (and EXR).
 fn trace(
     scene: &sprig_scene::Scene,
     size: (u32, u32),
     spp: u32,
-    lights: &sprig_render::LightSettings,
+    lit: &Lit,
     png: &std::path::Path,
     exr: Option<&std::path::Path>,
     quiet: bool,
 ) -> Result<(), String> {
     let t0 = Instant::now();
-    let settings = sprig_viewer::refine::settings(size.0, size.1, spp, lights);
+    let settings = sprig_viewer::refine::settings(size.0, size.1, spp, lit.lights);
     let camera = sprig_viewer::refine::ViewCamera::of(scene);
     let cancel = std::sync::atomic::AtomicBool::new(false);
     let mut passes = 0;
@@ -250,7 +265,7 @@ fn trace(
             eprintln!("warning: {w}");
         }
     }
-    film.to_rgb8(1.0)
+    film.to_rgb8(lit.exposure)
         .save(png)
         .map_err(|e| format!("error: cannot write `{}`: {e}", png.display()))?;
     if let Some(exr) = exr {

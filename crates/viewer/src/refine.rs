@@ -99,10 +99,10 @@ pub fn save_paths(folder: &Path, stem: &str) -> (PathBuf, PathBuf) {
     (at(k, "png"), at(k, "exr"))
 }
 
-/// Writes the film as `sprig render` writes it: the PNG tone-mapped (exposure 1, clamp,
+/// Writes the film as `sprig render` writes it: the PNG tone-mapped (`exposure`, clamp,
 /// sRGB), the EXR linear with each pixel's sample count.
-pub fn save(film: &Film, png: &Path, exr: &Path) -> Result<(), String> {
-    film.to_rgb8(1.0)
+pub fn save(film: &Film, exposure: f32, png: &Path, exr: &Path) -> Result<(), String> {
+    film.to_rgb8(exposure)
         .save(png)
         .map_err(|e| format!("cannot write `{}`: {e}", png.display()))?;
     film.write_exr(exr)
@@ -411,9 +411,10 @@ mod tests {
         let mut film = Film::new(3, 2);
         film.sum[0] = [0.5, 0.25, 1.0];
         film.count[0] = 1;
-        save(&film, &png, &exr).unwrap();
+        save(&film, 2.0, &png, &exr).unwrap();
         let read = image::open(&png).unwrap().to_rgb8();
-        assert_eq!(read, film.to_rgb8(1.0));
+        assert_eq!(read, film.to_rgb8(2.0));
+        assert_ne!(read, film.to_rgb8(1.0));
         let merged = sprig_render::film::merge(std::slice::from_ref(&exr)).unwrap();
         assert_eq!(merged.count, film.count);
         assert_eq!(merged.pixel(0, 0), film.pixel(0, 0));

@@ -68,6 +68,8 @@ pub struct Options {
     pub trace_spp: u32,
     /// A refinement's lights (checked: `RenderSettings::validate`).
     pub lights: sprig_render::LightSettings,
+    /// What a refinement's radiance is multiplied by before it is shown and saved as PNG.
+    pub exposure: f32,
     /// Where `S` saves the refined image, and the start of its file names.
     pub save_folder: PathBuf,
     pub save_stem: String,
@@ -363,6 +365,7 @@ impl App {
             self.navigation(),
             self.options.lights.clone(),
         );
+        let exposure = self.options.exposure;
         std::thread::spawn(move || {
             let result = (|| {
                 let (scene, _) = load(Some(steps), Renderer::Sprig)?;
@@ -375,7 +378,7 @@ impl App {
                     let _ = proxy.send_event(UserEvent::Pass {
                         generation,
                         progress: *progress,
-                        image: film.to_rgb8(1.0),
+                        image: film.to_rgb8(exposure),
                         film: Box::new(film.clone()),
                     });
                 };
@@ -476,7 +479,7 @@ impl App {
         if let Ok(mut w) = self.written.lock() {
             w.extend([png.clone(), exr.clone()]);
         }
-        match refine::save(film, &png, &exr) {
+        match refine::save(film, self.options.exposure, &png, &exr) {
             Ok(()) => {
                 let (lo, _) = film.sample_range();
                 eprintln!(

@@ -16,7 +16,11 @@ const MIN_PSNR: f64 = 30.0;
 
 /// What `sprig render MODEL --size SIZExSIZE --spp SPP -o …` writes: the scene built for
 /// the path tracer, prepared through the view file's camera, tone-mapped at exposure 1.
-fn sprig_render(path: &Path, lights: &sprig_render::LightSettings) -> image::RgbImage {
+fn sprig_render(
+    path: &Path,
+    lights: &sprig_render::LightSettings,
+    exposure: f32,
+) -> image::RgbImage {
     let model = Model::open(path, None).unwrap_or_else(|e| panic!("{}", e.render()));
     let built = model
         .scene_for(model.derive_options(), Renderer::Sprig)
@@ -29,7 +33,8 @@ fn sprig_render(path: &Path, lights: &sprig_render::LightSettings) -> image::Rgb
         ..Default::default()
     };
     let prepared = sprig_render::prepare(&built.scene, &settings).expect("prepared");
-    sprig_render::render(&prepared, &settings, &AtomicBool::new(false), &mut |_| {}).to_rgb8(1.0)
+    sprig_render::render(&prepared, &settings, &AtomicBool::new(false), &mut |_| {})
+        .to_rgb8(exposure)
 }
 
 #[test]
@@ -58,7 +63,7 @@ fn the_traced_screenshot_is_what_sprig_render_makes() {
             String::from_utf8_lossy(&run.stderr)
         );
         let traced = image::open(&png).expect("the traced PNG").to_rgb8();
-        let reference = sprig_render(&model, &Default::default());
+        let reference = sprig_render(&model, &Default::default(), 1.0);
         reference
             .save(out.join(format!("{name}-render.png")))
             .unwrap();
@@ -84,16 +89,24 @@ fn the_traced_screenshot_is_what_sprig_render_makes() {
     }
 }
 
-/// The refinement's lights are `sprig render`'s options: `--sun`, `--no-sky`, `--ground`
-/// give the image `sprig render` makes with them, unlike the default lights'; an
-/// impossible one is an error.
+/// The refinement's lights and exposure are `sprig render`'s options: `--sun`,
+/// `--no-sky`, `--ground`, `--exposure` give the image `sprig render` makes with them,
+/// unlike the default lights' or exposure's; an impossible one is an error.
 #[test]
 fn the_refinement_takes_sprig_renders_light_options() {
     let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/flowering-stem");
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-trace");
     std::fs::create_dir_all(&out).expect("a folder for the images");
     let png = out.join("flowering-stem-lights.png");
-    let options = ["--sun", "1,0.2,0.5", "--no-sky", "--ground", "0.3,0.3,0.3"];
+    let options = [
+        "--sun",
+        "1,0.2,0.5",
+        "--no-sky",
+        "--ground",
+        "0.3,0.3,0.3",
+        "--exposure",
+        "0.7",
+    ];
     let run = |extra: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_sprig-view"))
             .arg(&model)
@@ -124,9 +137,14 @@ fn the_refinement_takes_sprig_renders_light_options() {
         ..Default::default()
     }
     .lights();
-    let p = sprig_preview::psnr(&traced, &sprig_render(&model, &lights)).expect("equal sizes");
-    let q = sprig_preview::psnr(&traced, &sprig_render(&model, &Default::default()))
+    let p = sprig_preview::psnr(&traced, &sprig_render(&model, &lights, 0.7)).expect("equal sizes");
+    let q = sprig_preview::psnr(&traced, &sprig_render(&model, &Default::default(), 0.7))
         .expect("equal sizes");
+    let dim = sprig_preview::psnr(&traced, &sprig_render(&model, &lights, 1.0)).expect("sizes");
+    assert!(
+        dim < p - 3.0,
+        "the exposure took effect: {dim:.2} dB at exposure 1"
+    );
     eprintln!("with the options: PSNR {p:.2} dB against sprig render with them, {q:.2} without");
     assert!(
         p >= MIN_PSNR && q < p - 3.0,
