@@ -46,6 +46,12 @@ impl<const N: usize> Lattice<N> {
         }
     }
 
+    /// How many samples it holds.
+    #[cfg(test)]
+    pub(crate) fn len(&self) -> usize {
+        self.samples.len()
+    }
+
     /// The values at (x, y), bilinearly between samples; points outside the rectangle
     /// take its border's values.
     pub(crate) fn at(&self, x: f32, y: f32) -> [f32; N] {

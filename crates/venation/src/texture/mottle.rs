@@ -56,9 +56,13 @@ impl Noise {
 }
 
 /// Lattice spacing for a field whose finest features are `feature` across, over a
-/// rectangle of extent `ex` × `ey`.
-fn spacing(feature: f32, ex: f32, ey: f32) -> f32 {
-    (feature / SAMPLES_PER_FEATURE).max((ex * ey / MAX_SAMPLES).sqrt())
+/// rectangle of extent `ex` × `ey` looked up by pixels `pixel` apart: no finer than half
+/// a pixel (a small texture of a large blade would otherwise evaluate millions of samples
+/// to look up a few hundred).
+fn spacing(feature: f32, ex: f32, ey: f32, pixel: f32) -> f32 {
+    (feature / SAMPLES_PER_FEATURE)
+        .max((ex * ey / MAX_SAMPLES).sqrt())
+        .max(0.5 * pixel)
 }
 
 /// The clouds and the specks, each sampled on a lattice fitting its finest features,
@@ -70,14 +74,15 @@ pub(crate) struct Mottle {
 }
 
 impl Mottle {
-    /// Samples the mottling of `p` over the rectangle `lo`..`hi`.
-    pub(crate) fn new(p: &TextureParams, lo: [f32; 2], hi: [f32; 2]) -> Self {
+    /// Samples the mottling of `p` over the rectangle `lo`..`hi`, which pixels `pixel`
+    /// apart will look up.
+    pub(crate) fn new(p: &TextureParams, lo: [f32; 2], hi: [f32; 2], pixel: f32) -> Self {
         let noise = Noise::new(p);
         let (ex, ey) = ((hi[0] - lo[0]).max(0.0), (hi[1] - lo[1]).max(0.0));
         // The finest octave of the clouds has 1/2^(octaves − 1) of their feature size.
         let finest = p.noise_scale / (1u32 << (CLOUD_OCTAVES - 1)) as f32;
-        let hc = spacing(finest, ex, ey);
-        let hs = spacing(p.noise_scale * SPECK_SCALE, ex, ey);
+        let hc = spacing(finest, ex, ey, pixel);
+        let hs = spacing(p.noise_scale * SPECK_SCALE, ex, ey, pixel);
         Self {
             clouds: Lattice::new(lo, hi, hc, |x, y| [noise.cloud(x, y)]),
             specks: Lattice::new(lo, hi, hs, |x, y| [noise.speck(x, y)]),
@@ -103,7 +108,7 @@ mod tests {
     #[test]
     fn the_lattice_follows_the_noise() {
         let p = TextureParams::default();
-        let m = Mottle::new(&p, [-0.3, 0.0], [0.3, 1.0]);
+        let m = Mottle::new(&p, [-0.3, 0.0], [0.3, 1.0], 0.0);
         let noise = Noise::new(&p);
         let exact = |x, y| {
             let (t, s) = (noise.cloud(x, y), noise.speck(x, y));
@@ -122,5 +127,21 @@ mod tests {
             }
         }
         assert!(worst < 0.02, "{worst}");
+    }
+
+    /// A small texture of a large blade samples the noise about as often as it has
+    /// pixels, not the four million samples the noise's scale alone would ask.
+    #[test]
+    fn the_lattice_is_no_finer_than_the_pixels() {
+        let p = TextureParams::default();
+        // 30 wide, 1 long, 16 × 16 pixels: pixels 1/16 apart along the blade.
+        let m = Mottle::new(&p, [-15.0, 0.0], [15.0, 1.0], 1.0 / 16.0);
+        let samples = m.clouds.len() + m.specks.len();
+        assert!(samples <= 2 * (30 * 32 + 2) * (32 + 2), "{samples}");
+        // A texture fine enough for the noise keeps the noise's own lattice.
+        let fine = Mottle::new(&p, [-0.3, 0.0], [0.3, 1.0], 1.0 / 2048.0);
+        let own = Mottle::new(&p, [-0.3, 0.0], [0.3, 1.0], 0.0);
+        assert_eq!(fine.clouds.len(), own.clouds.len());
+        assert_eq!(fine.specks.len(), own.specks.len());
     }
 }
