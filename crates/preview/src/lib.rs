@@ -160,6 +160,10 @@ pub struct Triangle {
     /// A hair's ribbon: the hair's unit tangent there (the GPU viewer shades hairs by
     /// it; the preview draws them flat).
     pub hair_tangent: Option<Vec3>,
+    /// Whether the mesh holds its twin, the other side's face over the same corners
+    /// (`Mesh::twins`): the GPU viewer draws the front face from both sides instead of
+    /// the two (the preview draws both).
+    pub twin: bool,
 }
 
 /// Every triangle the preview draws of the scene, in drawing order, for `view` (lines drawn
@@ -168,6 +172,7 @@ pub struct Triangle {
 pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Triangle)) {
     for mesh in scene.world_meshes() {
         let patch = mesh.kind == MeshKind::Patch;
+        let twins = mesh.twins();
         for (i, t) in mesh.triangles.iter().enumerate() {
             let mut tri = [Vertex {
                 position: [0.0; 3],
@@ -188,6 +193,7 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
                 lit: true,
                 surface: patch,
                 hair_tangent: None,
+                twin: twins[i],
             });
         }
     }
@@ -232,6 +238,7 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
                 lit,
                 surface: false,
                 hair_tangent: None,
+                twin: false,
             });
         }
     }
@@ -246,6 +253,7 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
                 lit: true,
                 surface: false,
                 hair_tangent: None,
+                twin: false,
             });
         }
     }
@@ -265,6 +273,7 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
                 lit: true,
                 surface: false,
                 hair_tangent: None,
+                twin: false,
             });
         }
     }
@@ -290,6 +299,7 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
                     lit: false,
                     surface: false,
                     hair_tangent,
+                    twin: false,
                 });
             }
         }

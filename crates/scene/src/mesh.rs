@@ -125,6 +125,62 @@ impl Mesh {
             .sum()
     }
 
+    /// For each triangle, whether it has a twin: the triangle of the other side over the
+    /// same three vertices in the other winding, with the same appearance (the two faces
+    /// of one piece of a two-sided surface, thesis §2.2). Twins are paired one to one. A
+    /// renderer that draws a front face from both sides need not draw its twin.
+    pub fn twins(&self) -> Vec<bool> {
+        let n = self.triangles.len();
+        let mut twin = vec![false; n];
+        // Front faces by their smallest vertex (a counting sort: no hashing, linear time),
+        // each as its rotation that starts there.
+        let rotated = |t: [u32; 3]| {
+            let k = (0..3).min_by_key(|&k| t[k]).unwrap_or(0);
+            [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+        };
+        let vertices = self.positions.len();
+        // (A face with no vertex of the mesh has no place in the count: it has no twin.)
+        let fronts = || {
+            (0..n).filter(move |&i| {
+                self.sides[i] == Side::Front && (rotated(self.triangles[i])[0] as usize) < vertices
+            })
+        };
+        let mut start = vec![0u32; vertices + 1];
+        for i in fronts() {
+            start[rotated(self.triangles[i])[0] as usize + 1] += 1;
+        }
+        for v in 0..vertices {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut by_vertex = vec![0u32; start[vertices] as usize];
+        for i in fronts() {
+            let v = rotated(self.triangles[i])[0] as usize;
+            by_vertex[fill[v] as usize] = i as u32;
+            fill[v] += 1;
+        }
+        for b in (0..n).filter(|&i| self.sides[i] == Side::Back) {
+            let [x, y, z] = self.triangles[b];
+            let want = rotated([x, z, y]);
+            let v = want[0] as usize;
+            let Some(range) = start.get(v..v + 2) else {
+                continue; // a vertex index past the positions: no front face uses it
+            };
+            for &f in &by_vertex[range[0] as usize..range[1] as usize] {
+                let f = f as usize;
+                if !twin[f]
+                    && rotated(self.triangles[f]) == want
+                    && self.appearances[f] == self.appearances[b]
+                {
+                    twin[f] = true;
+                    twin[b] = true;
+                    break;
+                }
+            }
+        }
+        twin
+    }
+
     /// The geometric normal of triangle `i` (from its vertex order), unit length.
     pub fn face_normal(&self, i: usize) -> Vec3 {
         let n = self.area_vector(i);
@@ -221,5 +277,55 @@ impl Mesh {
             *k = inst.module;
         }
         m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad(two_sided: bool) -> Mesh {
+        let mut m = Mesh::new(MeshKind::Polygon);
+        for p in [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ] {
+            m.vertex(p, [0.0, 0.0, 1.0], [0.0; 2], [1.0, 0.0, 0.0, 1.0]);
+        }
+        m.triangle([0, 1, 2], Side::Front, 0, 0);
+        m.triangle([0, 2, 3], Side::Front, 0, 0);
+        if two_sided {
+            // The back faces, listed from another corner and in another order.
+            m.triangle([3, 2, 0], Side::Back, 0, 0);
+            m.triangle([1, 0, 2], Side::Back, 0, 0);
+        }
+        m
+    }
+
+    #[test]
+    fn twins_pair_each_face_with_its_reverse() {
+        assert_eq!(quad(false).twins(), [false, false]);
+        assert_eq!(quad(true).twins(), [true; 4]);
+    }
+
+    #[test]
+    fn faces_of_one_winding_or_another_look_are_not_twins() {
+        let mut m = quad(false);
+        // The front's winding again, on the back side: not the other face of it.
+        m.triangle([0, 1, 2], Side::Back, 0, 0);
+        // The other winding, but another appearance.
+        m.triangle([0, 3, 2], Side::Back, 7, 0);
+        assert_eq!(m.twins(), [false; 4]);
+        // Two backs over one front: one of them is its twin.
+        let mut m = quad(true);
+        m.triangle([2, 1, 0], Side::Back, 0, 0);
+        assert_eq!(m.twins().iter().filter(|&&t| t).count(), 4);
+        // Indices past the vertices (a malformed mesh) have no twin, and do not panic.
+        let mut m = quad(false);
+        m.triangle([9, 10, 11], Side::Front, 0, 0);
+        m.triangle([9, 11, 10], Side::Back, 0, 0);
+        assert_eq!(m.twins(), [false; 4]);
     }
 }

@@ -179,6 +179,11 @@ pub fn build(
     groups.insert(first, Vec::with_capacity(scene.triangle_count() * corners));
     let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
     sprig_preview::triangles(scene, view, ss, &mut |t: &Triangle| {
+        if t.twin && t.side == Side::Back {
+            // Drawn as its front twin seen from behind (the GPU does not cull faces): half
+            // the triangles of two-sided surfaces.
+            return;
+        }
         let look = scene
             .appearances
             .get(t.appearance as usize)
@@ -209,8 +214,13 @@ pub fn build(
                 (TREE, [e; 3], [e; 3])
             }
             Some(tree) => {
-                let e = corner_materials(tree, t).map(|m| materials.add(&m));
-                (TREE, e, e)
+                let e = corner_materials(tree, t, t.side).map(|m| materials.add(&m));
+                let b = if t.twin {
+                    corner_materials(tree, t, Side::Back).map(|m| materials.add(&m))
+                } else {
+                    e
+                };
+                (TREE, e, b)
             }
             None => {
                 let (f, b) = (
@@ -319,19 +329,21 @@ fn push_edges(
 }
 
 /// The OpenGL material of a shade tree at the corners of a triangle, as the preview's
-/// shader evaluates it at a pixel there.
-fn corner_materials(tree: &GlTree, t: &Triangle) -> [MaterialColor; 3] {
+/// shader evaluates it at a pixel there, on `side` (the triangle's own, or for a front
+/// face with a twin, the back: what the twin, its normals turned over, would show).
+fn corner_materials(tree: &GlTree, t: &Triangle, side: Side) -> [MaterialColor; 3] {
+    let turn = if side == t.side { 1.0 } else { -1.0 };
     let p = t.vertices.map(|v| Vec3::from(v.position));
     let uv = t.vertices.map(|v| Vec2::from(v.uv));
     let (dpdu, dpdv) = uv_derivatives(&p, &uv);
     let n = (p[1] - p[0]).cross(p[2] - p[0]);
-    let face = n / n.length().max(1e-30);
+    let face = turn * n / n.length().max(1e-30);
     t.vertices.map(|v| {
         tree.at(&Fragment {
             position: v.position,
-            normal: v.normal,
+            normal: (turn * Vec3::from(v.normal)).into(),
             face_normal: face.into(),
-            front_facing: t.side == Side::Front,
+            front_facing: side == Side::Front,
             uv: v.uv,
             dpdu: dpdu.into(),
             dpdv: dpdv.into(),

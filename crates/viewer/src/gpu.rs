@@ -1,6 +1,6 @@
-//! The GPU: device, the two pipelines (faces seen from the front, then from the back with a
-//! depth bias, so that the back of a two-sided surface loses against its front as in the
-//! preview), buffers of a [`Geometry`], and drawing into a colour target.
+//! The GPU: device, the pipelines (faces drawn from both sides, in one pass: a two-sided
+//! surface's back faces are their front twins seen from behind, `Mesh::twins`), buffers
+//! of a [`Geometry`], and drawing into a colour target.
 
 use crate::geometry::{Geometry, GpuLight, GpuMaterial, Group, Vertex};
 use crate::shade_tree::Programs;
@@ -141,8 +141,7 @@ struct Uniforms {
     background: [f32; 4],
 }
 
-/// The pipelines: for each sample count and fragment shader, faces seen from the front
-/// and faces seen from the back. The base shader's (`fs`, `fs_hairs`, and `fs_materials`
+/// The pipelines: one for each sample count and fragment shader. The base shader's (`fs`, `fs_hairs`, and `fs_materials`
 /// drawing grey) do not depend on the scene; each program shape of the scene's materials
 /// has its own shader ([`Pipelines::set_shapes`]).
 pub struct Pipelines {
@@ -160,8 +159,7 @@ struct PipelineSet {
     samples: u32,
     /// The fragment shader's entry point.
     fragment: &'static str,
-    /// Faces seen from the front, then from the back.
-    faces: [wgpu::RenderPipeline; 2],
+    pipeline: wgpu::RenderPipeline,
 }
 
 /// The fragment shader a group of triangles is drawn with in a look.
@@ -273,37 +271,14 @@ impl Pipelines {
                 label: Some("sprig-view shader"),
                 source: wgpu::ShaderSource::Wgsl(shader_source(shade_tree).into()),
             });
-        // Faces seen from the back are drawn second and pushed away a little.
-        let back_bias = wgpu::DepthBiasState {
-            constant: -4,
-            slope_scale: -1.0,
-            clamp: 0.0,
-        };
         let mut sets = Vec::new();
         for &samples in &self.samples {
             for &fragment in fragments {
-                let faces = [
-                    self.pipeline(
-                        gpu,
-                        &module,
-                        wgpu::Face::Back,
-                        Default::default(),
-                        samples,
-                        fragment,
-                    ),
-                    self.pipeline(
-                        gpu,
-                        &module,
-                        wgpu::Face::Front,
-                        back_bias,
-                        samples,
-                        fragment,
-                    ),
-                ];
+                let pipeline = self.pipeline(gpu, &module, samples, fragment);
                 sets.push(PipelineSet {
                     samples,
                     fragment,
-                    faces,
+                    pipeline,
                 });
             }
         }
@@ -314,8 +289,6 @@ impl Pipelines {
         &self,
         gpu: &Gpu,
         module: &wgpu::ShaderModule,
-        cull: wgpu::Face,
-        bias: wgpu::DepthBiasState,
         samples: u32,
         fragment: &str,
     ) -> wgpu::RenderPipeline {
@@ -341,7 +314,9 @@ impl Pipelines {
                         wgpu::PrimitiveTopology::TriangleList
                     },
                     front_face: wgpu::FrontFace::Ccw,
-                    cull_mode: (!wire).then_some(cull),
+                    // Faces are seen from both sides (two-sided lighting, and the back
+                    // colours of two-sided surfaces by `front_facing`): nothing culled.
+                    cull_mode: None,
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
@@ -355,7 +330,7 @@ impl Pipelines {
                         wgpu::CompareFunction::Greater
                     }),
                     stencil: Default::default(),
-                    bias: if wire { Default::default() } else { bias },
+                    bias: Default::default(),
                 }),
                 multisample: wgpu::MultisampleState {
                     count: samples,
@@ -684,15 +659,10 @@ impl Buffers {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bindings, &[]);
-        for face in 0..2 {
-            for ((buffer, n, group), set) in self.vertices.iter().zip(&sets) {
-                if face == 1 && *group == Group::Wire {
-                    continue; // lines have no back
-                }
-                pass.set_pipeline(&set.faces[face]);
-                pass.set_vertex_buffer(0, buffer.slice(..));
-                pass.draw(0..*n, 0..1);
-            }
+        for ((buffer, n, _), set) in self.vertices.iter().zip(&sets) {
+            pass.set_pipeline(&set.pipeline);
+            pass.set_vertex_buffer(0, buffer.slice(..));
+            pass.draw(0..*n, 0..1);
         }
         Ok(())
     }

@@ -269,9 +269,12 @@ fn preview_shade(in: VsOut, front_facing: bool, g: vec3<f32>, e: vec3<f32>) -> v
     let lit = (in.flags & UNLIT) == 0u && u.counts.z != 0u;
     var m: Material;
     if kind == TREE {
-        let a = materials[in.front.x];
-        let b = materials[in.front.y];
-        let c = materials[in.front.z];
+        // The corners' materials of the side seen (a front face with a twin holds the
+        // back's in `back`).
+        let corners = select(in.back, in.front, front_facing);
+        let a = materials[corners.x];
+        let b = materials[corners.y];
+        let c = materials[corners.z];
         m.ambient = corner_mix(a.ambient, b.ambient, c.ambient, in.bary);
         m.diffuse = corner_mix(a.diffuse, b.diffuse, c.diffuse, in.bary);
         m.specular = corner_mix(a.specular, b.specular, c.specular, in.bary);
