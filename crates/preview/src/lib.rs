@@ -170,6 +170,12 @@ pub struct Triangle {
 /// as ribbons face it, and discs that face the viewer) with `ss` samples along each axis a
 /// pixel (pixel lines are as wide as `ss` samples a pixel). The GPU viewer draws the same.
 pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Triangle)) {
+    surfaces(scene, view, ss, out);
+    hair_segments(scene, &mut |h: &HairSegment| hair_ribbon(view, h, out));
+}
+
+/// The triangles of [`triangles`] but the hairs': meshes, lines, spheres, discs.
+pub fn surfaces(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Triangle)) {
     for mesh in scene.world_meshes() {
         let patch = mesh.kind == MeshKind::Patch;
         let twins = mesh.twins();
@@ -277,32 +283,63 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
             });
         }
     }
-    // Hairs (thesis §7.2.2) as ribbons facing the viewer, as wide as the hairs: thinner
-    // than a pixel, they cover part of the pixels' samples, so the supersampling gives
-    // the soft lines cpfg's antialiasing does.
+}
+
+/// A straight piece of a hair (thesis §7.2.2), between two of its vertices.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HairSegment {
+    pub from: Vec3,
+    pub to: Vec3,
+    /// The hair's radius at `from` and at `to`.
+    pub radii: [f32; 2],
+    pub appearance: AppearanceId,
+}
+
+impl HairSegment {
+    /// The unit direction from `from` to `to` (None for a segment of no length).
+    pub fn tangent(&self) -> Option<Vec3> {
+        let t = glam::Vec3::from(self.to) - glam::Vec3::from(self.from);
+        (t.length() > 0.0).then(|| (t / t.length()).into())
+    }
+}
+
+/// Every segment of every hair, hair after hair, root to tip.
+pub fn hair_segments(scene: &Scene, out: &mut dyn FnMut(&HairSegment)) {
     for h in &scene.hairs {
         let Some(t) = scene.hair_templates.get(h.template as usize) else {
             continue;
         };
         let points: Vec<(Vec3, f32)> = h.vertices(t).map(|(p, r)| (p.into(), r)).collect();
         for w in points.windows(2) {
-            tris.clear();
-            let ((p, r0), (q, r1)) = (w[0], w[1]);
-            ribbon(view, p, q, 2.0 * r0, 2.0 * r1, false, &mut tris);
-            let t = glam::Vec3::from(q) - glam::Vec3::from(p);
-            let hair_tangent = (t.length() > 0.0).then(|| (t / t.length()).into());
-            for t in &tris {
-                out(&Triangle {
-                    vertices: *t,
-                    appearance: h.appearance,
-                    side: Side::Front,
-                    lit: false,
-                    surface: false,
-                    hair_tangent,
-                    twin: false,
-                });
-            }
+            let ((from, r0), (to, r1)) = (w[0], w[1]);
+            out(&HairSegment {
+                from,
+                to,
+                radii: [r0, r1],
+                appearance: h.appearance,
+            });
         }
+    }
+}
+
+/// A hair segment as the preview draws it: a ribbon facing the viewer, as wide as the
+/// hair (thinner than a pixel, it covers part of the pixels' samples, so the
+/// supersampling gives the soft lines cpfg's antialiasing does), two triangles.
+pub fn hair_ribbon(view: &View, h: &HairSegment, out: &mut dyn FnMut(&Triangle)) {
+    let mut tris = Vec::new();
+    let [r0, r1] = h.radii;
+    ribbon(view, h.from, h.to, 2.0 * r0, 2.0 * r1, false, &mut tris);
+    let hair_tangent = h.tangent();
+    for t in &tris {
+        out(&Triangle {
+            vertices: *t,
+            appearance: h.appearance,
+            side: Side::Front,
+            lit: false,
+            surface: false,
+            hair_tangent,
+            twin: false,
+        });
     }
 }
 
@@ -338,15 +375,16 @@ fn ribbon(
         normal: e.as_vec3().into(),
         uv: [0.0; 2],
     };
-    let (a0, a1, b0, b1) = (
-        at(a, h0, -1.0),
-        at(a, h0, 1.0),
-        at(b, h1, -1.0),
-        at(b, h1, 1.0),
-    );
-    out.push([a0, a1, b1]);
-    out.push([a0, b1, b0]);
+    let (ends, halves) = ([a, b], [h0, h1]);
+    out.extend(RIBBON_CORNERS.map(|t| t.map(|(end, s)| at(ends[end], halves[end], s as f64))));
 }
+
+/// The corners of a ribbon's two triangles: which end of it (0: `p`, 1: `q`) and to which
+/// side (−1 or 1, times the side vector). The GPU viewer widens hair segments so.
+pub const RIBBON_CORNERS: [[(usize, f32); 3]; 2] = [
+    [(0, -1.0), (0, 1.0), (1, 1.0)],
+    [(0, -1.0), (1, 1.0), (1, -1.0)],
+];
 
 /// Averages `ss`×`ss` samples per pixel and encodes sRGB.
 pub fn downsample(frame: &Frame, w: u32, h: u32, ss: u32) -> image::RgbImage {

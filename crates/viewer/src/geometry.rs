@@ -10,10 +10,10 @@ use glam::{Vec2, Vec3};
 use sprig_preview::camera::View;
 use sprig_preview::raster::Fragment;
 use sprig_preview::shade::{GlTree, Shader};
-use sprig_preview::{Shading, Triangle};
+use sprig_preview::{HairSegment, Shading, Triangle};
 use sprig_scene::vector::uv_derivatives;
-use sprig_scene::{LightKind, MaterialColor, Scene, Side};
-use std::collections::HashMap;
+use sprig_scene::{LightKind, LineStyle, MaterialColor, Scene, Side};
+use std::collections::{BTreeMap, HashMap};
 
 /// Vertex kinds (the low two bits of [`Vertex::flags`]), as `shader.wgsl` names them.
 pub const TABLE: u32 = 0;
@@ -28,6 +28,9 @@ pub const HAIR: u32 = 8;
 pub const BACK: u32 = 16;
 /// An edge of a wireframe (`Group::Wire`): its normal holds its colour.
 pub const WIRE: u32 = 32;
+/// A corner of a hair segment's ribbon, at the segment's end: the vertex shader pushes it
+/// sideways to face the viewer (uv: the signed half width, the distance to the middle).
+pub const HAIR_RIBBON: u32 = 64;
 
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -112,6 +115,17 @@ pub struct Geometry {
     pub shading: Shading,
     /// The nearest and farthest camera depth of any vertex.
     pub depths: (f64, f64),
+    /// Whether some vertices hold the view they were built for (lines as ribbons,
+    /// discs facing the viewer, hair ribbons built on the CPU): built again when the
+    /// camera moves.
+    pub view_dependent: bool,
+}
+
+/// Whether the scene's surfaces (all but its hairs) depend on the view: lines as ribbons,
+/// discs facing the viewer.
+fn view_dependent_surfaces(scene: &Scene) -> bool {
+    (!scene.lines.is_empty() && scene.line_style != LineStyle::Cylinder)
+        || scene.discs.iter().any(|d| d.facing_viewer)
 }
 
 fn four(c: [f32; 3], w: f32) -> [f32; 4] {
@@ -149,7 +163,10 @@ pub struct Drawing {
 
 /// Builds the vertices of every triangle the preview would draw of `scene` in `view`
 /// (`ss` samples a pixel along each axis), lit and shaded as `drawing` says. Shade
-/// trees draw with `programs` (the scene's, compiled).
+/// trees draw with `programs` (the scene's, compiled). Hairs are their segments, which
+/// the vertex shader turns to face the viewer (`HAIR_RIBBON`), so that they need not be
+/// built again when the camera moves (except as a wireframe, or shaded by a shade tree
+/// that varies over the hair in the preview look: ribbons, as the preview draws them).
 pub fn build(
     scene: &Scene,
     view: &View,
@@ -161,107 +178,46 @@ pub fn build(
     let shading = shading.unwrap_or_else(|| sprig_preview::shading_for(scene));
     let shader = Shader::new(scene, shading);
     let table_len = scene.colors.len().max(1);
-    let mut materials = Materials {
-        // The colour table's entries come first, indexed by colour index.
-        list: (0..table_len)
-            .map(|i| GpuMaterial::from(&scene.colors.get(i as u16)))
-            .collect(),
-        index: HashMap::new(),
+    let mut b = Builder {
+        scene,
+        view,
+        shader: &shader,
+        programs,
+        materials: Materials {
+            // The colour table's entries come first, indexed by colour index.
+            list: (0..table_len)
+                .map(|i| GpuMaterial::from(&scene.colors.get(i as u16)))
+                .collect(),
+            index: HashMap::new(),
+        },
+        flat: HashMap::new(),
+        groups: Default::default(),
+        near: f64::INFINITY,
+        far: f64::NEG_INFINITY,
+        view_dependent: view_dependent_surfaces(scene),
     };
-    // Flat shade trees by root node: one entry each.
-    let mut flat: HashMap<u32, u32> = HashMap::new();
-    let mut groups: std::collections::BTreeMap<Group, Vec<Vertex>> = Default::default();
     let (first, corners) = if drawing.wireframe {
         (Group::Wire, 6)
     } else {
         (Group::Plain, 3)
     };
-    groups.insert(first, Vec::with_capacity(scene.triangle_count() * corners));
-    let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
-    sprig_preview::triangles(scene, view, ss, &mut |t: &Triangle| {
-        if t.twin && t.side == Side::Back {
-            // Drawn as its front twin seen from behind (the GPU does not cull faces): half
-            // the triangles of two-sided surfaces.
-            return;
-        }
-        let look = scene
-            .appearances
-            .get(t.appearance as usize)
-            .copied()
-            .unwrap_or_default();
-        if drawing.wireframe {
-            let vertices = groups.entry(Group::Wire).or_default();
-            push_edges(
-                vertices,
-                t,
-                scene.colors.get(look.color).diffuse,
-                view,
-                &mut near,
-                &mut far,
-            );
-            return;
-        }
-        let lit = if t.lit { 0 } else { UNLIT };
-        let hair = if t.hair_tangent.is_some() { HAIR } else { 0 };
-        let back_side = if t.side == Side::Back { BACK } else { 0 };
-        let program = programs
-            .program(look.material)
-            .map_or([0; 2], |(a, n)| [a, n]);
-        let (kind, front, back) = match shader.material(&look) {
-            Some(GlTree::Flat(m)) => {
-                let root = look.material.unwrap_or(u32::MAX);
-                let e = *flat.entry(root).or_insert_with(|| materials.add(m));
-                (TREE, [e; 3], [e; 3])
-            }
-            Some(tree) => {
-                let e = corner_materials(tree, t, t.side).map(|m| materials.add(&m));
-                let b = if t.twin {
-                    corner_materials(tree, t, Side::Back).map(|m| materials.add(&m))
-                } else {
-                    e
-                };
-                (TREE, e, b)
-            }
-            None => {
-                let (f, b) = (
-                    Shader::index(&look, t.side, true) as u32,
-                    Shader::index(&look, t.side, false) as u32,
-                );
-                let kind = match (scene.colors.colormap, t.surface) {
-                    (true, true) => COLORMAP_SURFACE,
-                    (true, false) => COLORMAP,
-                    (false, _) => TABLE,
-                };
-                (kind, [f; 3], [b; 3])
-            }
-        };
-        let plain_hair = programs
-            .program(look.material)
-            .is_none_or(|p| programs.is_plain_hair(p));
-        let shape = look.material.and_then(|r| programs.shape_of.get(&r));
-        let group = match (kind, t.hair_tangent.is_some(), shape) {
-            (_, true, _) if plain_hair => Group::Hair,
-            // Shapes are far fewer than u32::MAX (each a distinct program).
-            (TREE, _, Some(&k)) => Group::Shape(k as u32),
-            (_, true, _) => Group::Hair,
-            _ => Group::Plain,
-        };
-        let vertices = groups.entry(group).or_default();
-        for v in &t.vertices {
-            let z = view.camera_space(v.position).z;
-            near = near.min(z);
-            far = far.max(z);
-            vertices.push(Vertex {
-                position: v.position,
-                normal: t.hair_tangent.unwrap_or(v.normal),
-                front,
-                back,
-                flags: kind | lit | hair | back_side,
-                uv: v.uv,
-                program,
-            });
-        }
-    });
+    b.groups
+        .insert(first, Vec::with_capacity(scene.triangle_count() * corners));
+    if drawing.wireframe {
+        b.view_dependent |= !scene.hairs.is_empty();
+        sprig_preview::triangles(scene, view, ss, &mut |t: &Triangle| b.edges(t));
+    } else {
+        sprig_preview::surfaces(scene, view, ss, &mut |t: &Triangle| b.triangle(t));
+        sprig_preview::hair_segments(scene, &mut |h: &HairSegment| b.hair(h));
+    }
+    let Builder {
+        materials,
+        groups,
+        near,
+        far,
+        view_dependent,
+        ..
+    } = b;
     let lights = shader
         .lights()
         .iter()
@@ -297,6 +253,202 @@ pub fn build(
         light_direction: shader.light_direction().into(),
         shading,
         depths,
+        view_dependent,
+    }
+}
+
+/// What [`build`] accumulates.
+struct Builder<'a> {
+    scene: &'a Scene,
+    view: &'a View,
+    shader: &'a Shader<'a>,
+    programs: &'a Programs,
+    materials: Materials,
+    /// Flat shade trees by root node: one entry each.
+    flat: HashMap<u32, u32>,
+    groups: BTreeMap<Group, Vec<Vertex>>,
+    near: f64,
+    far: f64,
+    view_dependent: bool,
+}
+
+/// What a triangle's vertices carry besides their corners, and its group.
+struct TriangleShading {
+    group: Group,
+    front: [u32; 3],
+    back: [u32; 3],
+    flags: u32,
+    program: [u32; 2],
+}
+
+impl Builder<'_> {
+    fn edges(&mut self, t: &Triangle) {
+        if t.twin && t.side == Side::Back {
+            return; // the same edges as its front twin's
+        }
+        let look = self.look(t.appearance);
+        let color = self.scene.colors.get(look.color).diffuse;
+        let vertices = self.groups.entry(Group::Wire).or_default();
+        push_edges(vertices, t, color, self.view, &mut self.near, &mut self.far);
+    }
+
+    fn look(&self, appearance: u32) -> sprig_scene::Appearance {
+        self.scene
+            .appearances
+            .get(appearance as usize)
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// Whether hairs of this appearance are drawn as ribbons built for the view: shade
+    /// trees whose OpenGL material varies over the hair (the preview look evaluates it at
+    /// the ribbon's corners, as the preview does).
+    fn ribbons_for(&self, appearance: u32) -> bool {
+        let look = self.look(appearance);
+        !matches!(self.shader.material(&look), None | Some(GlTree::Flat(_)))
+    }
+
+    /// How triangle `t` is shaded: its group and what its vertices carry.
+    fn shading(&mut self, t: &Triangle) -> TriangleShading {
+        let look = self.look(t.appearance);
+        let lit = if t.lit { 0 } else { UNLIT };
+        let hair = if t.hair_tangent.is_some() { HAIR } else { 0 };
+        let back_side = if t.side == Side::Back { BACK } else { 0 };
+        let programs = self.programs;
+        let program = programs
+            .program(look.material)
+            .map_or([0; 2], |(a, n)| [a, n]);
+        let (kind, front, back) = match self.shader.material(&look) {
+            Some(GlTree::Flat(m)) => {
+                let root = look.material.unwrap_or(u32::MAX);
+                let materials = &mut self.materials;
+                let e = *self.flat.entry(root).or_insert_with(|| materials.add(m));
+                (TREE, [e; 3], [e; 3])
+            }
+            Some(tree) => {
+                let e = corner_materials(tree, t, t.side).map(|m| self.materials.add(&m));
+                let b = if t.twin {
+                    corner_materials(tree, t, Side::Back).map(|m| self.materials.add(&m))
+                } else {
+                    e
+                };
+                (TREE, e, b)
+            }
+            None => {
+                let (f, b) = (
+                    Shader::index(&look, t.side, true) as u32,
+                    Shader::index(&look, t.side, false) as u32,
+                );
+                let kind = match (self.scene.colors.colormap, t.surface) {
+                    (true, true) => COLORMAP_SURFACE,
+                    (true, false) => COLORMAP,
+                    (false, _) => TABLE,
+                };
+                (kind, [f; 3], [b; 3])
+            }
+        };
+        let plain_hair = programs
+            .program(look.material)
+            .is_none_or(|p| programs.is_plain_hair(p));
+        let shape = look.material.and_then(|r| programs.shape_of.get(&r));
+        let group = match (kind, t.hair_tangent.is_some(), shape) {
+            (_, true, _) if plain_hair => Group::Hair,
+            // Shapes are far fewer than u32::MAX (each a distinct program).
+            (TREE, _, Some(&k)) => Group::Shape(k as u32),
+            (_, true, _) => Group::Hair,
+            _ => Group::Plain,
+        };
+        TriangleShading {
+            group,
+            front,
+            back,
+            flags: kind | lit | hair | back_side,
+            program,
+        }
+    }
+
+    fn widen(&mut self, p: [f32; 3]) {
+        let z = self.view.camera_space(p).z;
+        self.near = self.near.min(z);
+        self.far = self.far.max(z);
+    }
+
+    fn triangle(&mut self, t: &Triangle) {
+        if t.twin && t.side == Side::Back {
+            // Drawn as its front twin seen from behind (the GPU does not cull faces): half
+            // the triangles of two-sided surfaces.
+            return;
+        }
+        let s = self.shading(t);
+        for v in &t.vertices {
+            self.widen(v.position);
+        }
+        let vertices = self.groups.entry(s.group).or_default();
+        for v in &t.vertices {
+            vertices.push(Vertex {
+                position: v.position,
+                normal: t.hair_tangent.unwrap_or(v.normal),
+                front: s.front,
+                back: s.back,
+                flags: s.flags,
+                uv: v.uv,
+                program: s.program,
+            });
+        }
+    }
+
+    /// A hair segment as two triangles over its centre line, which the vertex shader
+    /// widens into the ribbon `sprig_preview::hair_ribbon` would build for the view:
+    /// each corner's end, the side it is pushed to and how far (`uv`: the signed half
+    /// width, and the distance along the tangent to the segment's middle, where the
+    /// ribbon's direction to the eye is taken).
+    fn hair(&mut self, h: &HairSegment) {
+        if self.ribbons_for(h.appearance) {
+            self.view_dependent = true;
+            let view = self.view;
+            sprig_preview::hair_ribbon(view, h, &mut |t: &Triangle| self.triangle(t));
+            return;
+        }
+        let Some(tangent) = h.tangent() else {
+            return; // no length: the preview draws nothing either
+        };
+        let ends = [h.from, h.to];
+        let half_length = 0.5 * (glam::Vec3::from(h.to) - glam::Vec3::from(h.from)).length();
+        // The triangle whose shading the segment takes (its corners: the centre line).
+        let t = Triangle {
+            vertices: [0, 0, 1].map(|e| sprig_preview::raster::Vertex {
+                position: ends[e],
+                normal: tangent,
+                uv: [0.0; 2],
+            }),
+            appearance: h.appearance,
+            side: Side::Front,
+            lit: false,
+            surface: false,
+            hair_tangent: Some(tangent),
+            twin: false,
+        };
+        let s = self.shading(&t);
+        for p in ends {
+            self.widen(p);
+        }
+        let vertices = self.groups.entry(s.group).or_default();
+        for tri in sprig_preview::RIBBON_CORNERS {
+            for (end, side) in tri {
+                vertices.push(Vertex {
+                    position: ends[end],
+                    normal: tangent,
+                    front: s.front,
+                    back: s.back,
+                    flags: s.flags | HAIR_RIBBON,
+                    uv: [
+                        side * h.radii[end],
+                        if end == 0 { half_length } else { -half_length },
+                    ],
+                    program: s.program,
+                });
+            }
+        }
     }
 }
 

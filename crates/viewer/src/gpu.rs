@@ -386,6 +386,8 @@ pub struct Buffers {
     bindings: wgpu::BindGroup,
     geometry_depths: (f64, f64),
     info: Info,
+    /// The geometry's `view_dependent`: built again when the camera moves.
+    pub view_dependent: bool,
 }
 
 /// What the uniforms are made from, besides the view.
@@ -535,6 +537,7 @@ impl Buffers {
             params,
             bindings,
             geometry_depths: geometry.depths,
+            view_dependent: geometry.view_dependent,
             info: Info {
                 table_len: geometry.table_len,
                 lights: geometry.lights.len() as u32,

@@ -53,6 +53,11 @@ const UNLIT: u32 = 4u;
 // flags & 32: a wireframe edge, whose normal is its colour.
 const HAIR: u32 = 8u;
 const BACK: u32 = 16u;
+// flags & 64: a corner of a hair segment's ribbon, at the segment's end (`position`): it
+// is pushed sideways to face the viewer, by uv.x along normalize(tangent × to-eye), the
+// direction to the eye taken uv.y along the tangent, at the segment's middle (as the
+// preview's `ribbon` builds it on the CPU).
+const HAIR_RIBBON: u32 = 64u;
 
 struct VsIn {
     @location(0) position: vec3<f32>,
@@ -80,8 +85,18 @@ struct VsOut {
 @vertex
 fn vs(v: VsIn, @builtin(vertex_index) i: u32) -> VsOut {
     var o: VsOut;
-    o.clip = u.clip * vec4<f32>(v.position, 1.0);
-    o.world = v.position;
+    var p = v.position;
+    var uv = v.uv;
+    if (v.flags & HAIR_RIBBON) != 0u {
+        let side = cross(v.normal, to_eye(v.position + uv.y * v.normal));
+        let n = length(side);
+        if n > 1e-30 {
+            p += side * (uv.x / n);
+        }
+        uv = vec2<f32>(0.0);
+    }
+    o.clip = u.clip * vec4<f32>(p, 1.0);
+    o.world = p;
     o.normal = v.normal;
     // Triangles are drawn unindexed, three vertices each: the corner is i mod 3.
     let k = i % 3u;
@@ -89,7 +104,7 @@ fn vs(v: VsIn, @builtin(vertex_index) i: u32) -> VsOut {
     o.front = v.front;
     o.back = v.back;
     o.flags = v.flags;
-    o.uv = v.uv;
+    o.uv = uv;
     o.program = v.program;
     return o;
 }

@@ -29,7 +29,7 @@ use sprig_material::Renderer;
 use sprig_preview::Shading;
 use sprig_preview::camera::View;
 use sprig_render::{Film, Progress};
-use sprig_scene::{LineStyle, RenderMode, Scene};
+use sprig_scene::{RenderMode, Scene};
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -300,14 +300,6 @@ const SAMPLES: u32 = 4;
 
 /// How much `+` and `-` scale a shader parameter.
 const SLIDER_STEP: f32 = 1.1;
-
-/// Whether the scene's triangles depend on the view (lines as ribbons, discs facing the
-/// viewer, hairs), so that they are built again when the camera moves.
-fn view_dependent(scene: &Scene) -> bool {
-    (!scene.lines.is_empty() && scene.line_style != LineStyle::Cylinder)
-        || scene.discs.iter().any(|d| d.facing_viewer)
-        || !scene.hairs.is_empty()
-}
 
 impl App {
     /// Wireframe on where the plant is drawn filled, and off where it is drawn as edges.
@@ -598,7 +590,7 @@ impl App {
             s.buffers.is_none()
                 || s.new_scene
                 || s.redo
-                || (!s.current && !dragging && view_dependent(&self.scene))
+                || (!s.current && !dragging && s.buffers.as_ref().is_some_and(|b| b.view_dependent))
         });
         let Some(state) = &mut self.state else {
             return;
@@ -643,7 +635,7 @@ impl App {
                 }
             }
         }
-        if !view_dependent(&self.scene) {
+        if state.buffers.as_ref().is_some_and(|b| !b.view_dependent) {
             state.current = true;
         }
         let Some(buffers) = &state.buffers else {

@@ -1,0 +1,121 @@
+//! What the GPU is given to draw (`sprig_viewer::geometry::build`; no GPU needed): a
+//! two-sided surface's faces once, and hairs as segments the vertex shader widens into
+//! the ribbons the preview builds, so that they need not be built again for each view.
+
+use glam::Vec3;
+use sprig_material::Renderer;
+use sprig_model::Model;
+use sprig_preview::camera::View;
+use sprig_preview::{HairSegment, Triangle};
+use sprig_scene::{Scene, Side};
+use sprig_viewer::geometry::{self, Drawing, Group, HAIR_RIBBON, Vertex};
+use sprig_viewer::shade_tree::Programs;
+use std::path::Path;
+
+fn scene(name: &str) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name);
+    let model = Model::open(&path, None).unwrap_or_else(|e| panic!("{}", e.render()));
+    model
+        .scene_for(model.derive_options(), Renderer::OpenGl)
+        .unwrap_or_else(|e| panic!("{}", e.render()))
+        .scene
+}
+
+fn view(scene: &Scene) -> View {
+    View::new(&scene.camera, &scene.view_volume, 320, 320)
+}
+
+/// The view with the camera moved 0.7 radians about the target.
+fn orbited(scene: &Scene) -> View {
+    let mut c = scene.camera;
+    let (eye, target, up) = (Vec3::from(c.eye), Vec3::from(c.target), Vec3::from(c.up));
+    let q = glam::Quat::from_axis_angle(up.normalize(), 0.7);
+    c.eye = (target + q * (eye - target)).into();
+    View::new(&c, &scene.view_volume, 320, 320)
+}
+
+/// What `vs` in `shader.wgsl` does to a vertex, on the CPU.
+fn widened(v: &Vertex, view: &View) -> Vec3 {
+    let (p, t) = (Vec3::from(v.position), Vec3::from(v.normal));
+    if v.flags & HAIR_RIBBON == 0 {
+        return p;
+    }
+    let m = p + v.uv[1] * t;
+    let e = if view.is_perspective() {
+        (view.eye().as_vec3() - m).normalize()
+    } else {
+        -view.forward().as_vec3()
+    };
+    let side = t.cross(e);
+    let n = side.length();
+    if n > 1e-30 {
+        p + side * (v.uv[0] / n)
+    } else {
+        p
+    }
+}
+
+#[test]
+fn hairs_are_segments_that_the_vertex_shader_widens_into_the_previews_ribbons() {
+    for name in ["hairy-cylinder", "hair-tuft"] {
+        let scene = scene(name);
+        let programs = Programs::compile(&scene);
+        // Built for the view file's view, widened for it and for another.
+        let g = geometry::build(&scene, &view(&scene), 1, Drawing::default(), &programs);
+        for view in [view(&scene), orbited(&scene)] {
+            assert!(!g.view_dependent, "{name}: built again for every view");
+            let ribbons: Vec<Vec3> = g
+                .vertices
+                .iter()
+                .filter(|v| v.flags & HAIR_RIBBON != 0)
+                .map(|v| widened(v, &view))
+                .collect();
+            let mut preview = Vec::new();
+            sprig_preview::hair_segments(&scene, &mut |h: &HairSegment| {
+                sprig_preview::hair_ribbon(&view, h, &mut |t: &Triangle| {
+                    preview.extend(t.vertices.map(|v| Vec3::from(v.position)))
+                })
+            });
+            assert!(!preview.is_empty(), "{name} has hairs");
+            assert_eq!(ribbons.len(), preview.len(), "{name}");
+            let worst = ribbons
+                .iter()
+                .zip(&preview)
+                .map(|(a, b)| a.distance(*b))
+                .fold(0.0, f32::max);
+            // Hairs here are a few thousandths across, the plants about one long.
+            assert!(worst < 1e-5, "{name}: {worst}");
+        }
+    }
+}
+
+#[test]
+fn a_two_sided_surface_is_given_once() {
+    let scene = scene("daylily");
+    let view = view(&scene);
+    let (mut fronts, mut twinned_backs, mut all) = (0, 0, 0);
+    sprig_preview::triangles(&scene, &view, 1, &mut |t: &Triangle| {
+        all += 1;
+        match (t.side, t.twin) {
+            (Side::Front, _) => fronts += 1,
+            (Side::Back, true) => twinned_backs += 1,
+            (Side::Back, false) => {}
+        }
+    });
+    assert!(
+        twinned_backs > all / 3,
+        "{twinned_backs} of {all}: two-sided leaves"
+    );
+    let g = geometry::build(&scene, &view, 1, Drawing::default(), &Programs::default());
+    assert_eq!(g.vertices.len(), 3 * (all - twinned_backs));
+    assert!(fronts >= twinned_backs);
+    // The wireframe leaves the twins' edges out too.
+    let wire = Drawing {
+        wireframe: true,
+        ..Drawing::default()
+    };
+    let g = geometry::build(&scene, &view, 1, wire, &Programs::default());
+    assert_eq!(g.groups, [(Group::Wire, 6 * (all - twinned_backs))]);
+}
