@@ -323,13 +323,7 @@ pub fn rasterize(
             [half, len],
             max_fp,
         ),
-        // Pixels lie 2·half/wp apart across and len/hp along: the nearer spacing.
-        mottle: Mottle::new(
-            params,
-            [-half, 0.0],
-            [half, len],
-            (2.0 * half / wp as f32).min(len / hp as f32),
-        ),
+        mottle: Mottle::new(params, [-half, 0.0], [half, len], (wp * hp) as f32),
         params,
     };
     let n = wp * hp;

@@ -336,14 +336,20 @@ fn a_wide_trough_keeps_its_profile() {
     assert!(worst < 0.02, "{worst}");
 }
 
-/// Fuzzing `read_venation` (artifact `timeout-b53babd7`: a width function reaching 30 on
-/// a blade 1 long) found 16 × 16 textures taking seconds: the mottling sampled its noise
-/// on a lattice fitted to the noise's scale over the whole blade, eight million values for
-/// 256 pixels. The lattice is now no finer than half a pixel; the textures still come out
-/// whole and in range.
+/// Fuzzing `read_venation` (artifacts `timeout-b53babd7` and `timeout-7086b97b`: width
+/// functions reaching 30 and 500 000 on a blade 1 long) found 16 × 16 textures taking
+/// seconds: the mottling sampled its noise on a lattice fitted to the noise's scale over
+/// the whole blade, eight million values for 256 pixels. The lattice now has at most a
+/// few samples a pixel; the textures still come out whole and in range.
 #[test]
 fn a_small_texture_of_a_wide_blade_samples_little_noise() {
-    let blade = Blade::new(vec![0.06, 30.0, 30.0, 0.2], 1.0).unwrap();
+    for width in [30.0, 5e5] {
+        small_texture_of(width);
+    }
+}
+
+fn small_texture_of(width: f32) {
+    let blade = Blade::new(vec![0.06, width, width, 0.2], 1.0).unwrap();
     let veins = straight_veins(&[(0.0, 0.02)]);
     let t = rasterize(&veins, &blade, &params(16, 16)).unwrap();
     assert_eq!(t.color.len(), 256);

@@ -55,14 +55,17 @@ impl Noise {
     }
 }
 
+/// Lattice samples per pixel of the texture, at most.
+const SAMPLES_PER_PIXEL: f32 = 4.0;
+
 /// Lattice spacing for a field whose finest features are `feature` across, over a
-/// rectangle of extent `ex` × `ey` looked up by pixels `pixel` apart: no finer than half
-/// a pixel (a small texture of a large blade would otherwise evaluate millions of samples
-/// to look up a few hundred).
-fn spacing(feature: f32, ex: f32, ey: f32, pixel: f32) -> f32 {
+/// rectangle of extent `ex` × `ey` that `pixels` pixels look up: at most
+/// [`SAMPLES_PER_PIXEL`] samples a pixel (a small texture of a large blade would otherwise
+/// evaluate millions of samples to look up a few hundred).
+fn spacing(feature: f32, ex: f32, ey: f32, pixels: f32) -> f32 {
     (feature / SAMPLES_PER_FEATURE)
         .max((ex * ey / MAX_SAMPLES).sqrt())
-        .max(0.5 * pixel)
+        .max((ex * ey / (SAMPLES_PER_PIXEL * pixels)).sqrt())
 }
 
 /// The clouds and the specks, each sampled on a lattice fitting its finest features,
@@ -74,15 +77,15 @@ pub(crate) struct Mottle {
 }
 
 impl Mottle {
-    /// Samples the mottling of `p` over the rectangle `lo`..`hi`, which pixels `pixel`
-    /// apart will look up.
-    pub(crate) fn new(p: &TextureParams, lo: [f32; 2], hi: [f32; 2], pixel: f32) -> Self {
+    /// Samples the mottling of `p` over the rectangle `lo`..`hi`, which `pixels` pixels
+    /// will look up.
+    pub(crate) fn new(p: &TextureParams, lo: [f32; 2], hi: [f32; 2], pixels: f32) -> Self {
         let noise = Noise::new(p);
         let (ex, ey) = ((hi[0] - lo[0]).max(0.0), (hi[1] - lo[1]).max(0.0));
         // The finest octave of the clouds has 1/2^(octaves − 1) of their feature size.
         let finest = p.noise_scale / (1u32 << (CLOUD_OCTAVES - 1)) as f32;
-        let hc = spacing(finest, ex, ey, pixel);
-        let hs = spacing(p.noise_scale * SPECK_SCALE, ex, ey, pixel);
+        let hc = spacing(finest, ex, ey, pixels);
+        let hs = spacing(p.noise_scale * SPECK_SCALE, ex, ey, pixels);
         Self {
             clouds: Lattice::new(lo, hi, hc, |x, y| [noise.cloud(x, y)]),
             specks: Lattice::new(lo, hi, hs, |x, y| [noise.speck(x, y)]),
@@ -108,7 +111,7 @@ mod tests {
     #[test]
     fn the_lattice_follows_the_noise() {
         let p = TextureParams::default();
-        let m = Mottle::new(&p, [-0.3, 0.0], [0.3, 1.0], 0.0);
+        let m = Mottle::new(&p, [-0.3, 0.0], [0.3, 1.0], f32::INFINITY);
         let noise = Noise::new(&p);
         let exact = |x, y| {
             let (t, s) = (noise.cloud(x, y), noise.speck(x, y));
@@ -130,17 +133,27 @@ mod tests {
     }
 
     /// A small texture of a large blade samples the noise about as often as it has
-    /// pixels, not the four million samples the noise's scale alone would ask.
+    /// pixels, not the four million samples the noise's scale alone would ask (fuzzing
+    /// `read_venation` found blades 30 and 500 000 wide, 1 long, taking seconds for 16 × 16
+    /// textures).
     #[test]
-    fn the_lattice_is_no_finer_than_the_pixels() {
+    fn the_lattice_has_a_few_samples_a_pixel() {
         let p = TextureParams::default();
-        // 30 wide, 1 long, 16 × 16 pixels: pixels 1/16 apart along the blade.
-        let m = Mottle::new(&p, [-15.0, 0.0], [15.0, 1.0], 1.0 / 16.0);
-        let samples = m.clouds.len() + m.specks.len();
-        assert!(samples <= 2 * (30 * 32 + 2) * (32 + 2), "{samples}");
+        for width in [30.0, 5e5] {
+            let m = Mottle::new(&p, [-width / 2.0, 0.0], [width / 2.0, 1.0], 256.0);
+            let samples = m.clouds.len() + m.specks.len();
+            // 4 a pixel, and a border of a sample on each side (the blade's long sides
+            // dominate: the lattice is square, the pixels here are not).
+            let h = (width / (4.0 * 256.0)).sqrt();
+            let bound = 4.0 * 256.0 + 3.0 * (width + 1.0) / h + 9.0;
+            assert!(
+                samples as f32 <= 2.0 * bound,
+                "{width}: {samples} > 2 × {bound}"
+            );
+        }
         // A texture fine enough for the noise keeps the noise's own lattice.
-        let fine = Mottle::new(&p, [-0.3, 0.0], [0.3, 1.0], 1.0 / 2048.0);
-        let own = Mottle::new(&p, [-0.3, 0.0], [0.3, 1.0], 0.0);
+        let fine = Mottle::new(&p, [-0.3, 0.0], [0.3, 1.0], 2048.0 * 2048.0);
+        let own = Mottle::new(&p, [-0.3, 0.0], [0.3, 1.0], f32::INFINITY);
         assert_eq!(fine.clouds.len(), own.clouds.len());
         assert_eq!(fine.specks.len(), own.specks.len());
     }
