@@ -437,8 +437,13 @@ fn grow_observed(
     let p = params;
     let half = 0.5 * blade.max_width();
     let birth = p.birth_distance_sources.min(p.birth_distance_veins);
-    // Keep the grids at a few million cells at most; queries stay exact either way.
-    let min_cell = ((2.0 * half * blade.length) as f64 / 4e6).sqrt() as f32;
+    // Keep the grids at a few million cells at most, and at a few cells for each source
+    // the growth can place (a blade far larger than its darts, one 500 000 wide that
+    // fuzzing found, had millions of empty cells built at each refill); queries stay
+    // exact either way.
+    let darts = (p.steps as f64 * p.darts_per_step as f64).max(1.0);
+    let area = (2.0 * half * blade.length) as f64;
+    let min_cell = (area / 4e6).max(area / (4.0 * darts)).sqrt() as f32;
     let mut rng = SplitMix64::new(p.seed);
 
     // Working coordinates w. Under uniform growth every point lies at σ·w, w its place

@@ -260,3 +260,28 @@ fn bad_blades_are_errors() {
         Err(VenationError::WidthFunction(_))
     ));
 }
+
+/// Fuzzing `read_venation` (artifacts `timeout-7086b97b`, `timeout-24b782c4`: width
+/// functions reaching 500 000 and 900 000 on a blade 1 long, 20 steps of 10 darts) found
+/// growth taking seconds: its search grids were sized for the sources such a blade could
+/// hold (millions of cells, built again at each refill), not for the 200 darts thrown.
+/// Sized for the darts, the growth runs as on any blade: inside it, one graph.
+#[test]
+fn a_blade_far_larger_than_its_darts_grows() {
+    for width in [5e5, 9e5] {
+        let blade = Blade::new(vec![0.06, 0.24, width, 0.2], 1.0).unwrap();
+        let p = VenationParams {
+            steps: 20,
+            darts_per_step: 10,
+            ..VenationParams::for_blade(&blade, Pattern::Open, 0.05, 0.2, 0.025)
+        };
+        p.validate(&blade).unwrap();
+        let v = grow(&blade, &p).unwrap();
+        assert!(!v.nodes.is_empty());
+        assert!(
+            v.nodes.iter().all(|n| n[1] >= 0.0 && n[1] <= 1.0),
+            "{width}"
+        );
+        assert_eq!(reached(&v), v.nodes.len(), "{width}: one graph");
+    }
+}
