@@ -6,7 +6,7 @@
 
 use crate::shade_tree::Programs;
 use bytemuck::{Pod, Zeroable};
-use glam::{Vec2, Vec3};
+use glam::{DVec3, Vec2, Vec3};
 use sprig_preview::camera::View;
 use sprig_preview::raster::Fragment;
 use sprig_preview::shade::{GlTree, Shader};
@@ -113,8 +113,9 @@ pub struct Geometry {
     /// The first light's direction (colormap lighting).
     pub light_direction: [f32; 3],
     pub shading: Shading,
-    /// The nearest and farthest camera depth of any vertex.
-    pub depths: (f64, f64),
+    /// A sphere holding every vertex, wherever the vertex shader moves it: each view's
+    /// depth range ([`Geometry::depths`]).
+    pub bounds: Sphere,
     /// Whether some vertices hold the view they were built for (lines as ribbons,
     /// discs facing the viewer, hair ribbons built on the CPU): built again when the
     /// camera moves.
@@ -130,6 +131,25 @@ fn view_dependent_surfaces(scene: &Scene) -> bool {
 
 fn four(c: [f32; 3], w: f32) -> [f32; 4] {
     [c[0], c[1], c[2], w]
+}
+
+/// A ball in world space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sphere {
+    pub centre: DVec3,
+    pub radius: f64,
+}
+
+impl Geometry {
+    /// The camera depths from the nearest to the farthest any vertex can have in `view`
+    /// (with a margin): the depth range of parallel views, which hold for every view the
+    /// camera is orbited to without building the vertices again.
+    pub fn depths(bounds: &Sphere, view: &View) -> (f64, f64) {
+        let z = view.camera_space(bounds.centre.as_vec3().into()).z;
+        let r = bounds.radius;
+        let margin = 0.01 * r + 1e-3 * (z.abs() + r).max(1.0);
+        (z - r - margin, z + r + margin)
+    }
 }
 
 /// Deduplicated material entries after the colour table.
@@ -192,8 +212,9 @@ pub fn build(
         },
         flat: HashMap::new(),
         groups: Default::default(),
-        near: f64::INFINITY,
-        far: f64::NEG_INFINITY,
+        lo: DVec3::INFINITY,
+        hi: DVec3::NEG_INFINITY,
+        widest: 0.0,
         view_dependent: view_dependent_surfaces(scene),
     };
     let (first, corners) = if drawing.wireframe {
@@ -213,8 +234,9 @@ pub fn build(
     let Builder {
         materials,
         groups,
-        near,
-        far,
+        lo,
+        hi,
+        widest,
         view_dependent,
         ..
     } = b;
@@ -236,11 +258,17 @@ pub fn build(
             }
         })
         .collect();
-    let depths = if near <= far {
-        let margin = (far - near) * 0.01 + 1e-3 * far.abs().max(1.0);
-        (near - margin, far + margin)
+    let bounds = if lo.cmple(hi).all() {
+        let centre = (lo + hi) / 2.0;
+        Sphere {
+            centre,
+            radius: (hi - centre).length() + widest as f64,
+        }
     } else {
-        (0.0, 1.0)
+        Sphere {
+            centre: DVec3::ZERO,
+            radius: 0.0,
+        }
     };
     let counts = groups.iter().map(|(g, v)| (*g, v.len())).collect();
     let vertices = groups.into_values().flatten().collect();
@@ -252,7 +280,7 @@ pub fn build(
         lights,
         light_direction: shader.light_direction().into(),
         shading,
-        depths,
+        bounds,
         view_dependent,
     }
 }
@@ -267,8 +295,11 @@ struct Builder<'a> {
     /// Flat shade trees by root node: one entry each.
     flat: HashMap<u32, u32>,
     groups: BTreeMap<Group, Vec<Vertex>>,
-    near: f64,
-    far: f64,
+    /// The box of the vertices' positions.
+    lo: DVec3,
+    hi: DVec3,
+    /// The widest hair's radius (its ribbon's corners lie that far from its vertices).
+    widest: f32,
     view_dependent: bool,
 }
 
@@ -289,7 +320,10 @@ impl Builder<'_> {
         let look = self.look(t.appearance);
         let color = self.scene.colors.get(look.color).diffuse;
         let vertices = self.groups.entry(Group::Wire).or_default();
-        push_edges(vertices, t, color, self.view, &mut self.near, &mut self.far);
+        push_edges(vertices, t, color);
+        for v in &t.vertices {
+            self.widen(v.position);
+        }
     }
 
     fn look(&self, appearance: u32) -> sprig_scene::Appearance {
@@ -368,9 +402,9 @@ impl Builder<'_> {
     }
 
     fn widen(&mut self, p: [f32; 3]) {
-        let z = self.view.camera_space(p).z;
-        self.near = self.near.min(z);
-        self.far = self.far.max(z);
+        let p = DVec3::from(glam::Vec3::from(p));
+        self.lo = self.lo.min(p);
+        self.hi = self.hi.max(p);
     }
 
     fn triangle(&mut self, t: &Triangle) {
@@ -432,6 +466,7 @@ impl Builder<'_> {
         for p in ends {
             self.widen(p);
         }
+        self.widest = self.widest.max(h.radii[0].max(h.radii[1]));
         let vertices = self.groups.entry(s.group).or_default();
         for tri in sprig_preview::RIBBON_CORNERS {
             for (end, side) in tri {
@@ -452,21 +487,10 @@ impl Builder<'_> {
     }
 }
 
-/// A triangle's three edges as pairs of [`WIRE`] vertices of colour `color` (linear), the
-/// camera depths they span widening `near..far`.
-fn push_edges(
-    out: &mut Vec<Vertex>,
-    t: &Triangle,
-    color: [f32; 3],
-    view: &View,
-    near: &mut f64,
-    far: &mut f64,
-) {
+/// A triangle's three edges as pairs of [`WIRE`] vertices of colour `color` (linear).
+fn push_edges(out: &mut Vec<Vertex>, t: &Triangle, color: [f32; 3]) {
     for k in 0..3 {
         for v in [&t.vertices[k], &t.vertices[(k + 1) % 3]] {
-            let z = view.camera_space(v.position).z;
-            *near = near.min(z);
-            *far = far.max(z);
             out.push(Vertex {
                 position: v.position,
                 normal: color,

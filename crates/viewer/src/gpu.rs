@@ -384,7 +384,7 @@ pub struct Buffers {
     /// The shade trees' parameters (`P`), which the sliders write.
     params: wgpu::Buffer,
     bindings: wgpu::BindGroup,
-    geometry_depths: (f64, f64),
+    bounds: crate::geometry::Sphere,
     info: Info,
     /// The geometry's `view_dependent`: built again when the camera moves.
     pub view_dependent: bool,
@@ -536,7 +536,7 @@ impl Buffers {
             uniforms,
             params,
             bindings,
-            geometry_depths: geometry.depths,
+            bounds: geometry.bounds,
             view_dependent: geometry.view_dependent,
             info: Info {
                 table_len: geometry.table_len,
@@ -563,7 +563,8 @@ impl Buffers {
 
     /// Sets the view the next draw uses.
     pub fn set_view(&self, gpu: &Gpu, view: &View) {
-        let m = view.clip_matrix(self.geometry_depths).as_mat4();
+        let depths = Geometry::depths(&self.bounds, view);
+        let m = view.clip_matrix(depths).as_mat4();
         let (eye, forward) = (view.eye().as_vec3(), view.forward().as_vec3());
         let i = &self.info;
         let u = Uniforms {

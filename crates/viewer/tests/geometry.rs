@@ -119,3 +119,59 @@ fn a_two_sided_surface_is_given_once() {
     let g = geometry::build(&scene, &view, 1, wire, &Programs::default());
     assert_eq!(g.groups, [(Group::Wire, 6 * (all - twinned_backs))]);
 }
+
+/// The view with the camera turned `angle` radians about the target, about its right
+/// axis (over the top).
+fn tilted(scene: &Scene, angle: f32) -> View {
+    let mut c = scene.camera;
+    let (eye, target, up) = (Vec3::from(c.eye), Vec3::from(c.target), Vec3::from(c.up));
+    let right = (target - eye).cross(up).normalize();
+    let q = glam::Quat::from_axis_angle(right, angle);
+    c.eye = (target + q * (eye - target)).into();
+    c.up = (q * up).into();
+    View::new(&c, &scene.view_volume, 320, 320)
+}
+
+/// The camera depths the vertices span in `view`.
+fn span(g: &geometry::Geometry, view: &View) -> (f64, f64) {
+    g.vertices
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            let z = view.camera_space(v.position).z;
+            (a.min(z), b.max(z))
+        })
+}
+
+/// Parallel views clip depth to a range; the camera orbits without the vertices being
+/// built again, so each view's range holds every vertex (it held only those of the view
+/// the vertices were built for: looking down on the flowering stem from above, its
+/// upper part was clipped).
+#[test]
+fn every_view_the_camera_orbits_to_holds_every_vertex_in_its_depth_range() {
+    for name in ["flowering-stem", "bush"] {
+        let scene = scene(name);
+        let first = view(&scene);
+        assert!(
+            !first.is_perspective(),
+            "{name} is seen in parallel projection"
+        );
+        let g = geometry::build(&scene, &first, 1, Drawing::default(), &Programs::default());
+        let (a, b) = span(&g, &first);
+        let mut outside_first = false;
+        for angle in [0.0, 0.8, 1.57, -1.57, 3.0] {
+            let view = tilted(&scene, angle);
+            let (near, far) = geometry::Geometry::depths(&g.bounds, &view);
+            let (lo, hi) = span(&g, &view);
+            assert!(
+                near < lo && hi < far,
+                "{name}, {angle}: {lo}..{hi} in {near}..{far}"
+            );
+            let margin = 0.01 * (b - a);
+            outside_first |= lo < a - margin || hi > b + margin;
+        }
+        assert!(
+            outside_first,
+            "{name}: some view leaves the first view's range"
+        );
+    }
+}
