@@ -139,10 +139,14 @@ impl Mesh {
             [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
         };
         let vertices = self.positions.len();
+        // A malformed mesh (fewer sides or appearances than triangles) pairs nothing
+        // beyond them.
+        let side = |i: usize| self.sides.get(i).copied();
+        let look = |i: usize| self.appearances.get(i);
         // (A face with no vertex of the mesh has no place in the count: it has no twin.)
         let fronts = || {
             (0..n).filter(move |&i| {
-                self.sides[i] == Side::Front && (rotated(self.triangles[i])[0] as usize) < vertices
+                side(i) == Some(Side::Front) && (rotated(self.triangles[i])[0] as usize) < vertices
             })
         };
         let mut start = vec![0u32; vertices + 1];
@@ -159,7 +163,7 @@ impl Mesh {
             by_vertex[fill[v] as usize] = i as u32;
             fill[v] += 1;
         }
-        for b in (0..n).filter(|&i| self.sides[i] == Side::Back) {
+        for b in (0..n).filter(|&i| side(i) == Some(Side::Back)) {
             let [x, y, z] = self.triangles[b];
             let want = rotated([x, z, y]);
             let v = want[0] as usize;
@@ -168,10 +172,7 @@ impl Mesh {
             };
             for &f in &by_vertex[range[0] as usize..range[1] as usize] {
                 let f = f as usize;
-                if !twin[f]
-                    && rotated(self.triangles[f]) == want
-                    && self.appearances[f] == self.appearances[b]
-                {
+                if !twin[f] && rotated(self.triangles[f]) == want && look(f) == look(b) {
                     twin[f] = true;
                     twin[b] = true;
                     break;
@@ -326,6 +327,11 @@ mod tests {
         let mut m = quad(false);
         m.triangle([9, 10, 11], Side::Front, 0, 0);
         m.triangle([9, 11, 10], Side::Back, 0, 0);
+        assert_eq!(m.twins(), [false; 4]);
+        // Nor do sides and appearances missing.
+        let mut m = quad(true);
+        m.sides.truncate(3);
+        m.appearances.truncate(2);
         assert_eq!(m.twins(), [false; 4]);
     }
 }

@@ -437,13 +437,7 @@ fn grow_observed(
     let p = params;
     let half = 0.5 * blade.max_width();
     let birth = p.birth_distance_sources.min(p.birth_distance_veins);
-    // Keep the grids at a few million cells at most, and at a few cells for each source
-    // the growth can place (a blade far larger than its darts, one 500 000 wide that
-    // fuzzing found, had millions of empty cells built at each refill); queries stay
-    // exact either way.
-    let darts = (p.steps as f64 * p.darts_per_step as f64).max(1.0);
-    let area = (2.0 * half * blade.length) as f64;
-    let min_cell = (area / 4e6).max(area / (4.0 * darts)).sqrt() as f32;
+    let min_cell = least_cell(2.0 * half * blade.length, p);
     let mut rng = SplitMix64::new(p.seed);
 
     // Working coordinates w. Under uniform growth every point lies at σ·w, w its place
@@ -823,9 +817,33 @@ fn finish(
     }
 }
 
+/// The smallest cell of the growth's search grids over a blade of `area` (its bounding
+/// rectangle's): a few million cells at most, and a few for each source the growth can
+/// place (a blade far larger than its darts, one 500 000 wide that fuzzing found, had
+/// millions of empty cells built at each refill). Queries are exact for any cell.
+fn least_cell(area: f32, p: &VenationParams) -> f32 {
+    let darts = (p.steps as f64 * p.darts_per_step as f64).max(1.0);
+    let area = area as f64;
+    (area / 4e6).max(area / (4.0 * darts)).sqrt() as f32
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn grids_have_a_few_cells_a_dart() {
+        let p = VenationParams {
+            steps: 20,
+            darts_per_step: 10,
+            ..VenationParams::default()
+        };
+        // A blade 500 000 by 1: at most 4 cells for each of its 200 darts.
+        let cell = least_cell(5e5, &p);
+        assert!(5e5 / (cell * cell) <= 800.0 * 1.001, "{cell}");
+        // An ordinary blade and growth: the bound is far below any birth distance.
+        assert!(least_cell(0.6, &VenationParams::default()) < 0.005);
+    }
 
     /// Issue 12's check, at every stage of growth rather than only the last: each node
     /// is the image of a point on the final blade (inside the stage's outline).

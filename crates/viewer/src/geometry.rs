@@ -1,5 +1,5 @@
-//! The scene as the GPU draws it: the preview's triangles (`sprig_preview::triangles`) as
-//! unindexed vertices, each with what the fragment shader needs to shade it as the
+//! The scene as the GPU draws it: the preview's triangles (`sprig_preview::surfaces`;
+//! hairs from `sprig_preview::hair_segments`, widened on the GPU) as unindexed vertices, each with what the fragment shader needs to shade it as the
 //! preview's `Shader` would: the colour indices of its two sides (colour table or
 //! colormap) or, for shade trees, the OpenGL material at each corner of its triangle
 //! (evaluated here on the CPU, interpolated across the triangle on the GPU).
@@ -40,7 +40,8 @@ pub struct Vertex {
     /// Colour index seen from the front (`front[0]`), or for [`TREE`] the triangle's
     /// three corner materials (entries of [`Geometry::materials`]).
     pub front: [u32; 3],
-    /// Colour index seen from the back (`back[0]`).
+    /// Colour index seen from the back (`back[0]`), or for [`TREE`] the corner materials
+    /// seen from the back (a front face drawn for its twin too: `Mesh::twins`).
     pub back: [u32; 3],
     pub flags: u32,
     pub uv: [f32; 2],
@@ -99,7 +100,8 @@ pub enum Group {
     Wire,
 }
 
-/// Everything the GPU draws a scene with, for one view.
+/// Everything the GPU draws a scene with, built for one view (and good for every view
+/// where not `view_dependent`).
 #[derive(Debug, Clone)]
 pub struct Geometry {
     /// The triangles' vertices, group by group (`groups`: how many vertices each, in
@@ -145,7 +147,8 @@ impl Geometry {
     /// (with a margin): the depth range of parallel views, which hold for every view the
     /// camera is orbited to without building the vertices again.
     pub fn depths(bounds: &Sphere, view: &View) -> (f64, f64) {
-        let z = view.camera_space(bounds.centre.as_vec3().into()).z;
+        // In f64 throughout: a plant far from the origin keeps its margin.
+        let z = (bounds.centre - view.eye()).dot(view.forward());
         let r = bounds.radius;
         let margin = 0.01 * r + 1e-3 * (z.abs() + r).max(1.0);
         (z - r - margin, z + r + margin)
@@ -360,13 +363,11 @@ impl Builder<'_> {
                 (TREE, [e; 3], [e; 3])
             }
             Some(tree) => {
-                let e = corner_materials(tree, t, t.side).map(|m| self.materials.add(&m));
-                let b = if t.twin {
-                    corner_materials(tree, t, Side::Back).map(|m| self.materials.add(&m))
-                } else {
-                    e
-                };
-                (TREE, e, b)
+                // The back's corners are the front's: `GlTree::at` reads the texture
+                // coordinates and the footprint, neither the normal nor the side (were
+                // it to, a twinned front face would evaluate the back here too).
+                let e = corner_materials(tree, t).map(|m| self.materials.add(&m));
+                (TREE, e, e)
             }
             None => {
                 let (f, b) = (
@@ -505,21 +506,19 @@ fn push_edges(out: &mut Vec<Vertex>, t: &Triangle, color: [f32; 3]) {
 }
 
 /// The OpenGL material of a shade tree at the corners of a triangle, as the preview's
-/// shader evaluates it at a pixel there, on `side` (the triangle's own, or for a front
-/// face with a twin, the back: what the twin, its normals turned over, would show).
-fn corner_materials(tree: &GlTree, t: &Triangle, side: Side) -> [MaterialColor; 3] {
-    let turn = if side == t.side { 1.0 } else { -1.0 };
+/// shader evaluates it at a pixel there.
+fn corner_materials(tree: &GlTree, t: &Triangle) -> [MaterialColor; 3] {
     let p = t.vertices.map(|v| Vec3::from(v.position));
     let uv = t.vertices.map(|v| Vec2::from(v.uv));
     let (dpdu, dpdv) = uv_derivatives(&p, &uv);
     let n = (p[1] - p[0]).cross(p[2] - p[0]);
-    let face = turn * n / n.length().max(1e-30);
+    let face = n / n.length().max(1e-30);
     t.vertices.map(|v| {
         tree.at(&Fragment {
             position: v.position,
-            normal: (turn * Vec3::from(v.normal)).into(),
+            normal: v.normal,
             face_normal: face.into(),
-            front_facing: side == Side::Front,
+            front_facing: t.side == Side::Front,
             uv: v.uv,
             dpdu: dpdu.into(),
             dpdv: dpdv.into(),

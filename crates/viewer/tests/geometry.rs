@@ -95,22 +95,23 @@ fn hairs_are_segments_that_the_vertex_shader_widens_into_the_previews_ribbons() 
 fn a_two_sided_surface_is_given_once() {
     let scene = scene("daylily");
     let view = view(&scene);
-    let (mut fronts, mut twinned_backs, mut all) = (0, 0, 0);
+    let (mut twinned_fronts, mut twinned_backs, mut all) = (0, 0, 0);
     sprig_preview::triangles(&scene, &view, 1, &mut |t: &Triangle| {
         all += 1;
         match (t.side, t.twin) {
-            (Side::Front, _) => fronts += 1,
+            (Side::Front, true) => twinned_fronts += 1,
             (Side::Back, true) => twinned_backs += 1,
-            (Side::Back, false) => {}
+            _ => {}
         }
     });
+    // Twins come in pairs.
+    assert_eq!(twinned_fronts, twinned_backs);
     assert!(
         twinned_backs > all / 3,
         "{twinned_backs} of {all}: two-sided leaves"
     );
     let g = geometry::build(&scene, &view, 1, Drawing::default(), &Programs::default());
     assert_eq!(g.vertices.len(), 3 * (all - twinned_backs));
-    assert!(fronts >= twinned_backs);
     // The wireframe leaves the twins' edges out too.
     let wire = Drawing {
         wireframe: true,

@@ -4,8 +4,10 @@
 //!
 //! Six octaves of noise per pixel were most of a 2048² texture set's time, though the
 //! finest of them (the specks) varies over several pixels. So the colour is evaluated
-//! on a lattice four samples per speck across, independent of the texture's size, and
-//! interpolated bilinearly, which is the blur of Appendix A's last step.
+//! on a lattice four samples per speck across, independent of the texture's size (up to
+//! [`SAMPLES_PER_PIXEL`] samples a pixel: only a texture of under about 120 pixels along
+//! the blade at the default noise scale reaches that), and interpolated bilinearly, which
+//! is the blur of Appendix A's last step.
 
 use super::TextureParams;
 use super::lattice::Lattice;
@@ -55,8 +57,9 @@ impl Noise {
     }
 }
 
-/// Lattice samples per pixel of the texture, at most.
-const SAMPLES_PER_PIXEL: f32 = 4.0;
+/// Lattice samples per pixel of the texture, at most (a bound for blades far larger
+/// than their texture's pixels, not a change to ordinary textures).
+const SAMPLES_PER_PIXEL: f32 = 64.0;
 
 /// Lattice spacing for a field whose finest features are `feature` across, over a
 /// rectangle of extent `ex` × `ey` that `pixels` pixels look up: at most
@@ -142,10 +145,10 @@ mod tests {
         for width in [30.0, 5e5] {
             let m = Mottle::new(&p, [-width / 2.0, 0.0], [width / 2.0, 1.0], 256.0);
             let samples = m.clouds.len() + m.specks.len();
-            // 4 a pixel, and a border of a sample on each side (the blade's long sides
+            // 64 a pixel, and a border of a sample on each side (the blade's long sides
             // dominate: the lattice is square, the pixels here are not).
-            let h = (width / (4.0 * 256.0)).sqrt();
-            let bound = 4.0 * 256.0 + 3.0 * (width + 1.0) / h + 9.0;
+            let h = (width / (SAMPLES_PER_PIXEL * 256.0)).sqrt();
+            let bound = SAMPLES_PER_PIXEL * 256.0 + 3.0 * (width + 1.0) / h + 9.0;
             assert!(
                 samples as f32 <= 2.0 * bound,
                 "{width}: {samples} > 2 × {bound}"
