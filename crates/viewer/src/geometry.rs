@@ -119,7 +119,7 @@ pub struct Geometry {
     /// depth range ([`Geometry::depths`]).
     pub bounds: Sphere,
     /// Whether some vertices hold the view they were built for (lines as ribbons,
-    /// discs facing the viewer, hair ribbons built on the CPU): built again when the
+    /// discs facing the viewer, hairs in a wireframe): built again when the
     /// camera moves.
     pub view_dependent: bool,
 }
@@ -188,8 +188,8 @@ pub struct Drawing {
 /// (`ss` samples a pixel along each axis), lit and shaded as `drawing` says. Shade
 /// trees draw with `programs` (the scene's, compiled). Hairs are their segments, which
 /// the vertex shader turns to face the viewer (`HAIR_RIBBON`), so that they need not be
-/// built again when the camera moves (except as a wireframe, or shaded by a shade tree
-/// that varies over the hair in the preview look: ribbons, as the preview draws them).
+/// built again when the camera moves (except as a wireframe: ribbons, as the preview
+/// draws them).
 pub fn build(
     scene: &Scene,
     view: &View,
@@ -203,7 +203,6 @@ pub fn build(
     let table_len = scene.colors.len().max(1);
     let mut b = Builder {
         scene,
-        view,
         shader: &shader,
         programs,
         materials: Materials {
@@ -291,7 +290,6 @@ pub fn build(
 /// What [`build`] accumulates.
 struct Builder<'a> {
     scene: &'a Scene,
-    view: &'a View,
     shader: &'a Shader<'a>,
     programs: &'a Programs,
     materials: Materials,
@@ -335,14 +333,6 @@ impl Builder<'_> {
             .get(appearance as usize)
             .copied()
             .unwrap_or_default()
-    }
-
-    /// Whether hairs of this appearance are drawn as ribbons built for the view: shade
-    /// trees whose OpenGL material varies over the hair (the preview look evaluates it at
-    /// the ribbon's corners, as the preview does).
-    fn ribbons_for(&self, appearance: u32) -> bool {
-        let look = self.look(appearance);
-        !matches!(self.shader.material(&look), None | Some(GlTree::Flat(_)))
     }
 
     /// How triangle `t` is shaded: its group and what its vertices carry.
@@ -438,18 +428,14 @@ impl Builder<'_> {
     /// width, and the distance along the tangent to the segment's middle, where the
     /// ribbon's direction to the eye is taken).
     fn hair(&mut self, h: &HairSegment) {
-        if self.ribbons_for(h.appearance) {
-            self.view_dependent = true;
-            let view = self.view;
-            sprig_preview::hair_ribbon(view, h, &mut |t: &Triangle| self.triangle(t));
-            return;
-        }
         let Some(tangent) = h.tangent() else {
             return; // no length: the preview draws nothing either
         };
         let ends = [h.from, h.to];
         let half_length = 0.5 * (glam::Vec3::from(h.to) - glam::Vec3::from(h.from)).length();
         // The triangle whose shading the segment takes (its corners: the centre line).
+        // A shade tree's OpenGL material is the ribbon's in any view: `GlTree::at` reads
+        // the texture coordinates and their derivatives, zero on a ribbon as here.
         let t = Triangle {
             vertices: [0, 0, 1].map(|e| sprig_preview::raster::Vertex {
                 position: ends[e],
