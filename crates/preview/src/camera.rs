@@ -165,6 +165,11 @@ impl View {
         }
     }
 
+    /// The image's width and height in pixels.
+    pub fn size(&self) -> (f64, f64) {
+        (self.width, self.height)
+    }
+
     /// Pixels covered by a world length at a point (for line widths and discs).
     pub fn pixels_per_unit(&self, c: DVec3) -> f64 {
         if self.perspective {

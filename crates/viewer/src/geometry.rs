@@ -96,8 +96,18 @@ pub enum Group {
     Hair,
     /// Shade trees of program shape k (`shade_tree::Programs::shapes`).
     Shape(u32),
+    /// Hairs with shade trees of program shape k.
+    HairShape(u32),
     /// Wireframe edges (vertex pairs, [`WIRE`]), drawn in order on top of everything.
     Wire,
+}
+
+impl Group {
+    /// Whether the group's triangles are hairs' ribbons (widened on the GPU and drawn
+    /// in two passes, `gpu::Pass`).
+    pub fn is_hair(self) -> bool {
+        matches!(self, Group::Hair | Group::HairShape(_))
+    }
 }
 
 /// Everything the GPU draws a scene with, built for one view (and good for every view
@@ -379,7 +389,8 @@ impl Builder<'_> {
         let group = match (kind, t.hair_tangent.is_some(), shape) {
             (_, true, _) if plain_hair => Group::Hair,
             // Shapes are far fewer than u32::MAX (each a distinct program).
-            (TREE, _, Some(&k)) => Group::Shape(k as u32),
+            (TREE, true, Some(&k)) => Group::HairShape(k as u32),
+            (TREE, false, Some(&k)) => Group::Shape(k as u32),
             (_, true, _) => Group::Hair,
             _ => Group::Plain,
         };

@@ -68,9 +68,12 @@ impl Gpu {
         .map_err(|e| Error::NoAdapter(e.to_string()))?;
         // As much as the adapter allows: large scenes need large buffers.
         let limits = adapter.limits();
+        // Blending into 32-bit float targets (thin hairs), where the adapter can.
+        let features = adapter.features() & wgpu::Features::FLOAT32_BLENDABLE;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("sprig-view"),
             required_limits: limits,
+            required_features: features,
             ..Default::default()
         }))
         .map_err(|e| Error::Device(e.to_string()))?;
@@ -84,11 +87,22 @@ impl Gpu {
 
     /// The linear format offscreen frames are drawn in.
     pub fn color_format(&self) -> wgpu::TextureFormat {
+        // Drawn into, read back, and blended into (thin hairs).
         let renderable = |f: &wgpu::TextureFormat| {
-            self.adapter
-                .get_texture_format_features(*f)
-                .allowed_usages
-                .contains(wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC)
+            let features = self.adapter.get_texture_format_features(*f);
+            let blendable = match f {
+                wgpu::TextureFormat::Rgba32Float => self
+                    .device
+                    .features()
+                    .contains(wgpu::Features::FLOAT32_BLENDABLE),
+                _ => features
+                    .flags
+                    .contains(wgpu::TextureFormatFeatureFlags::BLENDABLE),
+            };
+            blendable
+                && features.allowed_usages.contains(
+                    wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                )
         };
         COLOR_FORMATS
             .into_iter()
@@ -139,6 +153,52 @@ struct Uniforms {
     params: [f32; 4],
     counts: [u32; 4],
     background: [f32; 4],
+    pixels: [f32; 4],
+}
+
+/// The least half width, in pixels of the target, that hairs are drawn with: thinner ones
+/// are widened to it and blended by the share they cover (`widened` in `shader.wgsl`).
+pub const HAIR_HALF_WIDTH: f32 = 0.7;
+
+/// The thin hairs' blending: colour by the share covered, the target's alpha kept (an
+/// opaque window stays opaque where a compositor reads it).
+const COVER_BLENDING: wgpu::BlendState = wgpu::BlendState {
+    color: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::SrcAlpha,
+        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+        operation: wgpu::BlendOperation::Add,
+    },
+    alpha: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::Zero,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Add,
+    },
+};
+
+/// What a pipeline draws of the hairs (`HAIR_PASS` in `shader.wgsl`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Pass {
+    /// Surfaces, or wireframe edges.
+    Surfaces = 0,
+    /// The parts of hairs drawn as wide as they are: opaque, with the surfaces.
+    HairsOpaque = 1,
+    /// The parts widened to [`HAIR_HALF_WIDTH`]: blended by their cover over all that is
+    /// opaque, depth tested but not written (a thin hair does not hide those behind it).
+    HairsThin = 2,
+}
+
+impl Pass {
+    /// The passes that draw `group`, in the order of [`Buffers::draw`]'s two rounds
+    /// (where hairs are not `smooth`, all of them in the first: none is thin).
+    fn of(group: Group, smooth: bool) -> &'static [Pass] {
+        if group.is_hair() && smooth {
+            &[Pass::HairsOpaque, Pass::HairsThin]
+        } else if group.is_hair() {
+            &[Pass::HairsOpaque]
+        } else {
+            &[Pass::Surfaces]
+        }
+    }
 }
 
 /// The pipelines: one for each sample count and fragment shader. The base shader's (`fs`, `fs_hairs`, and `fs_materials`
@@ -159,6 +219,7 @@ struct PipelineSet {
     samples: u32,
     /// The fragment shader's entry point.
     fragment: &'static str,
+    pass: Pass,
     pipeline: wgpu::RenderPipeline,
 }
 
@@ -168,7 +229,7 @@ fn fragment(look: Look, group: Group) -> &'static str {
         (_, Group::Wire) => FS_WIRE,
         (Look::Preview, _) | (Look::Materials, Group::Plain) => "fs",
         (Look::Materials, Group::Hair) => "fs_hairs",
-        (Look::Materials, Group::Shape(_)) => "fs_materials",
+        (Look::Materials, Group::Shape(_) | Group::HairShape(_)) => "fs_materials",
     }
 }
 
@@ -249,12 +310,20 @@ impl Pipelines {
             format,
             samples: samples.to_vec(),
         };
-        let mut fragments: Vec<&'static str> = Vec::new();
+        let mut fragments: Vec<(&'static str, Pass)> = Vec::new();
         for &look in looks {
-            for group in [Group::Plain, Group::Hair, Group::Shape(0), Group::Wire] {
-                let f = fragment(look, group);
-                if !fragments.contains(&f) {
-                    fragments.push(f);
+            for group in [
+                Group::Plain,
+                Group::Hair,
+                Group::Shape(0),
+                Group::HairShape(0),
+                Group::Wire,
+            ] {
+                for &pass in Pass::of(group, true) {
+                    let f = (fragment(look, group), pass);
+                    if !fragments.contains(&f) {
+                        fragments.push(f);
+                    }
                 }
             }
         }
@@ -262,9 +331,14 @@ impl Pipelines {
         p
     }
 
-    /// Pipelines of each fragment shader in `fragments`, for every sample count, from the
-    /// shader with `shade_tree` as given.
-    fn compile(&self, gpu: &Gpu, shade_tree: &str, fragments: &[&'static str]) -> Vec<PipelineSet> {
+    /// Pipelines of each fragment shader and pass in `fragments`, for every sample
+    /// count, from the shader with `shade_tree` as given.
+    fn compile(
+        &self,
+        gpu: &Gpu,
+        shade_tree: &str,
+        fragments: &[(&'static str, Pass)],
+    ) -> Vec<PipelineSet> {
         let module = gpu
             .device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -273,11 +347,12 @@ impl Pipelines {
             });
         let mut sets = Vec::new();
         for &samples in &self.samples {
-            for &fragment in fragments {
-                let pipeline = self.pipeline(gpu, &module, samples, fragment);
+            for &(fragment, pass) in fragments {
+                let pipeline = self.pipeline(gpu, &module, samples, fragment, pass);
                 sets.push(PipelineSet {
                     samples,
                     fragment,
+                    pass,
                     pipeline,
                 });
             }
@@ -291,8 +366,11 @@ impl Pipelines {
         module: &wgpu::ShaderModule,
         samples: u32,
         fragment: &str,
+        pass: Pass,
     ) -> wgpu::RenderPipeline {
         let wire = fragment == FS_WIRE;
+        let thin = pass == Pass::HairsThin;
+        let constants = [("HAIR_PASS", pass as u32 as f64)];
         gpu.device
             .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("sprig-view pipeline"),
@@ -321,7 +399,7 @@ impl Pipelines {
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(!wire),
+                    depth_write_enabled: Some(!wire && !thin),
                     // Reversed depth: 1 nearest. Edges are drawn over everything, later
                     // over earlier, as the preview draws them.
                     depth_compare: Some(if wire {
@@ -339,10 +417,13 @@ impl Pipelines {
                 fragment: Some(wgpu::FragmentState {
                     module,
                     entry_point: Some(fragment),
-                    compilation_options: Default::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: if wire { &[] } else { &constants },
+                        ..Default::default()
+                    },
                     targets: &[Some(wgpu::ColorTargetState {
                         format: self.format,
-                        blend: None,
+                        blend: thin.then_some(COVER_BLENDING),
                         write_mask: wgpu::ColorWrites::ALL,
                     })],
                 }),
@@ -351,14 +432,24 @@ impl Pipelines {
             })
     }
 
-    /// Pipelines for each of `shapes` (in order): those of shapes already compiled are
-    /// kept (a reload whose materials keep their shapes compiles nothing).
-    pub fn set_shapes(&mut self, gpu: &Gpu, shapes: &[crate::shade_tree::Shape]) {
+    /// Pipelines for each of `shapes` (in order), with those that draw hairs where
+    /// `hairs`: those of shapes already compiled are kept (a reload whose materials keep
+    /// their shapes compiles nothing).
+    pub fn set_shapes(&mut self, gpu: &Gpu, shapes: &[crate::shade_tree::Shape], hairs: bool) {
         let mut old = std::mem::take(&mut self.shapes);
+        let all = [
+            ("fs_materials", Pass::Surfaces),
+            ("fs_materials", Pass::HairsOpaque),
+            ("fs_materials", Pass::HairsThin),
+        ];
+        let wanted = if hairs { &all[..] } else { &all[..1] };
         for shape in shapes {
-            let sets = match old.iter().position(|(w, _)| *w == shape.wgsl) {
+            let found = old.iter().position(|(w, sets)| {
+                *w == shape.wgsl && wanted.iter().all(|f| sets.iter().any(|s| s.pass == f.1))
+            });
+            let sets = match found {
                 Some(i) => old.swap_remove(i).1,
-                None => self.compile(gpu, &shape.wgsl, &["fs_materials"]),
+                None => self.compile(gpu, &shape.wgsl, wanted),
             };
             self.shapes.push((shape.wgsl.clone(), sets));
         }
@@ -561,8 +652,10 @@ impl Buffers {
         }
     }
 
-    /// Sets the view the next draw uses.
-    pub fn set_view(&self, gpu: &Gpu, view: &View) {
+    /// Sets the view the next draw uses, and whether it draws `smooth_hairs` (those
+    /// thinner than [`HAIR_HALF_WIDTH`] widened and blended: antialiased, at the cost of
+    /// a second pass over the hairs and more pixels drawn).
+    pub fn set_view(&self, gpu: &Gpu, view: &View, smooth_hairs: bool) {
         let depths = Geometry::depths(&self.bounds, view);
         let m = view.clip_matrix(depths).as_mat4();
         let (eye, forward) = (view.eye().as_vec3(), view.forward().as_vec3());
@@ -589,6 +682,11 @@ impl Buffers {
                 0,
             ],
             background: [i.background[0], i.background[1], i.background[2], 0.0],
+            pixels: {
+                let (w, h) = view.size();
+                let half = if smooth_hairs { HAIR_HALF_WIDTH } else { 0.0 };
+                [w as f32, h as f32, half, 0.0]
+            },
         };
         gpu.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
@@ -596,7 +694,7 @@ impl Buffers {
 
     /// Records drawing into `target` (cleared to `background`, linear RGB) with `samples`
     /// samples a pixel (one of the pipelines' counts) in `look`, resolved into `resolve`
-    /// where that is more than one.
+    /// where that is more than one; `smooth_hairs` as the last [`Buffers::set_view`] said.
     #[allow(clippy::too_many_arguments)]
     pub fn draw(
         &self,
@@ -609,13 +707,16 @@ impl Buffers {
         look: Look,
         size: (u32, u32),
         background: [f32; 3],
+        smooth_hairs: bool,
     ) -> Result<(), Error> {
-        // A group's pipelines: a shape's own (the base shader's grey where none was
-        // compiled for it), else the base shader's.
-        let set = |group: Group| -> Result<&PipelineSet, Error> {
+        // A group's pipeline in a pass: a shape's own (the base shader's grey where none
+        // was compiled for it), else the base shader's.
+        let set = |group: Group, pass: Pass| -> Result<&PipelineSet, Error> {
             let f = fragment(look, group);
             let shape = match group {
-                Group::Shape(k) if look == Look::Materials => pipelines.shapes.get(k as usize),
+                Group::Shape(k) | Group::HairShape(k) if look == Look::Materials => {
+                    pipelines.shapes.get(k as usize)
+                }
                 _ => None,
             };
             shape
@@ -623,19 +724,25 @@ impl Buffers {
                 .into_iter()
                 .chain([&pipelines.sets])
                 .flatten()
-                .find(|s| s.samples == samples && s.fragment == f)
+                .find(|s| s.samples == samples && s.fragment == f && s.pass == pass)
                 .ok_or_else(|| {
                     Error::Device(format!(
                         "no pipelines for {samples} samples a pixel in {look:?}"
                     ))
                 })
         };
-        // Every pipeline needed, before the pass begins.
-        let sets: Vec<&PipelineSet> = self
-            .vertices
-            .iter()
-            .map(|v| set(v.2))
-            .collect::<Result<_, _>>()?;
+        // Every draw, before the pass begins: all that is opaque (surfaces and the hairs'
+        // full-width parts), then the hairs' thin parts blended over it, then edges
+        // (`Group::Wire` sorts last) over everything.
+        let mut draws: Vec<(&(wgpu::Buffer, u32, Group), &PipelineSet)> = Vec::new();
+        for round in 0..2 {
+            for v in &self.vertices {
+                if let Some(&pass) = Pass::of(v.2, smooth_hairs).get(round) {
+                    draws.push((v, set(v.2, pass)?));
+                }
+            }
+        }
+        draws.sort_by_key(|(v, _)| v.2 == Group::Wire);
         let depth = gpu.attachment("sprig-view depth", size, samples, DEPTH_FORMAT);
         let depth_view = depth.create_view(&Default::default());
         let [r, g, b] = background.map(|c| c as f64);
@@ -663,7 +770,7 @@ impl Buffers {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bindings, &[]);
-        for ((buffer, n, _), set) in self.vertices.iter().zip(&sets) {
+        for ((buffer, n, _), set) in draws {
             pass.set_pipeline(&set.pipeline);
             pass.set_vertex_buffer(0, buffer.slice(..));
             pass.draw(0..*n, 0..1);

@@ -97,9 +97,9 @@ pub fn screenshot(
     }
     let frame = (|| {
         let mut pipelines = Pipelines::new(gpu, gpu.color_format(), &[1], &[look]);
-        pipelines.set_shapes(gpu, &programs.shapes);
+        pipelines.set_shapes(gpu, &programs.shapes, !scene.hairs.is_empty());
         let buffers = Buffers::new(gpu, &pipelines, &geometry, scene, &programs)?;
-        buffers.set_view(gpu, &view);
+        buffers.set_view(gpu, &view, true);
         draw_offscreen(gpu, &pipelines, &buffers, (w, h), look, scene.background)
     })();
     let errors = [
@@ -185,6 +185,7 @@ fn draw_offscreen(
         look,
         (w, h),
         background,
+        true,
     )?;
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {

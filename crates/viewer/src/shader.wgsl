@@ -17,6 +17,9 @@ struct Uniforms {
     counts: vec4<u32>,
     // xyz: the background (linear).
     background: vec4<f32>,
+    // x, y: the target's size in pixels; z: the least half width a hair's ribbon is
+    // drawn with, in pixels (0: as wide as it is).
+    pixels: vec4<f32>,
 }
 
 struct Material {
@@ -80,6 +83,36 @@ struct VsOut {
     @location(5) @interpolate(flat) flags: u32,
     @location(6) uv: vec2<f32>,
     @location(7) @interpolate(flat) program: vec2<u32>,
+    // How much of a hair's drawn ribbon the hair covers (1 where it is drawn as wide as
+    // it is; 1 for everything else).
+    @location(8) cover: f32,
+}
+
+// Which part of the hairs a pipeline draws: 0 not hairs (or all of them, opaque), 1 their
+// parts drawn as wide as they are (opaque, depth written), 2 the parts widened to
+// `u.pixels.z`, blended by the share they cover, over everything opaque (no depth written).
+override HAIR_PASS: u32 = 0u;
+
+// Covers at least this are drawn opaque: both hair passes compare the same interpolated
+// value, so that each fragment is drawn by exactly one.
+const OPAQUE_COVER: f32 = 0.999;
+
+// Drops the fragments of a hair this pipeline's pass does not draw.
+fn hair_pass(in: VsOut) {
+    if HAIR_PASS == 1u && in.cover < OPAQUE_COVER {
+        discard;
+    }
+    if HAIR_PASS == 2u && in.cover >= OPAQUE_COVER {
+        discard;
+    }
+}
+
+// The colour with the share of the pixel it covers (the blended pass).
+fn covered(in: VsOut, c: vec4<f32>) -> vec4<f32> {
+    if HAIR_PASS == 2u {
+        return vec4<f32>(c.xyz, in.cover);
+    }
+    return c;
 }
 
 @vertex
@@ -87,11 +120,15 @@ fn vs(v: VsIn, @builtin(vertex_index) i: u32) -> VsOut {
     var o: VsOut;
     var p = v.position;
     var uv = v.uv;
+    var cover = 1.0;
     if (v.flags & HAIR_RIBBON) != 0u {
         let side = cross(v.normal, to_eye(v.position + uv.y * v.normal));
         let n = length(side);
         if n > 1e-30 {
-            p += side * (uv.x / n);
+            let d = side / n;
+            let w = widened(p, d, uv.x);
+            p += d * w.x;
+            cover = w.y;
         }
         uv = vec2<f32>(0.0);
     }
@@ -106,7 +143,26 @@ fn vs(v: VsIn, @builtin(vertex_index) i: u32) -> VsOut {
     o.flags = v.flags;
     o.uv = uv;
     o.program = v.program;
+    o.cover = cover;
     return o;
+}
+
+// A hair ribbon's corner offset `w` (signed, along unit `d` from the centre line at `p`)
+// widened to at least `u.pixels.z` pixels, and the share of that width the hair covers:
+// a hair thinner than a pixel is drawn a pixel wide and that much transparent, so that
+// it neither breaks up nor flickers where it crosses too few samples (the coverage a
+// box filter gives it, as the preview's samples average).
+fn widened(p: vec3<f32>, d: vec3<f32>, w: f32) -> vec2<f32> {
+    let a = u.clip * vec4<f32>(p, 1.0);
+    let b = u.clip * vec4<f32>(p + d * abs(w), 1.0);
+    if u.pixels.z <= 0.0 || a.w <= 0.0 || b.w <= 0.0 || w == 0.0 {
+        return vec2<f32>(w, 1.0);
+    }
+    let half_px = length((b.xy / b.w - a.xy / a.w) * 0.5 * u.pixels.xy);
+    if half_px >= u.pixels.z {
+        return vec2<f32>(w, 1.0);
+    }
+    return vec2<f32>(w * u.pixels.z / max(half_px, 1e-30), half_px / u.pixels.z);
 }
 
 fn table(i: u32) -> Material {
@@ -182,7 +238,8 @@ fn fs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4
     // Derivatives before any branch.
     let e = to_eye(in.world);
     let g = facing(e, dpdx(in.world), dpdy(in.world));
-    return preview_shade(in, front_facing, g, e);
+    hair_pass(in);
+    return covered(in, preview_shade(in, front_facing, g, e));
 }
 
 // Wireframe edges (`geometry::WIRE`): their colour, unlit, carried in the normal.
@@ -200,8 +257,9 @@ fn fs_wire(in: VsOut) -> @location(0) vec4<f32> {
 fn fs_hairs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
     let e = to_eye(in.world);
     let g = facing(e, dpdx(in.world), dpdy(in.world));
+    hair_pass(in);
     if u.counts.z == 0u {
-        return preview_shade(in, front_facing, g, e);
+        return covered(in, preview_shade(in, front_facing, g, e));
     }
     var s: Surf;
     s.p = in.world;
@@ -219,7 +277,7 @@ fn fs_hairs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0
         let m = table(select(in.back.x, in.front.x, front_facing));
         c = kajiya_kay(s, m.diffuse.xyz, vec3<f32>(0.0), 0.0, 0.0);
     }
-    return vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    return covered(in, vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0));
 }
 
 // The materials look (`Look::Materials`) of shade trees: their programs.
@@ -240,6 +298,7 @@ fn fs_materials(in: VsOut, @builtin(front_facing) front_facing: bool) -> @locati
         dpdu = (ty.y * px - tx.y * py) / det;
         dpdv = (tx.x * py - ty.x * px) / det;
     }
+    hair_pass(in);
     let kind = in.flags & 3u;
     let lit = (in.flags & UNLIT) == 0u && u.counts.z != 0u;
     let hair = (in.flags & HAIR) != 0u;
@@ -272,9 +331,9 @@ fn fs_materials(in: VsOut, @builtin(front_facing) front_facing: bool) -> @locati
             let m = table(select(in.back.x, in.front.x, front_facing));
             c = kajiya_kay(s, m.diffuse.xyz, vec3<f32>(0.0), 0.0, 0.0);
         }
-        return vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+        return covered(in, vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0));
     }
-    return preview_shade(in, front_facing, g, e);
+    return covered(in, preview_shade(in, front_facing, g, e));
 }
 
 // The preview's shading of a fragment: corner materials of trees, colour tables,

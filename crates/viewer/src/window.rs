@@ -605,7 +605,11 @@ impl App {
                 for w in &programs.warnings {
                     eprintln!("warning: {w}");
                 }
-                state.pipelines.set_shapes(&state.gpu, &programs.shapes);
+                state.pipelines.set_shapes(
+                    &state.gpu,
+                    &programs.shapes,
+                    !self.scene.hairs.is_empty(),
+                );
                 self.programs = Some(programs);
             }
             let programs = self.programs.get_or_insert_with(Programs::default);
@@ -644,7 +648,10 @@ impl App {
         if rebuild && let Some(p) = &self.programs {
             buffers.set_params(&state.gpu, &p.with_factors(&self.factors));
         }
-        buffers.set_view(&state.gpu, &view);
+        // While the camera moves: one sample a pixel, hairs as wide as they are (one pass
+        // over them); when it stops, multisampled with thin hairs smoothed.
+        let smooth = !dragging;
+        buffers.set_view(&state.gpu, &view, smooth);
         let Some(frame) = state.frame() else {
             return;
         };
@@ -664,6 +671,7 @@ impl App {
                 self.options.look,
                 size,
                 background,
+                smooth,
             )
         } else {
             let msaa = state.msaa.get_or_insert_with(|| {
@@ -683,6 +691,7 @@ impl App {
                 self.options.look,
                 size,
                 background,
+                smooth,
             )
         };
         if let Err(e) = drawn {

@@ -549,8 +549,13 @@ fn a_fine_texture_far_away_is_its_mean_not_noise() {
 #[test]
 fn hairs_are_drawn_with_kajiya_kay() {
     let Some(gpu) = gpu() else { return };
-    let scene = scene(&examples().join("hairy-cylinder"));
+    let mut scene = scene(&examples().join("hairy-cylinder"));
     assert!(!scene.hairs.is_empty());
+    // Wider than a pixel: drawn opaque, the preview's flat colour stays one colour (thin
+    // hairs are blended with what is behind them in either look).
+    for h in &mut scene.hairs {
+        h.radius *= 8.0;
+    }
     let bg = background(&scene);
     let preview = shot(&gpu, &scene, Look::Preview);
     let materials = shot(&gpu, &scene, Look::Materials);

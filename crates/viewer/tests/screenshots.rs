@@ -126,6 +126,32 @@ fn pair(
     (preview, shot)
 }
 
+/// Hairs thinner than a pixel, drawn at one sample a pixel, are widened to a pixel and
+/// blended by the share they cover: their screenshot stays close to the preview's with 16
+/// samples a pixel, where drawn as wide as they are they would break up into the few
+/// pixels whose centres they cross (the hairy cylinder 22.8 dB, the prairie crocus 22.7;
+/// with the blending 29.8 and 33.5 on lavapipe).
+#[test]
+fn thin_hairs_are_smoothed() {
+    let Some(gpu) = gpu() else { return };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    for (name, least) in [("hairy-cylinder", 27.0), ("prairie-crocus", 29.0)] {
+        let (scene, _) = scene(&root.join(name));
+        let opts = |supersample| sprig_preview::Options {
+            width: SIZE,
+            height: SIZE,
+            supersample,
+            ..Default::default()
+        };
+        let reference = sprig_preview::render(&scene, &opts(4));
+        let shot = sprig_viewer::screenshot(&gpu, &scene, &opts(1), sprig_viewer::Look::Preview)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let p = sprig_preview::psnr(&reference, &shot).expect("equal sizes");
+        eprintln!("{name}: one sample a pixel against 16: PSNR {p:.2} dB");
+        assert!(p >= least, "{name}: PSNR {p:.2} dB, less than {least}");
+    }
+}
+
 #[test]
 fn wireframes_match_the_preview() {
     let Some(gpu) = gpu() else { return };
