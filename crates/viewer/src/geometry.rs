@@ -28,8 +28,9 @@ pub const HAIR: u32 = 8;
 pub const BACK: u32 = 16;
 /// An edge of a wireframe (`Group::Wire`): its normal holds its colour.
 pub const WIRE: u32 = 32;
-/// A corner of a hair segment's ribbon, at the segment's end: the vertex shader pushes it
-/// sideways to face the viewer (uv: the signed half width, the distance to the middle).
+/// A corner of a hair segment's ribbon: `position` is the segment's middle, the corner
+/// lies at `position - uv.y * normal` (uv.y: plus or minus half the segment's length),
+/// pushed sideways by the vertex shader to face the viewer (uv.x: the signed radius there).
 pub const HAIR_RIBBON: u32 = 64;
 
 #[repr(C)]
@@ -48,6 +49,9 @@ pub struct Vertex {
     /// The material's program (start and length, `crate::shade_tree::Programs`), for
     /// [`TREE`] vertices; empty for others.
     pub program: [u32; 2],
+    /// For [`HAIR_RIBBON`] corners, the radius of the segment's thinner end: the same at
+    /// its six corners, which so choose the same pass (`gpu::Pass`); zero for others.
+    pub thinnest: f32,
 }
 
 /// A material as the shader reads it (`Material` in `shader.wgsl`).
@@ -429,6 +433,7 @@ impl Builder<'_> {
                 flags: s.flags,
                 uv: v.uv,
                 program: s.program,
+                thinnest: 0.0,
             });
         }
     }
@@ -443,7 +448,10 @@ impl Builder<'_> {
             return; // no length: the preview draws nothing either
         };
         let ends = [h.from, h.to];
-        let half_length = 0.5 * (glam::Vec3::from(h.to) - glam::Vec3::from(h.from)).length();
+        let (from, to) = (glam::Vec3::from(h.from), glam::Vec3::from(h.to));
+        let half_length = 0.5 * (to - from).length();
+        let middle = (0.5 * (from + to)).to_array();
+        let thinnest = h.radii[0].min(h.radii[1]);
         // The triangle whose shading the segment takes (its corners: the centre line).
         // A shade tree's OpenGL material is the ribbon's in any view: `GlTree::at` reads
         // the texture coordinates and their derivatives, zero on a ribbon as here.
@@ -469,7 +477,7 @@ impl Builder<'_> {
         for tri in sprig_preview::RIBBON_CORNERS {
             for (end, side) in tri {
                 vertices.push(Vertex {
-                    position: ends[end],
+                    position: middle,
                     normal: tangent,
                     front: s.front,
                     back: s.back,
@@ -479,6 +487,7 @@ impl Builder<'_> {
                         if end == 0 { half_length } else { -half_length },
                     ],
                     program: s.program,
+                    thinnest,
                 });
             }
         }
@@ -497,6 +506,7 @@ fn push_edges(out: &mut Vec<Vertex>, t: &Triangle, color: [f32; 3]) {
                 flags: WIRE,
                 uv: v.uv,
                 program: [0; 2],
+                thinnest: 0.0,
             });
         }
     }

@@ -157,7 +157,9 @@ struct Uniforms {
 }
 
 /// The least half width, in pixels of the target, that hairs are drawn with: thinner ones
-/// are widened to it and blended by the share they cover (`widened` in `shader.wgsl`).
+/// are widened to it and blended by the share they cover (`ribbon_corner` in
+/// `shader.wgsl`). (0.5 and 1.0 were each further from 16 samples a pixel than 0.7 at one
+/// sample a pixel on most hairy examples.)
 pub const HAIR_HALF_WIDTH: f32 = 0.7;
 
 /// The thin hairs' blending: colour by the share covered, the target's alpha kept (an
@@ -175,15 +177,19 @@ const COVER_BLENDING: wgpu::BlendState = wgpu::BlendState {
     },
 };
 
-/// What a pipeline draws of the hairs (`HAIR_PASS` in `shader.wgsl`).
+/// Which hair segments a pipeline draws (`HAIR_PASS` in `shader.wgsl`, where the vertex
+/// shader makes the segments of the other pass triangles of no area: the fragment
+/// shaders do not discard, so depth is tested before they run).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Pass {
     /// Surfaces, or wireframe edges.
     Surfaces = 0,
-    /// The parts of hairs drawn as wide as they are: opaque, with the surfaces.
+    /// Segments whose thinner end is at least [`HAIR_HALF_WIDTH`] on each side, drawn as
+    /// wide as they are: opaque, with the surfaces.
     HairsOpaque = 1,
-    /// The parts widened to [`HAIR_HALF_WIDTH`]: blended by their cover over all that is
-    /// opaque, depth tested but not written (a thin hair does not hide those behind it).
+    /// The thinner segments, widened to [`HAIR_HALF_WIDTH`]: blended by their cover over
+    /// all that is opaque, depth tested but not written (a thin hair in front does not
+    /// hide the thin hairs behind it).
     HairsThin = 2,
 }
 
@@ -236,9 +242,9 @@ fn fragment(look: Look, group: Group) -> &'static str {
 /// The fragment shader of wireframe edges, whose pipelines draw lines over everything.
 const FS_WIRE: &str = "fs_wire";
 
-const ATTRIBUTES: [wgpu::VertexAttribute; 7] = wgpu::vertex_attr_array![
+const ATTRIBUTES: [wgpu::VertexAttribute; 8] = wgpu::vertex_attr_array![
     0 => Float32x3, 1 => Float32x3, 2 => Uint32x3, 3 => Uint32x3, 4 => Uint32,
-    5 => Float32x2, 6 => Uint32x2
+    5 => Float32x2, 6 => Uint32x2, 7 => Float32
 ];
 
 impl Pipelines {
@@ -378,7 +384,11 @@ impl Pipelines {
                 vertex: wgpu::VertexState {
                     module,
                     entry_point: Some("vs"),
-                    compilation_options: Default::default(),
+                    // The vertex shader chooses the hair segments a pass draws.
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: if wire { &[] } else { &constants },
+                        ..Default::default()
+                    },
                     buffers: &[Some(wgpu::VertexBufferLayout {
                         array_stride: std::mem::size_of::<Vertex>() as u64,
                         step_mode: wgpu::VertexStepMode::Vertex,

@@ -56,10 +56,11 @@ const UNLIT: u32 = 4u;
 // flags & 32: a wireframe edge, whose normal is its colour.
 const HAIR: u32 = 8u;
 const BACK: u32 = 16u;
-// flags & 64: a corner of a hair segment's ribbon, at the segment's end (`position`): it
-// is pushed sideways to face the viewer, by uv.x along normalize(tangent × to-eye), the
-// direction to the eye taken uv.y along the tangent, at the segment's middle (as the
-// preview's `ribbon` builds it on the CPU).
+// flags & 64: a corner of a hair segment's ribbon (`ribbon_corner`): `position` is the
+// segment's middle, the corner's end lies uv.y back along the tangent (`normal`) from it,
+// pushed sideways to face the viewer by uv.x along normalize(tangent × to-eye), the
+// direction to the eye taken at the middle (as the preview's `ribbon` builds it on the
+// CPU).
 const HAIR_RIBBON: u32 = 64u;
 
 struct VsIn {
@@ -71,6 +72,8 @@ struct VsIn {
     @location(5) uv: vec2<f32>,
     // The material's program (start and length in O, `shade_tree`), for TREE vertices.
     @location(6) program: vec2<u32>,
+    // HAIR_RIBBON corners: the radius of the segment's thinner end.
+    @location(7) thinnest: f32,
 }
 
 struct VsOut {
@@ -84,28 +87,14 @@ struct VsOut {
     @location(6) uv: vec2<f32>,
     @location(7) @interpolate(flat) program: vec2<u32>,
     // How much of a hair's drawn ribbon the hair covers (1 where it is drawn as wide as
-    // it is; 1 for everything else).
+    // it is, and for everything else).
     @location(8) cover: f32,
 }
 
-// Which part of the hairs a pipeline draws: 0 not hairs (or all of them, opaque), 1 their
-// parts drawn as wide as they are (opaque, depth written), 2 the parts widened to
-// `u.pixels.z`, blended by the share they cover, over everything opaque (no depth written).
+// Which hair segments a pipeline draws (`ribbon_corner`): 0 not hairs, 1 those drawn as
+// wide as they are (opaque, depth written), 2 those widened to `u.pixels.z`, blended by
+// the share they cover over everything opaque (depth tested, not written).
 override HAIR_PASS: u32 = 0u;
-
-// Covers at least this are drawn opaque: both hair passes compare the same interpolated
-// value, so that each fragment is drawn by exactly one.
-const OPAQUE_COVER: f32 = 0.999;
-
-// Drops the fragments of a hair this pipeline's pass does not draw.
-fn hair_pass(in: VsOut) {
-    if HAIR_PASS == 1u && in.cover < OPAQUE_COVER {
-        discard;
-    }
-    if HAIR_PASS == 2u && in.cover >= OPAQUE_COVER {
-        discard;
-    }
-}
 
 // The colour with the share of the pixel it covers (the blended pass).
 fn covered(in: VsOut, c: vec4<f32>) -> vec4<f32> {
@@ -122,14 +111,16 @@ fn vs(v: VsIn, @builtin(vertex_index) i: u32) -> VsOut {
     var uv = v.uv;
     var cover = 1.0;
     if (v.flags & HAIR_RIBBON) != 0u {
-        let side = cross(v.normal, to_eye(v.position + uv.y * v.normal));
-        let n = length(side);
-        if n > 1e-30 {
-            let d = side / n;
-            let w = widened(p, d, uv.x);
-            p += d * w.x;
-            cover = w.y;
+        let r = ribbon_corner(v);
+        if r.w < 0.0 {
+            // Not drawn in this pass: all six corners of the segment meet outside the
+            // view (a triangle of no area, dropped before it is rasterized).
+            o.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);
+            o.cover = 0.0;
+            return o;
         }
+        p = r.xyz;
+        cover = r.w;
         uv = vec2<f32>(0.0);
     }
     o.clip = u.clip * vec4<f32>(p, 1.0);
@@ -147,22 +138,46 @@ fn vs(v: VsIn, @builtin(vertex_index) i: u32) -> VsOut {
     return o;
 }
 
-// A hair ribbon's corner offset `w` (signed, along unit `d` from the centre line at `p`)
-// widened to at least `u.pixels.z` pixels, and the share of that width the hair covers:
-// a hair thinner than a pixel is drawn a pixel wide and that much transparent, so that
-// it neither breaks up nor flickers where it crosses too few samples (the coverage a
-// box filter gives it, as the preview's samples average).
-fn widened(p: vec3<f32>, d: vec3<f32>, w: f32) -> vec2<f32> {
+// The pixels a world length `w` at `p` spans along unit `d` on screen (0 where `p` is
+// behind the eye).
+fn pixels_along(p: vec3<f32>, d: vec3<f32>, w: f32) -> f32 {
     let a = u.clip * vec4<f32>(p, 1.0);
-    let b = u.clip * vec4<f32>(p + d * abs(w), 1.0);
-    if u.pixels.z <= 0.0 || a.w <= 0.0 || b.w <= 0.0 || w == 0.0 {
-        return vec2<f32>(w, 1.0);
+    let b = u.clip * vec4<f32>(p + d * w, 1.0);
+    if a.w <= 0.0 || b.w <= 0.0 {
+        return 0.0;
     }
-    let half_px = length((b.xy / b.w - a.xy / a.w) * 0.5 * u.pixels.xy);
-    if half_px >= u.pixels.z {
-        return vec2<f32>(w, 1.0);
+    return length((b.xy / b.w - a.xy / a.w) * 0.5 * u.pixels.xy);
+}
+
+// A hair ribbon's corner (`HAIR_RIBBON`) and the share of the pixels drawn there that
+// the hair covers, or w < 0 where this pass does not draw the segment. Segments whose
+// thinner end is at least `u.pixels.z` pixels wide on each side are drawn as wide as they
+// are, opaque (HAIR_PASS 0 or 1); the others (HAIR_PASS 2) with each end at least that
+// wide and that much transparent: a hair thinner than a pixel covers its pixels by the
+// share a box filter gives it, instead of breaking up into the few pixels whose centres
+// it crosses. The choice is made of what all six corners hold alike (the middle, the
+// tangent, the thinner radius), so that a segment is drawn whole in exactly one pass.
+fn ribbon_corner(v: VsIn) -> vec4<f32> {
+    let side = cross(v.normal, to_eye(v.position));
+    let n = length(side);
+    let end = v.position - v.uv.y * v.normal;
+    if n <= 1e-30 {
+        // Seen end on: nothing to widen (the preview draws no ribbon either).
+        return vec4<f32>(end, select(-1.0, 1.0, HAIR_PASS != 2u));
     }
-    return vec2<f32>(w * u.pixels.z / max(half_px, 1e-30), half_px / u.pixels.z);
+    let d = side / n;
+    let thin = u.pixels.z > 0.0 && pixels_along(v.position, d, v.thinnest) < u.pixels.z;
+    if thin != (HAIR_PASS == 2u) {
+        return vec4<f32>(end, -1.0);
+    }
+    var w = v.uv.x;
+    var cover = 1.0;
+    let px = pixels_along(end, d, abs(w));
+    if thin && px < u.pixels.z {
+        cover = px / u.pixels.z;
+        w = w * u.pixels.z / max(px, 1e-30);
+    }
+    return vec4<f32>(end + d * w, cover);
 }
 
 fn table(i: u32) -> Material {
@@ -238,7 +253,6 @@ fn fs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4
     // Derivatives before any branch.
     let e = to_eye(in.world);
     let g = facing(e, dpdx(in.world), dpdy(in.world));
-    hair_pass(in);
     return covered(in, preview_shade(in, front_facing, g, e));
 }
 
@@ -257,7 +271,6 @@ fn fs_wire(in: VsOut) -> @location(0) vec4<f32> {
 fn fs_hairs(in: VsOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
     let e = to_eye(in.world);
     let g = facing(e, dpdx(in.world), dpdy(in.world));
-    hair_pass(in);
     if u.counts.z == 0u {
         return covered(in, preview_shade(in, front_facing, g, e));
     }
@@ -298,7 +311,6 @@ fn fs_materials(in: VsOut, @builtin(front_facing) front_facing: bool) -> @locati
         dpdu = (ty.y * px - tx.y * py) / det;
         dpdv = (tx.x * py - ty.x * px) / det;
     }
-    hair_pass(in);
     let kind = in.flags & 3u;
     let lit = (in.flags & UNLIT) == 0u && u.counts.z != 0u;
     let hair = (in.flags & HAIR) != 0u;

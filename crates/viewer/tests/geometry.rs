@@ -38,11 +38,11 @@ fn orbited(scene: &Scene) -> View {
 
 /// What `vs` in `shader.wgsl` does to a vertex, on the CPU.
 fn widened(v: &Vertex, view: &View) -> Vec3 {
-    let (p, t) = (Vec3::from(v.position), Vec3::from(v.normal));
+    let (m, t) = (Vec3::from(v.position), Vec3::from(v.normal));
     if v.flags & HAIR_RIBBON == 0 {
-        return p;
+        return m;
     }
-    let m = p + v.uv[1] * t;
+    let p = m - v.uv[1] * t;
     let e = if view.is_perspective() {
         (view.eye().as_vec3() - m).normalize()
     } else {
