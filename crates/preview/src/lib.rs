@@ -164,6 +164,10 @@ pub struct Triangle {
     /// (`Mesh::twins`): the GPU viewer draws the front face from both sides instead of
     /// the two (the preview draws both).
     pub twin: bool,
+    /// For a mesh's triangle: the mesh (counted in the order [`surfaces`] gives them) and
+    /// its corners' vertex indices, so that the GPU viewer can share vertices between
+    /// triangles; `None` for triangles made here (lines, spheres, discs, hair ribbons).
+    pub mesh_corners: Option<(u32, [u32; 3])>,
 }
 
 /// Every triangle the preview draws of the scene, in drawing order, for `view` (lines drawn
@@ -176,7 +180,7 @@ pub fn triangles(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Trian
 
 /// The triangles of [`triangles`] but the hairs': meshes, lines, spheres, discs.
 pub fn surfaces(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Triangle)) {
-    for mesh in scene.world_meshes() {
+    for (m, mesh) in scene.world_meshes().enumerate() {
         let patch = mesh.kind == MeshKind::Patch;
         let twins = mesh.twins();
         for (i, t) in mesh.triangles.iter().enumerate() {
@@ -200,6 +204,8 @@ pub fn surfaces(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Triang
                 surface: patch,
                 hair_tangent: None,
                 twin: twins[i],
+                // Meshes are far fewer than u32::MAX (each holds at least one triangle).
+                mesh_corners: Some((m as u32, *t)),
             });
         }
     }
@@ -245,6 +251,7 @@ pub fn surfaces(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Triang
                 surface: false,
                 hair_tangent: None,
                 twin: false,
+                mesh_corners: None,
             });
         }
     }
@@ -260,6 +267,7 @@ pub fn surfaces(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Triang
                 surface: false,
                 hair_tangent: None,
                 twin: false,
+                mesh_corners: None,
             });
         }
     }
@@ -280,6 +288,7 @@ pub fn surfaces(scene: &Scene, view: &View, ss: u32, out: &mut dyn FnMut(&Triang
                 surface: false,
                 hair_tangent: None,
                 twin: false,
+                mesh_corners: None,
             });
         }
     }
@@ -339,6 +348,7 @@ pub fn hair_ribbon(view: &View, h: &HairSegment, out: &mut dyn FnMut(&Triangle))
             surface: false,
             hair_tangent,
             twin: false,
+            mesh_corners: None,
         });
     }
 }

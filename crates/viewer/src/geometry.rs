@@ -28,6 +28,11 @@ pub const HAIR: u32 = 8;
 pub const BACK: u32 = 16;
 /// An edge of a wireframe (`Group::Wire`): its normal holds its colour.
 pub const WIRE: u32 = 32;
+/// Where a vertex drawn unindexed keeps its corner of the triangle (0, 1 or 2; two bits),
+/// from which `vs` gives the barycentric coordinates a shade tree's corner materials are
+/// mixed by. Zero in vertices of the [`Group::Plain`] group's shared vertices, whose
+/// fragments read no barycentrics.
+pub const CORNER_SHIFT: u32 = 8;
 /// A corner of a hair segment's ribbon: `position` is the segment's middle, the corner
 /// lies at `position - uv.y * normal` (uv.y: plus or minus half the segment's length),
 /// pushed sideways by the vertex shader to face the viewer (uv.x: the signed radius there).
@@ -122,6 +127,10 @@ pub struct Geometry {
     /// order).
     pub vertices: Vec<Vertex>,
     pub groups: Vec<(Group, usize)>,
+    /// The [`Group::Plain`] group's triangles, three indices each into its vertices
+    /// (which come first): a mesh's vertex is shared by the triangles around it that
+    /// give it the same attributes. Every other group is drawn unindexed.
+    pub plain_indices: Vec<u32>,
     /// The colour table's entries first (`table_len` of them), then shade trees'.
     pub materials: Vec<GpuMaterial>,
     pub table_len: u32,
@@ -228,6 +237,9 @@ pub fn build(
         },
         flat: HashMap::new(),
         groups: Default::default(),
+        plain_indices: Vec::new(),
+        shared: Vec::new(),
+        shared_mesh: u32::MAX,
         lo: DVec3::INFINITY,
         hi: DVec3::NEG_INFINITY,
         widest: 0.0,
@@ -250,6 +262,7 @@ pub fn build(
     let Builder {
         materials,
         groups,
+        plain_indices,
         lo,
         hi,
         widest,
@@ -291,6 +304,7 @@ pub fn build(
     Geometry {
         vertices,
         groups: counts,
+        plain_indices,
         materials: materials.list,
         table_len: table_len as u32,
         lights,
@@ -310,6 +324,12 @@ struct Builder<'a> {
     /// Flat shade trees by root node: one entry each.
     flat: HashMap<u32, u32>,
     groups: BTreeMap<Group, Vec<Vertex>>,
+    /// [`Geometry::plain_indices`].
+    plain_indices: Vec<u32>,
+    /// For each vertex of mesh `shared_mesh`, the Plain vertex last made of it
+    /// (`u32::MAX`: none yet).
+    shared: Vec<u32>,
+    shared_mesh: u32,
     /// The box of the vertices' positions.
     lo: DVec3,
     hi: DVec3,
@@ -423,18 +443,61 @@ impl Builder<'_> {
         for v in &t.vertices {
             self.widen(v.position);
         }
-        let vertices = self.groups.entry(s.group).or_default();
-        for v in &t.vertices {
-            vertices.push(Vertex {
+        // Corner materials (trees) are mixed by barycentrics: such vertices are not shared.
+        let shareable = s.flags & 3 != TREE;
+        for (k, v) in t.vertices.iter().enumerate() {
+            let corner = if shareable {
+                0
+            } else {
+                (k as u32) << CORNER_SHIFT
+            };
+            let vertex = Vertex {
                 position: v.position,
                 normal: t.hair_tangent.unwrap_or(v.normal),
                 front: s.front,
                 back: s.back,
-                flags: s.flags,
+                flags: s.flags | corner,
                 uv: v.uv,
                 program: s.program,
                 thinnest: 0.0,
-            });
+            };
+            let mesh_vertex = t.mesh_corners.filter(|_| shareable).map(|(m, c)| (m, c[k]));
+            self.push(s.group, vertex, mesh_vertex);
+        }
+    }
+
+    /// Adds a triangle's corner to `group`: for the Plain group an index, to the vertex
+    /// made of the same mesh vertex before where that has the same attributes, else to a
+    /// new one.
+    fn push(&mut self, group: Group, vertex: Vertex, mesh_vertex: Option<(u32, u32)>) {
+        let vertices = self.groups.entry(group).or_default();
+        if group != Group::Plain {
+            vertices.push(vertex);
+            return;
+        }
+        if let Some((mesh, _)) = mesh_vertex
+            && mesh != self.shared_mesh
+        {
+            self.shared_mesh = mesh;
+            self.shared.clear();
+        }
+        let slot = mesh_vertex.map(|(_, v)| v as usize);
+        if let Some(i) = slot {
+            if self.shared.len() <= i {
+                self.shared.resize(i + 1, u32::MAX);
+            }
+            let last = self.shared[i];
+            if vertices.get(last as usize) == Some(&vertex) {
+                self.plain_indices.push(last);
+                return;
+            }
+        }
+        // Vertices are far fewer than u32::MAX (checked where they are uploaded).
+        let index = vertices.len() as u32;
+        vertices.push(vertex);
+        self.plain_indices.push(index);
+        if let Some(i) = slot {
+            self.shared[i] = index;
         }
     }
 
@@ -467,6 +530,7 @@ impl Builder<'_> {
             surface: false,
             hair_tangent: Some(tangent),
             twin: false,
+            mesh_corners: None,
         };
         let s = self.shading(&t);
         for p in ends {
@@ -475,13 +539,13 @@ impl Builder<'_> {
         self.widest = self.widest.max(h.radii[0].max(h.radii[1]));
         let vertices = self.groups.entry(s.group).or_default();
         for tri in sprig_preview::RIBBON_CORNERS {
-            for (end, side) in tri {
+            for (k, (end, side)) in tri.into_iter().enumerate() {
                 vertices.push(Vertex {
                     position: middle,
                     normal: tangent,
                     front: s.front,
                     back: s.back,
-                    flags: s.flags | HAIR_RIBBON,
+                    flags: s.flags | HAIR_RIBBON | (k as u32) << CORNER_SHIFT,
                     uv: [
                         side * h.radii[end],
                         if end == 0 { half_length } else { -half_length },

@@ -477,10 +477,39 @@ pub fn shader_source(shade_tree: &str) -> String {
     .join("\n")
 }
 
+/// One draw: a vertex buffer of a group and its index buffer, if drawn indexed, with
+/// how many vertices (or indices) it draws.
+struct Draw {
+    vertices: wgpu::Buffer,
+    count: u32,
+    group: Group,
+    indices: Option<wgpu::Buffer>,
+}
+
+/// Unindexed draws of `vertices` in pieces of at most `per_buffer` (whole triangles and
+/// whole edges).
+fn push_chunks(
+    out: &mut Vec<Draw>,
+    vertices: &[Vertex],
+    group: Group,
+    per_buffer: usize,
+    buffer: &dyn Fn(wgpu::BufferUsages, &[u8]) -> wgpu::Buffer,
+) {
+    for chunk in vertices.chunks(per_buffer) {
+        out.push(Draw {
+            vertices: buffer(wgpu::BufferUsages::VERTEX, bytemuck::cast_slice(chunk)),
+            // A chunk holds at most u32::MAX vertices (`per_buffer` is clamped so).
+            count: chunk.len() as u32,
+            group,
+            indices: None,
+        });
+    }
+}
+
 /// A geometry's buffers on the GPU.
 pub struct Buffers {
     /// Vertex buffers, each within the device's buffer size limit.
-    vertices: Vec<(wgpu::Buffer, u32, Group)>,
+    vertices: Vec<Draw>,
     uniforms: wgpu::Buffer,
     /// The shade trees' parameters (`P`), which the sliders write.
     params: wgpu::Buffer,
@@ -517,20 +546,41 @@ impl Buffers {
         let triangles_per_buffer = (limit / per_triangle).clamp(2, u32::MAX as u64 / 3) as usize;
         // Whole triangles and whole edges (vertex pairs) in each buffer.
         let per_buffer = triangles_per_buffer / 2 * 6;
+        let buffer = |usage, contents: &[u8]| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("sprig-view vertices"),
+                contents,
+                usage,
+            })
+        };
         let mut vertices = Vec::new();
         let mut from = 0;
         for &(group, n) in &geometry.groups {
             let of_group = &geometry.vertices[from..from + n];
             from += n;
-            for chunk in of_group.chunks(per_buffer) {
-                let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("sprig-view vertices"),
-                    contents: bytemuck::cast_slice(chunk),
-                    usage: wgpu::BufferUsages::VERTEX,
-                });
-                // A chunk holds at most u32::MAX vertices (clamped above).
-                vertices.push((b, chunk.len() as u32, group));
+            let indices = &geometry.plain_indices;
+            if group == Group::Plain && !indices.is_empty() {
+                let fits = |bytes: usize| bytes as u64 <= limit && bytes < u32::MAX as usize;
+                if fits(std::mem::size_of_val(of_group))
+                    && fits(std::mem::size_of_val(indices.as_slice()))
+                {
+                    let v = buffer(wgpu::BufferUsages::VERTEX, bytemuck::cast_slice(of_group));
+                    let i = buffer(wgpu::BufferUsages::INDEX, bytemuck::cast_slice(indices));
+                    // Fewer indices than bytes, which `fits` held under u32::MAX.
+                    vertices.push(Draw {
+                        vertices: v,
+                        count: indices.len() as u32,
+                        group,
+                        indices: Some(i),
+                    });
+                    continue;
+                }
+                // Too large for one buffer: unindexed, in pieces, as the other groups.
+                let all: Vec<Vertex> = indices.iter().map(|&i| of_group[i as usize]).collect();
+                push_chunks(&mut vertices, &all, group, per_buffer, &buffer);
+                continue;
             }
+            push_chunks(&mut vertices, of_group, group, per_buffer, &buffer);
         }
         let storage_limit = device.limits().max_storage_buffer_binding_size;
         let material_bytes = std::mem::size_of_val(geometry.materials.as_slice()) as u64;
@@ -744,15 +794,15 @@ impl Buffers {
         // Every draw, before the pass begins: all that is opaque (surfaces and the hairs'
         // full-width parts), then the hairs' thin parts blended over it, then edges
         // (`Group::Wire` sorts last) over everything.
-        let mut draws: Vec<(&(wgpu::Buffer, u32, Group), &PipelineSet)> = Vec::new();
+        let mut draws: Vec<(&Draw, &PipelineSet)> = Vec::new();
         for round in 0..2 {
-            for v in &self.vertices {
-                if let Some(&pass) = Pass::of(v.2, smooth_hairs).get(round) {
-                    draws.push((v, set(v.2, pass)?));
+            for d in &self.vertices {
+                if let Some(&pass) = Pass::of(d.group, smooth_hairs).get(round) {
+                    draws.push((d, set(d.group, pass)?));
                 }
             }
         }
-        draws.sort_by_key(|(v, _)| v.2 == Group::Wire);
+        draws.sort_by_key(|(d, _)| d.group == Group::Wire);
         let depth = gpu.attachment("sprig-view depth", size, samples, DEPTH_FORMAT);
         let depth_view = depth.create_view(&Default::default());
         let [r, g, b] = background.map(|c| c as f64);
@@ -780,10 +830,16 @@ impl Buffers {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bindings, &[]);
-        for ((buffer, n, _), set) in draws {
+        for (d, set) in draws {
             pass.set_pipeline(&set.pipeline);
-            pass.set_vertex_buffer(0, buffer.slice(..));
-            pass.draw(0..*n, 0..1);
+            pass.set_vertex_buffer(0, d.vertices.slice(..));
+            match &d.indices {
+                Some(i) => {
+                    pass.set_index_buffer(i.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..d.count, 0, 0..1);
+                }
+                None => pass.draw(0..d.count, 0..1),
+            }
         }
         Ok(())
     }

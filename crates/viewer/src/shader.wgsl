@@ -105,7 +105,7 @@ fn covered(in: VsOut, c: vec4<f32>) -> vec4<f32> {
 }
 
 @vertex
-fn vs(v: VsIn, @builtin(vertex_index) i: u32) -> VsOut {
+fn vs(v: VsIn) -> VsOut {
     var o: VsOut;
     var p = v.position;
     var uv = v.uv;
@@ -126,8 +126,9 @@ fn vs(v: VsIn, @builtin(vertex_index) i: u32) -> VsOut {
     o.clip = u.clip * vec4<f32>(p, 1.0);
     o.world = p;
     o.normal = v.normal;
-    // Triangles are drawn unindexed, three vertices each: the corner is i mod 3.
-    let k = i % 3u;
+    // The corner of the triangle (`geometry::CORNER_SHIFT`; zero in shared vertices,
+    // whose fragments read no barycentrics).
+    let k = (v.flags >> 8u) & 3u;
     o.bary = vec3<f32>(f32(k == 0u), f32(k == 1u), f32(k == 2u));
     o.front = v.front;
     o.back = v.back;

@@ -111,7 +111,13 @@ fn a_two_sided_surface_is_given_once() {
         "{twinned_backs} of {all}: two-sided leaves"
     );
     let g = geometry::build(&scene, &view, 1, Drawing::default(), &Programs::default());
-    assert_eq!(g.vertices.len(), 3 * (all - twinned_backs));
+    let unindexed: usize = g
+        .groups
+        .iter()
+        .filter(|(k, _)| *k != Group::Plain)
+        .map(|(_, n)| n)
+        .sum();
+    assert_eq!(g.plain_indices.len() + unindexed, 3 * (all - twinned_backs));
     // The wireframe leaves the twins' edges out too.
     let wire = Drawing {
         wireframe: true,
@@ -173,6 +179,48 @@ fn every_view_the_camera_orbits_to_holds_every_vertex_in_its_depth_range() {
         assert!(
             outside_first,
             "{name}: some view leaves the first view's range"
+        );
+    }
+}
+
+/// The Plain group's shared vertices, expanded by its indices, are the corners of the
+/// triangles the preview draws (those of two-sided surfaces' back faces left out), in
+/// order; and a mesh's vertices are shared by the triangles around them (where the mesh
+/// shares them).
+#[test]
+fn plain_triangles_share_their_meshes_vertices() {
+    for (name, shares) in [("flowering-stem", true), ("bush", false)] {
+        let scene = scene(name);
+        let view = view(&scene);
+        let mut corners = Vec::new();
+        sprig_preview::surfaces(&scene, &view, 1, &mut |t: &Triangle| {
+            if !(t.twin && t.side == Side::Back) {
+                corners.extend(t.vertices.map(|v| (v.position, v.normal, v.uv)));
+            }
+        });
+        let g = geometry::build(&scene, &view, 1, Drawing::default(), &Programs::default());
+        assert_eq!(
+            g.groups.first().map(|(k, _)| *k),
+            Some(Group::Plain),
+            "{name}"
+        );
+        let plain = &g.vertices[..g.groups[0].1];
+        let drawn: Vec<_> = g
+            .plain_indices
+            .iter()
+            .map(|&i| {
+                let v = plain[i as usize];
+                (v.position, v.normal, v.uv)
+            })
+            .collect();
+        assert_eq!(drawn, corners, "{name}");
+        // Each shared vertex is drawn for several corners (the bush's meshes give each
+        // triangle corners of its own).
+        assert!(
+            !shares || plain.len() * 2 < drawn.len(),
+            "{name}: {} vertices for {} corners",
+            plain.len(),
+            drawn.len()
         );
     }
 }
