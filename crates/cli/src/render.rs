@@ -55,22 +55,8 @@ pub struct RenderArgs {
     /// The L-system's seed (as `sprig derive --seed`).
     #[arg(long, allow_hyphen_values = true)]
     lsystem_seed: Option<i64>,
-    /// Ray-tracing backend: `bvh` (built in) or `embree` (where Embree was installed
-    /// when sprig was built: `sudo apt install libembree-dev`); the default is the
-    /// fastest one this build has.
-    #[arg(long, value_name = "BACKEND", allow_hyphen_values = true)]
-    accel: Option<sprig_render::accel::Backend>,
-    /// Longest path, in bounces.
-    #[arg(long, default_value_t = 8, allow_hyphen_values = true)]
-    max_depth: u32,
-    /// Limits the luminance any one sample brings after a bounce: removes fireflies
-    /// (e.g. the sun seen through two fuzzy petals) at the price of some bias.
-    #[arg(long, value_name = "L", allow_hyphen_values = true)]
-    clamp_indirect: Option<f32>,
-    /// Sample outlines and veins at the point instead of averaging them over each
-    /// pixel's footprint (as the thesis did; for comparisons).
-    #[arg(long)]
-    no_texture_filter: bool,
+    #[command(flatten)]
+    transport: sprig_render::transport_args::TransportArgs,
     /// Leave the hairs out (to compare a plant with and without them, thesis Fig. 7.7).
     #[arg(long)]
     no_hairs: bool,
@@ -117,21 +103,18 @@ impl RenderArgs {
             (false, Some(a)) => Mode::Ambient(a.into()),
             (false, None) => Mode::Path,
         };
-        let settings = RenderSettings {
+        let settings = self.transport.apply(RenderSettings {
             width: self.size.width,
             height: self.size.height,
             spp: self.spp,
             seed: self.seed,
-            max_depth: self.max_depth.clamp(1, 64),
             mode,
             background: self.background,
             lights,
             time_limit: time_limit.map(|s| s.0),
-            accel: self.accel.unwrap_or_default(),
-            clamp_indirect: self.clamp_indirect,
-            filter_textures: !self.no_texture_filter,
             rows: None,
-        };
+            ..RenderSettings::default()
+        });
         settings
             .validate()
             .map_err(|e| format!("error: {}: {e}", option(&e)))?;

@@ -31,6 +31,8 @@ pub mod sampler;
 pub mod settings;
 pub mod shade;
 pub mod texture;
+#[cfg(feature = "cli")]
+pub mod transport_args;
 pub mod venation;
 
 pub use film::Film;

@@ -58,6 +58,10 @@ struct Args {
     /// takes them.
     #[command(flatten)]
     lights: sprig_render::light_args::LightArgs,
+    /// The refinement's path depth, ray-tracing backend, clamp and texture filtering, as
+    /// `sprig render` takes them.
+    #[command(flatten)]
+    transport: sprig_render::transport_args::TransportArgs,
     /// Multiplies the refinement's radiance before it is shown and written as PNG (as
     /// `sprig render --exposure`).
     #[arg(long, default_value = "1", allow_hyphen_values = true)]
@@ -123,7 +127,7 @@ fn run(args: Args) -> Result<(), String> {
         sprig_material::Renderer::OpenGl
     };
     let lights = args.lights.lights();
-    sprig_viewer::refine::settings(1, 1, 1, &lights)
+    sprig_viewer::refine::settings(1, 1, 1, &lights, &args.transport)
         .validate()
         .map_err(|e| format!("error: {e}"))?;
     let (model, scene, steps) = load(&load_args, renderer)?;
@@ -168,6 +172,7 @@ fn run(args: Args) -> Result<(), String> {
                 title: format!("sprig-view {}", args.model.path.display()),
                 trace_spp: args.trace.unwrap_or(TRACE_SPP),
                 lights,
+                transport: args.transport.clone(),
                 exposure: args.exposure.0,
                 save_folder: PathBuf::from("."),
                 save_stem: stem(&args.model.path),
@@ -177,6 +182,7 @@ fn run(args: Args) -> Result<(), String> {
     if let Some(spp) = args.trace {
         let lit = Lit {
             lights: &lights,
+            transport: &args.transport,
             exposure: args.exposure.0,
         };
         return trace(
@@ -238,6 +244,7 @@ fn stem(model: &std::path::Path) -> String {
 /// How a refinement is lit and tone-mapped.
 struct Lit<'a> {
     lights: &'a sprig_render::LightSettings,
+    transport: &'a sprig_render::transport_args::TransportArgs,
     exposure: f32,
 }
 
@@ -253,7 +260,7 @@ fn trace(
     quiet: bool,
 ) -> Result<(), String> {
     let t0 = Instant::now();
-    let settings = sprig_viewer::refine::settings(size.0, size.1, spp, lit.lights);
+    let settings = sprig_viewer::refine::settings(size.0, size.1, spp, lit.lights, lit.transport);
     let camera = sprig_viewer::refine::ViewCamera::of(scene);
     let cancel = std::sync::atomic::AtomicBool::new(false);
     let mut passes = 0;

@@ -8,6 +8,7 @@
 use crate::gpu::Gpu;
 use sprig_preview::camera::View;
 use sprig_render::camera::RayCamera;
+use sprig_render::transport_args::TransportArgs;
 use sprig_render::{Film, LightSettings, Progress, RenderSettings};
 use sprig_scene::{Camera, Scene};
 use std::path::{Path, PathBuf};
@@ -59,17 +60,24 @@ impl ViewCamera {
 }
 
 /// The render settings of a refinement: `sprig render`'s defaults at this size and sample
-/// count with `lights` (`--sun`, `--sky`, `--ground`… as `sprig render` takes them), so
-/// that a refined image is the one `sprig render --size WxH --spp N` with the same light
+/// count with `lights` (`--sun`, `--sky`, `--ground`… as `sprig render` takes them) and
+/// `transport` (`--max-depth`, `--accel`, `--clamp-indirect`, `--no-texture-filter`), so
+/// that a refined image is the one `sprig render --size WxH --spp N` with the same
 /// options makes.
-pub fn settings(width: u32, height: u32, spp: u32, lights: &LightSettings) -> RenderSettings {
-    RenderSettings {
+pub fn settings(
+    width: u32,
+    height: u32,
+    spp: u32,
+    lights: &LightSettings,
+    transport: &TransportArgs,
+) -> RenderSettings {
+    transport.apply(RenderSettings {
         width,
         height,
         spp,
         lights: lights.clone(),
         ..RenderSettings::default()
-    }
+    })
 }
 
 /// Renders `scene` (built for the path tracer: `Renderer::Sprig`) through `camera` with

@@ -68,6 +68,8 @@ pub struct Options {
     pub trace_spp: u32,
     /// A refinement's lights (checked: `RenderSettings::validate`).
     pub lights: sprig_render::LightSettings,
+    /// A refinement's path depth, backend, clamp and texture filtering (checked too).
+    pub transport: sprig_render::transport_args::TransportArgs,
     /// What a refinement's radiance is multiplied by before it is shown and saved as PNG.
     pub exposure: f32,
     /// Where `S` saves the refined image, and the start of its file names.
@@ -358,13 +360,14 @@ impl App {
             self.options.lights.clone(),
         );
         let exposure = self.options.exposure;
+        let transport = self.options.transport.clone();
         std::thread::spawn(move || {
             let result = (|| {
                 let (scene, _) = load(Some(steps), Renderer::Sprig)?;
                 if cancel.load(Ordering::Relaxed) {
                     return Ok(Vec::new());
                 }
-                let settings = refine::settings(w, h, spp, &lights);
+                let settings = refine::settings(w, h, spp, &lights, &transport);
                 let mut on_pass = |progress: &Progress, film: &Film| {
                     // Fails only once the event loop is gone, when nothing needs the pass.
                     let _ = proxy.send_event(UserEvent::Pass {

@@ -6,6 +6,7 @@
 
 use sprig_material::Renderer;
 use sprig_model::Model;
+use sprig_render::transport_args::TransportArgs;
 use std::path::Path;
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
@@ -19,19 +20,20 @@ const MIN_PSNR: f64 = 30.0;
 fn sprig_render(
     path: &Path,
     lights: &sprig_render::LightSettings,
+    transport: &TransportArgs,
     exposure: f32,
 ) -> image::RgbImage {
     let model = Model::open(path, None).unwrap_or_else(|e| panic!("{}", e.render()));
     let built = model
         .scene_for(model.derive_options(), Renderer::Sprig)
         .unwrap_or_else(|e| panic!("{}", e.render()));
-    let settings = sprig_render::RenderSettings {
+    let settings = transport.apply(sprig_render::RenderSettings {
         width: SIZE,
         height: SIZE,
         spp: SPP,
         lights: lights.clone(),
         ..Default::default()
-    };
+    });
     let prepared = sprig_render::prepare(&built.scene, &settings).expect("prepared");
     sprig_render::render(&prepared, &settings, &AtomicBool::new(false), &mut |_| {})
         .to_rgb8(exposure)
@@ -63,7 +65,7 @@ fn the_traced_screenshot_is_what_sprig_render_makes() {
             String::from_utf8_lossy(&run.stderr)
         );
         let traced = image::open(&png).expect("the traced PNG").to_rgb8();
-        let reference = sprig_render(&model, &Default::default(), 1.0);
+        let reference = sprig_render(&model, &Default::default(), &Default::default(), 1.0);
         reference
             .save(out.join(format!("{name}-render.png")))
             .unwrap();
@@ -137,10 +139,21 @@ fn the_refinement_takes_sprig_renders_light_options() {
         ..Default::default()
     }
     .lights();
-    let p = sprig_preview::psnr(&traced, &sprig_render(&model, &lights, 0.7)).expect("equal sizes");
-    let q = sprig_preview::psnr(&traced, &sprig_render(&model, &Default::default(), 0.7))
-        .expect("equal sizes");
-    let dim = sprig_preview::psnr(&traced, &sprig_render(&model, &lights, 1.0)).expect("sizes");
+    let p = sprig_preview::psnr(
+        &traced,
+        &sprig_render(&model, &lights, &Default::default(), 0.7),
+    )
+    .expect("equal sizes");
+    let q = sprig_preview::psnr(
+        &traced,
+        &sprig_render(&model, &Default::default(), &Default::default(), 0.7),
+    )
+    .expect("equal sizes");
+    let dim = sprig_preview::psnr(
+        &traced,
+        &sprig_render(&model, &lights, &Default::default(), 1.0),
+    )
+    .expect("sizes");
     assert!(
         dim < p - 3.0,
         "the exposure took effect: {dim:.2} dB at exposure 1"
@@ -153,4 +166,72 @@ fn the_refinement_takes_sprig_renders_light_options() {
     let bad = run(&["--sun", "0,0,0"]);
     let text = String::from_utf8_lossy(&bad.stderr);
     assert!(!bad.status.success() && text.contains("error"), "{text}");
+}
+
+/// The refinement's light transport is `sprig render`'s options too: `--max-depth 1
+/// --accel bvh --clamp-indirect 2` give the image `sprig render` makes with them (direct
+/// light only: unlike the default depth's); an impossible one is an error.
+#[test]
+fn the_refinement_takes_sprig_renders_transport_options() {
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/flowering-stem");
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-trace");
+    std::fs::create_dir_all(&out).expect("a folder for the images");
+    let png = out.join("flowering-stem-transport.png");
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_sprig-view"))
+            .arg(&model)
+            .arg("--screenshot")
+            .arg(&png)
+            .args([
+                "--size",
+                &format!("{SIZE}x{SIZE}"),
+                "--trace",
+                &SPP.to_string(),
+            ])
+            .args(extra)
+            .arg("--quiet")
+            .output()
+            .expect("sprig-view runs")
+    };
+    let done = run(&[
+        "--max-depth",
+        "1",
+        "--accel",
+        "bvh",
+        "--clamp-indirect",
+        "2",
+    ]);
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let traced = image::open(&png).expect("the traced PNG").to_rgb8();
+    let transport = TransportArgs {
+        max_depth: 1,
+        accel: Some(sprig_render::accel::Backend::Bvh),
+        clamp_indirect: Some(2.0),
+        ..Default::default()
+    };
+    let lights = sprig_render::LightSettings::default();
+    let p = sprig_preview::psnr(&traced, &sprig_render(&model, &lights, &transport, 1.0))
+        .expect("equal sizes");
+    let q = sprig_preview::psnr(
+        &traced,
+        &sprig_render(&model, &lights, &Default::default(), 1.0),
+    )
+    .expect("equal sizes");
+    eprintln!("with the options: PSNR {p:.2} dB against sprig render with them, {q:.2} without");
+    assert!(
+        p >= MIN_PSNR && q < p - 3.0,
+        "{p:.2} dB, {q:.2} dB without the options"
+    );
+    for bad in [["--clamp-indirect", "-1"], ["--accel", "fastest"]] {
+        let out = run(&bad);
+        let text = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && text.contains("error"),
+            "{bad:?}: {text}"
+        );
+    }
 }
