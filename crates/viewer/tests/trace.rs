@@ -91,6 +91,24 @@ fn the_traced_screenshot_is_what_sprig_render_makes() {
     }
 }
 
+/// `sprig-view MODEL --screenshot PNG --trace SPP --size SIZExSIZE` with `extra` options.
+fn traced(model: &Path, png: &Path, extra: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sprig-view"))
+        .arg(model)
+        .arg("--screenshot")
+        .arg(png)
+        .args([
+            "--size",
+            &format!("{SIZE}x{SIZE}"),
+            "--trace",
+            &SPP.to_string(),
+        ])
+        .args(extra)
+        .arg("--quiet")
+        .output()
+        .expect("sprig-view runs")
+}
+
 /// The refinement's lights and exposure are `sprig render`'s options: `--sun`,
 /// `--no-sky`, `--ground`, `--exposure` give the image `sprig render` makes with them,
 /// unlike the default lights' or exposure's; an impossible one is an error.
@@ -109,22 +127,7 @@ fn the_refinement_takes_sprig_renders_light_options() {
         "--exposure",
         "0.7",
     ];
-    let run = |extra: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_sprig-view"))
-            .arg(&model)
-            .arg("--screenshot")
-            .arg(&png)
-            .args([
-                "--size",
-                &format!("{SIZE}x{SIZE}"),
-                "--trace",
-                &SPP.to_string(),
-            ])
-            .args(extra)
-            .arg("--quiet")
-            .output()
-            .expect("sprig-view runs")
-    };
+    let run = |extra: &[&str]| traced(&model, &png, extra);
     let done = run(&options);
     assert!(
         done.status.success(),
@@ -177,22 +180,7 @@ fn the_refinement_takes_sprig_renders_transport_options() {
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-trace");
     std::fs::create_dir_all(&out).expect("a folder for the images");
     let png = out.join("flowering-stem-transport.png");
-    let run = |extra: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_sprig-view"))
-            .arg(&model)
-            .arg("--screenshot")
-            .arg(&png)
-            .args([
-                "--size",
-                &format!("{SIZE}x{SIZE}"),
-                "--trace",
-                &SPP.to_string(),
-            ])
-            .args(extra)
-            .arg("--quiet")
-            .output()
-            .expect("sprig-view runs")
-    };
+    let run = |extra: &[&str]| traced(&model, &png, extra);
     let done = run(&[
         "--max-depth",
         "1",
