@@ -218,6 +218,10 @@ pub struct Pipelines {
     pipeline_layout: wgpu::PipelineLayout,
     format: wgpu::TextureFormat,
     samples: Vec<u32>,
+    looks: Vec<Look>,
+    /// Whether `sets` holds the base shader's hair pipelines (compiled for the first
+    /// scene with hairs: a software GPU takes a while over each).
+    base_hairs: bool,
 }
 
 struct PipelineSet {
@@ -315,9 +319,19 @@ impl Pipelines {
             pipeline_layout,
             format,
             samples: samples.to_vec(),
+            looks: looks.to_vec(),
+            base_hairs: false,
         };
+        let fragments = p.base_fragments(false);
+        p.sets = p.compile(gpu, &crate::shade_tree::fallback_wgsl(), &fragments);
+        p
+    }
+
+    /// The base shader's fragment shaders and passes for every look: those of surfaces
+    /// and edges, or (`hairs`) those of hairs.
+    fn base_fragments(&self, hairs: bool) -> Vec<(&'static str, Pass)> {
         let mut fragments: Vec<(&'static str, Pass)> = Vec::new();
-        for &look in looks {
+        for &look in &self.looks {
             for group in [
                 Group::Plain,
                 Group::Hair,
@@ -325,6 +339,9 @@ impl Pipelines {
                 Group::HairShape(0),
                 Group::Wire,
             ] {
+                if group.is_hair() != hairs {
+                    continue;
+                }
                 for &pass in Pass::of(group, true) {
                     let f = (fragment(look, group), pass);
                     if !fragments.contains(&f) {
@@ -333,8 +350,7 @@ impl Pipelines {
                 }
             }
         }
-        p.sets = p.compile(gpu, &crate::shade_tree::fallback_wgsl(), &fragments);
-        p
+        fragments
     }
 
     /// Pipelines of each fragment shader and pass in `fragments`, for every sample
@@ -442,10 +458,16 @@ impl Pipelines {
             })
     }
 
-    /// Pipelines for each of `shapes` (in order), with those that draw hairs where
-    /// `hairs`: those of shapes already compiled are kept (a reload whose materials keep
+    /// Pipelines for each of `shapes` (in order), with those that draw hairs (and the
+    /// base shader's hair pipelines) where `hairs`: those of shapes already compiled are kept (a reload whose materials keep
     /// their shapes compiles nothing).
     pub fn set_shapes(&mut self, gpu: &Gpu, shapes: &[crate::shade_tree::Shape], hairs: bool) {
+        if hairs && !self.base_hairs {
+            let fragments = self.base_fragments(true);
+            let more = self.compile(gpu, &crate::shade_tree::fallback_wgsl(), &fragments);
+            self.sets.extend(more);
+            self.base_hairs = true;
+        }
         let mut old = std::mem::take(&mut self.shapes);
         let all = [
             ("fs_materials", Pass::Surfaces),
