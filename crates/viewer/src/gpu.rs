@@ -156,10 +156,12 @@ struct Uniforms {
     pixels: [f32; 4],
 }
 
-/// The least half width, in pixels of the target, that hairs are drawn with: thinner ones
-/// are widened to it and blended by the share they cover (`ribbon_corner` in
-/// `shader.wgsl`). (0.5 and 1.0 were each further from 16 samples a pixel than 0.7 at one
-/// sample a pixel on most hairy examples.)
+/// The least half width, in sample spacings of the target (pixels at one sample a pixel,
+/// half pixels at four), that hairs are drawn with: thinner ones are widened to it and
+/// blended by the share they cover (`ribbon_corner` in `shader.wgsl`). (At one sample a
+/// pixel 0.5 and 1.0 were each further from 16 samples a pixel than 0.7 on most hairy
+/// examples; 4× multisampled, 0.7 pixels was worse than no widening on three of four,
+/// 0.35 better or equal on all.)
 pub const HAIR_HALF_WIDTH: f32 = 0.7;
 
 /// The thin hairs' blending: colour by the share covered, the target's alpha kept (an
@@ -735,9 +737,10 @@ impl Buffers {
     }
 
     /// Sets the view the next draw uses, and whether it draws `smooth_hairs` (those
-    /// thinner than [`HAIR_HALF_WIDTH`] widened and blended: antialiased, at the cost of
-    /// a second pass over the hairs and more pixels drawn).
-    pub fn set_view(&self, gpu: &Gpu, view: &View, smooth_hairs: bool) {
+    /// thinner than [`HAIR_HALF_WIDTH`] sample spacings widened and blended:
+    /// antialiased, at the cost of a second pass over the hairs and more pixels drawn)
+    /// into a target of `samples` samples a pixel.
+    pub fn set_view(&self, gpu: &Gpu, view: &View, samples: u32, smooth_hairs: bool) {
         let depths = Geometry::depths(&self.bounds, view);
         let m = view.clip_matrix(depths).as_mat4();
         let (eye, forward) = (view.eye().as_vec3(), view.forward().as_vec3());
@@ -766,7 +769,13 @@ impl Buffers {
             background: [i.background[0], i.background[1], i.background[2], 0.0],
             pixels: {
                 let (w, h) = view.size();
-                let half = if smooth_hairs { HAIR_HALF_WIDTH } else { 0.0 };
+                // In sample spacings: a 4× multisampled target's samples lie half a pixel
+                // apart (and resolve most of a thin hair's coverage themselves).
+                let half = if smooth_hairs {
+                    HAIR_HALF_WIDTH / (samples.max(1) as f32).sqrt()
+                } else {
+                    0.0
+                };
                 [w as f32, h as f32, half, 0.0]
             },
         };

@@ -99,7 +99,7 @@ pub fn screenshot(
         let mut pipelines = Pipelines::new(gpu, gpu.color_format(), &[1], &[look]);
         pipelines.set_shapes(gpu, &programs.shapes, !scene.hairs.is_empty());
         let buffers = Buffers::new(gpu, &pipelines, &geometry, scene, &programs)?;
-        buffers.set_view(gpu, &view, true);
+        buffers.set_view(gpu, &view, 1, true);
         draw_offscreen(gpu, &pipelines, &buffers, (w, h), look, scene.background)
     })();
     let errors = [

@@ -654,12 +654,12 @@ impl App {
         // While the camera moves: one sample a pixel, hairs as wide as they are (one pass
         // over them); when it stops, multisampled with thin hairs smoothed.
         let smooth = !dragging;
-        buffers.set_view(&state.gpu, &view, smooth);
+        let samples = if dragging { 1 } else { SAMPLES };
+        buffers.set_view(&state.gpu, &view, samples, smooth);
         let Some(frame) = state.frame() else {
             return;
         };
         let target = frame.texture.create_view(&Default::default());
-        let samples = if dragging { 1 } else { SAMPLES };
         let mut encoder = state.gpu.device.create_command_encoder(&Default::default());
         let size = (state.config.width, state.config.height);
         let background = self.scene.background;
