@@ -1,6 +1,7 @@
 //! The scene as the GPU draws it: the preview's triangles (`sprig_preview::surfaces`;
-//! hairs from `sprig_preview::hair_segments`, widened on the GPU) as unindexed vertices, each with what the fragment shader needs to shade it as the
-//! preview's `Shader` would: the colour indices of its two sides (colour table or
+//! hairs from `sprig_preview::hair_segments`, widened on the GPU) as vertices (shared
+//! by indices in the `Plain` group, unindexed in the others), each with what the
+//! fragment shader needs to shade it as the preview's `Shader` would: the colour indices of its two sides (colour table or
 //! colormap) or, for shade trees, the OpenGL material at each corner of its triangle
 //! (evaluated here on the CPU, interpolated across the triangle on the GPU).
 
