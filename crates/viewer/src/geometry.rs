@@ -1,9 +1,10 @@
 //! The scene as the GPU draws it: the preview's triangles (`sprig_preview::surfaces`;
 //! hairs from `sprig_preview::hair_segments`, widened on the GPU) as vertices (shared
 //! by indices in the `Plain` group, unindexed in the others), each with what the
-//! fragment shader needs to shade it as the preview's `Shader` would: the colour indices of its two sides (colour table or
-//! colormap) or, for shade trees, the OpenGL material at each corner of its triangle
-//! (evaluated here on the CPU, interpolated across the triangle on the GPU).
+//! fragment shader needs to shade it as the preview's `Shader` would: the colour
+//! indices of its two sides (colour table or colormap) or, for shade trees, the OpenGL
+//! material at each corner of its triangle (evaluated here on the CPU, interpolated
+//! across the triangle on the GPU).
 
 use crate::shade_tree::Programs;
 use bytemuck::{Pod, Zeroable};
@@ -31,8 +32,8 @@ pub const BACK: u32 = 16;
 pub const WIRE: u32 = 32;
 /// Where a vertex drawn unindexed keeps its corner of the triangle (0, 1 or 2; two bits),
 /// from which `vs` gives the barycentric coordinates a shade tree's corner materials are
-/// mixed by. Zero in vertices of the [`Group::Plain`] group's shared vertices, whose
-/// fragments read no barycentrics.
+/// mixed by. Zero in the [`Group::Plain`] group's shared vertices, whose fragments read
+/// no barycentrics.
 pub const CORNER_SHIFT: u32 = 8;
 /// A corner of a hair segment's ribbon: `position` is the segment's middle, the corner
 /// lies at `position - uv.y * normal` (uv.y: plus or minus half the segment's length),

@@ -62,6 +62,8 @@ const BACK: u32 = 16u;
 // direction to the eye taken at the middle (as the preview's `ribbon` builds it on the
 // CPU).
 const HAIR_RIBBON: u32 = 64u;
+// flags >> 8 & 3: the corner of an unindexed triangle (`geometry::CORNER_SHIFT`).
+const CORNER_SHIFT: u32 = 8u;
 
 struct VsIn {
     @location(0) position: vec3<f32>,
@@ -128,7 +130,7 @@ fn vs(v: VsIn) -> VsOut {
     o.normal = v.normal;
     // The corner of the triangle (`geometry::CORNER_SHIFT`; zero in shared vertices,
     // whose fragments read no barycentrics).
-    let k = (v.flags >> 8u) & 3u;
+    let k = (v.flags >> CORNER_SHIFT) & 3u;
     o.bary = vec3<f32>(f32(k == 0u), f32(k == 1u), f32(k == 2u));
     o.front = v.front;
     o.back = v.back;
@@ -139,13 +141,13 @@ fn vs(v: VsIn) -> VsOut {
     return o;
 }
 
-// The pixels a world length `w` at `p` spans along unit `d` on screen (0 where `p` is
-// behind the eye).
+// The pixels a world length `w` at `p` spans along unit `d` on screen (-1 where either
+// end is behind the eye: unknown).
 fn pixels_along(p: vec3<f32>, d: vec3<f32>, w: f32) -> f32 {
     let a = u.clip * vec4<f32>(p, 1.0);
     let b = u.clip * vec4<f32>(p + d * w, 1.0);
     if a.w <= 0.0 || b.w <= 0.0 {
-        return 0.0;
+        return -1.0;
     }
     return length((b.xy / b.w - a.xy / a.w) * 0.5 * u.pixels.xy);
 }
@@ -167,14 +169,18 @@ fn ribbon_corner(v: VsIn) -> vec4<f32> {
         return vec4<f32>(end, select(-1.0, 1.0, HAIR_PASS != 2u));
     }
     let d = side / n;
-    let thin = u.pixels.z > 0.0 && pixels_along(v.position, d, v.thinnest) < u.pixels.z;
+    // A segment whose middle is behind the eye is drawn as wide as it is (clipped).
+    let mid = pixels_along(v.position, d, v.thinnest);
+    let thin = u.pixels.z > 0.0 && mid >= 0.0 && mid < u.pixels.z;
     if thin != (HAIR_PASS == 2u) {
         return vec4<f32>(end, -1.0);
     }
     var w = v.uv.x;
     var cover = 1.0;
     let px = pixels_along(end, d, abs(w));
-    if thin && px < u.pixels.z {
+    // An end behind the eye keeps its width (widening it by an unknown scale could
+    // throw it across the screen).
+    if thin && px >= 0.0 && px < u.pixels.z {
         cover = px / u.pixels.z;
         w = w * u.pixels.z / max(px, 1e-30);
     }

@@ -152,6 +152,40 @@ fn thin_hairs_are_smoothed() {
     }
 }
 
+/// A hair segment whose middle is behind the eye (the camera inside the tuft) is drawn as
+/// wide as it is, clipped, as the preview draws it; it is not taken for a thin hair and
+/// made transparent (which drew the hair across the view's corner as nothing: 17.3 dB
+/// against 16 samples a pixel, 30.9 with the fix, on lavapipe).
+#[test]
+fn hairs_reaching_behind_the_eye_are_drawn() {
+    let Some(gpu) = gpu() else { return };
+    let tuft = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/hair-tuft");
+    let view = std::fs::read_to_string(tuft.join("tuft.v")).expect("the tuft's view file");
+    let inside = view.replace("viewpoint: 0,0.7,-2.6", "viewpoint: 0.05,0.55,-0.25");
+    assert_ne!(view, inside, "the view file names its viewpoint");
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-screenshots");
+    std::fs::create_dir_all(&out).expect("a folder for the view file");
+    let v = out.join("inside-the-tuft.v");
+    std::fs::write(&v, inside).expect("the view file written");
+    let model = Model::open(&tuft, Some(&v)).unwrap_or_else(|e| panic!("{}", e.render()));
+    let scene = model
+        .scene_for(model.derive_options(), Renderer::OpenGl)
+        .unwrap_or_else(|e| panic!("{}", e.render()))
+        .scene;
+    let opts = |supersample| sprig_preview::Options {
+        width: SIZE,
+        height: SIZE,
+        supersample,
+        ..Default::default()
+    };
+    let reference = sprig_preview::render(&scene, &opts(4));
+    let shot = sprig_viewer::screenshot(&gpu, &scene, &opts(1), sprig_viewer::Look::Preview)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let p = sprig_preview::psnr(&reference, &shot).expect("equal sizes");
+    eprintln!("inside the tuft: PSNR {p:.2} dB against 16 samples a pixel");
+    assert!(p >= 25.0, "PSNR {p:.2} dB");
+}
+
 #[test]
 fn wireframes_match_the_preview() {
     let Some(gpu) = gpu() else { return };
