@@ -1,7 +1,9 @@
 //! Ordered depth-first traversal of the wide BVH (as Embree's single-ray kernels do): a
-//! node's eight boxes in one test, the children hit pushed nearest last, so the nearest is
-//! visited next; a stack entry keeps its entry distance, and is dropped when popped if a
-//! hit found since lies nearer. Rays of a batch advance in turn, one node or leaf a step,
+//! node's eight boxes in one test, the nearest child hit visited next and the others
+//! stacked in slot order, unsorted, by one permutation and two stores with AVX2 (sorting
+//! them, a branch per child, took 6–21 % longer on the rays benchmark's sets); a stack
+//! entry keeps its entry distance, and is dropped when popped if a hit found since lies
+//! nearer. Rays of a batch advance in turn, one node or leaf a step,
 //! each prefetching what its next step reads: incoherent rays wait on memory, and their
 //! waits then overlap (as sprig's traversal of the compressed BVH did before).
 
@@ -12,6 +14,7 @@ use glam::Vec3A;
 use obvhs::ray::Ray;
 
 #[derive(Clone, Copy, Default)]
+#[repr(C)]
 pub struct Entry {
     child: Child,
     t: f32,
@@ -61,7 +64,7 @@ impl Lane {
         })
     }
 
-    /// The nearest stacked child not beyond the best hit, as `next` (EMPTY when none).
+    /// The last stacked child not beyond the best hit, as `next` (EMPTY when none).
     #[inline(always)]
     fn pop(&mut self, stack: &[Entry]) {
         self.next = EMPTY;
@@ -106,8 +109,10 @@ impl Lane {
         true
     }
 
-    /// Tests node `child` and chooses `next`: its only child hit, the nearest of several
-    /// (the others stacked, prefetched if `PREFETCH`), or the nearest stacked entry.
+    /// Tests node `child` and chooses `next`: for a closest hit the nearest child hit, for
+    /// a shadow ray the last in slot order (any will do); the other children hit are
+    /// stacked in slot order (prefetched if `PREFETCH`). None hit: the nearest stacked
+    /// entry.
     #[inline(always)]
     fn node<const AVX2: bool, const PREFETCH: bool>(
         &mut self,
@@ -120,50 +125,23 @@ impl Lane {
         let (mask, near) = node::intersect::<AVX2>(n, &self.boxes, 0.0, self.tmax);
         if mask == 0 {
             self.pop(stack);
-        } else if mask & (mask - 1) == 0 {
-            self.next = n.child[mask.trailing_zeros() as usize];
-        } else {
-            self.push::<PREFETCH>(bvh, stack, n, mask, &near, mode);
+            return;
         }
-    }
-
-    /// Stacks the children hit (in distance order for closest hits) and takes the nearest
-    /// as `next`. A ray traced alone prefetches them; interleaved rays need not, as each
-    /// prefetches its next child and the other rays' steps hide the wait.
-    #[inline(always)]
-    fn push<const PREFETCH: bool>(
-        &mut self,
-        bvh: &Bvh,
-        stack: &mut [Entry],
-        n: &node::Node,
-        mut mask: u32,
-        near: &[f32; node::WIDTH],
-        mode: Mode,
-    ) {
-        let base = self.sp;
-        while mask != 0 {
-            let i = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            let e = Entry {
-                child: n.child[i],
-                t: near[i],
-            };
-            if PREFETCH {
-                super::prefetch_child(bvh, e.child);
+        let next = match mode {
+            Mode::Closest => nearest::<AVX2>(&near, mask),
+            Mode::Any => 31 - mask.leading_zeros(),
+        };
+        let rest = mask & !(1 << next);
+        push::<AVX2>(stack, self.sp, &n.child, &near, rest);
+        if PREFETCH {
+            let mut m = rest;
+            while m != 0 {
+                super::prefetch_child(bvh, n.child[m.trailing_zeros() as usize]);
+                m &= m - 1;
             }
-            // Insertion by distance, farthest deepest: the nearest ends on top.
-            let mut j = self.sp;
-            // Shadow rays take the children in slot order: any hit will do, and sorting
-            // them (nearest or farthest first) visited as many nodes and leaves.
-            while mode == Mode::Closest && j > base && stack[j - 1].t < e.t {
-                stack[j] = stack[j - 1];
-                j -= 1;
-            }
-            stack[j] = e;
-            self.sp += 1;
         }
-        self.sp -= 1;
-        self.next = stack[self.sp].child;
+        self.sp += rest.count_ones() as usize;
+        self.next = n.child[next as usize];
     }
 
     /// Visits `next` (a node or a leaf) and chooses the one after it. Returns false when
@@ -211,6 +189,126 @@ fn trace_avx2(bvh: &Bvh, queries: &mut [Query], mode: Mode) {
     run::<true>(bvh, queries, mode)
 }
 
+/// Stacks the children in `mask` at `stack[at..]` with their entry distances, in slot
+/// order (the last is popped first). The AVX2 form writes all eight entries without a
+/// branch per child, the ones past the children in `mask` being scratch: every lane's
+/// stack keeps [`node::WIDTH`] entries to spare.
+#[inline(always)]
+fn push<const AVX2: bool>(
+    stack: &mut [Entry],
+    at: usize,
+    child: &[Child; node::WIDTH],
+    near: &[f32; node::WIDTH],
+    mut mask: u32,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 {
+        // SAFETY: `AVX2` is true only in the traversal compiled for AVX2, which runs only
+        // where the processor has it.
+        return unsafe { push_avx2(stack, at, child, near, mask) };
+    }
+    let mut j = at;
+    while mask != 0 {
+        let i = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        stack[j] = Entry {
+            child: child[i],
+            t: near[i],
+        };
+        j += 1;
+    }
+}
+
+/// The slot of the nearest child in `mask` (not empty), the first of equals: the same
+/// with AVX2 or without, so every processor takes the same path through a tree.
+#[inline(always)]
+fn nearest<const AVX2: bool>(near: &[f32; node::WIDTH], mask: u32) -> u32 {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 {
+        // SAFETY: as in `push`.
+        return unsafe { nearest_avx2(near, mask) };
+    }
+    let mut best = mask.trailing_zeros();
+    let mut m = mask & (mask - 1);
+    while m != 0 {
+        let i = m.trailing_zeros();
+        m &= m - 1;
+        if near[i as usize] < near[best as usize] {
+            best = i;
+        }
+    }
+    best
+}
+
+/// The slots of each 8-bit mask's set bits in order, three bits each: what gathers a
+/// node's children hit to the front of a vector.
+const COMPRESS: [u32; 256] = {
+    let mut table = [0u32; 256];
+    let mut mask = 0;
+    while mask < 256 {
+        let (mut bit, mut k, mut packed) = (0, 0, 0u32);
+        while bit < 8 {
+            if mask & (1 << bit) != 0 {
+                packed |= bit << (3 * k);
+                k += 1;
+            }
+            bit += 1;
+        }
+        table[mask as usize] = packed;
+        mask += 1;
+    }
+    table
+};
+
+/// [`push`] in AVX2: the children gathered to the front by a permutation from
+/// [`COMPRESS`], paired with their distances, two stores.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn push_avx2(
+    stack: &mut [Entry],
+    at: usize,
+    child: &[Child; node::WIDTH],
+    near: &[f32; node::WIDTH],
+    mask: u32,
+) {
+    use std::arch::x86_64::*;
+    let out = &mut stack[at..at + node::WIDTH];
+    let perm = _mm256_srlv_epi32(
+        _mm256_set1_epi32(COMPRESS[(mask & 0xff) as usize] as i32),
+        _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21),
+    );
+    // SAFETY: `child`, `near` and `out` hold eight 4-byte values each (`out`: four
+    // 8-byte `Entry`s per store, `repr(C)` child then distance).
+    unsafe {
+        let kids = _mm256_permutevar8x32_epi32(_mm256_loadu_si256(child.as_ptr().cast()), perm);
+        let ts = _mm256_permutevar8x32_epi32(_mm256_loadu_si256(near.as_ptr().cast()), perm);
+        let lo = _mm256_unpacklo_epi32(kids, ts);
+        let hi = _mm256_unpackhi_epi32(kids, ts);
+        let p = out.as_mut_ptr() as *mut __m256i;
+        _mm256_storeu_si256(p, _mm256_permute2x128_si256::<0x20>(lo, hi));
+        _mm256_storeu_si256(p.add(1), _mm256_permute2x128_si256::<0x31>(lo, hi));
+    }
+}
+
+/// [`nearest`] in AVX2: the least distance by three min steps, then its first slot.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn nearest_avx2(near: &[f32; node::WIDTH], mask: u32) -> u32 {
+    use std::arch::x86_64::*;
+    // SAFETY: `near` holds eight floats.
+    let t = unsafe { _mm256_loadu_ps(near.as_ptr()) };
+    let bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+    let hit = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(mask as i32), bits), bits);
+    let t = _mm256_blendv_ps(_mm256_set1_ps(f32::INFINITY), t, _mm256_castsi256_ps(hit));
+    let m = _mm256_min_ps(t, _mm256_permute2f128_ps::<1>(t, t));
+    let m = _mm256_min_ps(m, _mm256_shuffle_ps::<0b01_00_11_10>(m, m));
+    let m = _mm256_min_ps(m, _mm256_shuffle_ps::<0b10_11_00_01>(m, m));
+    let at = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_EQ_OQ>(t, m)) as u32 & mask;
+    at.trailing_zeros()
+}
+
 /// Starts the next query with a ray to trace; answers the others (no hit) on the way.
 fn start(bvh: &Bvh, queries: &mut [Query], next: &mut usize, base: usize) -> Option<Lane> {
     while *next < queries.len() {
@@ -231,7 +329,8 @@ const SMALL_STACK: usize = 1024;
 
 #[inline(always)]
 fn run<const AVX2: bool>(bvh: &Bvh, queries: &mut [Query], mode: Mode) {
-    let depth = bvh.max_stack.max(1);
+    // WIDTH to spare: `push` in AVX2 writes a whole node's worth of entries.
+    let depth = bvh.max_stack.max(1) + node::WIDTH;
     let lanes = LANES.min(queries.len());
     if let [q] = queries {
         // One ray: nothing to interleave with.
@@ -411,6 +510,51 @@ pub fn all_hits(
                 });
                 if !go {
                     return;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every mask of eight slots, with distances that tie: the AVX2 forms stack the same
+    /// entries and pick the same nearest slot as the plain ones, so a tree is walked the
+    /// same way on every processor.
+    #[test]
+    fn avx2_and_plain_forms_choose_alike() {
+        #[cfg(target_arch = "x86_64")]
+        if !std::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let child: [Child; node::WIDTH] = std::array::from_fn(|i| 100 + i as u32);
+        for round in 0..4u32 {
+            let near: [f32; node::WIDTH] =
+                std::array::from_fn(|i| ((i as u32 * 7 + round * 3) % 5) as f32);
+            for mask in 1..256u32 {
+                let nearest_plain = nearest::<false>(&near, mask);
+                assert_eq!(mask >> nearest_plain & 1, 1);
+                let min = (0..8)
+                    .filter(|i| mask >> i & 1 == 1)
+                    .map(|i| near[i])
+                    .fold(f32::INFINITY, f32::min);
+                assert_eq!(near[nearest_plain as usize], min);
+                let mut plain = [Entry::default(); 2 * node::WIDTH];
+                push::<false>(&mut plain, 3, &child, &near, mask);
+                let n = 3 + mask.count_ones() as usize;
+                let slots: Vec<u32> = plain[3..n].iter().map(|e| e.child - 100).collect();
+                let want: Vec<u32> = (0..8).filter(|i| mask >> i & 1 == 1).collect();
+                assert_eq!(slots, want, "slot order");
+                #[cfg(target_arch = "x86_64")]
+                {
+                    assert_eq!(nearest::<true>(&near, mask), nearest_plain, "{mask:b}");
+                    let mut simd = [Entry::default(); 2 * node::WIDTH];
+                    push::<true>(&mut simd, 3, &child, &near, mask);
+                    for (a, b) in plain[3..n].iter().zip(&simd[3..n]) {
+                        assert_eq!((a.child, a.t), (b.child, b.t), "{mask:b}");
+                    }
                 }
             }
         }
