@@ -117,17 +117,25 @@ const LANE_KEYS: [u32; 4] = [0x912f_69ba, 0x174f_18ab, 0x691e_72ca, 0xb40c_c1b8]
 
 const _: () = assert!(SETS == sobol_burley::NUM_DIMENSION_SETS_4D);
 
-/// The Sobol direction numbers (bits reversed) by index bit, then dimension: row `k` holds
-/// what index bit `k` alone gives in each of the 256 dimensions, so two sets side by side
-/// are one 32-byte load. Taken from `sobol_burley` (whose own table is private).
-fn directions() -> &'static [[u32; 4 * SETS as usize]; 16] {
-    static TABLE: std::sync::OnceLock<Box<[[u32; 4 * SETS as usize]; 16]>> =
-        std::sync::OnceLock::new();
+/// Rows of the Sobol direction numbers (bits reversed) by dimension.
+type Row = [u32; 4 * SETS as usize];
+
+/// The Sobol numbers of the index's top 16 bits, a nibble at a time: `[j][n]` holds, in
+/// each of the 256 dimensions, what nibble `j` (from the top) of value `n` alone gives,
+/// the direction numbers of its bits XORed. Four loads make a point where one load per
+/// set bit took up to sixteen, each waiting on the last (the loop ran 4 % of a canopy
+/// render). Two sets side by side are one 32-byte load. From `sobol_burley`'s direction
+/// numbers (its own table is private).
+fn nibble_directions() -> &'static [[Row; 16]; 4] {
+    static TABLE: std::sync::OnceLock<Box<[[Row; 16]; 4]>> = std::sync::OnceLock::new();
     TABLE.get_or_init(|| {
-        let mut t = Box::new([[0; 4 * SETS as usize]; 16]);
-        for (k, row) in t.iter_mut().enumerate() {
-            for (dim, v) in row.iter_mut().enumerate() {
-                *v = sobol_burley::parts::sobol_rev(1 << (31 - k), dim as u32);
+        let mut t = Box::new([[[0; 4 * SETS as usize]; 16]; 4]);
+        for (j, rows) in t.iter_mut().enumerate() {
+            for (n, row) in rows.iter_mut().enumerate() {
+                let bits = (n as u32) << (28 - 4 * j);
+                for (dim, v) in row.iter_mut().enumerate() {
+                    *v = sobol_burley::parts::sobol_rev(bits, dim as u32);
+                }
             }
         }
         t
@@ -136,7 +144,7 @@ fn directions() -> &'static [[u32; 4 * SETS as usize]; 16] {
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{LANE_KEYS, directions};
+    use super::{LANE_KEYS, nibble_directions};
     use std::arch::x86_64::*;
 
     /// Sets `dims` and `dims + 1` of the shuffled index in eight lanes: the Sobol numbers
@@ -146,15 +154,12 @@ mod avx2 {
     pub fn sample8(shuffled: u32, seed: u32, dims: u32) -> [f32; 8] {
         let set1 = |x: u32| _mm256_set1_epi32(x as i32);
         let mul = |x: __m256i, k: u32| _mm256_mullo_epi32(x, set1(k));
-        let table = directions();
+        let table = nibble_directions();
         let at = 4 * dims as usize;
         let mut sobol = _mm256_setzero_si256();
         // Only the top 16 bits of the reversed index count (2^16 points).
-        let mut bits = shuffled & 0xffff_0000;
-        while bits != 0 {
-            let k = bits.leading_zeros() as usize;
-            bits ^= 1 << (31 - k);
-            let v = &table[k][at..at + 8];
+        for (j, rows) in table.iter().enumerate() {
+            let v = &rows[(shuffled >> (28 - 4 * j) & 0xf) as usize][at..at + 8];
             // SAFETY: `v` holds eight u32 (the slice above would have panicked otherwise).
             sobol = _mm256_xor_si256(sobol, unsafe { _mm256_loadu_si256(v.as_ptr().cast()) });
         }
