@@ -8,7 +8,7 @@
 //! waits then overlap (as sprig's traversal of the compressed BVH did before).
 
 use super::node::{self, Child, EMPTY, RayBoxes};
-use super::{Bvh, KIND_PRIMS, LEAF, leaf_parts};
+use super::{Bvh, KIND_PRIMS, LEAF, leaf_parts, tri4};
 use crate::accel::{Hit, Query, positive_zeros};
 use glam::Vec3A;
 use obvhs::ray::Ray;
@@ -345,7 +345,7 @@ fn run<const AVX2: bool>(bvh: &Bvh, queries: &mut [Query], mode: Mode) {
             } else {
                 l.single::<AVX2>(bvh, &mut vec![Entry::default(); depth], mode);
             }
-            q.hit = l.best;
+            q.hit = answer(bvh, l.best, mode);
         }
         return;
     }
@@ -379,7 +379,7 @@ fn interleave<const AVX2: bool>(
             if l.step::<AVX2, true>(bvh, stack, mode) {
                 continue;
             }
-            queries[l.query].hit = l.best;
+            queries[l.query].hit = answer(bvh, l.best, mode);
             *slot = start(bvh, queries, &mut next, k * depth);
             if slot.is_none() {
                 busy -= 1;
@@ -403,7 +403,7 @@ fn leaf(bvh: &Bvh, child: Child, origin: Vec3A, dir: Vec3A, tmax: f32, mode: Mod
             if t < tmax {
                 tmax = t;
                 best = Some(Hit {
-                    primitive: bvh.prim_ids[i],
+                    primitive: PRIM_REF | i as u32,
                     t,
                     u,
                     v,
@@ -411,14 +411,10 @@ fn leaf(bvh: &Bvh, child: Child, origin: Vec3A, dir: Vec3A, tmax: f32, mode: Mod
             }
         }
     } else {
-        for (b, ids) in bvh.tris[first..first + count]
-            .iter()
-            .zip(&bvh.tri_ids[first..first + count])
-        {
+        for (k, b) in bvh.tris[first..first + count].iter().enumerate() {
             if let Some(h) = b.intersect(o, d, 0.0, tmax) {
                 if mode == Mode::Any {
-                    // Only whether something was hit matters (`Query::blocked`): the ids,
-                    // kept apart, would cost a cache miss.
+                    // Only whether something was hit matters (`Query::blocked`).
                     return Some(Hit {
                         primitive: 0,
                         t: h.t,
@@ -427,8 +423,15 @@ fn leaf(bvh: &Bvh, child: Child, origin: Vec3A, dir: Vec3A, tmax: f32, mode: Mod
                     });
                 }
                 tmax = h.t;
+                // The block and lane stand for the primitive until the ray is done
+                // (`primitive`): its id, kept apart, is then read once, where reading
+                // it at every nearer hit waited on a cache miss each time. Fetched now.
+                let block = first + k;
+                if let Some(ids) = bvh.tri_ids.get(block) {
+                    super::super::prefetch(ids);
+                }
                 best = Some(Hit {
-                    primitive: ids[h.lane],
+                    primitive: (block * tri4::LANES + h.lane) as u32,
                     t: h.t,
                     u: h.u,
                     v: h.v,
@@ -438,6 +441,27 @@ fn leaf(bvh: &Bvh, child: Child, origin: Vec3A, dir: Vec3A, tmax: f32, mode: Mod
     }
     best
 }
+
+/// A ray's answer: its best hit with the primitive's id for the block and lane the
+/// traversal kept in its place (a shadow ray's hit names no primitive).
+#[inline(always)]
+fn answer(bvh: &Bvh, best: Option<Hit>, mode: Mode) -> Option<Hit> {
+    let mut h = best?;
+    if mode == Mode::Closest && h.primitive & PRIM_REF == 0 {
+        let (block, lane) = (
+            h.primitive as usize / tri4::LANES,
+            h.primitive as usize % tri4::LANES,
+        );
+        h.primitive = bvh.tri_ids[block][lane];
+    } else if mode == Mode::Closest {
+        h.primitive = bvh.prim_ids[(h.primitive & !PRIM_REF) as usize];
+    }
+    Some(h)
+}
+
+/// Marks a hit's `primitive` as an index into `prim_ids` (spheres, curves) during the
+/// traversal; without it, a block and lane of `tri_ids`.
+const PRIM_REF: u32 = 1 << 31;
 
 /// Every hit with t in (0, tmax), each primitive once; `visit` returns false to stop.
 pub fn all_hits(
