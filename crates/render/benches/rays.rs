@@ -3,13 +3,14 @@
 //! bounces, cosine-distributed about the surface normal): from random points of all
 //! leaves (most of them deep inside the canopy), and from the points the camera sees
 //! (the first bounce of a render); and the coherent rays a render traces first: from the
-//! camera, and from what it sees towards the sun. The BVH build is timed too.
+//! camera, and from what it sees towards the sun. The rays from what the camera sees
+//! leave it as the integrator's do (`math::offset_origin`). The BVH build is timed too.
 //! Issue 4's target: at least 2 M incoherent rays per second per core. Both backends
 //! where sprig was built with Embree (found by build.rs).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sprig_render::accel::{Backend, Geometry, Query, build};
-use sprig_render::math::{Frame, Vec2, Vec3, cosine_hemisphere};
+use sprig_render::math::{Frame, Vec2, Vec3, cosine_hemisphere, offset_origin};
 use std::path::Path;
 use std::time::Duration;
 
@@ -59,11 +60,13 @@ fn camera_and_sun_rays(
             let h = q.hit?;
             let t = g.triangles[h.primitive as usize];
             let mut n = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or(Vec3::Y);
-            if n.dot(q.dir) > 0.0 {
+            // Leaving on the sun's side, as close as the integrator's origins (a fixed
+            // 1e-4 offset made these rays about 10 % cheaper for the BVH than a render's).
+            if n.dot(sun) < 0.0 {
                 n = -n;
             }
             Some(Query::new(
-                q.origin + q.dir * h.t + n * 1e-4,
+                offset_origin(q.origin + q.dir * h.t, n),
                 sun,
                 f32::INFINITY,
             ))
@@ -114,7 +117,7 @@ fn first_bounce_rays(
         if nrm.dot(dir) > 0.0 {
             nrm = -nrm;
         }
-        let p = o + dir * h.t + nrm * 1e-4;
+        let p = offset_origin(o + dir * h.t, nrm);
         out.push((
             p,
             Frame::new(nrm).to_world(cosine_hemisphere(Vec2::new(c, d))),
