@@ -118,6 +118,7 @@ const LANE_KEYS: [u32; 4] = [0x912f_69ba, 0x174f_18ab, 0x691e_72ca, 0xb40c_c1b8]
 const _: () = assert!(SETS == sobol_burley::NUM_DIMENSION_SETS_4D);
 
 /// Rows of the Sobol direction numbers (bits reversed) by dimension.
+#[cfg(target_arch = "x86_64")]
 type Row = [u32; 4 * SETS as usize];
 
 /// The Sobol numbers of the index's top 16 bits, a nibble at a time: `[j][n]` holds, in
@@ -126,6 +127,7 @@ type Row = [u32; 4 * SETS as usize];
 /// set bit took up to sixteen, each waiting on the last (the loop ran 4 % of a canopy
 /// render). Two sets side by side are one 32-byte load. From `sobol_burley`'s direction
 /// numbers (its own table is private).
+#[cfg(target_arch = "x86_64")]
 fn nibble_directions() -> &'static [[Row; 16]; 4] {
     static TABLE: std::sync::OnceLock<Box<[[Row; 16]; 4]>> = std::sync::OnceLock::new();
     TABLE.get_or_init(|| {

@@ -242,6 +242,7 @@ fn nearest<const AVX2: bool>(near: &[f32; node::WIDTH], mask: u32) -> u32 {
 
 /// The slots of each 8-bit mask's set bits in order, three bits each: what gathers a
 /// node's children hit to the front of a vector.
+#[cfg(target_arch = "x86_64")]
 const COMPRESS: [u32; 256] = {
     let mut table = [0u32; 256];
     let mut mask = 0;
