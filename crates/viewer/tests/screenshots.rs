@@ -126,6 +126,21 @@ fn pair(
     (preview, shot)
 }
 
+/// PSNR of the preview-look screenshot at one sample a pixel against the preview with 16
+/// (`--supersample 4`).
+fn one_sample_against_sixteen(gpu: &Gpu, scene: &Scene) -> f64 {
+    let opts = |supersample| sprig_preview::Options {
+        width: SIZE,
+        height: SIZE,
+        supersample,
+        ..Default::default()
+    };
+    let reference = sprig_preview::render(scene, &opts(4));
+    let shot = sprig_viewer::screenshot(gpu, scene, &opts(1), sprig_viewer::Look::Preview)
+        .unwrap_or_else(|e| panic!("{e}"));
+    sprig_preview::psnr(&reference, &shot).expect("equal sizes")
+}
+
 /// Hairs thinner than a pixel, drawn at one sample a pixel, are widened to a pixel and
 /// blended by the share they cover: their screenshot stays close to the preview's with 16
 /// samples a pixel, where drawn as wide as they are they would break up into the few
@@ -137,16 +152,7 @@ fn thin_hairs_are_smoothed() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
     for (name, least) in [("hairy-cylinder", 27.0), ("prairie-crocus", 29.0)] {
         let (scene, _) = scene(&root.join(name));
-        let opts = |supersample| sprig_preview::Options {
-            width: SIZE,
-            height: SIZE,
-            supersample,
-            ..Default::default()
-        };
-        let reference = sprig_preview::render(&scene, &opts(4));
-        let shot = sprig_viewer::screenshot(&gpu, &scene, &opts(1), sprig_viewer::Look::Preview)
-            .unwrap_or_else(|e| panic!("{e}"));
-        let p = sprig_preview::psnr(&reference, &shot).expect("equal sizes");
+        let p = one_sample_against_sixteen(&gpu, &scene);
         eprintln!("{name}: one sample a pixel against 16: PSNR {p:.2} dB");
         assert!(p >= least, "{name}: PSNR {p:.2} dB, less than {least}");
     }
@@ -172,16 +178,7 @@ fn hairs_reaching_behind_the_eye_are_drawn() {
         .scene_for(model.derive_options(), Renderer::OpenGl)
         .unwrap_or_else(|e| panic!("{}", e.render()))
         .scene;
-    let opts = |supersample| sprig_preview::Options {
-        width: SIZE,
-        height: SIZE,
-        supersample,
-        ..Default::default()
-    };
-    let reference = sprig_preview::render(&scene, &opts(4));
-    let shot = sprig_viewer::screenshot(&gpu, &scene, &opts(1), sprig_viewer::Look::Preview)
-        .unwrap_or_else(|e| panic!("{e}"));
-    let p = sprig_preview::psnr(&reference, &shot).expect("equal sizes");
+    let p = one_sample_against_sixteen(&gpu, &scene);
     eprintln!("inside the tuft: PSNR {p:.2} dB against 16 samples a pixel");
     assert!(p >= 25.0, "PSNR {p:.2} dB");
 }
