@@ -448,14 +448,13 @@ fn leaf(bvh: &Bvh, child: Child, origin: Vec3A, dir: Vec3A, tmax: f32, mode: Mod
 #[inline(always)]
 fn answer(bvh: &Bvh, best: Option<Hit>, mode: Mode) -> Option<Hit> {
     let mut h = best?;
-    if mode == Mode::Closest && h.primitive & PRIM_REF == 0 {
-        let (block, lane) = (
-            h.primitive as usize / tri4::LANES,
-            h.primitive as usize % tri4::LANES,
-        );
-        h.primitive = bvh.tri_ids[block][lane];
-    } else if mode == Mode::Closest {
-        h.primitive = bvh.prim_ids[(h.primitive & !PRIM_REF) as usize];
+    if mode == Mode::Closest {
+        let r = h.primitive as usize;
+        h.primitive = if h.primitive & PRIM_REF == 0 {
+            bvh.tri_ids[r / tri4::LANES][r % tri4::LANES]
+        } else {
+            bvh.prim_ids[r & !(PRIM_REF as usize)]
+        };
     }
     Some(h)
 }
