@@ -57,8 +57,11 @@ pub struct RayBoxes {
     pub origin: [f32; 3],
     /// 1/d, with components too near zero made large but finite (no 0 · ∞).
     pub inv: [f32; 3],
-    /// Whether d < 0 on each axis: the near planes are then the boxes' upper ones.
-    pub neg: [bool; 3],
+    /// Where each axis's near and far planes lie in a [`Node`], in floats from its start:
+    /// the lower planes where d ≥ 0, the upper ones where d < 0 (chosen once per ray
+    /// rather than at every node).
+    pub near: [usize; 3],
+    pub far: [usize; 3],
 }
 
 /// Larger than any 1/d we use: coordinates up to `accel::LIMIT` keep every product finite.
@@ -66,20 +69,22 @@ const INV_LIMIT: f32 = 1e18;
 
 impl RayBoxes {
     pub fn new(origin: Vec3A, dir: Vec3A) -> RayBoxes {
-        let inv = dir.to_array().map(|d| {
-            let i = 1.0 / d;
-            if i.is_finite() {
-                i.clamp(-INV_LIMIT, INV_LIMIT)
-            } else if d.is_sign_negative() {
-                -INV_LIMIT
-            } else {
-                INV_LIMIT
-            }
-        });
+        // In vector registers (once per ray, which a shadow ray's few steps noticed).
+        let i = Vec3A::ONE / dir;
+        let limit = Vec3A::splat(INV_LIMIT);
+        let inv = Vec3A::select(
+            i.is_finite_mask(),
+            i.clamp(-limit, limit),
+            limit.copysign(dir),
+        );
+        let neg = inv.cmplt(Vec3A::ZERO).bitmask();
+        let (lo, hi) = (|a: usize| a * WIDTH, |a: usize| (3 + a) * WIDTH);
+        let back = |a: usize| neg & (1 << a) != 0;
         RayBoxes {
             origin: origin.into(),
-            inv,
-            neg: inv.map(|i| i < 0.0),
+            inv: inv.into(),
+            near: [0, 1, 2].map(|a| if back(a) { hi(a) } else { lo(a) }),
+            far: [0, 1, 2].map(|a| if back(a) { lo(a) } else { hi(a) }),
         }
     }
 }
@@ -111,10 +116,19 @@ pub fn intersect<const AVX2: bool>(
 /// The slab planes of one axis, near and far, as the ray's order meets them.
 #[inline(always)]
 fn planes<'a>(node: &'a Node, ray: &RayBoxes, axis: usize) -> (&'a [f32; WIDTH], &'a [f32; WIDTH]) {
-    if ray.neg[axis] {
-        (&node.hi[axis], &node.lo[axis])
-    } else {
-        (&node.lo[axis], &node.hi[axis])
+    (plane(node, ray.near[axis]), plane(node, ray.far[axis]))
+}
+
+/// The plane `at` floats from the node's start (`RayBoxes::near`, `far`).
+#[inline(always)]
+fn plane(node: &Node, at: usize) -> &[f32; WIDTH] {
+    debug_assert!(at % WIDTH == 0 && at < 6 * WIDTH);
+    // SAFETY: `at` is one of the offsets `RayBoxes::new` gives, a plane of `lo` or `hi`,
+    // which lie one after the other at the node's start (`repr(C)`).
+    unsafe {
+        &*(node as *const Node as *const f32)
+            .add(at)
+            .cast::<[f32; WIDTH]>()
     }
 }
 

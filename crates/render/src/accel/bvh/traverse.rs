@@ -177,14 +177,17 @@ impl Lane {
 pub fn trace(bvh: &Bvh, queries: &mut [Query], mode: Mode) {
     #[cfg(target_arch = "x86_64")]
     if bvh.avx2 {
-        // SAFETY: `avx2` is set only where the processor reports AVX2 and FMA.
+        // SAFETY: `avx2` is set only where the processor reports AVX2, FMA, POPCNT, BMI1,
+        // BMI2 and LZCNT.
         return unsafe { trace_avx2(bvh, queries, mode) };
     }
     run::<false>(bvh, queries, mode)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
+// popcnt, bmi1/2 and lzcnt come with every AVX2 processor (Haswell, Zen): without them
+// the stack pointer's `count_ones` was a multiply-and-shift sequence.
+#[target_feature(enable = "avx2,fma,popcnt,bmi1,bmi2,lzcnt")]
 fn trace_avx2(bvh: &Bvh, queries: &mut [Query], mode: Mode) {
     run::<true>(bvh, queries, mode)
 }
