@@ -122,7 +122,7 @@ fn planes<'a>(node: &'a Node, ray: &RayBoxes, axis: usize) -> (&'a [f32; WIDTH],
 /// The plane `at` floats from the node's start (`RayBoxes::near`, `far`).
 #[inline(always)]
 fn plane(node: &Node, at: usize) -> &[f32; WIDTH] {
-    debug_assert!(at % WIDTH == 0 && at < 6 * WIDTH);
+    debug_assert!(at.is_multiple_of(WIDTH) && at < 6 * WIDTH);
     // SAFETY: `at` is one of the offsets `RayBoxes::new` gives, a plane of `lo` or `hi`,
     // which lie one after the other at the node's start (`repr(C)`).
     unsafe {
