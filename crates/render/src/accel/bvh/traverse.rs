@@ -46,6 +46,24 @@ struct Lane {
 }
 
 impl Lane {
+    /// A slot without a ray (never stepped).
+    const IDLE: Lane = Lane {
+        query: 0,
+        boxes: RayBoxes {
+            origin: [0.0; 3],
+            inv: [0.0; 3],
+            near: [0; 3],
+            far: [0; 3],
+        },
+        origin: Vec3A::ZERO,
+        dir: Vec3A::ZERO,
+        tmax: 0.0,
+        best: None,
+        next: EMPTY,
+        base: 0,
+        sp: 0,
+    };
+
     /// The lane of a query, or None for a ray that cannot hit anything.
     fn new(bvh: &Bvh, query: usize, q: &Query, base: usize) -> Option<Lane> {
         let origin = Vec3A::from(q.origin);
@@ -369,24 +387,36 @@ fn interleave<const AVX2: bool>(
     mode: Mode,
     stack: &mut [Entry],
     depth: usize,
-    lanes: usize,
+    lanes_n: usize,
 ) {
     let mut next = 0;
-    let mut slots: [Option<Lane>; LANES] = [None; LANES];
-    for (k, slot) in slots.iter_mut().enumerate().take(lanes) {
-        *slot = start(bvh, queries, &mut next, k * depth);
+    // The rays in flight are `lanes[..live]`: a finished ray's slot takes the next query,
+    // or, when none is left, the last ray in flight (rays are independent, so the order
+    // they step in changes no answer).
+    let mut lanes = [Lane::IDLE; LANES];
+    let mut live = 0;
+    for k in 0..lanes_n {
+        if let Some(l) = start(bvh, queries, &mut next, k * depth) {
+            lanes[live] = l;
+            live += 1;
+        }
     }
-    let mut busy = slots.iter().filter(|l| l.is_some()).count();
-    while busy > 0 {
-        for (k, slot) in slots.iter_mut().enumerate() {
-            let Some(l) = slot else { continue };
+    while live > 0 {
+        let mut k = 0;
+        while k < live {
+            let l = &mut lanes[k];
             if l.step::<AVX2, true>(bvh, stack, mode) {
+                k += 1;
                 continue;
             }
             queries[l.query].hit = answer(bvh, l.best, mode);
-            *slot = start(bvh, queries, &mut next, k * depth);
-            if slot.is_none() {
-                busy -= 1;
+            // The finished ray's stack is free for the next.
+            if let Some(n) = start(bvh, queries, &mut next, l.base) {
+                *l = n;
+                k += 1;
+            } else {
+                live -= 1;
+                lanes[k] = lanes[live];
             }
         }
     }
