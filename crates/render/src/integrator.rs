@@ -56,6 +56,12 @@ pub struct Integrator<'a> {
     pub cone: (f32, f32),
 }
 
+/// `n` queries of unbounded rays, unanswered, their rays to be set.
+fn set_queries(queries: &mut Vec<Query>, n: usize) {
+    queries.clear();
+    queries.resize(n, Query::new(Vec3::ZERO, Vec3::ZERO, f32::INFINITY));
+}
+
 /// Bounces after which Russian roulette may end a path (pbrt-v4's choice).
 pub const RR_DEPTH: u32 = 2;
 
@@ -479,14 +485,17 @@ impl Integrator<'_> {
             branches,
         } = scratch;
         loop {
-            queries.clear();
             owners.clear();
-            for (i, p) in paths.iter().enumerate().filter(|(_, p)| p.alive) {
-                queries.push(Query::new(p.o, p.d, f32::INFINITY));
-                owners.push(i);
-            }
-            if queries.is_empty() {
+            owners.extend((0..paths.len()).filter(|&i| paths[i].alive));
+            if owners.is_empty() {
                 break;
+            }
+            // Each query's fields assigned in place: a query pushed whole was copied
+            // through the stack, and the copy stalled on store forwarding (2 % of a render).
+            set_queries(queries, owners.len());
+            for (q, &i) in queries.iter_mut().zip(owners.iter()) {
+                q.origin = paths[i].o;
+                q.dir = paths[i].d;
             }
             *rays += queries.len() as u64;
             self.scene.accel.intersect_batch(queries);
@@ -517,12 +526,12 @@ impl Integrator<'_> {
                 }
                 continue;
             }
-            queries.clear();
-            queries.extend(
-                shadows
-                    .iter()
-                    .map(|(_, sh)| Query::new(sh.origin, sh.dir, shadow_tmax(sh.distance))),
-            );
+            set_queries(queries, shadows.len());
+            for (q, (_, sh)) in queries.iter_mut().zip(shadows.iter()) {
+                q.origin = sh.origin;
+                q.dir = sh.dir;
+                q.tmax = shadow_tmax(sh.distance);
+            }
             *rays += queries.len() as u64;
             self.scene.accel.occluded_batch(queries);
             for (q, (i, sh)) in queries.iter().zip(shadows.iter()) {

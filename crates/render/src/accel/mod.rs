@@ -335,8 +335,11 @@ pub(crate) fn positive_zeros(d: Vec3A) -> Vec3A {
     d + Vec3A::ZERO
 }
 
-/// A query of a batch: a ray and its answer.
+/// A query of a batch: a ray and its answer. (`repr(C)`: with the answer last, a query
+/// is written from a path's ray by direct stores; in Rust's order the compiler copied
+/// it through the stack, and the copy stalled on store forwarding, 2 % of a render.)
 #[derive(Debug, Clone, Copy)]
+#[repr(C)]
 pub struct Query {
     pub origin: Vec3,
     pub dir: Vec3,
