@@ -8,12 +8,13 @@
 //!    replaced `obvhs`'s PLOC with reinsertion, whose trees took 7–13 % longer to trace
 //!    on the canopy's sun rays (1–2 % on its camera rays); the canopy's build on one thread takes about
 //!    2.0 s instead of 1.6 s, on two about the same.)
-//! 3. **Collapse to eight-wide nodes** (as Embree's builders do): bottom-up, each binary
-//!    subtree gets its SAH cost as a leaf or as a node; top-down, a node opens its largest
-//!    child until it has eight, children cheaper as leaves become leaves, whose triangles
-//!    are packed four to a block.
+//! 3. **Collapse to eight-wide nodes**: bottom-up, the SAH-optimal plan of which binary
+//!    nodes become wide nodes, leaves, or slots of their parents' nodes (`plan.rs`);
+//!    top-down, the nodes and leaves as planned, a leaf's triangles packed four to a
+//!    block.
 
-use super::node::{Bounds, Child, Node, WIDTH};
+use super::node::{Bounds, Child, Node};
+use super::plan::{Costs, Plan};
 use super::tri4::{Ids4, LANES, Tri4};
 use super::{KIND_PRIMS, LEAF, MAX_INDEX, leaf_child};
 use crate::accel::Prim;
@@ -23,18 +24,12 @@ use obvhs::bvh2::Bvh2;
 use obvhs::triangle::Triangle;
 use obvhs::{Boundable, splits::split_aabbs_preset};
 
-/// SAH cost of testing one leaf block (four triangles, or one other primitive), relative
-/// to a binary node's box test. An eight-wide node replaces about three levels of binary
-/// nodes with one visit, so a binary node costs less than a block here. (With float
-/// nodes and the SAH build, 0.5 traced the canopy's sun rays 7–15 % faster than 0.35 and
-/// its camera and leaf rays 2–5 % faster; 0.7 was slower on the leaves' rays.)
-const COST_BLOCK: f32 = 1.0;
-const COST_NODE: f32 = 0.5;
-/// The most triangles in a leaf (in blocks of four: one block, as Embree's leaves), and
-/// the most other primitives. (Leaves of up to four blocks traced the rays benchmark's
-/// sets 5–25 % slower on the quiet machine, the canopy's render 2 % slower, with 9 %
-/// less memory for the tree.)
-const MAX_LEAF_TRIANGLES: u32 = 4;
+/// The most triangles in a leaf (in blocks of four: up to three blocks), and the most
+/// other primitives. With the planned collapse (`plan.rs`) leaves of up to three blocks
+/// traced the rays benchmark's one-ray-at-a-time sets 10–15 % faster than one-block
+/// leaves, the other sets the same; up to eight blocks gained no more and slowed the
+/// coherent sets 3–6 %.
+const MAX_LEAF_TRIANGLES: u32 = 12;
 const MAX_LEAF_PRIMS: u32 = 4;
 
 /// What the build makes.
@@ -54,12 +49,8 @@ pub struct Built {
 /// The binary tree with what the collapse needs of each node.
 struct Binary {
     bvh: Bvh2,
-    /// References under each node.
-    count: Vec<u32>,
-    /// Bit 0: triangles below, bit 1: other primitives below.
-    kinds: Vec<u8>,
-    /// Whether the node is cheaper as one leaf than as a subtree.
-    leaf: Vec<bool>,
+    /// Which nodes become leaves, wide nodes, or slots of their parents'.
+    plan: Plan,
 }
 
 /// Builds over `prims` (primitive id = index; triangles first).
@@ -217,48 +208,51 @@ fn split_triangles(prims: &[Prim], (boxes, refs): &mut Group) {
 }
 
 impl Binary {
-    /// The SAH decision of every node, children before parents.
+    /// The tree and its plan, from each node's reference count and kinds (bit 0:
+    /// triangles below, bit 1: other primitives).
     fn new(bvh: Bvh2, prims: &[Prim]) -> Binary {
         let n = bvh.nodes.len();
-        let mut b = Binary {
-            count: vec![0; n],
-            kinds: vec![0; n],
-            leaf: vec![false; n],
-            bvh,
-        };
-        let mut cost = vec![0f32; n];
-        for i in post_order(&b.bvh) {
-            let node = &b.bvh.nodes[i];
-            let area = node.aabb.half_area();
+        let order = post_order(&bvh);
+        let mut count = vec![0u32; n];
+        let mut kinds = vec![0u8; n];
+        for &i in &order {
+            let node = &bvh.nodes[i];
             if node.prim_count > 0 {
-                let mut kinds = 0;
-                for p in leaf_prims(node) {
-                    kinds |= kind(&prims[p as usize]);
-                }
-                b.count[i] = node.prim_count;
-                b.kinds[i] = kinds;
+                count[i] = node.prim_count;
+                kinds[i] = leaf_prims(node).fold(0, |k, p| k | kind(&prims[p as usize]));
             } else {
-                let (l, r) = children(&b.bvh, i);
-                b.count[i] = b.count[l] + b.count[r];
-                b.kinds[i] = b.kinds[l] | b.kinds[r];
+                let (l, r) = children(&bvh, i);
+                count[i] = count[l] + count[r];
+                kinds[i] = kinds[l] | kinds[r];
             }
-            let as_leaf = match b.kinds[i] {
-                1 if b.count[i] <= MAX_LEAF_TRIANGLES => {
-                    area * COST_BLOCK * b.count[i].div_ceil(LANES as u32) as f32
+        }
+        let plan = Plan::new(n, &order, |i| {
+            let node = &bvh.nodes[i];
+            let area = node.aabb.half_area();
+            let leaf = match kinds[i] {
+                // A split triangle may be in a subtree twice, and in its leaf once.
+                1 if count[i] <= 2 * MAX_LEAF_TRIANGLES => {
+                    let unique = if node.prim_count > 0 {
+                        count[i]
+                    } else {
+                        gather(&bvh, i).len() as u32
+                    };
+                    if unique <= MAX_LEAF_TRIANGLES {
+                        area * unique.div_ceil(LANES as u32) as f32
+                    } else {
+                        f32::INFINITY
+                    }
                 }
-                2 if b.count[i] <= MAX_LEAF_PRIMS => area * COST_BLOCK * b.count[i] as f32,
+                2 if count[i] <= MAX_LEAF_PRIMS => area * count[i] as f32,
                 _ => f32::INFINITY,
             };
-            let as_node = if node.prim_count > 0 {
-                f32::INFINITY
-            } else {
-                let (l, r) = children(&b.bvh, i);
-                area * COST_NODE + cost[l] + cost[r]
-            };
-            b.leaf[i] = as_leaf <= as_node;
-            cost[i] = as_leaf.min(as_node);
-        }
-        b
+            Costs {
+                area,
+                leaf,
+                children: (node.prim_count == 0).then(|| children(&bvh, i)),
+            }
+        });
+        Binary { bvh, plan }
     }
 
     fn bounds(&self, i: usize) -> Bounds {
@@ -268,24 +262,24 @@ impl Binary {
             max: a.max,
         }
     }
+}
 
-    /// The primitives of a subtree, each once (a split triangle may be in it twice).
-    fn gather(&self, i: usize) -> Vec<u32> {
-        let mut out = Vec::new();
-        let mut todo = vec![i];
-        while let Some(i) = todo.pop() {
-            let node = &self.bvh.nodes[i];
-            if node.prim_count > 0 {
-                out.extend(leaf_prims(node));
-            } else {
-                let (l, r) = children(&self.bvh, i);
-                todo.extend([l, r]);
-            }
+/// The primitives of a subtree, each once (a split triangle may be in it twice).
+fn gather(bvh: &Bvh2, i: usize) -> Vec<u32> {
+    let mut out = Vec::new();
+    let mut todo = vec![i];
+    while let Some(i) = todo.pop() {
+        let node = &bvh.nodes[i];
+        if node.prim_count > 0 {
+            out.extend(leaf_prims(node));
+        } else {
+            let (l, r) = children(bvh, i);
+            todo.extend([l, r]);
         }
-        out.sort_unstable();
-        out.dedup();
-        out
     }
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
 /// The primitives of a binary leaf. The binary tree's leaves hold one reference each and
@@ -326,57 +320,21 @@ fn post_order(bvh: &Bvh2) -> Vec<usize> {
 /// child until it has eight; the nodes are numbered in the order they are made, so every
 /// child comes after its parent. Returns the top (a node, or a leaf for a tiny tree).
 fn collapse(b: &Binary, prims: &[Prim], out: &mut Built) -> Result<(Child, Bounds), String> {
-    if b.leaf[0] || b.bvh.nodes[0].prim_count > 0 {
+    if b.plan.is_leaf(0) {
         return Ok((leaf(b, 0, prims, out)?, b.bounds(0)));
     }
     let top = out.nodes.len() as Child;
     // (binary node, wide parent, slot)
     let mut todo = vec![(0usize, usize::MAX, 0usize)];
     while let Some((i, parent, slot)) = todo.pop() {
-        let mut kids = {
-            let (l, r) = children(&b.bvh, i);
-            vec![l, r]
-        };
-        while kids.len() < WIDTH {
-            let open = kids
-                .iter()
-                .enumerate()
-                .filter(|&(_, &k)| !b.leaf[k] && b.bvh.nodes[k].prim_count == 0)
-                .max_by(|x, y| {
-                    let (ax, ay) = (
-                        b.bvh.nodes[*x.1].aabb.half_area(),
-                        b.bvh.nodes[*y.1].aabb.half_area(),
-                    );
-                    ax.total_cmp(&ay)
-                })
-                .map(|(j, _)| j);
-            // With no inner child left, free slots still split leaves of several blocks:
-            // the eight-wide test costs the same, and each box is tighter.
-            let open = open.or_else(|| {
-                kids.iter()
-                    .enumerate()
-                    .filter(|&(_, &k)| b.bvh.nodes[k].prim_count == 0 && b.count[k] > LANES as u32)
-                    .max_by(|x, y| {
-                        let (ax, ay) = (
-                            b.bvh.nodes[*x.1].aabb.half_area(),
-                            b.bvh.nodes[*y.1].aabb.half_area(),
-                        );
-                        ax.total_cmp(&ay)
-                    })
-                    .map(|(j, _)| j)
-            });
-            let Some(j) = open else { break };
-            let (l, r) = children(&b.bvh, kids[j]);
-            kids[j] = l;
-            kids.push(r);
-        }
+        let kids = b.plan.slots(i, |k| children(&b.bvh, k));
         let index = out.nodes.len();
         if index as u64 >= MAX_INDEX as u64 {
             return Err("the scene has too many primitives for the built-in BVH".into());
         }
         let mut entries = Vec::with_capacity(kids.len());
         for (s, &k) in kids.iter().enumerate() {
-            let c = if b.leaf[k] || b.bvh.nodes[k].prim_count > 0 {
+            let c = if b.plan.is_leaf(k) {
                 leaf(b, k, prims, out)?
             } else {
                 todo.push((k, index, s));
@@ -396,7 +354,7 @@ fn collapse(b: &Binary, prims: &[Prim], out: &mut Built) -> Result<(Child, Bound
 /// The subtree holds one kind: `Binary::new` never marks a subtree mixing both a leaf, and
 /// the binary tree's own leaves hold one reference each.
 fn leaf(b: &Binary, i: usize, prims: &[Prim], out: &mut Built) -> Result<Child, String> {
-    let ids = b.gather(i);
+    let ids = gather(&b.bvh, i);
     let first_kind = kind(&prims[ids[0] as usize]);
     debug_assert!(ids.iter().all(|&p| kind(&prims[p as usize]) == first_kind));
     if first_kind == 1 {

@@ -1,12 +1,13 @@
 //! sprig's own BVH, built to trace incoherent rays on a CPU as Embree does: eight-wide
 //! nodes with float boxes (`node.rs`), triangles four to a leaf block for SIMD tests
 //! (`tri4.rs`), a build with split references, a binned SAH binary tree (`sah.rs`) and
-//! its SAH collapse (`build.rs`), and ordered traversal compiled for AVX2 where the
+//! its SAH-optimal collapse (`plan.rs`, `build.rs`), and ordered traversal compiled for AVX2 where the
 //! processor has it (`traverse.rs`). Spheres and curve segments (hairs) sit in leaves of
 //! their own.
 
 mod build;
 mod node;
+mod plan;
 mod sah;
 mod traverse;
 mod tri4;
@@ -110,18 +111,23 @@ fn prefetch_child(bvh: &Bvh, c: Child) {
             super::prefetch(p.wrapping_add(128));
         }
     } else {
-        let (first, _, kind) = leaf_parts(c);
+        let (first, count, kind) = leaf_parts(c);
         if kind != KIND_PRIMS
             && let Some(block) = bvh.tris.get(first)
         {
-            // The first block's cache lines and the next block's first (a block is 144
-            // bytes; prefetching every line of a leaf of four cost more than it saved).
+            // Every cache line of the leaf's blocks (a block is 144 bytes).
             let p = block as *const Tri4 as *const u8;
-            super::prefetch(p);
-            super::prefetch(p.wrapping_add(128));
+            let end = p.wrapping_add(count * std::mem::size_of::<Tri4>() - 1);
+            let lines = (end as usize / 64 - p as usize / 64 + 1).min(PREFETCH_LINES);
+            for k in 0..lines {
+                super::prefetch_line(p.wrapping_add(64 * k));
+            }
         }
     }
 }
+
+/// The most cache lines prefetched for a leaf.
+const PREFETCH_LINES: usize = 8;
 
 impl Accelerator for Bvh {
     fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
