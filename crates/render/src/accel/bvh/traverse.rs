@@ -12,6 +12,7 @@ use super::{Bvh, KIND_PRIMS, LEAF, leaf_parts, tri4};
 use crate::accel::{Hit, Query, positive_zeros};
 use glam::Vec3A;
 use obvhs::ray::Ray;
+use std::cell::RefCell;
 
 #[derive(Clone, Copy, Default)]
 #[repr(C)]
@@ -193,21 +194,45 @@ impl Lane {
 /// Answers a batch of queries: the nearest hit of each (or, in `Mode::Any`, some hit),
 /// with t in (0, tmax).
 pub fn trace(bvh: &Bvh, queries: &mut [Query], mode: Mode) {
+    // WIDTH to spare: `push` in AVX2 writes a whole node's worth of entries.
+    let depth = bvh.max_stack.max(1) + node::WIDTH;
+    let need = depth * LANES.min(queries.len());
+    STACKS.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut stack) => {
+            if stack.len() < need {
+                stack.resize(need, Entry::default());
+            }
+            dispatch(bvh, queries, mode, &mut stack[..need], depth);
+        }
+        // Traced again from within a traversal on this thread (nothing does): a stack of
+        // its own rather than a panic.
+        Err(_) => dispatch(bvh, queries, mode, &mut vec![Entry::default(); need], depth),
+    });
+}
+
+thread_local! {
+    /// Each thread's traversal stacks, kept from call to call (a fresh one zeroed for
+    /// each batch or single ray is work for nothing: entries are written before read).
+    static STACKS: RefCell<Vec<Entry>> = const { RefCell::new(Vec::new()) };
+}
+
+/// [`run`] compiled for AVX2 where the processor has it.
+fn dispatch(bvh: &Bvh, queries: &mut [Query], mode: Mode, stack: &mut [Entry], depth: usize) {
     #[cfg(target_arch = "x86_64")]
     if bvh.avx2 {
         // SAFETY: `avx2` is set only where the processor reports AVX2, FMA, POPCNT, BMI1,
         // BMI2 and LZCNT.
-        return unsafe { trace_avx2(bvh, queries, mode) };
+        return unsafe { trace_avx2(bvh, queries, mode, stack, depth) };
     }
-    run::<false>(bvh, queries, mode)
+    run::<false>(bvh, queries, mode, stack, depth)
 }
 
 #[cfg(target_arch = "x86_64")]
 // popcnt, bmi1/2 and lzcnt come with every AVX2 processor (Haswell, Zen): without them
 // the stack pointer's `count_ones` was a multiply-and-shift sequence.
 #[target_feature(enable = "avx2,fma,popcnt,bmi1,bmi2,lzcnt")]
-fn trace_avx2(bvh: &Bvh, queries: &mut [Query], mode: Mode) {
-    run::<true>(bvh, queries, mode)
+fn trace_avx2(bvh: &Bvh, queries: &mut [Query], mode: Mode, stack: &mut [Entry], depth: usize) {
+    run::<true>(bvh, queries, mode, stack, depth)
 }
 
 /// Stacks the children in `mask` at `stack[at..]` with their entry distances, in slot
@@ -345,39 +370,25 @@ fn start(bvh: &Bvh, queries: &mut [Query], next: &mut usize, base: usize) -> Opt
     None
 }
 
-/// Stack entries a single ray keeps on the thread's stack (a batch, or a deeper tree,
-/// takes a vector).
-const SMALL_STACK: usize = 1024;
-
+/// Traces `queries` with `stack` (`depth` entries for each ray in flight).
 #[inline(always)]
-fn run<const AVX2: bool>(bvh: &Bvh, queries: &mut [Query], mode: Mode) {
-    // WIDTH to spare: `push` in AVX2 writes a whole node's worth of entries.
-    let depth = bvh.max_stack.max(1) + node::WIDTH;
-    let lanes = LANES.min(queries.len());
+fn run<const AVX2: bool>(
+    bvh: &Bvh,
+    queries: &mut [Query],
+    mode: Mode,
+    stack: &mut [Entry],
+    depth: usize,
+) {
     if let [q] = queries {
         // One ray: nothing to interleave with.
         q.hit = None;
         if let Some(mut l) = Lane::new(bvh, 0, q, 0) {
-            // The stack is zeroed for each ray: as small as the tree allows (1024 entries
-            // took longer to clear than a ray that misses everything takes to trace).
-            if depth <= 128 {
-                l.single::<AVX2>(bvh, &mut [Entry::default(); 128], mode);
-            } else if depth <= SMALL_STACK {
-                l.single::<AVX2>(bvh, &mut [Entry::default(); SMALL_STACK], mode);
-            } else {
-                l.single::<AVX2>(bvh, &mut vec![Entry::default(); depth], mode);
-            }
+            l.single::<AVX2>(bvh, stack, mode);
             q.hit = answer(bvh, l.best, mode);
         }
         return;
     }
-    if depth * lanes <= SMALL_STACK {
-        let mut stack = [Entry::default(); SMALL_STACK];
-        interleave::<AVX2>(bvh, queries, mode, &mut stack, depth, lanes);
-    } else {
-        let mut stack = vec![Entry::default(); depth * lanes];
-        interleave::<AVX2>(bvh, queries, mode, &mut stack, depth, lanes);
-    }
+    interleave::<AVX2>(bvh, queries, mode, stack, depth, LANES.min(queries.len()));
 }
 
 #[inline(always)]
