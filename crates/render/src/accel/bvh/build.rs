@@ -316,9 +316,9 @@ fn post_order(bvh: &Bvh2) -> Vec<usize> {
     order
 }
 
-/// Top-down: each wide node takes its binary node's children, opening the largest inner
-/// child until it has eight; the nodes are numbered in the order they are made, so every
-/// child comes after its parent. Returns the top (a node, or a leaf for a tiny tree).
+/// Top-down: each wide node takes the roots among which the plan shares its eight slots;
+/// the nodes are numbered in the order they are made, so every child comes after its
+/// parent. Returns the top (a node, or a leaf for a tiny tree).
 fn collapse(b: &Binary, prims: &[Prim], out: &mut Built) -> Result<(Child, Bounds), String> {
     if b.plan.is_leaf(0) {
         return Ok((leaf(b, 0, prims, out)?, b.bounds(0)));
@@ -351,8 +351,9 @@ fn collapse(b: &Binary, prims: &[Prim], out: &mut Built) -> Result<(Child, Bound
 }
 
 /// A leaf of a binary subtree: its triangles packed in blocks, or its other primitives.
-/// The subtree holds one kind: `Binary::new` never marks a subtree mixing both a leaf, and
-/// the binary tree's own leaves hold one reference each.
+/// The subtree holds one kind: `Binary::new` gives a subtree mixing both no finite cost as
+/// a leaf, so the plan never makes it one, and the binary tree's own leaves hold one
+/// reference each.
 fn leaf(b: &Binary, i: usize, prims: &[Prim], out: &mut Built) -> Result<Child, String> {
     let ids = gather(&b.bvh, i);
     let first_kind = kind(&prims[ids[0] as usize]);
