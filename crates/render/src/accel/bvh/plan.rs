@@ -41,8 +41,9 @@ pub struct Costs {
 
 /// SAH cost of one eight-wide node's visit, relative to a leaf block's test. A node is
 /// a dependent memory read the ray waits on, where a leaf's blocks are read together
-/// (prefetched as one): 3 traced the canopy's one-at-a-time rays 3–14 % faster than 1
-/// or 2 (single runs), the batched sets the same; 4 and 5 were no better.
+/// (prefetched as one): 3 traced the canopy's one-at-a-time rays 3–11 % faster than 2,
+/// which was 0–6 % faster than 1 (single runs), the batched sets the same; 4 and 5 were
+/// no better.
 pub const COST_NODE: f32 = 3.0;
 
 impl Plan {
