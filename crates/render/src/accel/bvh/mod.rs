@@ -2,8 +2,8 @@
 //! nodes with float boxes (`node.rs`), triangles four to a leaf block for SIMD tests
 //! (`tri4.rs`), a build with split references, a binned SAH binary tree (`sah.rs`) and
 //! its SAH-optimal collapse (`plan.rs`, `build.rs`), and ordered traversal compiled for
-//! AVX2 where the processor has it (`traverse.rs`). Spheres and curve segments (hairs) sit in leaves of
-//! their own.
+//! AVX2 where the processor has it (`traverse.rs`). Spheres and curve segments (hairs)
+//! sit in leaves of their own.
 
 mod build;
 mod node;

@@ -15,15 +15,12 @@
 
 use super::node::WIDTH;
 
-/// A root choice's mark in `pick[n][0]`: the subtree is one leaf.
-const AS_LEAF: u8 = 0;
-/// ... or one eight-wide node, its slots shared as `split[n]` says.
-const AS_NODE: u8 = 1;
-
 /// What the dynamic programme decided for each binary node.
 pub struct Plan {
-    /// pick[n][0]: AS_LEAF or AS_NODE. pick[n][i − 1] for i > 1: 0 where n is best one
-    /// root of i slots, else k, the slots its left child's forest takes.
+    /// Whether n, as one root, is a leaf (else an eight-wide node).
+    leaf: Vec<bool>,
+    /// pick[n][i − 1] for i > 1: 0 where n is best one root of i slots, else k, the slots
+    /// its left child's forest takes (pick[n][0] is always 0: one slot, one root).
     pick: Vec<[u8; WIDTH]>,
     /// The k of D(n, 8): how n's slots are shared where n is made a node.
     split: Vec<u8>,
@@ -51,6 +48,7 @@ impl Plan {
     /// each node right after its right child's subtree, which comes right after its left
     /// child's (so that the children's costs are the top two of a stack).
     pub fn new(n: usize, order: &[usize], costs: impl Fn(usize) -> Costs) -> Plan {
+        let mut leaf = vec![true; n];
         let mut pick = vec![[0u8; WIDTH]; n];
         let mut split = vec![0u8; n];
         // C(·, 1..=8) of the subtrees done whose parents are not.
@@ -64,7 +62,7 @@ impl Plan {
             // The order's invariant: m's children are the last two done.
             let (Some(right), Some(left)) = (done.pop(), done.pop()) else {
                 debug_assert!(false, "not a post-order");
-                return Plan { pick, split };
+                return Plan { leaf, pick, split };
             };
             // D(m, i) and its best k, for i = 2..=8.
             let mut dist = [(f32::INFINITY, 0u8); WIDTH + 1];
@@ -78,13 +76,9 @@ impl Plan {
             }
             let node = c.area * COST_NODE + dist[WIDTH].0;
             split[m] = dist[WIDTH].1;
-            let (one, how) = if c.leaf <= node {
-                (c.leaf, AS_LEAF)
-            } else {
-                (node, AS_NODE)
-            };
+            leaf[m] = c.leaf <= node;
+            let one = c.leaf.min(node);
             let mut cost = [one; WIDTH];
-            pick[m][0] = how;
             for i in 2..=WIDTH {
                 let (d, k) = dist[i];
                 if d < one {
@@ -93,12 +87,12 @@ impl Plan {
             }
             done.push(cost);
         }
-        Plan { pick, split }
+        Plan { leaf, pick, split }
     }
 
     /// Whether binary node `m`, as one root, is a leaf.
     pub fn is_leaf(&self, m: usize) -> bool {
-        self.pick[m][0] == AS_LEAF
+        self.leaf[m]
     }
 
     /// The roots filling the slots of the wide node made of binary node `m` (not a leaf):
@@ -109,12 +103,10 @@ impl Plan {
         while let Some((n, i, whole)) = todo.pop() {
             // `whole`: n's own node is being filled, so it is split whatever it is as a root.
             let k = if whole {
-                self.split[n] as usize
-            } else if i == 1 {
-                0
+                self.split[n]
             } else {
-                self.pick[n][i - 1] as usize
-            };
+                self.pick[n][i - 1]
+            } as usize;
             if k == 0 {
                 out.push(n);
                 continue;
@@ -266,18 +258,19 @@ mod tests {
     /// Eight leaves under a root too large to be a leaf: one node holding all eight.
     #[test]
     fn a_balanced_tree_of_eight_leaves_is_one_full_node() {
-        let mut t = tree(8, 0);
-        // Make it balanced with equal shares: every inner node half its parent's area.
-        t.kids = vec![None; 15];
-        for m in 0..7 {
-            t.kids[m] = Some((2 * m + 1, 2 * m + 2));
-        }
-        t.area = (0..15)
-            .map(|m: usize| 0.5f32.powi((m + 1).ilog2() as i32))
+        // Every inner node has half its parent's area; only the eight leaves fit a leaf.
+        let area: Vec<f32> = (0..15usize)
+            .map(|m| 0.5f32.powi((m + 1).ilog2() as i32))
             .collect();
-        t.leaf = (0..15)
-            .map(|m| if m >= 7 { t.area[m] } else { f32::INFINITY })
-            .collect();
+        let t = Tree {
+            kids: (0..15)
+                .map(|m| (m < 7).then_some((2 * m + 1, 2 * m + 2)))
+                .collect(),
+            leaf: (0..15)
+                .map(|m| if m >= 7 { area[m] } else { f32::INFINITY })
+                .collect(),
+            area,
+        };
         let p = plan(&t);
         assert!(!p.is_leaf(0));
         assert_eq!(
